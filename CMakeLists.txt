@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(flexstereo VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release by default: the estimator and the depth stage are benchmarked and flown in Release.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FLEXSTEREO_BUILD_TESTS "Build unit and integration tests" ON)
+option(FLEXSTEREO_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+option(FLEXSTEREO_SANITIZE "Build with ASan + UBSan" OFF)
+
+# No -march=native / AVX anywhere: Debian's OpenGV is built without it and crashes when our Eigen objects
+# use 32-byte alignment (design notes §3). SSE2 (x86-64 baseline) is what every target gets.
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(FLEXSTEREO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(opengv REQUIRED)
+find_package(Threads REQUIRED)
+
+if(FLEXSTEREO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(FLEXSTEREO_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Where tests find shared data (../shared next to the checkout, as laid out for CI).
+set(FLEXSTEREO_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder with test data")
+
+include(FlexstereoHelpers)
+
+add_subdirectory(idl)
+add_subdirectory(components)
+if(FLEXSTEREO_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,34 @@
+# flexstereo_add_library(NAME SOURCES ... DEPS ...): a stage library with include/ as public headers.
+function(flexstereo_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+# flexstereo_add_gtest(NAME SOURCES ... DEPS ...): one GoogleTest executable registered with ctest.
+# Tests run from the build tree; FLEXSTEREO_SHARED_DIR and FLEXSTEREO_SOURCE_DIR are compiled in.
+function(flexstereo_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    FLEXSTEREO_SHARED_DIR="${FLEXSTEREO_SHARED_DIR}"
+    FLEXSTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+endfunction()
+
+# flexstereo_add_benchmark(NAME SOURCES ... DEPS ...): a Google Benchmark program (not a test).
+function(flexstereo_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  if(FLEXSTEREO_BUILD_BENCHMARKS)
+    add_executable(${name} ${ARG_SOURCES})
+    target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
+    target_compile_definitions(${name} PRIVATE
+      FLEXSTEREO_SHARED_DIR="${FLEXSTEREO_SHARED_DIR}" FLEXSTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endif()
+endfunction()

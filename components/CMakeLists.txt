@@ -1,0 +1,11 @@
+# Stage libraries (no DDS inside) first, then the runtime, then the DDS components and the CLI.
+add_subdirectory(common)
+add_subdirectory(dataset)
+add_subdirectory(sim)
+add_subdirectory(vision)
+add_subdirectory(filter)
+add_subdirectory(calib)
+add_subdirectory(depth)
+add_subdirectory(eval)
+add_subdirectory(core)
+add_subdirectory(cli)

@@ -1,0 +1,9 @@
+#pragma once
+// `flexstereo calib --dataset DIR --out prior.yaml [--inflation 1.1] [--use-relative-gt]`
+#include <CLI/CLI.hpp>
+
+namespace flexstereo::calib {
+
+void add_calib_command(CLI::App& app);
+
+}  // namespace flexstereo::calib

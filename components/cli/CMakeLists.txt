@@ -1,0 +1,6 @@
+# The `flexstereo` executable: CLI11 front end over the stage libraries and the DDS components.
+add_executable(flexstereo main.cpp stages.cpp)
+target_include_directories(flexstereo PRIVATE include)
+target_link_libraries(flexstereo PRIVATE flexstereo_core CLI11::CLI11)
+set_target_properties(flexstereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS flexstereo RUNTIME DESTINATION bin)

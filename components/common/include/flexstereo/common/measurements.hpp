@@ -1,0 +1,59 @@
+#pragma once
+// The measurement types that cross stage boundaries (sim/dataset -> filter, vision -> filter).
+#include <cstdint>
+#include <string>
+
+#include "flexstereo/common/baseline_prior.hpp"
+#include "flexstereo/common/geometry.hpp"
+
+namespace flexstereo {
+
+/// Which rig an IMU sample comes from.
+enum class RigId : uint8_t { kRig1 = 1, kRig2 = 2 };
+
+/// One IMU reading in that IMU's own frame: angular rate [rad/s] and specific force [m/s^2], gravity
+/// included (an IMU at rest reads +g on its up axis).
+struct ImuSample {
+  int64_t t_ns = 0;
+  RigId rig = RigId::kRig1;
+  Vec3 omega = Vec3::Zero();
+  Vec3 specific_force = Vec3::Zero();
+};
+
+/// Outcome of the vision relative-pose stage for one stereo pair.
+enum class VisionStatus : uint8_t {
+  kAccepted = 0,        // vision solution fused with the prior (MAP) and passed the k-sigma gate
+  kRejectedGate = 1,    // solution beyond k sigma of the prior on some axis: prior substituted
+  kFeaturePoor = 2,     // too few features/matches/inliers (sky, uniform ground): prior substituted
+  kDegenerate = 3,      // geometry ill-conditioned (e.g. near-planar/near-pure-rotation): prior substituted
+  kInvalidInput = 4,    // image size/encoding wrong: prior substituted
+};
+
+
+/// A relative pose measurement for the EKF, at an image capture stamp, already in rig frames.
+/// Vision gives rotation and translation *direction*; `T_i1_i2.p` carries the prior's scale
+/// (|p| = |p_mu|), and `covariance` is over the local error [delta_theta (rad), delta_p (m)] of that
+/// pose. When `from_vision` is false this is the prior pseudo-measurement (T_mu, Sigma_c).
+struct RelativePoseMeasurement {
+  int64_t t_ns = 0;
+  Pose T_i1_i2;
+  Mat6 covariance = Mat6::Identity();
+  bool from_vision = false;
+  VisionStatus status = VisionStatus::kFeaturePoor;
+  int num_matches = 0;
+  int num_inliers = 0;
+  Vec6 gate_ratio = Vec6::Zero();  // per-axis (delta/sigma)^2 used by the k-sigma gate
+};
+
+inline const char* to_string(VisionStatus s) {
+  switch (s) {
+    case VisionStatus::kAccepted: return "accepted";
+    case VisionStatus::kRejectedGate: return "rejected_gate";
+    case VisionStatus::kFeaturePoor: return "feature_poor";
+    case VisionStatus::kDegenerate: return "degenerate";
+    case VisionStatus::kInvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+}  // namespace flexstereo

@@ -1,0 +1,61 @@
+#include "flexstereo/common/baseline_prior.hpp"
+
+#include <cmath>
+#include <fstream>
+
+#include "flexstereo/common/camera.hpp"
+
+namespace flexstereo {
+
+void BaselinePrior::validate(const std::string& where) const {
+  for (int i = 0; i < 6; ++i) {
+    if (!(std::isfinite(sigma(i)) && sigma(i) > 0.0)) {
+      throw ConfigError(where + ": sigma[" + std::to_string(i) + "] must be finite and > 0");
+    }
+  }
+  if (sigma.head<3>().maxCoeff() > M_PI / 2) throw ConfigError(where + ": rotation sigma above 90 deg (degrees given as radians?)");
+  if (sigma.tail<3>().maxCoeff() > 10.0) throw ConfigError(where + ": position sigma above 10 m (millimetres given as metres?)");
+  if (!T_mu.p.allFinite() || !T_mu.q.coeffs().allFinite()) throw ConfigError(where + ": T_mu is not finite");
+  if (T_mu.p.norm() < 1e-3) throw ConfigError(where + ": T_mu has a zero baseline");
+}
+
+BaselinePrior BaselinePrior::from_config(const ConfigNode& c) {
+  BaselinePrior prior;
+  prior.T_mu = pose_from_config(c.child("T_mu"));
+  const auto sr = c.get_vector("sigma_rot_rad", {}, 3);
+  const auto sp = c.get_vector("sigma_pos_m", {}, 3);
+  prior.sigma << sr[0], sr[1], sr[2], sp[0], sp[1], sp[2];
+  prior.variance_inflation = c.get_in_range("variance_inflation", 1.0, 1.0, 100.0);
+  prior.num_samples = c.get<int>("num_samples", 0);
+  c.get<std::string>("frames", "");
+  prior.validate(c.source());
+  return prior;
+}
+
+BaselinePrior BaselinePrior::load(const std::string& path) {
+  const ConfigNode c = ConfigNode::load_file(path);
+  BaselinePrior p = from_config(c);
+  c.check_all_used();
+  return p;
+}
+
+void BaselinePrior::save(const std::string& path) const {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  out << YAML::Key << "frames" << YAML::Value << "T_i1_i2 (rig 1 <- rig 2), local error q = q_mu * Exp(dtheta)";
+  out << YAML::Key << "T_mu" << YAML::Value;
+  pose_to_yaml(out, T_mu);
+  out << YAML::Key << "sigma_rot_rad" << YAML::Value << YAML::Flow
+      << std::vector<double>{sigma(0), sigma(1), sigma(2)};
+  out << YAML::Key << "sigma_pos_m" << YAML::Value << YAML::Flow
+      << std::vector<double>{sigma(3), sigma(4), sigma(5)};
+  out << YAML::Key << "variance_inflation" << YAML::Value << variance_inflation;
+  out << YAML::Key << "num_samples" << YAML::Value << num_samples;
+  out << YAML::EndMap;
+  std::ofstream f(path);
+  if (!f) throw ConfigError(path + ": cannot write");
+  f << "# flexstereo wing model (baseline prior), written by `flexstereo calib`\n" << out.c_str() << "\n";
+}
+
+}  // namespace flexstereo

@@ -1,0 +1,132 @@
+#include "flexstereo/common/camera.hpp"
+
+#include <cmath>
+#include <fstream>
+
+namespace flexstereo {
+
+Mat3 PinholeCamera::K() const {
+  Mat3 k;
+  k << fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0;
+  return k;
+}
+
+bool PinholeCamera::project(const Vec3& x_c, Eigen::Vector2d& uv) const {
+  if (x_c.z() <= 1e-9) return false;
+  uv = {fx * x_c.x() / x_c.z() + cx, fy * x_c.y() / x_c.z() + cy};
+  return true;
+}
+
+Vec3 PinholeCamera::bearing(const Eigen::Vector2d& uv) const {
+  return Vec3((uv.x() - cx) / fx, (uv.y() - cy) / fy, 1.0).normalized();
+}
+
+void PinholeCamera::validate(const std::string& where) const {
+  auto bad = [&](const std::string& what) { throw ConfigError(where + ": intrinsics make no sense: " + what); };
+  if (width < 16 || height < 16 || width > 16384 || height > 16384) bad("image size out of [16, 16384]");
+  if (!(std::isfinite(fx) && std::isfinite(fy) && fx > 1.0 && fy > 1.0)) bad("focal lengths must be > 1 px");
+  if (!(std::isfinite(cx) && std::isfinite(cy)) || cx < 0 || cy < 0 || cx > width || cy > height) {
+    bad("principal point outside the image");
+  }
+  if (fx / fy > 2.0 || fy / fx > 2.0) bad("fx/fy aspect beyond 2:1");
+}
+
+PinholeCamera PinholeCamera::from_config(const ConfigNode& c) {
+  PinholeCamera cam;
+  const auto res = c.get_vector("resolution", {double(cam.width), double(cam.height)}, 2);
+  cam.width = static_cast<int>(res[0]);
+  cam.height = static_cast<int>(res[1]);
+  const auto in = c.get_vector("intrinsics", {cam.fx, cam.fy, cam.cx, cam.cy}, 4);
+  cam.fx = in[0];
+  cam.fy = in[1];
+  cam.cx = in[2];
+  cam.cy = in[3];
+  cam.validate(c.source() + ": '" + c.path_of("intrinsics") + "'");
+  return cam;
+}
+
+void PinholeCamera::to_yaml(YAML::Emitter& out) const {
+  out << YAML::BeginMap;
+  out << YAML::Key << "camera_model" << YAML::Value << "pinhole";
+  out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << std::vector<int>{width, height};
+  out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << std::vector<double>{fx, fy, cx, cy};
+  out << YAML::Key << "distortion_coefficients" << YAML::Value << YAML::Flow << std::vector<double>{0, 0, 0, 0};
+  out << YAML::EndMap;
+}
+
+Quat q_rig_optical() {
+  // Columns: optical x (right) = -y_rig, optical y (down) = -z_rig, optical z (forward) = +x_rig.
+  Mat3 R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  return Quat(R);
+}
+
+StereoRig StereoRig::paper_default(double baseline_m, double toe_in_rad) {
+  StereoRig rig;
+  // Rig 1 is the left wing tip, rig 2 the right one: rig 2 sits at -y. Toe-in turns each optical axis
+  // towards the other rig: left camera yaws right (negative about z_up), right camera yaws left.
+  rig.T_i1_c1 = Pose(exp_so3(Vec3(0, 0, -toe_in_rad)) * q_rig_optical(), Vec3::Zero());
+  rig.T_i2_c2 = Pose(exp_so3(Vec3(0, 0, toe_in_rad)) * q_rig_optical(), Vec3::Zero());
+  rig.T_i1_i2_nominal = Pose(Quat::Identity(), Vec3(0.0, -baseline_m, 0.0));
+  return rig;
+}
+
+void pose_to_yaml(YAML::Emitter& out, const Pose& T) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "p" << YAML::Value << YAML::Flow << std::vector<double>{T.p.x(), T.p.y(), T.p.z()};
+  out << YAML::Key << "q" << YAML::Value << YAML::Flow << std::vector<double>{T.q.w(), T.q.x(), T.q.y(), T.q.z()};
+  out << YAML::EndMap;
+}
+
+Pose pose_from_config(const ConfigNode& c) {
+  const auto p = c.get_vector("p", {0, 0, 0}, 3);
+  const auto q = c.get_vector("q", {1, 0, 0, 0}, 4);
+  Quat quat(q[0], q[1], q[2], q[3]);
+  const double n = quat.norm();
+  if (!(std::isfinite(n) && std::abs(n - 1.0) < 1e-3)) throw c.error("q", "quaternion [w,x,y,z] is not unit length");
+  return Pose(quat.normalized(), Vec3(p[0], p[1], p[2]));
+}
+
+StereoRig StereoRig::from_config(const ConfigNode& c) {
+  StereoRig rig;
+  rig.cam1 = PinholeCamera::from_config(c.child("cam0"));
+  rig.cam2 = PinholeCamera::from_config(c.child("cam1"));
+  rig.T_i1_c1 = pose_from_config(c.child("T_i1_c1"));
+  rig.T_i2_c2 = pose_from_config(c.child("T_i2_c2"));
+  rig.T_i1_i2_nominal = pose_from_config(c.child("T_i1_i2_nominal"));
+  return rig;
+}
+
+StereoRig StereoRig::load(const std::string& path) {
+  const ConfigNode c = ConfigNode::load_file(path);
+  StereoRig rig = from_config(c);
+  c.check_all_used();
+  return rig;
+}
+
+void StereoRig::to_yaml(YAML::Emitter& out) const {
+  out << YAML::BeginMap;
+  out << YAML::Key << "cam0" << YAML::Value;
+  cam1.to_yaml(out);
+  out << YAML::Key << "cam1" << YAML::Value;
+  cam2.to_yaml(out);
+  out << YAML::Key << "T_i1_c1" << YAML::Value;
+  pose_to_yaml(out, T_i1_c1);
+  out << YAML::Key << "T_i2_c2" << YAML::Value;
+  pose_to_yaml(out, T_i2_c2);
+  out << YAML::Key << "T_i1_i2_nominal" << YAML::Value;
+  pose_to_yaml(out, T_i1_i2_nominal);
+  out << YAML::EndMap;
+}
+
+void StereoRig::save(const std::string& path) const {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  to_yaml(out);
+  std::ofstream f(path);
+  if (!f) throw ConfigError(path + ": cannot write");
+  f << "# flexstereo sensor.yaml: cam0 = left (rig 1), cam1 = right (rig 2); poses T_a_b {p [m], q [w,x,y,z]}\n";
+  f << out.c_str() << "\n";
+}
+
+}  // namespace flexstereo

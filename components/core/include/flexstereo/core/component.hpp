@@ -1,0 +1,104 @@
+#pragma once
+// ROS 2-style components: a Component is constructed with a Context (participant, parameters, logger,
+// clock, executor) and registered by type name, so any set of them can share a process or be split
+// over processes without changes. Components create their publishers/subscriptions/timers in the
+// constructor; callbacks run on the component's own executor thread.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "flexstereo/common/config.hpp"
+#include "flexstereo/core/executor.hpp"
+#include "flexstereo/core/participant.hpp"
+#include "flexstereo/core/publisher.hpp"
+#include "flexstereo/core/subscription.hpp"
+
+namespace flexstereo::core {
+
+/// Requests process shutdown (SIGINT/SIGTERM do the same); safe from any thread.
+void request_shutdown(int exit_code = 0);
+
+class Context {
+ public:
+  Context(std::string name, std::string ns, std::shared_ptr<Participant> participant, ConfigNode params);
+  ~Context();
+
+  const std::string& name() const { return name_; }
+  const std::string& ns() const { return ns_; }
+  /// Fully qualified node name, e.g. `/flexstereo/filter`.
+  std::string fq_name() const;
+  const ConfigNode& params() const { return params_; }
+  spdlog::logger& log() { return *logger_; }
+  Participant& participant() { return *participant_; }
+  Executor& executor() { return *executor_; }
+  /// Wall clock in ns since the Unix epoch (stamps of live data).
+  static int64_t now_ns();
+
+  /// A topic name as given (absolute) or relative to the namespace; a `remap.<name>` parameter wins.
+  std::string topic(const std::string& name) const;
+
+  template <class MsgT>
+  std::unique_ptr<Publisher<MsgT>> create_publisher(const std::string& name, const std::string& role) {
+    auto p = std::make_unique<Publisher<MsgT>>(*participant_, topic(name), role);
+    log().debug("publishes {} [{}]", p->ros_topic(), p->role());
+    return p;
+  }
+  template <class MsgT>
+  std::unique_ptr<Subscription<MsgT>> create_subscription(const std::string& name, const std::string& role,
+                                                          typename Subscription<MsgT>::Callback cb) {
+    auto s = std::make_unique<Subscription<MsgT>>(*participant_, *executor_, topic(name), role, std::move(cb));
+    log().debug("subscribes {} [{}]", s->ros_topic(), s->role());
+    return s;
+  }
+  uint64_t create_timer(std::chrono::nanoseconds period, std::function<void()> cb) {
+    return executor_->add_timer(period, std::move(cb));
+  }
+  /// Stops the executor (no callback runs after this returns).
+  void stop() { executor_->stop(); }
+
+ private:
+  std::string name_, ns_;
+  std::shared_ptr<Participant> participant_;
+  ConfigNode params_;
+  std::shared_ptr<spdlog::logger> logger_;
+  std::unique_ptr<Executor> executor_;
+  std::map<std::string, std::string> remaps_;
+};
+
+class Component {
+ public:
+  explicit Component(Context& ctx) : ctx_(ctx) {}
+  virtual ~Component() = default;
+  Component(const Component&) = delete;
+  Component& operator=(const Component&) = delete;
+
+ protected:
+  Context& ctx_;
+};
+
+using ComponentFactory = std::function<std::unique_ptr<Component>(Context&)>;
+
+/// Name -> factory table; each stage registers its components explicitly (register_components()).
+class ComponentRegistry {
+ public:
+  static ComponentRegistry& instance();
+  void add(const std::string& type, const std::string& description, ComponentFactory f);
+  std::unique_ptr<Component> create(const std::string& type, Context& ctx) const;
+  bool has(const std::string& type) const { return factories_.count(type) > 0; }
+  /// type -> description, sorted.
+  std::map<std::string, std::string> list() const;
+
+ private:
+  struct Entry {
+    std::string description;
+    ComponentFactory factory;
+  };
+  std::map<std::string, Entry> factories_;
+};
+
+}  // namespace flexstereo::core

@@ -1,0 +1,58 @@
+#pragma once
+// A single-threaded executor per component, like rclcpp's: DDS listener threads only post work here, so
+// a component's callbacks never run concurrently with each other and never block DDS reception.
+// Timers are kept in a deadline queue; the thread sleeps on a condition variable (no busy waiting).
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace flexstereo::core {
+
+class Executor {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit Executor(std::string name);
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+
+  /// Queues a task; safe from any thread.
+  void post(std::function<void()> task);
+  /// Calls `cb` every `period` (fixed-rate, no drift accumulation; overruns skip missed ticks).
+  /// Returns an id for cancel_timer.
+  uint64_t add_timer(std::chrono::nanoseconds period, std::function<void()> cb);
+  void cancel_timer(uint64_t id);
+  /// Stops the thread after the task running now; pending tasks are dropped.
+  void stop();
+  /// Number of exceptions thrown by callbacks (each is logged by the handler, never fatal).
+  uint64_t callback_errors() const { return callback_errors_; }
+  void set_error_handler(std::function<void(const std::string&)> h) { on_error_ = std::move(h); }
+
+ private:
+  struct Timer {
+    std::chrono::nanoseconds period;
+    Clock::time_point next;
+    std::function<void()> cb;
+  };
+  void run();
+  void invoke(const std::function<void()>& f);
+
+  std::string name_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> tasks_;
+  std::map<uint64_t, Timer> timers_;
+  uint64_t next_timer_id_ = 1;
+  bool stopping_ = false;
+  uint64_t callback_errors_ = 0;
+  std::function<void(const std::string&)> on_error_;
+  std::thread thread_;
+};
+
+}  // namespace flexstereo::core

@@ -1,0 +1,57 @@
+#pragma once
+// `flexstereo launch bringup/<name>.yaml`: a launch file lists processes, each a set of components with
+// their parameters, plus the QoS profile file and topic-role overrides. Every problem (unknown key,
+// missing file, unknown component type, bad parameter) fails at start naming file and key.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "flexstereo/common/config.hpp"
+
+namespace flexstereo::core {
+
+struct ComponentSpec {
+  std::string type;
+  std::string name;
+  ConfigNode params;  // the component's parameters (inline or from params_file)
+};
+
+struct ProcessSpec {
+  std::string name;
+  bool respawn = false;        // restart the process when it dies (not when it exits cleanly)
+  double respawn_delay_s = 0.5;
+  std::vector<ComponentSpec> components;
+};
+
+struct LaunchSpec {
+  std::string file;
+  std::string qos_file;
+  std::string participant_profile;
+  std::string ns = "/flexstereo";
+  int domain_id = 0;  // ROS_DOMAIN_ID, when set, overrides
+  std::map<std::string, std::string> topic_roles;
+  std::vector<ProcessSpec> processes;
+  ConfigNode root;
+
+  static LaunchSpec load(const std::string& path);
+  const ProcessSpec& process(const std::string& name) const;
+};
+
+/// Runs the components of one process until shutdown is requested (signal or a component asking).
+/// Returns the process exit code.
+int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>& components,
+                const std::string& process_name);
+
+/// Runs a whole launch file: each process as a child (`<self> launch FILE --process NAME`), or all
+/// components in this process when `single_process`. Forwards SIGINT/SIGTERM, stops the others when a
+/// process ends, respawns those marked `respawn`. Returns the first non-zero exit code, else 0.
+int launch(const LaunchSpec& spec, bool single_process, const std::string& self_exe);
+
+/// Blocks SIGINT/SIGTERM in every thread and turns them into request_shutdown() on a dedicated thread.
+/// Call first thing in main(), before any DDS thread exists.
+void install_signal_handling();
+/// Blocks until request_shutdown() or a signal; returns the requested exit code.
+int wait_for_shutdown();
+bool shutdown_requested();
+
+}  // namespace flexstereo::core

@@ -1,0 +1,68 @@
+#pragma once
+// One DDS DomainParticipant per process, shared by every component in it (as rclcpp shares one per
+// context): components in one process then get Fast DDS intra-process delivery, components in
+// different processes SHM or UDP, with no change to the component code.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "flexstereo/core/qos.hpp"
+
+namespace flexstereo::core {
+
+/// Maps a generated message type to its fastddsgen PubSubType; specialised in messages.hpp.
+template <class MsgT>
+struct TypeSupportOf;
+
+struct ParticipantOptions {
+  int domain_id = 0;               // ROS_DOMAIN_ID when set
+  std::string name = "flexstereo"; // participant name (the process name in a launch)
+  std::string participant_profile; // empty: the QoS file's default participant profile
+};
+
+class Participant {
+ public:
+  Participant(const ParticipantOptions& options, std::shared_ptr<QosLibrary> qos);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// The topic for `dds_name` with type `MsgT`, created once; throws if the name is taken by another type.
+  template <class MsgT>
+  eprosima::fastdds::dds::Topic* topic(const std::string& dds_name) {
+    eprosima::fastdds::dds::TypeSupport ts(new typename TypeSupportOf<MsgT>::type());
+    return topic_for(dds_name, ts);
+  }
+
+  eprosima::fastdds::dds::DataWriterQos writer_qos(const std::string& role) const;
+  eprosima::fastdds::dds::DataReaderQos reader_qos(const std::string& role) const;
+
+  eprosima::fastdds::dds::DomainParticipant* dds() { return participant_; }
+  eprosima::fastdds::dds::Publisher* dds_publisher() { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* dds_subscriber() { return subscriber_; }
+  const QosLibrary& qos() const { return *qos_; }
+  const ParticipantOptions& options() const { return options_; }
+
+ private:
+  eprosima::fastdds::dds::Topic* topic_for(const std::string& dds_name, eprosima::fastdds::dds::TypeSupport& ts);
+
+  ParticipantOptions options_;
+  std::shared_ptr<QosLibrary> qos_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+/// ROS_DOMAIN_ID from the environment (0 when unset); throws on garbage.
+int domain_id_from_env();
+
+}  // namespace flexstereo::core

@@ -1,0 +1,98 @@
+#pragma once
+// Typed subscription over a DataReader. The DDS listener thread only flags "data available" and posts a
+// drain task to the owning component's executor; the user callback runs there, serialised with the
+// component's other callbacks, and takes every pending sample (no sample left behind, no busy wait).
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "flexstereo/core/executor.hpp"
+#include "flexstereo/core/participant.hpp"
+#include "flexstereo/core/topic_names.hpp"
+
+namespace flexstereo::core {
+
+/// Metadata delivered with each sample.
+struct MessageInfo {
+  int64_t source_timestamp_ns = 0;
+  int64_t reception_timestamp_ns = 0;
+  uint64_t lost_before = 0;  // samples the reader reported lost since the previous callback
+};
+
+class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  ~SubscriptionBase() override = default;
+  const std::string& ros_topic() const { return ros_topic_; }
+  const std::string& role() const { return role_; }
+  uint64_t received() const { return received_; }
+  uint64_t lost() const { return lost_; }
+  size_t matched() const;
+
+ protected:
+  void on_data_available(eprosima::fastdds::dds::DataReader*) override;
+  void on_sample_lost(eprosima::fastdds::dds::DataReader*, const eprosima::fastdds::dds::SampleLostStatus& s) override {
+    lost_ = s.total_count;
+  }
+  virtual void drain() = 0;
+
+  std::string ros_topic_, role_;
+  Executor* executor_ = nullptr;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::atomic<bool> drain_pending_{false};
+  std::atomic<uint64_t> received_{0}, lost_{0};
+  uint64_t lost_reported_ = 0;
+  std::shared_ptr<std::atomic<bool>> alive_ = std::make_shared<std::atomic<bool>>(true);
+};
+
+template <class MsgT>
+class Subscription : public SubscriptionBase {
+ public:
+  using Callback = std::function<void(const MsgT&, const MessageInfo&)>;
+
+  Subscription(Participant& participant, Executor& executor, const std::string& ros_topic,
+               const std::string& default_role, Callback cb)
+      : participant_(participant), callback_(std::move(cb)) {
+    ros_topic_ = ros_topic;
+    role_ = participant.qos().role_for(ros_topic, default_role);
+    executor_ = &executor;
+    auto* topic = participant.topic<MsgT>(to_dds_topic(ros_topic));
+    eprosima::fastdds::dds::StatusMask mask = eprosima::fastdds::dds::StatusMask::data_available();
+    mask << eprosima::fastdds::dds::StatusMask::sample_lost();
+    reader_ = participant.dds_subscriber()->create_datareader(topic, participant.reader_qos(role_), this, mask);
+    if (!reader_) throw std::runtime_error("cannot create reader for " + ros_topic + " (role " + role_ + ")");
+  }
+  ~Subscription() override {
+    *alive_ = false;
+    reader_->set_listener(nullptr);
+    participant_.dds_subscriber()->delete_datareader(reader_);
+  }
+  Subscription(const Subscription&) = delete;
+  Subscription& operator=(const Subscription&) = delete;
+
+ private:
+  void drain() override {
+    MsgT msg;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&msg, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      ++received_;
+      MessageInfo mi;
+      mi.source_timestamp_ns = info.source_timestamp.to_ns();
+      mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
+      const uint64_t lost = lost_;
+      mi.lost_before = lost - lost_reported_;
+      lost_reported_ = lost;
+      callback_(msg, mi);
+    }
+  }
+
+  Participant& participant_;
+  Callback callback_;
+};
+
+}  // namespace flexstereo::core

@@ -1,0 +1,66 @@
+#include "flexstereo/core/component.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+
+#include <chrono>
+#include <stdexcept>
+
+namespace flexstereo::core {
+
+Context::Context(std::string name, std::string ns, std::shared_ptr<Participant> participant, ConfigNode params)
+    : name_(std::move(name)), ns_(std::move(ns)), participant_(std::move(participant)), params_(std::move(params)) {
+  if (name_.empty()) throw std::invalid_argument("component name must not be empty");
+  logger_ = spdlog::get(name_);
+  if (!logger_) logger_ = spdlog::stderr_color_mt(name_);
+  executor_ = std::make_unique<Executor>(name_);
+  executor_->set_error_handler([this](const std::string& what) { logger_->error("callback failed: {}", what); });
+  const ConfigNode remap = params_.child("remap");
+  for (const auto& kv : remap.yaml()) {
+    const std::string from = kv.first.as<std::string>();
+    remaps_[from] = remap.require<std::string>(from);
+  }
+}
+
+Context::~Context() { executor_->stop(); }
+
+std::string Context::fq_name() const { return resolve_topic(ns_, name_); }
+
+int64_t Context::now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string Context::topic(const std::string& name) const {
+  const auto it = remaps_.find(name);
+  const std::string n = it == remaps_.end() ? name : it->second;
+  const std::string resolved = resolve_topic(ns_, n);
+  to_dds_topic(resolved);  // validates, throws with the name
+  return resolved;
+}
+
+ComponentRegistry& ComponentRegistry::instance() {
+  static ComponentRegistry r;
+  return r;
+}
+
+void ComponentRegistry::add(const std::string& type, const std::string& description, ComponentFactory f) {
+  factories_[type] = Entry{description, std::move(f)};
+}
+
+std::unique_ptr<Component> ComponentRegistry::create(const std::string& type, Context& ctx) const {
+  const auto it = factories_.find(type);
+  if (it == factories_.end()) {
+    std::string known;
+    for (const auto& kv : factories_) known += (known.empty() ? "" : ", ") + kv.first;
+    throw std::invalid_argument("unknown component type '" + type + "' (known: " + known + ")");
+  }
+  return it->second.factory(ctx);
+}
+
+std::map<std::string, std::string> ComponentRegistry::list() const {
+  std::map<std::string, std::string> out;
+  for (const auto& kv : factories_) out[kv.first] = kv.second.description;
+  return out;
+}
+
+}  // namespace flexstereo::core

@@ -1,0 +1,43 @@
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+
+#include "flexstereo/core/publisher.hpp"
+#include "flexstereo/core/subscription.hpp"
+
+namespace flexstereo::core {
+
+size_t PublisherBase::matched() const {
+  eprosima::fastdds::dds::PublicationMatchedStatus s;
+  writer_->get_publication_matched_status(s);
+  return static_cast<size_t>(s.current_count);
+}
+
+bool PublisherBase::wait_for_matched(size_t n, std::chrono::milliseconds timeout) const {
+  // Matching is rare and slow (discovery); a coarse sleep keeps this simple and off the hot path.
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (matched() < n) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+size_t SubscriptionBase::matched() const {
+  eprosima::fastdds::dds::SubscriptionMatchedStatus s;
+  reader_->get_subscription_matched_status(s);
+  return static_cast<size_t>(s.current_count);
+}
+
+void SubscriptionBase::on_data_available(eprosima::fastdds::dds::DataReader*) {
+  // One pending drain at a time: a burst of samples costs one executor task, not one per sample.
+  if (drain_pending_.exchange(true)) return;
+  std::weak_ptr<std::atomic<bool>> alive = alive_;
+  executor_->post([this, alive] {
+    auto a = alive.lock();
+    if (!a || !*a) return;
+    drain_pending_ = false;
+    drain();
+  });
+}
+
+}  // namespace flexstereo::core

@@ -1,0 +1,91 @@
+#include "flexstereo/core/executor.hpp"
+
+#include <exception>
+
+namespace flexstereo::core {
+
+Executor::Executor(std::string name) : name_(std::move(name)), thread_([this] { run(); }) {}
+
+Executor::~Executor() { stop(); }
+
+void Executor::post(std::function<void()> task) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_) return;
+    tasks_.push_back(std::move(task));
+  }
+  cv_.notify_one();
+}
+
+uint64_t Executor::add_timer(std::chrono::nanoseconds period, std::function<void()> cb) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const uint64_t id = next_timer_id_++;
+  timers_[id] = Timer{period, Clock::now() + period, std::move(cb)};
+  cv_.notify_one();
+  return id;
+}
+
+void Executor::cancel_timer(uint64_t id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  timers_.erase(id);
+}
+
+void Executor::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+    tasks_.clear();
+    timers_.clear();
+  }
+  cv_.notify_all();
+  if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
+}
+
+void Executor::invoke(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    ++callback_errors_;
+    if (on_error_) on_error_(e.what());
+  } catch (...) {
+    ++callback_errors_;
+    if (on_error_) on_error_("unknown exception");
+  }
+}
+
+void Executor::run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stopping_) {
+    if (!tasks_.empty()) {
+      auto task = std::move(tasks_.front());
+      tasks_.pop_front();
+      lock.unlock();
+      invoke(task);
+      lock.lock();
+      continue;
+    }
+    // Earliest due timer, if any.
+    auto due = timers_.end();
+    for (auto it = timers_.begin(); it != timers_.end(); ++it) {
+      if (due == timers_.end() || it->second.next < due->second.next) due = it;
+    }
+    if (due == timers_.end()) {
+      cv_.wait(lock);
+      continue;
+    }
+    if (Clock::now() < due->second.next) {
+      cv_.wait_until(lock, due->second.next);
+      continue;
+    }
+    Timer& t = due->second;
+    const auto now = Clock::now();
+    t.next += t.period;
+    if (t.next < now) t.next = now + t.period;  // overrun: skip the missed ticks
+    auto cb = t.cb;
+    lock.unlock();
+    invoke(cb);
+    lock.lock();
+  }
+}
+
+}  // namespace flexstereo::core

@@ -1,0 +1,184 @@
+#include "flexstereo/core/launch.hpp"
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <filesystem>
+#include <cstring>
+#include <thread>
+
+#include "flexstereo/core/component.hpp"
+
+extern char** environ;
+
+namespace flexstereo::core {
+
+LaunchSpec LaunchSpec::load(const std::string& path) {
+  LaunchSpec spec;
+  spec.file = path;
+  spec.root = ConfigNode::load_file(path);
+  const ConfigNode& r = spec.root;
+  spec.qos_file = r.resolve_path(r.require<std::string>("qos"));
+  spec.participant_profile = r.get<std::string>("participant_profile", "");
+  spec.ns = r.get<std::string>("namespace", spec.ns);
+  spec.domain_id = r.get_int_in_range("domain_id", 0, 0, 232);
+  const ConfigNode roles = r.child("topic_roles");
+  for (const auto& kv : roles.yaml()) {
+    const std::string topic = kv.first.as<std::string>();
+    spec.topic_roles[topic] = roles.require<std::string>(topic);
+  }
+  const auto procs = r.children("processes");
+  if (procs.empty()) throw r.error("processes", "at least one process is required");
+  for (const ConfigNode& p : procs) {
+    ProcessSpec ps;
+    ps.name = p.require<std::string>("name");
+    ps.respawn = p.get<bool>("respawn", false);
+    ps.respawn_delay_s = p.get_in_range("respawn_delay_s", 0.5, 0.0, 60.0);
+    for (const ConfigNode& c : p.children("components")) {
+      ComponentSpec cs;
+      cs.type = c.require<std::string>("type");
+      cs.name = c.get<std::string>("name", cs.type);
+      if (c.has("params_file") && c.has("parameters")) {
+        throw c.error("params_file", "give either params_file or parameters, not both");
+      }
+      if (c.has("params_file")) {
+        cs.params = ConfigNode::load_file(c.resolve_path(c.require<std::string>("params_file")));
+      } else {
+        cs.params = c.child("parameters");
+        c.delegate("parameters");  // checked against what the component reads, after it is built
+      }
+      if (!ComponentRegistry::instance().has(cs.type)) {
+        throw c.error("type", "unknown component type '" + cs.type + "' (see `flexstereo components`)");
+      }
+      ps.components.push_back(cs);
+    }
+    if (ps.components.empty()) throw p.error("components", "a process needs at least one component");
+    for (const auto& other : spec.processes) {
+      if (other.name == ps.name) throw p.error("name", "duplicate process name '" + ps.name + "'");
+    }
+    spec.processes.push_back(ps);
+  }
+  r.check_all_used();
+  return spec;
+}
+
+const ProcessSpec& LaunchSpec::process(const std::string& name) const {
+  for (const auto& p : processes) {
+    if (p.name == name) return p;
+  }
+  throw ConfigError(file + ": no process named '" + name + "'");
+}
+
+int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>& components,
+                const std::string& process_name) {
+  auto qos = std::make_shared<QosLibrary>();
+  qos->load(spec.qos_file);
+  qos->set_topic_roles(spec.topic_roles);
+  ParticipantOptions po;
+  po.name = process_name;
+  po.participant_profile = spec.participant_profile;
+  po.domain_id = std::getenv("ROS_DOMAIN_ID") ? domain_id_from_env() : spec.domain_id;
+  auto participant = std::make_shared<Participant>(po, qos);
+
+  // Construction order = file order; teardown is the reverse, executors first, so no callback runs
+  // into a half-destroyed component.
+  std::vector<std::unique_ptr<Context>> contexts;
+  std::vector<std::unique_ptr<Component>> instances;
+  for (const ComponentSpec* cs : components) {
+    contexts.push_back(std::make_unique<Context>(cs->name, spec.ns, participant, cs->params));
+    instances.push_back(ComponentRegistry::instance().create(cs->type, *contexts.back()));
+    cs->params.check_all_used();
+    contexts.back()->log().info("started ({})", cs->type);
+  }
+  const int code = wait_for_shutdown();
+  spdlog::info("[{}] shutting down", process_name);
+  for (auto& c : contexts) c->stop();
+  while (!instances.empty()) instances.pop_back();
+  contexts.clear();
+  participant.reset();
+  return code;
+}
+
+namespace {
+
+pid_t spawn_process(const std::string& self, const LaunchSpec& spec, const ProcessSpec& p) {
+  std::vector<std::string> args = {self, "launch", spec.file, "--process", p.name};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none;
+  sigemptyset(&none);
+  posix_spawnattr_setsigmask(&attr, &none);  // the child installs its own handling
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, self.c_str(), nullptr, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
+  if (rc != 0) throw std::runtime_error("cannot start process '" + p.name + "': " + std::strerror(rc));
+  spdlog::info("launch: process '{}' started (pid {})", p.name, pid);
+  return pid;
+}
+
+}  // namespace
+
+int launch(const LaunchSpec& spec, bool single_process, const std::string& self_exe) {
+  if (single_process) {
+    std::vector<const ComponentSpec*> all;
+    for (const auto& p : spec.processes)
+      for (const auto& c : p.components) all.push_back(&c);
+    return run_process(spec, all, std::filesystem::path(spec.file).stem().string());
+  }
+  std::map<pid_t, const ProcessSpec*> running;
+  for (const auto& p : spec.processes) running[spawn_process(self_exe, spec, p)] = &p;
+  int first_error = 0;
+  bool stopping = false;
+  auto stop_all = [&] {
+    if (stopping) return;
+    stopping = true;
+    for (const auto& kv : running) kill(kv.first, SIGTERM);
+  };
+  auto deadline = std::chrono::steady_clock::time_point::max();
+  while (!running.empty()) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0 && running.count(pid)) {
+      const ProcessSpec* p = running[pid];
+      running.erase(pid);
+      const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      spdlog::log(clean ? spdlog::level::info : spdlog::level::warn, "launch: process '{}' ended ({}{})",
+                  p->name, WIFEXITED(status) ? "exit " : "signal ",
+                  WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
+      if (!stopping && p->respawn && !clean) {
+        std::this_thread::sleep_for(std::chrono::duration<double>(p->respawn_delay_s));
+        running[spawn_process(self_exe, spec, *p)] = p;
+        continue;
+      }
+      if (!clean && !stopping && first_error == 0) first_error = code;
+      stop_all();
+      deadline = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::seconds(10));
+      continue;
+    }
+    if (shutdown_requested() && !stopping) {
+      stop_all();
+      deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      for (const auto& kv : running) {
+        spdlog::warn("launch: process '{}' ignored SIGTERM, killing", kv.second->name);
+        kill(kv.first, SIGKILL);
+      }
+      deadline = std::chrono::steady_clock::time_point::max();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return first_error;
+}
+
+}  // namespace flexstereo::core

@@ -1,0 +1,93 @@
+#include "flexstereo/core/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include <cstdlib>
+#include <stdexcept>
+
+namespace flexstereo::core {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+int domain_id_from_env() {
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 232) {
+    throw std::invalid_argument(std::string("ROS_DOMAIN_ID='") + env + "' is not a domain id in [0, 232]");
+  }
+  return static_cast<int>(v);
+}
+
+Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosLibrary> qos)
+    : options_(options), qos_(std::move(qos)) {
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos pqos;
+  const std::string profile = options_.participant_profile.empty() ? qos_->participant_profile() : options_.participant_profile;
+  if (!profile.empty()) {
+    if (!qos_->has_participant_profile(profile)) {
+      throw QosError(qos_->file() + ": no <participant profile_name=\"" + profile + "\">");
+    }
+    if (factory->get_participant_qos_from_profile(profile, pqos) != ReturnCode_t::RETCODE_OK) {
+      throw QosError(qos_->file() + ": cannot read participant profile '" + profile + "'");
+    }
+  }
+  pqos.name(options_.name);
+  // ROS 2 tools look for the security enclave in USER_DATA (design notes §4).
+  const std::string enclave = "enclave=/;";
+  pqos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(enclave.begin(), enclave.end()));
+  participant_ = factory->create_participant(options_.domain_id, pqos);
+  if (!participant_) {
+    throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(options_.domain_id) +
+                             " (profile '" + profile + "' of " + qos_->file() + "; see the Fast DDS log)");
+  }
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+dds::Topic* Participant::topic_for(const std::string& dds_name, dds::TypeSupport& ts) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = topics_.find(dds_name);
+  if (it != topics_.end()) {
+    if (it->second->get_type_name() != ts.get_type_name()) {
+      throw std::invalid_argument("topic '" + dds_name + "' already has type " + it->second->get_type_name() +
+                                  ", not " + ts.get_type_name());
+    }
+    return it->second;
+  }
+  ts.register_type(participant_);  // idempotent for the same type
+  dds::Topic* t = participant_->create_topic(dds_name, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  if (!t) throw std::runtime_error("cannot create topic '" + dds_name + "'");
+  topics_[dds_name] = t;
+  return t;
+}
+
+dds::DataWriterQos Participant::writer_qos(const std::string& role) const {
+  qos_->check_role(role, true);
+  dds::DataWriterQos q;
+  if (publisher_->get_datawriter_qos_from_profile(role, q) != ReturnCode_t::RETCODE_OK) {
+    throw QosError(qos_->file() + ": cannot read data_writer profile '" + role + "'");
+  }
+  return q;
+}
+
+dds::DataReaderQos Participant::reader_qos(const std::string& role) const {
+  qos_->check_role(role, false);
+  dds::DataReaderQos q;
+  if (subscriber_->get_datareader_qos_from_profile(role, q) != ReturnCode_t::RETCODE_OK) {
+    throw QosError(qos_->file() + ": cannot read data_reader profile '" + role + "'");
+  }
+  return q;
+}
+
+}  // namespace flexstereo::core

@@ -1,0 +1,157 @@
+#pragma once
+// Depth of the left camera from a stereo pair whose relative pose T_c1_c2 varies (the flexing wing).
+// Knows OpenCV, nothing of DDS (like image_pipeline's StereoProcessor). Pipeline per frame:
+//   rectify with cv::stereoRectify(R, t of x2 = R x1 + t, i.e. T_c2_c1 = T_c1_c2^-1), maps cached and
+//   rebuilt only when the pose moved by more than `rebuild_threshold_px` of induced epipolar shift;
+//   StereoBM (paper) or SGBM on the rectified pair; z_rect = f·b/d; mapped back to the ORIGINAL left
+//   camera pixel grid through a precomputed inverse map (docs/depth.md), NaN where invalid.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include "flexstereo/common/camera.hpp"
+#include "flexstereo/common/config.hpp"
+
+namespace flexstereo::depth {
+
+enum class MatcherType { kBM, kSGBM };
+
+/// Block-matching parameters, named and defaulted like stereo_image_proc's disparity node.
+struct MatcherOptions {
+  MatcherType type = MatcherType::kBM;  // paper: StereoBM
+  int prefilter_type = cv::StereoBM::PREFILTER_XSOBEL;  // BM only (0 normalized response, 1 x-Sobel)
+  int prefilter_size = 9;      // BM only, odd 5..255
+  int prefilter_cap = 31;      // 1..63
+  int block_size = 15;         // correlation window, odd (BM 5..255, SGBM 1..)
+  int min_disparity = 0;       // px
+  int num_disparities = 128;   // px, multiple of 16 (paper overlap disparities 12..140)
+  int texture_threshold = 10;  // BM only
+  int uniqueness_ratio = 15;   // percent
+  int speckle_size = 100;      // px, 0 disables speckle filtering
+  int speckle_range = 4;       // px
+  int disp12_max_diff = 1;     // px, <0 disables the left-right check
+  int sgbm_p1 = 200;           // SGBM smoothness penalties (stereo_image_proc defaults)
+  int sgbm_p2 = 400;
+  std::string sgbm_mode = "sgbm";  // sgbm | hh | 3way
+};
+
+/// Central region of interest for the obstacle summary, as fractions of the left image.
+struct ObstacleOptions {
+  double roi_width_fraction = 0.5;
+  double roi_height_fraction = 0.5;
+  double nearest_percentile = 0.02;   // robust "nearest": this quantile of valid ROI depths
+  double min_valid_fraction = 0.05;   // summary valid only if this fraction of the ROI has depth
+  int sample_stride = 2;              // every Nth pixel in x and y (cost, not accuracy)
+};
+
+struct DepthOptions {
+  MatcherOptions matcher;
+  ObstacleOptions obstacle;
+  /// stereoRectify free scaling: 0 = rectified images show only valid pixels (zoomed, no black border;
+  /// the overlap is all stereo can use), 1 = all source pixels kept, -1 = OpenCV default.
+  double rectify_alpha = 0.0;
+  /// Rebuild rectification maps when f·(|Δrotation| + |Δbaseline direction|) exceeds this [px].
+  double rebuild_threshold_px = 0.1;
+  bool output_disparity = true;    // float disparity for stereo_msgs/DisparityImage
+  bool output_point_cloud = false; // xyz float32 in c1, organised like the left image
+  bool output_obstacle = true;
+  bool output_preview = false;     // colour-mapped inverse depth (CV_8UC3, BGR)
+  double preview_min_depth_m = 5.0;     // colour scale of the preview (inverse depth, clamped)
+  double preview_max_depth_m = 500.0;
+
+  static DepthOptions from_config(const ConfigNode& c);  // keys as in bringup/params/depth.yaml
+  /// Throws std::invalid_argument naming the field when a value would make OpenCV assert.
+  void validate() const;
+  std::string summary() const;  // one line per parameter, printed at start
+};
+
+enum class DepthStatus { kOk, kBadInput, kBadPose, kBadGeometry };
+const char* to_string(DepthStatus s);
+
+/// Nearest obstacle in the central ROI; angles in the left optical frame (x right, y down, z forward):
+/// azimuth = atan2(x, z) (positive right), elevation = atan2(-y, hypot(x, z)) (positive up).
+struct ObstacleSummary {
+  bool valid = false;
+  double nearest_depth_m = NAN;   // `nearest_percentile` quantile of ROI z depths
+  double azimuth_rad = NAN, elevation_rad = NAN;
+  double median_depth_m = NAN;    // ROI
+  double valid_fraction_image = 0.0, valid_fraction_roi = 0.0;
+  cv::Rect roi;
+};
+
+/// What stereo_msgs/DisparityImage needs besides the image.
+struct DisparityInfo {
+  float f = 0.f;             // rectified focal length [px]
+  float t = 0.f;             // rectified baseline [m]
+  float min_disparity = 0.f, max_disparity = 0.f;
+  float delta_d = 1.f / 16.f;
+  cv::Rect valid_window;     // in the rectified image
+};
+
+/// Output of one frame. Buffers are reused by the next process() call unless you hold a reference to
+/// them (then fresh ones are allocated), so keeping a cv::Mat from here is always safe.
+struct DepthFrame {
+  DepthStatus status = DepthStatus::kBadInput;
+  std::string message;            // why a frame was skipped
+  cv::Mat depth_m;                // CV_32FC1, original left image grid, z in c1 [m], NaN = invalid
+  cv::Mat disparity_px;           // CV_32FC1, rectified left grid; < min_disparity = invalid (ROS)
+  DisparityInfo disparity_info;
+  cv::Mat points_c1;              // CV_32FC3 (x, y, z) in c1 [m], NaN = invalid (if requested)
+  cv::Mat preview_bgr;            // CV_8UC3 (if requested)
+  ObstacleSummary obstacle;       // (if requested)
+  bool maps_rebuilt = false;
+  bool ok() const { return status == DepthStatus::kOk; }
+};
+
+class StereoDepth {
+ public:
+  StereoDepth(const StereoRig& rig, const DepthOptions& options);
+
+  /// left/right CV_8UC1 of the rig's camera sizes; T_c1_c2 the (estimated) pose for this pair.
+  /// Never throws for bad frames: status/message say why, and the cached state is kept.
+  void process(const cv::Mat& left, const cv::Mat& right, const Pose& T_c1_c2, DepthFrame& out);
+  DepthFrame process(const cv::Mat& left, const cv::Mat& right, const Pose& T_c1_c2);
+
+  /// Epipolar shift [px] that switching the maps from `a` to `b` would correct (rebuild criterion).
+  double induced_shift_px(const Pose& a, const Pose& b) const;
+
+  const DepthOptions& options() const { return opt_; }
+  const cv::Mat& rectified_left() const { return rect_left_; }
+  const cv::Mat& rectified_right() const { return rect_right_; }
+  const cv::Matx33d& R1() const { return R1_; }  // rotation c1 -> rectified left frame
+  const cv::Matx34d& P1() const { return P1_; }
+  int map_rebuilds() const { return rebuilds_; }
+
+ private:
+  bool rebuild_maps(const Pose& T_c1_c2, std::string& why);
+  void disparity_to_depth(double baseline_m, DepthFrame& out) const;
+  void summarise_obstacle(DepthFrame& out) const;
+
+  StereoRig rig_;
+  DepthOptions opt_;
+  cv::Ptr<cv::StereoMatcher> matcher_;
+  bool have_maps_ = false;
+  Pose T_maps_;                         // pose the maps were built for
+  cv::Mat map1x_, map1y_, map2x_, map2y_;  // CV_16SC2 + CV_16UC1 fixed-point maps
+  cv::Matx33d R1_ = cv::Matx33d::eye();
+  cv::Matx34d P1_;
+  double f_rect_ = 0.0;
+  cv::Rect roi_valid_;
+  // Inverse map: for each original left pixel, the rectified pixel index (-1 = outside) and the factor
+  // k = f_rect / s with s the z of R1·K1⁻¹[u v 1]ᵀ, so z_c1 = b·k / d (docs/depth.md).
+  std::vector<int32_t> inv_index_;
+  std::vector<float> inv_k_;
+  cv::Mat rect_left_, rect_right_, disp16_;
+  int rebuilds_ = 0;
+};
+
+/// The OpenCV matcher for these options (also what "bare OpenCV" comparisons use).
+cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m);
+
+/// Colour-mapped inverse depth (JET, near = red), NaN black; used for the preview and the reports.
+cv::Mat colorize_depth(const cv::Mat& depth_m, double min_depth_m, double max_depth_m);
+
+}  // namespace flexstereo::depth

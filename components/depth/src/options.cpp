@@ -1,0 +1,129 @@
+// DepthOptions: YAML loading (bringup/params/depth.yaml), validation and the start-up summary.
+#include <sstream>
+#include <stdexcept>
+
+#include "flexstereo/depth/stereo_depth.hpp"
+
+namespace flexstereo::depth {
+
+DepthOptions DepthOptions::from_config(const ConfigNode& c) {
+  DepthOptions o;
+  MatcherOptions& m = o.matcher;
+  const std::string algo = c.get<std::string>("stereo_algorithm", "bm");
+  if (algo == "bm") {
+    m.type = MatcherType::kBM;
+  } else if (algo == "sgbm") {
+    m.type = MatcherType::kSGBM;
+  } else {
+    throw c.error("stereo_algorithm", "must be 'bm' or 'sgbm' (got '" + algo + "')");
+  }
+  const std::string pf = c.get<std::string>("prefilter_type", "xsobel");
+  if (pf == "xsobel") {
+    m.prefilter_type = cv::StereoBM::PREFILTER_XSOBEL;
+  } else if (pf == "normalized_response") {
+    m.prefilter_type = cv::StereoBM::PREFILTER_NORMALIZED_RESPONSE;
+  } else {
+    throw c.error("prefilter_type", "must be 'xsobel' or 'normalized_response' (got '" + pf + "')");
+  }
+  m.prefilter_size = c.get_int_in_range("prefilter_size", m.prefilter_size, 5, 255);
+  m.prefilter_cap = c.get_int_in_range("prefilter_cap", m.prefilter_cap, 1, 63);
+  m.block_size = c.get_int_in_range("correlation_window_size", m.block_size, 1, 255);
+  m.min_disparity = c.get_int_in_range("min_disparity", m.min_disparity, -4096, 4096);
+  m.num_disparities = c.get_int_in_range("disparity_range", m.num_disparities, 16, 4096);
+  m.texture_threshold = c.get_int_in_range("texture_threshold", m.texture_threshold, 0, 1 << 20);
+  m.uniqueness_ratio = c.get_int_in_range("uniqueness_ratio", m.uniqueness_ratio, 0, 100);
+  m.speckle_size = c.get_int_in_range("speckle_size", m.speckle_size, 0, 1 << 20);
+  m.speckle_range = c.get_int_in_range("speckle_range", m.speckle_range, 0, 1 << 16);
+  m.disp12_max_diff = c.get_int_in_range("disp12_max_diff", m.disp12_max_diff, -1, 4096);
+  m.sgbm_p1 = c.get_int_in_range("P1", m.sgbm_p1, 0, 1 << 24);
+  m.sgbm_p2 = c.get_int_in_range("P2", m.sgbm_p2, 0, 1 << 24);
+  m.sgbm_mode = c.get<std::string>("sgbm_mode", m.sgbm_mode);
+
+  o.rectify_alpha = c.get_in_range("rectify_alpha", o.rectify_alpha, -1.0, 1.0);
+  o.rebuild_threshold_px = c.get_in_range("rebuild_threshold_px", o.rebuild_threshold_px, 0.0, 1e3);
+
+  const ConfigNode out = c.child("outputs");
+  o.output_disparity = out.get<bool>("disparity", o.output_disparity);
+  o.output_point_cloud = out.get<bool>("point_cloud", o.output_point_cloud);
+  o.output_obstacle = out.get<bool>("obstacle", o.output_obstacle);
+  o.output_preview = out.get<bool>("preview", o.output_preview);
+
+  const ConfigNode pv = c.child("preview");
+  o.preview_min_depth_m = pv.get_in_range("min_depth_m", o.preview_min_depth_m, 1e-3, 1e6);
+  o.preview_max_depth_m = pv.get_in_range("max_depth_m", o.preview_max_depth_m, 1e-3, 1e6);
+
+  const ConfigNode ob = c.child("obstacle");
+  ObstacleOptions& b = o.obstacle;
+  b.roi_width_fraction = ob.get_in_range("roi_width_fraction", b.roi_width_fraction, 0.01, 1.0);
+  b.roi_height_fraction = ob.get_in_range("roi_height_fraction", b.roi_height_fraction, 0.01, 1.0);
+  b.nearest_percentile = ob.get_in_range("nearest_percentile", b.nearest_percentile, 0.0, 1.0);
+  b.min_valid_fraction = ob.get_in_range("min_valid_fraction", b.min_valid_fraction, 0.0, 1.0);
+  b.sample_stride = ob.get_int_in_range("sample_stride", b.sample_stride, 1, 64);
+  try {
+    o.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(c.source() + ": " + e.what());
+  }
+  return o;
+}
+
+void DepthOptions::validate() const {
+  auto bad = [](const std::string& what) { throw std::invalid_argument("depth options: " + what); };
+  const MatcherOptions& m = matcher;
+  if (m.num_disparities <= 0 || m.num_disparities % 16 != 0) bad("disparity_range must be a positive multiple of 16");
+  if (m.block_size % 2 == 0) bad("correlation_window_size must be odd");
+  if (m.type == MatcherType::kBM && (m.block_size < 5 || m.block_size > 255)) {
+    bad("correlation_window_size must be in [5, 255] for bm");
+  }
+  if (m.prefilter_size % 2 == 0 || m.prefilter_size < 5 || m.prefilter_size > 255) {
+    bad("prefilter_size must be odd in [5, 255]");
+  }
+  if (m.prefilter_cap < 1 || m.prefilter_cap > 63) bad("prefilter_cap must be in [1, 63]");
+  if (m.type == MatcherType::kSGBM && m.sgbm_p2 <= m.sgbm_p1) bad("P2 must be greater than P1");
+  if (m.sgbm_mode != "sgbm" && m.sgbm_mode != "hh" && m.sgbm_mode != "3way") bad("sgbm_mode must be sgbm|hh|3way");
+  if (!(rectify_alpha >= -1.0 && rectify_alpha <= 1.0)) bad("rectify_alpha must be in [-1, 1]");
+  if (!(rebuild_threshold_px >= 0.0)) bad("rebuild_threshold_px must be >= 0");
+  if (!(preview_min_depth_m > 0.0 && preview_max_depth_m > preview_min_depth_m)) {
+    bad("preview depth range must satisfy 0 < min_depth_m < max_depth_m");
+  }
+  const ObstacleOptions& b = obstacle;
+  if (!(b.roi_width_fraction > 0 && b.roi_width_fraction <= 1 && b.roi_height_fraction > 0 &&
+        b.roi_height_fraction <= 1)) {
+    bad("obstacle ROI fractions must be in (0, 1]");
+  }
+  if (!(b.nearest_percentile >= 0 && b.nearest_percentile <= 1)) bad("nearest_percentile must be in [0, 1]");
+  if (b.sample_stride < 1) bad("obstacle sample_stride must be >= 1");
+}
+
+std::string DepthOptions::summary() const {
+  const MatcherOptions& m = matcher;
+  std::ostringstream s;
+  s << "depth: stereo_algorithm=" << (m.type == MatcherType::kBM ? "bm" : "sgbm")
+    << " prefilter_type=" << (m.prefilter_type == cv::StereoBM::PREFILTER_XSOBEL ? "xsobel" : "normalized_response")
+    << " prefilter_size=" << m.prefilter_size << " prefilter_cap=" << m.prefilter_cap
+    << " correlation_window_size=" << m.block_size << " min_disparity=" << m.min_disparity
+    << " disparity_range=" << m.num_disparities << " texture_threshold=" << m.texture_threshold
+    << " uniqueness_ratio=" << m.uniqueness_ratio << " speckle_size=" << m.speckle_size
+    << " speckle_range=" << m.speckle_range << " disp12_max_diff=" << m.disp12_max_diff;
+  if (m.type == MatcherType::kSGBM) s << " P1=" << m.sgbm_p1 << " P2=" << m.sgbm_p2 << " sgbm_mode=" << m.sgbm_mode;
+  s << "\ndepth: rectify_alpha=" << rectify_alpha << " rebuild_threshold_px=" << rebuild_threshold_px
+    << " outputs{disparity=" << output_disparity << " point_cloud=" << output_point_cloud
+    << " obstacle=" << output_obstacle << " preview=" << output_preview << "} preview=[" << preview_min_depth_m
+    << ", " << preview_max_depth_m << "] m"
+    << "\ndepth: obstacle roi=" << obstacle.roi_width_fraction << "x" << obstacle.roi_height_fraction
+    << " nearest_percentile=" << obstacle.nearest_percentile << " min_valid_fraction=" << obstacle.min_valid_fraction
+    << " sample_stride=" << obstacle.sample_stride;
+  return s.str();
+}
+
+const char* to_string(DepthStatus s) {
+  switch (s) {
+    case DepthStatus::kOk: return "ok";
+    case DepthStatus::kBadInput: return "bad_input";
+    case DepthStatus::kBadPose: return "bad_pose";
+    case DepthStatus::kBadGeometry: return "bad_geometry";
+  }
+  return "unknown";
+}
+
+}  // namespace flexstereo::depth

@@ -1,0 +1,288 @@
+// StereoDepth: cached rectification, OpenCV matching, disparity -> depth in the original left camera.
+#include "flexstereo/depth/stereo_depth.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+namespace flexstereo::depth {
+namespace {
+
+cv::Matx33d to_cv(const Mat3& R) {
+  cv::Matx33d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = R(r, c);
+  return m;
+}
+
+/// Reuses `m` only if nobody else holds it (so results the caller kept are never overwritten).
+void ensure_exclusive(cv::Mat& m, int rows, int cols, int type) {
+  if (m.empty() || m.u == nullptr || m.u->refcount > 1 || m.rows != rows || m.cols != cols || m.type() != type) {
+    m = cv::Mat(rows, cols, type);
+  }
+}
+
+bool pose_finite(const Pose& T) {
+  return T.p.allFinite() && T.q.coeffs().allFinite() && std::abs(T.q.norm() - 1.0) < 1e-6;
+}
+
+}  // namespace
+
+cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m) {
+  if (m.type == MatcherType::kBM) {
+    auto bm = cv::StereoBM::create(m.num_disparities, m.block_size);
+    bm->setPreFilterType(m.prefilter_type);
+    bm->setPreFilterSize(m.prefilter_size);
+    bm->setPreFilterCap(m.prefilter_cap);
+    bm->setMinDisparity(m.min_disparity);
+    bm->setTextureThreshold(m.texture_threshold);
+    bm->setUniquenessRatio(m.uniqueness_ratio);
+    bm->setSpeckleWindowSize(m.speckle_size);
+    bm->setSpeckleRange(m.speckle_range);
+    bm->setDisp12MaxDiff(m.disp12_max_diff);
+    return bm;
+  }
+  const int mode = m.sgbm_mode == "hh" ? cv::StereoSGBM::MODE_HH
+                   : m.sgbm_mode == "3way" ? cv::StereoSGBM::MODE_SGBM_3WAY
+                                           : cv::StereoSGBM::MODE_SGBM;
+  return cv::StereoSGBM::create(m.min_disparity, m.num_disparities, m.block_size, m.sgbm_p1, m.sgbm_p2,
+                                m.disp12_max_diff, m.prefilter_cap, m.uniqueness_ratio, m.speckle_size,
+                                m.speckle_range, mode);
+}
+
+StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : rig_(rig), opt_(options) {
+  opt_.validate();
+  rig_.cam1.validate("StereoDepth: rig.cam1");
+  rig_.cam2.validate("StereoDepth: rig.cam2");
+  if (rig_.cam1.width != rig_.cam2.width || rig_.cam1.height != rig_.cam2.height) {
+    throw std::invalid_argument("StereoDepth: cam1 and cam2 must have the same image size");
+  }
+  matcher_ = create_matcher(opt_.matcher);
+}
+
+double StereoDepth::induced_shift_px(const Pose& a, const Pose& b) const {
+  // Rectification depends on the rotation and the baseline *direction* only; |t| just scales depth.
+  const double f = f_rect_ > 0 ? f_rect_ : std::max(rig_.cam1.fx, rig_.cam2.fx);
+  const double d_rot = log_so3(a.q.conjugate() * b.q).norm();
+  const double d_dir = std::atan2(a.p.cross(b.p).norm(), a.p.dot(b.p));
+  return f * (d_rot + d_dir);
+}
+
+bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
+  const cv::Size size(rig_.cam1.width, rig_.cam1.height);
+  // OpenCV wants x2 = R x1 + T: that is T_c2_c1 = T_c1_c2^-1.
+  const Pose T_c2_c1 = T_c1_c2.inverse();
+  const cv::Matx33d R = to_cv(T_c2_c1.q.toRotationMatrix());
+  const cv::Vec3d t(T_c2_c1.p.x(), T_c2_c1.p.y(), T_c2_c1.p.z());
+  const cv::Matx33d K1 = to_cv(rig_.cam1.K()), K2 = to_cv(rig_.cam2.K());
+  cv::Matx33d R1, R2;
+  cv::Matx34d P1, P2;
+  cv::Matx44d Q;
+  cv::Rect roi1, roi2;
+  cv::stereoRectify(K1, cv::noArray(), K2, cv::noArray(), size, R, t, R1, R2, P1, P2, Q,
+                    cv::CALIB_ZERO_DISPARITY, opt_.rectify_alpha, size, &roi1, &roi2);
+  if (std::abs(P2(1, 3)) > std::abs(P2(0, 3))) {
+    why = "T_c1_c2 makes a vertical stereo pair (camera 2 above/below camera 1): unsupported";
+    return false;
+  }
+  if (P2(0, 3) >= 0.0) {
+    why = "camera 2 is not to the right of camera 1 in T_c1_c2 (disparities would be negative)";
+    return false;
+  }
+  const double f = P1(0, 0);
+  if (!(std::isfinite(f) && f > 0.0)) {
+    why = "stereoRectify produced a degenerate projection";
+    return false;
+  }
+  cv::initUndistortRectifyMap(K1, cv::noArray(), R1, P1, size, CV_16SC2, map1x_, map1y_);
+  cv::initUndistortRectifyMap(K2, cv::noArray(), R2, P2, size, CV_16SC2, map2x_, map2y_);
+
+  // Inverse map original-left pixel -> rectified pixel (nearest, no interpolation across depth edges)
+  // with z_c1 = z_rect / s, s = (R1·K1⁻¹[u v 1]ᵀ).z.
+  const int W = size.width, H = size.height;
+  inv_index_.assign(size_t(W) * H, -1);
+  inv_k_.assign(size_t(W) * H, 0.f);
+  const PinholeCamera& c = rig_.cam1;
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < W; ++u) {
+      const cv::Vec3d ray((u - c.cx) / c.fx, (v - c.cy) / c.fy, 1.0);
+      const cv::Vec3d r = R1 * ray;
+      if (r[2] <= 1e-9) continue;
+      const int ur = int(std::lround(P1(0, 0) * r[0] / r[2] + P1(0, 2)));
+      const int vr = int(std::lround(P1(1, 1) * r[1] / r[2] + P1(1, 2)));
+      if (ur < 0 || ur >= W || vr < 0 || vr >= H) continue;
+      const size_t i = size_t(v) * W + u;
+      inv_index_[i] = vr * W + ur;
+      inv_k_[i] = float(f / r[2]);
+    }
+  }
+  R1_ = R1;
+  P1_ = P1;
+  f_rect_ = f;
+  const MatcherOptions& m = opt_.matcher;
+  roi_valid_ = cv::getValidDisparityROI(roi1, roi2, m.min_disparity, m.num_disparities, m.block_size);
+  T_maps_ = T_c1_c2;
+  have_maps_ = true;
+  ++rebuilds_;
+  return true;
+}
+
+DepthFrame StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose& T_c1_c2) {
+  DepthFrame out;
+  process(left, right, T_c1_c2, out);
+  return out;
+}
+
+void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose& T_c1_c2, DepthFrame& out) {
+  out.maps_rebuilt = false;
+  auto skip = [&](DepthStatus s, const std::string& msg) {
+    out.status = s;
+    out.message = msg;
+  };
+  const auto check_image = [](const cv::Mat& im, const PinholeCamera& cam, const char* name) -> std::string {
+    if (im.empty()) return std::string(name) + " image is empty";
+    if (im.type() != CV_8UC1) return std::string(name) + " image must be CV_8UC1 (mono8), got type " + std::to_string(im.type());
+    if (im.cols != cam.width || im.rows != cam.height) {
+      return std::string(name) + " image is " + std::to_string(im.cols) + "x" + std::to_string(im.rows) +
+             ", camera expects " + std::to_string(cam.width) + "x" + std::to_string(cam.height);
+    }
+    return {};
+  };
+  std::string why = check_image(left, rig_.cam1, "left");
+  if (why.empty()) why = check_image(right, rig_.cam2, "right");
+  if (!why.empty()) return skip(DepthStatus::kBadInput, why);
+  const double b = T_c1_c2.p.norm();
+  if (!pose_finite(T_c1_c2) || !(b > 0.0)) return skip(DepthStatus::kBadPose, "T_c1_c2 is not a finite pose with a non-zero baseline");
+
+  if (!have_maps_ || induced_shift_px(T_maps_, T_c1_c2) > opt_.rebuild_threshold_px) {
+    // rebuild_maps() checks everything before touching members: on failure the old maps stay.
+    if (!rebuild_maps(T_c1_c2, why)) return skip(DepthStatus::kBadGeometry, why);
+    out.maps_rebuilt = true;
+  }
+
+  cv::remap(left, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
+  cv::remap(right, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
+  matcher_->compute(rect_left_, rect_right_, disp16_);
+
+  disparity_to_depth(b, out);
+  if (opt_.output_disparity) {
+    ensure_exclusive(out.disparity_px, disp16_.rows, disp16_.cols, CV_32FC1);
+    disp16_.convertTo(out.disparity_px, CV_32F, 1.0 / 16.0);
+  } else {
+    out.disparity_px.release();
+  }
+  const MatcherOptions& m = opt_.matcher;
+  out.disparity_info = {float(f_rect_), float(b), float(m.min_disparity),
+                        float(m.min_disparity + m.num_disparities - 1), 1.f / 16.f, roi_valid_};
+  if (opt_.output_point_cloud) {
+    const PinholeCamera& c = rig_.cam1;
+    ensure_exclusive(out.points_c1, out.depth_m.rows, out.depth_m.cols, CV_32FC3);
+    for (int v = 0; v < out.depth_m.rows; ++v) {
+      const float* z = out.depth_m.ptr<float>(v);
+      cv::Vec3f* p = out.points_c1.ptr<cv::Vec3f>(v);
+      for (int u = 0; u < out.depth_m.cols; ++u) {
+        p[u] = {float((u - c.cx) / c.fx) * z[u], float((v - c.cy) / c.fy) * z[u], z[u]};  // NaN propagates
+      }
+    }
+  } else {
+    out.points_c1.release();
+  }
+  if (opt_.output_obstacle) summarise_obstacle(out);
+  if (opt_.output_preview) {
+    out.preview_bgr = colorize_depth(out.depth_m, opt_.preview_min_depth_m, opt_.preview_max_depth_m);
+  } else {
+    out.preview_bgr.release();
+  }
+  out.status = DepthStatus::kOk;
+  out.message.clear();
+}
+
+void StereoDepth::disparity_to_depth(double baseline_m, DepthFrame& out) const {
+  const int W = rig_.cam1.width, H = rig_.cam1.height;
+  ensure_exclusive(out.depth_m, H, W, CV_32FC1);
+  const int16_t* d16 = disp16_.ptr<int16_t>();
+  const int16_t d_min = int16_t(std::max(1, opt_.matcher.min_disparity * 16));  // d <= 0: no finite depth
+  const float scale = float(baseline_m * 16.0);  // disparities are fixed-point ×16
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat& depth = out.depth_m;
+  cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      float* z = depth.ptr<float>(v);
+      const int32_t* idx = inv_index_.data() + size_t(v) * W;
+      const float* k = inv_k_.data() + size_t(v) * W;
+      for (int u = 0; u < W; ++u) {
+        const int16_t d = idx[u] >= 0 ? d16[idx[u]] : int16_t(-1);
+        z[u] = d >= d_min ? scale * k[u] / float(d) : nan;
+      }
+    }
+  }, 8);
+}
+
+void StereoDepth::summarise_obstacle(DepthFrame& out) const {
+  const ObstacleOptions& o = opt_.obstacle;
+  const cv::Mat& depth = out.depth_m;
+  ObstacleSummary s;
+  const int rw = std::max(1, int(std::lround(depth.cols * o.roi_width_fraction)));
+  const int rh = std::max(1, int(std::lround(depth.rows * o.roi_height_fraction)));
+  s.roi = cv::Rect((depth.cols - rw) / 2, (depth.rows - rh) / 2, rw, rh);
+  std::vector<std::pair<float, int>> samples;
+  samples.reserve(size_t(rw / o.sample_stride + 1) * (rh / o.sample_stride + 1));
+  size_t n_roi = 0, n_image = 0, n_image_valid = 0;
+  for (int v = 0; v < depth.rows; v += o.sample_stride) {
+    const float* z = depth.ptr<float>(v);
+    const bool in_rows = v >= s.roi.y && v < s.roi.y + s.roi.height;
+    for (int u = 0; u < depth.cols; u += o.sample_stride) {
+      const bool valid = std::isfinite(z[u]);
+      ++n_image;
+      n_image_valid += valid;
+      if (in_rows && u >= s.roi.x && u < s.roi.x + s.roi.width) {
+        ++n_roi;
+        if (valid) samples.emplace_back(z[u], v * depth.cols + u);
+      }
+    }
+  }
+  s.valid_fraction_image = n_image ? double(n_image_valid) / n_image : 0.0;
+  s.valid_fraction_roi = n_roi ? double(samples.size()) / n_roi : 0.0;
+  if (!samples.empty()) {
+    const size_t k = std::min(samples.size() - 1, size_t(o.nearest_percentile * (samples.size() - 1) + 0.5));
+    std::nth_element(samples.begin(), samples.begin() + k, samples.end());
+    const auto nearest = samples[k];
+    const size_t mid = samples.size() / 2;
+    std::nth_element(samples.begin(), samples.begin() + mid, samples.end());
+    s.median_depth_m = samples[mid].first;
+    s.nearest_depth_m = nearest.first;
+    const PinholeCamera& c = rig_.cam1;
+    const double x = (nearest.second % depth.cols - c.cx) / c.fx, y = (nearest.second / depth.cols - c.cy) / c.fy;
+    s.azimuth_rad = std::atan2(x, 1.0);
+    s.elevation_rad = std::atan2(-y, std::hypot(x, 1.0));
+    s.valid = s.valid_fraction_roi >= o.min_valid_fraction;
+  }
+  out.obstacle = s;
+}
+
+cv::Mat colorize_depth(const cv::Mat& depth_m, double min_depth_m, double max_depth_m) {
+  CV_Assert(depth_m.type() == CV_32FC1 && min_depth_m > 0 && max_depth_m > min_depth_m);
+  // Inverse depth spreads the near range (what matters for avoidance) over the colour scale.
+  const float inv_lo = float(1.0 / max_depth_m), inv_hi = float(1.0 / min_depth_m);
+  cv::Mat gray(depth_m.size(), CV_8UC1), mask(depth_m.size(), CV_8UC1);
+  for (int v = 0; v < depth_m.rows; ++v) {
+    const float* z = depth_m.ptr<float>(v);
+    uint8_t* g = gray.ptr<uint8_t>(v);
+    uint8_t* m = mask.ptr<uint8_t>(v);
+    for (int u = 0; u < depth_m.cols; ++u) {
+      const bool ok = std::isfinite(z[u]) && z[u] > 0.f;
+      const float s = ok ? std::clamp((1.f / z[u] - inv_lo) / (inv_hi - inv_lo), 0.f, 1.f) : 0.f;
+      g[u] = uint8_t(255.f * s + 0.5f);
+      m[u] = ok ? 0 : 255;
+    }
+  }
+  cv::Mat bgr;
+  cv::applyColorMap(gray, bgr, cv::COLORMAP_JET);
+  bgr.setTo(cv::Scalar::all(0), mask);
+  return bgr;
+}
+
+}  // namespace flexstereo::depth

@@ -1,0 +1,85 @@
+#pragma once
+// The paper's evaluation on one dataset, given estimated T_i1_i2 series per configuration (from the
+// offline runner, or recorded from the live DDS components): pose RMSE / normalised RMSE, depth maps
+// D(T), D(T̂), D(T_μ) with Δz / Δ#, and every output file (docs/evaluation.md):
+//   OUT/metrics.json, OUT/report.md, OUT/plots/*.png (tools/plot_eval.py),
+//   OUT/estimates/<config>_T_i1_i2.csv, _T_c1_c2.csv (dataset ground-truth CSV format),
+//   OUT/errors/<config>.csv (per-estimate δ and normalised error), OUT/depth_errors.csv,
+//   OUT/depth/<true|config>/<t_ns>.tiff (32-bit float, metres, NaN invalid).
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "flexstereo/common/config.hpp"
+#include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/depth/stereo_depth.hpp"
+
+namespace flexstereo::eval {
+
+/// The paper's four configurations, in report order.
+const std::vector<std::string>& all_configs();
+
+struct EvalOptions {
+  int frames_step = 10;          // depth maps on every Nth frame (1 = every frame)
+  int max_depth_frames = 0;      // cap on evaluated depth frames (0 = no cap)
+  std::vector<std::string> depth_configs = all_configs();  // which estimates get depth maps
+  bool write_depth_maps = true;  // TIFFs of every evaluated frame (else only the triptych frames)
+  int triptych_frames = 3;       // frames shown as D(T) | D(T̂) | D(T_μ)
+  bool make_plots = true;        // run tools/plot_eval.py if python3 + matplotlib exist
+  std::string python = "/usr/bin/python3";
+  std::string plot_script;       // "" = <source tree>/tools/plot_eval.py
+  double preview_min_depth_m = 10.0, preview_max_depth_m = 400.0;  // colour range of the triptych
+  depth::DepthOptions depth;     // the depth stage used for every map (outputs other than depth off)
+
+  static EvalOptions from_config(const ConfigNode& c);  // bringup/params/eval.yaml
+  std::string summary() const;
+};
+
+struct DepthStats {
+  bool present = false;
+  size_t frames = 0;
+  double dz_mean_m = NAN, dz_median_m = NAN, incomplete_mean = NAN, incomplete_median = NAN;
+  // Extras against the renderer's ground-truth depth instead of D(T).
+  double dz_mean_vs_rendered_m = NAN, incomplete_mean_vs_rendered = NAN;
+};
+
+struct ConfigMetrics {
+  size_t num_estimates = 0;
+  Vec3 rmse_rot_deg = Vec3::Constant(NAN), rmse_pos_mm = Vec3::Constant(NAN);
+  double nrmse_median = NAN, nrmse_mean = NAN, nrmse_p25 = NAN, nrmse_p75 = NAN;
+  DepthStats depth;
+};
+
+struct EvalResult {
+  double scene_depth_mean_m = NAN;           // over valid pixels of every D(T)
+  double scene_depth_mean_rendered_m = NAN;  // over the renderer's ground truth of the same frames
+  Vec6 true_sigma = Vec6::Zero();            // σ of the true deviation (rad, m)
+  std::map<std::string, ConfigMetrics> configs;
+  std::vector<int64_t> triptych_t_ns;
+  struct SweepPoint {
+    double multiplier = 1.0;
+    std::map<std::string, ConfigMetrics> configs;  // pose metrics only
+  };
+  std::vector<SweepPoint> noise_sweep;       // filled by the runner on --noise-sweep
+  nlohmann::json json;                       // what metrics.json holds
+  std::string out_dir, report_path, metrics_path;
+};
+
+/// Estimated T_i1_i2 per configuration ("fixed", "visual_prior", "imu_prior", "full" or any other
+/// name), each in time order. Writes every output under out_dir; throws std::runtime_error naming the
+/// problem (no ground truth, unknown depth config without estimates, unwritable directory, ...).
+EvalResult evaluate_estimates(const dataset::Dataset& ds,
+                              const std::map<std::string, std::vector<StampedPose>>& estimates_by_config,
+                              const EvalOptions& options, const std::string& out_dir);
+
+/// Pose metrics only (RMSE, normalised errors against the true deviation's σ); used by the sweep.
+ConfigMetrics evaluate_pose(const std::vector<StampedPose>& truth, const std::vector<StampedPose>& estimates,
+                            const Vec6& true_sigma);
+
+/// (Re)writes OUT/metrics.json and OUT/report.md from r, then runs the plots. evaluate_estimates calls
+/// it; call again after adding r.noise_sweep.
+void write_outputs(EvalResult& r, const EvalOptions& options);
+
+}  // namespace flexstereo::eval

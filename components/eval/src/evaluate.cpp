@@ -1,0 +1,281 @@
+// evaluate_estimates: pose and depth metrics of every configuration, and all files behind the report.
+#include "flexstereo/eval/evaluate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "flexstereo/eval/metrics.hpp"
+
+namespace flexstereo::eval {
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& all_configs() {
+  static const std::vector<std::string> c = {"fixed", "visual_prior", "imu_prior", "full"};
+  return c;
+}
+
+EvalOptions EvalOptions::from_config(const ConfigNode& c) {
+  EvalOptions o;
+  o.frames_step = c.get_int_in_range("frames_step", o.frames_step, 1, 1000000);
+  o.max_depth_frames = c.get_int_in_range("max_depth_frames", o.max_depth_frames, 0, 1000000);
+  if (c.has("depth_configs")) o.depth_configs = c.get<std::vector<std::string>>("depth_configs", {});
+  o.write_depth_maps = c.get<bool>("write_depth_maps", o.write_depth_maps);
+  o.triptych_frames = c.get_int_in_range("triptych_frames", o.triptych_frames, 0, 20);
+  o.make_plots = c.get<bool>("make_plots", o.make_plots);
+  o.python = c.get<std::string>("python", o.python);
+  o.plot_script = c.get<std::string>("plot_script", o.plot_script);
+  if (!o.plot_script.empty()) o.plot_script = c.resolve_path(o.plot_script);
+  const ConfigNode pv = c.child("preview");
+  o.preview_min_depth_m = pv.get_in_range("min_depth_m", o.preview_min_depth_m, 1e-3, 1e6);
+  o.preview_max_depth_m = pv.get_in_range("max_depth_m", o.preview_max_depth_m, 1e-3, 1e6);
+  if (o.preview_max_depth_m <= o.preview_min_depth_m) throw c.error("preview", "max_depth_m must exceed min_depth_m");
+  const std::string depth_params = c.get<std::string>("depth_params", "");
+  if (!depth_params.empty()) {
+    const ConfigNode d = ConfigNode::load_file(c.resolve_path(depth_params));
+    o.depth = depth::DepthOptions::from_config(d);
+    d.check_all_used();
+  }
+  for (const std::string& name : o.depth_configs) {
+    if (std::find(all_configs().begin(), all_configs().end(), name) == all_configs().end()) {
+      throw c.error("depth_configs", "unknown configuration '" + name + "' (fixed|visual_prior|imu_prior|full)");
+    }
+  }
+  return o;
+}
+
+std::string EvalOptions::summary() const {
+  std::ostringstream s;
+  s << "eval: frames_step=" << frames_step << " max_depth_frames=" << max_depth_frames << " depth_configs=[";
+  for (size_t i = 0; i < depth_configs.size(); ++i) s << (i ? "," : "") << depth_configs[i];
+  s << "] write_depth_maps=" << write_depth_maps << " triptych_frames=" << triptych_frames
+    << " make_plots=" << make_plots << " python=" << python << "\n"
+    << depth.summary();
+  return s.str();
+}
+
+ConfigMetrics evaluate_pose(const std::vector<StampedPose>& truth, const std::vector<StampedPose>& estimates,
+                            const Vec6& true_sigma) {
+  ConfigMetrics m;
+  const PoseErrorSeries e = pose_errors(truth, estimates);
+  m.num_estimates = e.delta.size();
+  if (e.delta.empty()) return m;
+  const Vec6 rmse = rmse_per_axis(e.delta);
+  m.rmse_rot_deg = rmse.head<3>() * 180.0 / M_PI;
+  m.rmse_pos_mm = rmse.tail<3>() * 1e3;
+  const std::vector<double> n = normalised_errors(e.delta, true_sigma);
+  m.nrmse_median = median(n);
+  m.nrmse_mean = mean(n);
+  m.nrmse_p25 = percentile(n, 0.25);
+  m.nrmse_p75 = percentile(n, 0.75);
+  return m;
+}
+
+namespace {
+
+void write_errors_csv(const std::string& path, const PoseErrorSeries& e, const std::vector<double>& nrmse) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("eval: cannot write " + path);
+  f << "# timestamp_ns, dtheta_x_deg, dtheta_y_deg, dtheta_z_deg, dp_x_mm, dp_y_mm, dp_z_mm, nrmse\n";
+  char line[256];
+  for (size_t i = 0; i < e.delta.size(); ++i) {
+    const Vec6& d = e.delta[i];
+    std::snprintf(line, sizeof line, "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", (long long)e.t_ns[i],
+                  d[0] * 180 / M_PI, d[1] * 180 / M_PI, d[2] * 180 / M_PI, d[3] * 1e3, d[4] * 1e3, d[5] * 1e3,
+                  nrmse[i]);
+    f << line;
+  }
+}
+
+std::vector<StampedPose> to_c1_c2(const StereoRig& rig, const std::vector<StampedPose>& T_i1_i2) {
+  std::vector<StampedPose> out;
+  out.reserve(T_i1_i2.size());
+  for (const StampedPose& s : T_i1_i2) out.push_back({s.t_ns, rig.T_c1_c2(s.T)});
+  return out;
+}
+
+void check_series(const std::string& name, const std::vector<StampedPose>& s) {
+  if (s.empty()) throw std::runtime_error("eval: configuration '" + name + "' has no estimates");
+  for (size_t i = 1; i < s.size(); ++i) {
+    if (s[i].t_ns <= s[i - 1].t_ns) {
+      throw std::runtime_error("eval: estimates of '" + name + "' are not strictly increasing in time at index " +
+                               std::to_string(i));
+    }
+  }
+}
+
+struct FrameDepthRow {
+  int64_t t_ns;
+  std::string config;
+  DepthComparison vs_true, vs_rendered;
+};
+
+}  // namespace
+
+EvalResult evaluate_estimates(const dataset::Dataset& ds,
+                              const std::map<std::string, std::vector<StampedPose>>& estimates_by_config,
+                              const EvalOptions& o, const std::string& out_dir) {
+  const std::vector<StampedPose>& truth = ds.gt_T_i1_i2();
+  if (truth.size() < 2) throw std::runtime_error("eval: dataset " + ds.dir() + " has no relative ground truth (T_i1_i2)");
+  if (estimates_by_config.empty()) throw std::runtime_error("eval: no estimates given");
+  for (const auto& [name, s] : estimates_by_config) check_series(name, s);
+  for (const std::string& dir : {"", "/estimates", "/errors", "/depth", "/plots"}) {
+    std::error_code ec;
+    fs::create_directories(out_dir + dir, ec);
+    if (ec) throw std::runtime_error("eval: cannot create " + out_dir + dir + ": " + ec.message());
+  }
+
+  EvalResult r;
+  r.out_dir = out_dir;
+  r.true_sigma = deviation_sigma(truth, mean_pose(truth));
+
+  // ---- Pose metrics and per-estimate files. ----
+  for (const auto& [name, est] : estimates_by_config) {
+    ConfigMetrics m = evaluate_pose(truth, est, r.true_sigma);
+    const PoseErrorSeries e = pose_errors(truth, est);
+    if (e.delta.empty()) throw std::runtime_error("eval: no estimate of '" + name + "' lies inside the ground-truth time range");
+    write_errors_csv(out_dir + "/errors/" + name + ".csv", e, normalised_errors(e.delta, r.true_sigma));
+    dataset::write_pose_csv(out_dir + "/estimates/" + name + "_T_i1_i2.csv", est);
+    dataset::write_pose_csv(out_dir + "/estimates/" + name + "_T_c1_c2.csv", to_c1_c2(ds.rig(), est));
+    r.configs[name] = m;
+    std::fprintf(stderr, "eval: %-12s %zu estimates, nrmse median %.3f\n", name.c_str(), m.num_estimates, m.nrmse_median);
+  }
+
+  // ---- Depth: D(T) from the true pose, D(T̂) per configuration, on every Nth frame. ----
+  std::vector<std::string> depth_configs;
+  for (const std::string& c : o.depth_configs) {
+    if (estimates_by_config.count(c)) depth_configs.push_back(c);
+  }
+  depth::DepthOptions dopt = o.depth;
+  dopt.output_disparity = dopt.output_point_cloud = dopt.output_preview = dopt.output_obstacle = false;
+  depth::StereoDepth stage_true(ds.rig(), dopt);
+  std::map<std::string, depth::StereoDepth> stages;
+  for (const std::string& c : depth_configs) stages.emplace(c, depth::StereoDepth(ds.rig(), dopt));
+
+  std::vector<size_t> frames;
+  for (size_t i = 0; i < ds.frames().size(); i += size_t(o.frames_step)) {
+    if (!ds.gt_T_c1_c2_at(ds.frames()[i].t_ns)) continue;
+    frames.push_back(i);
+    if (o.max_depth_frames > 0 && int(frames.size()) >= o.max_depth_frames) break;
+  }
+  std::vector<FrameDepthRow> rows;
+  double depth_sum = 0, rendered_sum = 0;
+  size_t depth_n = 0, rendered_n = 0;
+  if (!depth_configs.empty() && !frames.empty()) {
+    for (const std::string& d : std::vector<std::string>{"true"}) fs::create_directories(out_dir + "/depth/" + d);
+    for (const std::string& c : depth_configs) fs::create_directories(out_dir + "/depth/" + c);
+  }
+  for (size_t k = 0; k < frames.size() && !depth_configs.empty(); ++k) {
+    const size_t i = frames[k];
+    const int64_t t = ds.frames()[i].t_ns;
+    const cv::Mat left = ds.load_left(i), right = ds.load_right(i), rendered = ds.load_depth(i);
+    const depth::DepthFrame f_true = stage_true.process(left, right, *ds.gt_T_c1_c2_at(t));
+    if (!f_true.ok()) throw std::runtime_error("eval: depth with the true pose failed at t=" + std::to_string(t) + ": " + f_true.message);
+    size_t n = 0;
+    const double m = mean_valid_depth(f_true.depth_m, &n);
+    if (n) {
+      depth_sum += m * double(n);
+      depth_n += n;
+    }
+    if (!rendered.empty()) {
+      const double mr = mean_valid_depth(rendered, &n);
+      if (n) {
+        rendered_sum += mr * double(n);
+        rendered_n += n;
+      }
+    }
+    std::map<std::string, cv::Mat> maps{{"true", f_true.depth_m}};
+    for (const std::string& c : depth_configs) {
+      const auto T_hat = dataset::interpolate_pose(estimates_by_config.at(c), t);
+      if (!T_hat) continue;
+      const depth::DepthFrame f = stages.at(c).process(left, right, ds.rig().T_c1_c2(*T_hat));
+      if (!f.ok()) throw std::runtime_error("eval: depth of '" + c + "' failed at t=" + std::to_string(t) + ": " + f.message);
+      FrameDepthRow row{t, c, compare_depth(f_true.depth_m, f.depth_m), {}};
+      if (!rendered.empty()) row.vs_rendered = compare_depth(rendered, f.depth_m);
+      rows.push_back(row);
+      maps[c] = f.depth_m;
+    }
+    if (!rendered.empty()) rows.push_back({t, "true", compare_depth(rendered, f_true.depth_m), compare_depth(rendered, f_true.depth_m)});
+    if (o.write_depth_maps) {
+      for (const auto& [name, D] : maps) dataset::write_depth_tiff(out_dir + "/depth/" + name + "/" + std::to_string(t) + ".tiff", D);
+    }
+    if ((k + 1) % std::max<size_t>(1, frames.size() / 10) == 0 || k + 1 == frames.size()) {
+      std::fprintf(stderr, "eval: depth %zu/%zu frames\n", k + 1, frames.size());
+    }
+  }
+  r.scene_depth_mean_m = depth_n ? depth_sum / double(depth_n) : NAN;
+  r.scene_depth_mean_rendered_m = rendered_n ? rendered_sum / double(rendered_n) : NAN;
+
+  // Per-configuration depth statistics over frames.
+  {
+    std::ofstream f(out_dir + "/depth_errors.csv");
+    if (!f) throw std::runtime_error("eval: cannot write " + out_dir + "/depth_errors.csv");
+    f << "# timestamp_ns, config, dz_rms_m, incomplete, n_ref_valid, dz_rms_vs_rendered_m, incomplete_vs_rendered\n";
+    for (const FrameDepthRow& row : rows) {
+      char line[256];
+      std::snprintf(line, sizeof line, "%lld,%s,%.6g,%.6g,%zu,%.6g,%.6g\n", (long long)row.t_ns, row.config.c_str(),
+                    row.vs_true.dz_rms_m, row.vs_true.incomplete, row.vs_true.n_ref_valid, row.vs_rendered.dz_rms_m,
+                    row.vs_rendered.incomplete);
+      f << line;
+    }
+  }
+  for (const std::string& c : depth_configs) {
+    std::vector<double> dz, inc, dz_r, inc_r;
+    for (const FrameDepthRow& row : rows) {
+      if (row.config != c || !std::isfinite(row.vs_true.incomplete)) continue;
+      dz.push_back(row.vs_true.dz_rms_m);
+      inc.push_back(row.vs_true.incomplete);
+      dz_r.push_back(row.vs_rendered.dz_rms_m);
+      inc_r.push_back(row.vs_rendered.incomplete);
+    }
+    DepthStats& s = r.configs[c].depth;
+    s.present = !inc.empty();
+    s.frames = inc.size();
+    s.dz_mean_m = mean(dz);
+    s.dz_median_m = median(dz);
+    s.incomplete_mean = mean(inc);
+    s.incomplete_median = median(inc);
+    s.dz_mean_vs_rendered_m = mean(dz_r);
+    s.incomplete_mean_vs_rendered = mean(inc_r);
+  }
+
+  // Triptych frames: worst, median and best completeness of the fixed baseline (else the first config).
+  const std::string ref = stages.count("fixed") ? "fixed" : (depth_configs.empty() ? "" : depth_configs.front());
+  std::vector<std::pair<double, int64_t>> by_inc;
+  for (const FrameDepthRow& row : rows) {
+    if (row.config == ref && std::isfinite(row.vs_true.incomplete)) by_inc.emplace_back(row.vs_true.incomplete, row.t_ns);
+  }
+  std::sort(by_inc.begin(), by_inc.end());
+  if (!by_inc.empty() && o.triptych_frames > 0) {
+    const int n = std::min<int>(o.triptych_frames, int(by_inc.size()));
+    for (int j = 0; j < n; ++j) {
+      const size_t idx = n == 1 ? by_inc.size() - 1 : size_t(std::lround(double(by_inc.size() - 1) * (n - 1 - j) / (n - 1)));
+      if (std::find(r.triptych_t_ns.begin(), r.triptych_t_ns.end(), by_inc[idx].second) == r.triptych_t_ns.end()) {
+        r.triptych_t_ns.push_back(by_inc[idx].second);
+      }
+    }
+  }
+  if (!o.write_depth_maps) {  // recompute just the triptych frames (cheap) instead of holding every map
+    for (int64_t t : r.triptych_t_ns) {
+      size_t i = 0;
+      while (ds.frames()[i].t_ns != t) ++i;
+      const cv::Mat left = ds.load_left(i), right = ds.load_right(i);
+      dataset::write_depth_tiff(out_dir + "/depth/true/" + std::to_string(t) + ".tiff",
+                                stage_true.process(left, right, *ds.gt_T_c1_c2_at(t)).depth_m);
+      for (const std::string& c : depth_configs) {
+        const auto T_hat = dataset::interpolate_pose(estimates_by_config.at(c), t);
+        if (!T_hat) continue;
+        dataset::write_depth_tiff(out_dir + "/depth/" + c + "/" + std::to_string(t) + ".tiff",
+                                  stages.at(c).process(left, right, ds.rig().T_c1_c2(*T_hat)).depth_m);
+      }
+    }
+  }
+  write_outputs(r, o);
+  return r;
+}
+
+}  // namespace flexstereo::eval

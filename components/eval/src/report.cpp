@@ -1,0 +1,197 @@
+// metrics.json, report.md (tables next to the paper's numbers, design notes §1) and the plot script.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "flexstereo/eval/evaluate.hpp"
+
+namespace flexstereo::eval {
+namespace {
+
+// The paper's numbers (Table "est", box plot medians, depth section).
+struct PaperPose {
+  const char* config;
+  double rot[3], pos[3];
+};
+const PaperPose kPaperRmse[] = {{"fixed", {1.96, 0.0071, 0.0102}, {0.269, 3.06, 51.2}},
+                                {"imu_prior", {0.083, 0.0070, 0.0095}, {0.375, 2.83, 14.7}}};
+double paper_nrmse_median(const std::string& c) {
+  if (c == "full") return 0.124;
+  if (c == "imu_prior") return 0.128;
+  if (c == "visual_prior") return 0.578;
+  if (c == "fixed") return 0.667;
+  return NAN;
+}
+constexpr double kPaperSceneDepth = 122.0;
+// Floors of issue 5 on the default simulated flight.
+constexpr double kFloorIncompleteFull = 0.15, kFloorDzFraction = 0.03, kFloorIncompleteFixed = 0.5;
+
+nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json vec(const Vec3& v) { return {num(v.x()), num(v.y()), num(v.z())}; }
+
+nlohmann::json config_json(const ConfigMetrics& m) {
+  nlohmann::json j = {{"rmse_rot_deg", vec(m.rmse_rot_deg)}, {"rmse_pos_mm", vec(m.rmse_pos_mm)},
+                      {"nrmse_median", num(m.nrmse_median)}, {"nrmse_mean", num(m.nrmse_mean)},
+                      {"nrmse_p25", num(m.nrmse_p25)}, {"nrmse_p75", num(m.nrmse_p75)},
+                      {"num_estimates", m.num_estimates}};
+  if (m.depth.present) {
+    const DepthStats& d = m.depth;
+    j["depth"] = {{"dz_mean_m", num(d.dz_mean_m)}, {"dz_median_m", num(d.dz_median_m)},
+                  {"incomplete_mean", num(d.incomplete_mean)}, {"incomplete_median", num(d.incomplete_median)},
+                  {"frames", d.frames}, {"dz_mean_vs_rendered_m", num(d.dz_mean_vs_rendered_m)},
+                  {"incomplete_mean_vs_rendered", num(d.incomplete_mean_vs_rendered)}};
+  }
+  return j;
+}
+
+std::string f(double x, const char* fmt = "%.3g") {
+  if (!std::isfinite(x)) return "–";
+  char b[64];
+  std::snprintf(b, sizeof b, fmt, x);
+  return b;
+}
+
+std::string pct(double x) { return std::isfinite(x) ? f(100 * x, "%.1f") + " %" : "–"; }
+
+nlohmann::json floors_json(const EvalResult& r, std::string& md) {
+  nlohmann::json j = nlohmann::json::object();
+  std::ostringstream s;
+  auto check = [&](const std::string& name, bool available, bool pass, const std::string& text) {
+    j[name] = {{"available", available}, {"pass", available && pass}};
+    s << "| " << text << " | " << (available ? (pass ? "**pass**" : "**FAIL**") : "not evaluated") << " |\n";
+  };
+  s << "| floor (issue 5) | result |\n|---|---|\n";
+  const auto full = r.configs.find("full"), fixed = r.configs.find("fixed");
+  const bool has_full = full != r.configs.end() && full->second.depth.present;
+  const bool has_fixed = fixed != r.configs.end() && fixed->second.depth.present;
+  check("full_incomplete_mean_le_15pct", has_full, has_full && full->second.depth.incomplete_mean <= kFloorIncompleteFull,
+        "full: Δ# mean " + (has_full ? pct(full->second.depth.incomplete_mean) : "–") + " ≤ 15 %");
+  check("full_dz_mean_le_3pct_scene", has_full && std::isfinite(r.scene_depth_mean_m),
+        has_full && full->second.depth.dz_mean_m <= kFloorDzFraction * r.scene_depth_mean_m,
+        "full: Δz mean " + (has_full ? f(full->second.depth.dz_mean_m) : "–") + " m ≤ 3 % of scene depth (" +
+            f(kFloorDzFraction * r.scene_depth_mean_m) + " m)");
+  check("fixed_incomplete_mean_gt_50pct", has_fixed, has_fixed && fixed->second.depth.incomplete_mean > kFloorIncompleteFixed,
+        "fixed: Δ# mean " + (has_fixed ? pct(fixed->second.depth.incomplete_mean) : "–") + " > 50 %");
+  md = s.str();
+  return j;
+}
+
+std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
+  std::ostringstream s;
+  s << "# flexstereo evaluation\n\n"
+    << "Reproduces the paper's evaluation (Hinzmann et al., *Flexible Stereo*). How every metric is computed: "
+       "`docs/evaluation.md`. Every number below can be recomputed from the files next to this report "
+       "(`estimates/*.csv` in the dataset's ground-truth format, `depth/*/<t_ns>.tiff`, `errors/*.csv`, "
+       "`depth_errors.csv`, `metrics.json`).\n\n";
+  s << "True deviation σ (Table \"gt\"): rotation [" << f(r.true_sigma[0] * 180 / M_PI) << ", "
+    << f(r.true_sigma[1] * 180 / M_PI) << ", " << f(r.true_sigma[2] * 180 / M_PI) << "] deg (paper 1.9, 7.1e-3, 1.3e-2), "
+    << "position [" << f(r.true_sigma[3] * 1e3) << ", " << f(r.true_sigma[4] * 1e3) << ", " << f(r.true_sigma[5] * 1e3)
+    << "] mm (paper 0.27, 3.0, 50.5).\n\n";
+
+  s << "## Relative pose RMSE (Table \"est\")\n\n"
+    << "| configuration | δθx [deg] | δθy [deg] | δθz [deg] | Δpx [mm] | Δpy [mm] | Δpz [mm] | NRMSE median (paper) | NRMSE mean | estimates |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& c : all_configs()) {
+    const auto it = r.configs.find(c);
+    if (it == r.configs.end()) continue;
+    const ConfigMetrics& m = it->second;
+    s << "| " << c << " | " << f(m.rmse_rot_deg.x()) << " | " << f(m.rmse_rot_deg.y()) << " | " << f(m.rmse_rot_deg.z())
+      << " | " << f(m.rmse_pos_mm.x()) << " | " << f(m.rmse_pos_mm.y()) << " | " << f(m.rmse_pos_mm.z()) << " | "
+      << f(m.nrmse_median) << " (" << f(paper_nrmse_median(c)) << ") | " << f(m.nrmse_mean) << " | " << m.num_estimates << " |\n";
+    for (const PaperPose& p : kPaperRmse) {
+      if (c == p.config) {
+        s << "| *paper " << c << "* | " << p.rot[0] << " | " << p.rot[1] << " | " << p.rot[2] << " | " << p.pos[0]
+          << " | " << p.pos[1] << " | " << p.pos[2] << " | | | |\n";
+      }
+    }
+  }
+  s << "\n![error over time](plots/pose_errors.png)\n\n![normalised RMSE](plots/nrmse_box.png)\n\n";
+
+  s << "## Depth maps\n\nMean scene depth over the valid pixels of D(T): **" << f(r.scene_depth_mean_m, "%.1f")
+    << " m** (paper 122 m; renderer ground truth of the same frames: " << f(r.scene_depth_mean_rendered_m, "%.1f") << " m).\n\n"
+    << "| configuration | Δz mean [m] | Δz median [m] | Δ# mean | Δ# median | frames | Δz / Δ# vs rendered depth |\n"
+    << "|---|---|---|---|---|---|---|\n";
+  for (const std::string& c : all_configs()) {
+    const auto it = r.configs.find(c);
+    if (it == r.configs.end() || !it->second.depth.present) continue;
+    const DepthStats& d = it->second.depth;
+    s << "| " << c << " | " << f(d.dz_mean_m) << " | " << f(d.dz_median_m) << " | " << pct(d.incomplete_mean) << " | "
+      << pct(d.incomplete_median) << " | " << d.frames << " | " << f(d.dz_mean_vs_rendered_m) << " m / "
+      << pct(d.incomplete_mean_vs_rendered) << " |\n";
+  }
+  s << "| *paper full (estimate)* | 2.18 | 1.48 | 11.5 % | 7.3 % | | |\n"
+    << "| *paper fixed* | 16.07 | 8.51 | 73.8 % | 84.3 % | | |\n\n";
+  s << "Relative to the scene depth: paper full Δz mean = " << f(100 * 2.18 / kPaperSceneDepth, "%.1f") << " %, fixed "
+    << f(100 * 16.07 / kPaperSceneDepth, "%.1f") << " %.\n\n" << floors_md << "\n"
+    << "![depth errors](plots/depth_box.png)\n\n";
+  for (int64_t t : r.triptych_t_ns) s << "![triptych " << t << "](plots/triptych_" << t << ".png)\n\n";
+
+  if (!r.noise_sweep.empty()) {
+    s << "## IMU noise sweep (paper Fig. \"noise\")\n\n| noise × | configuration | NRMSE median | NRMSE mean | δθx RMSE [deg] | Δpz RMSE [mm] |\n|---|---|---|---|---|---|\n";
+    for (const auto& p : r.noise_sweep) {
+      for (const auto& [c, m] : p.configs) {
+        s << "| " << p.multiplier << " | " << c << " | " << f(m.nrmse_median) << " | " << f(m.nrmse_mean) << " | "
+          << f(m.rmse_rot_deg.x()) << " | " << f(m.rmse_pos_mm.z()) << " |\n";
+      }
+    }
+    s << "\n![noise sweep](plots/noise_sweep.png)\n";
+  }
+  return s.str();
+}
+
+bool python_has_matplotlib(const std::string& python) {
+  if (!std::filesystem::exists(python)) return false;
+  const std::string cmd = "'" + python + "' -c 'import matplotlib, numpy, PIL' >/dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+}  // namespace
+
+void write_outputs(EvalResult& r, const EvalOptions& o) {
+  nlohmann::json j;
+  j["scene_depth_mean_m"] = num(r.scene_depth_mean_m);
+  j["scene_depth_mean_rendered_m"] = num(r.scene_depth_mean_rendered_m);
+  j["true_sigma"] = {{"rot_deg", vec(r.true_sigma.head<3>() * 180 / M_PI)}, {"pos_mm", vec(r.true_sigma.tail<3>() * 1e3)}};
+  j["configs"] = nlohmann::json::object();
+  for (const auto& [c, m] : r.configs) j["configs"][c] = config_json(m);
+  j["triptych_t_ns"] = r.triptych_t_ns;
+  j["preview_depth_range_m"] = {o.preview_min_depth_m, o.preview_max_depth_m};
+  if (!r.noise_sweep.empty()) {
+    j["noise_sweep"] = nlohmann::json::array();
+    for (const auto& p : r.noise_sweep) {
+      nlohmann::json cj = nlohmann::json::object();
+      for (const auto& [c, m] : p.configs) cj[c] = config_json(m);
+      j["noise_sweep"].push_back({{"multiplier", p.multiplier}, {"configs", cj}});
+    }
+  }
+  std::string floors_md;
+  j["floors"] = floors_json(r, floors_md);
+  r.json = j;
+  r.metrics_path = r.out_dir + "/metrics.json";
+  r.report_path = r.out_dir + "/report.md";
+  {
+    std::ofstream mf(r.metrics_path);
+    if (!mf) throw std::runtime_error("eval: cannot write " + r.metrics_path);
+    mf << j.dump(2) << "\n";
+    std::ofstream rf(r.report_path);
+    if (!rf) throw std::runtime_error("eval: cannot write " + r.report_path);
+    rf << report_markdown(r, floors_md);
+  }
+  if (!o.make_plots) return;
+  const std::string script = o.plot_script.empty() ? std::string(FLEXSTEREO_EVAL_SOURCE_DIR) + "/tools/plot_eval.py" : o.plot_script;
+  if (!std::filesystem::exists(script)) {
+    std::fprintf(stderr, "eval: WARNING: plot script %s not found: no PNG plots\n", script.c_str());
+  } else if (!python_has_matplotlib(o.python)) {
+    std::fprintf(stderr, "eval: WARNING: %s with matplotlib/numpy/PIL not available: no PNG plots (data files are written)\n",
+                 o.python.c_str());
+  } else {
+    const std::string cmd = "'" + o.python + "' '" + script + "' '" + r.out_dir + "'";
+    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "eval: WARNING: plotting failed: %s\n", cmd.c_str());
+  }
+}
+
+}  // namespace flexstereo::eval

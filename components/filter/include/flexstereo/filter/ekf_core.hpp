@@ -1,0 +1,82 @@
+#pragma once
+// The relative EKF's math (paper: "State Vector" ... "State Prediction", design notes §2), free of
+// time handling. State x = [q_i1_i2, omega_i1, omega_i2, p_i1_i2, v, a_i1, a_i2] (22), error state
+// [delta_theta, d_omega1, d_omega2, d_p, d_v, d_a1, d_a2] (21) with q = q_hat ⊗ Exp(delta_theta).
+// p, v are in frame i1; a1, a2 are the specific forces each IMU measures in its own frame.
+#include <Eigen/Core>
+
+#include "flexstereo/common/geometry.hpp"
+
+namespace flexstereo::filter {
+
+constexpr int kStateDim = 22;
+constexpr int kErrorDim = 21;
+constexpr int kNoiseDim = 12;
+// Error-state offsets.
+constexpr int kTheta = 0, kOmega1 = 3, kOmega2 = 6, kPos = 9, kVel = 12, kAcc1 = 15, kAcc2 = 18;
+
+using ErrVec = Eigen::Matrix<double, kErrorDim, 1>;
+using ErrMat = Eigen::Matrix<double, kErrorDim, kErrorDim>;
+using StateVec = Eigen::Matrix<double, kStateDim, 1>;
+using NoiseGain = Eigen::Matrix<double, kErrorDim, kNoiseDim>;
+using NoiseVec = Eigen::Matrix<double, kNoiseDim, 1>;
+
+struct EkfState {
+  Quat q_i1_i2 = Quat::Identity();
+  Vec3 omega_i1 = Vec3::Zero(), omega_i2 = Vec3::Zero();
+  Vec3 p_i1_i2 = Vec3::Zero(), v_i1 = Vec3::Zero();
+  Vec3 a_i1 = Vec3::Zero(), a_i2 = Vec3::Zero();
+
+  /// [qw qx qy qz, omega1, omega2, p, v, a1, a2]
+  StateVec vector() const;
+  /// x ⊞ dx: q ⊗ Exp(dtheta), the rest additive; quaternion renormalised.
+  EkfState boxplus(const ErrVec& dx) const;
+  /// Local error of this state relative to `ref` (inverse of boxplus).
+  ErrVec boxminus(const EkfState& ref) const;
+  bool all_finite() const;
+};
+
+/// Nonlinear continuous model (paper eqs. update:q/p/v; omega, a random walks driven by n).
+/// Returns dq/dt (as a quaternion 4-vector in Eigen coeff order x,y,z,w) and the other derivatives
+/// packed as [d_omega1, d_omega2, d_p, d_v, d_a1, d_a2] (18).
+void continuous_dynamics(const EkfState& x, const NoiseVec& n, Eigen::Vector4d& q_dot_coeffs,
+                         Eigen::Matrix<double, 18, 1>& rest_dot);
+
+/// F_c and G_c of the error-state dynamics at x (dense; for tests and documentation).
+ErrMat error_state_jacobian(const EkfState& x);
+NoiseGain noise_jacobian();
+
+/// Continuous noise PSDs (diagonal of Q_c): [omega1 (3), omega2 (3), a1 (3), a2 (3)].
+struct ProcessNoise {
+  double omega_psd = 0.0;  // (rad/s)^2/s
+  double accel_psd = 0.0;  // (m/s^2)^2/s
+};
+
+/// One zeroth-order prediction step x_{k+1} = x_k + f(x_k) dt, P = F_d P F_d^T + Q_d with
+/// F_d = I + F_c dt and Q_d = dt F_d G_c Q_c G_c^T F_d^T, written on the sparse blocks.
+void propagate(EkfState& x, ErrMat& P, double dt, const ProcessNoise& noise);
+
+/// IMU reading as a measurement of the 3 states at `offset` (kOmega1, kOmega2, kAcc1, kAcc2) with
+/// isotropic variance r: selection H, so only 3 rows/cols enter. Returns false (nothing changed) if
+/// the innovation covariance is not positive definite.
+bool update_selected(EkfState& x, ErrMat& P, int offset, const Vec3& z, double r);
+
+/// Generic update with a small residual r = z - h(x), Jacobian H (m x 21), noise R: Joseph form,
+/// symmetric P, covariance reset for the injected rotation. Returns NIS; negative on numerical failure
+/// (then nothing changed). When gate > 0 and NIS > gate, nothing changes and NIS is returned.
+template <int M>
+double update_joseph(EkfState& x, ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
+                     const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R,
+                     double gate);
+
+/// Residual/Jacobian of a rotation + translation-direction measurement (5-D: log(q_hat^-1 q_meas),
+/// 2-D tangent of p/|p|), R from the measurement covariance over [delta_theta, delta_p].
+void rotation_direction_residual(const EkfState& x, const Pose& T_meas, const Eigen::Matrix<double, 6, 6>& cov,
+                                 Eigen::Matrix<double, 5, 1>& r, Eigen::Matrix<double, 5, kErrorDim>& H,
+                                 Eigen::Matrix<double, 5, 5>& R);
+/// Full 6-D pose residual (prior pseudo-measurement): [log(q_hat^-1 q_meas), p_meas - p_hat].
+void pose_residual(const EkfState& x, const Pose& T_meas, const Eigen::Matrix<double, 6, 6>& cov,
+                   Eigen::Matrix<double, 6, 1>& r, Eigen::Matrix<double, 6, kErrorDim>& H,
+                   Eigen::Matrix<double, 6, 6>& R);
+
+}  // namespace flexstereo::filter

@@ -1,0 +1,66 @@
+#pragma once
+// RelativeEkf parameters (defaults documented in bringup/params/filter.yaml and docs/filter.md).
+#include <string>
+
+#include "flexstereo/common/config.hpp"
+
+namespace flexstereo::filter {
+
+/// The paper's comparison: fixed (prior mean only), visual_prior (MAP-fused vision measurement, held),
+/// imu_prior (IMU + prior pseudo-measurement; vision ignored), full (IMU + vision + prior).
+enum class Mode { kFixed, kVisualPrior, kImuPrior, kFull };
+const char* to_string(Mode m);
+Mode mode_from_string(const std::string& s);  // throws std::invalid_argument naming the value
+
+struct RelativeEkfOptions {
+  Mode mode = Mode::kFull;
+
+  // IMU white noise (per-sample variance R = density^2 * rate_hz) and plausibility limits.
+  double imu_rate_hz = 100.0;
+  double gyro_noise_density = 3.5e-4;   // rad/s/sqrt(Hz)   (paper: variance 1.225e-7)
+  double accel_noise_density = 4.0e-3;  // m/s^2/sqrt(Hz)   (paper: variance 1.6e-5)
+  double max_angular_rate = 17.0;       // rad/s, beyond = saturated (ADIS16448 +-1000 deg/s)
+  double max_specific_force = 176.0;    // m/s^2, beyond = saturated (ADIS16448 +-18 g)
+
+  // Random walks of omega and a: how fast the wing/aircraft motion changes, NOT sensor noise.
+  double omega_random_walk = 2.0;   // rad/s/sqrt(s)
+  double accel_random_walk = 20.0;  // m/s^2/sqrt(s)
+
+  // Initial covariance (q, p from the prior's Sigma_c).
+  double init_sigma_omega = 0.05;   // rad/s, omega initialised from the first sample of each IMU
+  double init_sigma_velocity = 0.5; // m/s, v = 0 (wing-tip flapping reaches ~0.5 m/s)
+  double init_sigma_accel = 0.5;    // m/s^2, a initialised from the first sample of each IMU
+
+  // Prior pseudo-measurement (T_mu, Sigma_c * covariance_scale) at a fixed rate of filter time.
+  double prior_rate_hz = 20.0;
+  double prior_covariance_scale = 1.0;
+  double vision_timeout_s = 0.25;  // full mode: the prior runs only while vision was silent this long
+
+  // Time handling.
+  double merge_timeout_s = 0.05;       // wait at most this long for the other IMU before processing
+  double imu_silent_timeout_s = 0.1;   // an IMU quieter than this is reported silent (DEGRADED)
+  double max_time_jump_s = 1.0;        // a sample this far ahead of the newest accepted one is rejected
+  int resync_samples = 10;             // ...unless this many consecutive ones agree: then re-sync + reset
+  double max_imu_gap_s = 0.5;          // a processing gap longer than this resets to the prior
+  double max_propagation_step_s = 0.02;  // longer gaps are propagated in sub-steps
+  double history_s = 1.0;              // state/IMU ring buffer for late vision measurements
+  int max_pending_measurements = 32;
+
+  // Gates and health.
+  double vision_nis_gate = 20.5;        // chi^2(5) 99.9 %: rotation + 2-D direction residual
+  int max_consecutive_nis_rejects = 20; // then the filter is assumed wrong: reset (0 = never)
+  double divergence_prior_nis = 200.0;  // prior pseudo-measurement NIS above this: diverged, reset
+  double max_sigma_rot_rad = 0.2;       // covariance bound: above = diverged, reset
+  double max_sigma_pos_m = 0.5;
+  double degraded_sigma_rot_rad = 0.02; // above = DEGRADED
+  double degraded_sigma_pos_m = 0.1;
+  double source_window_s = 0.5;         // a source counts in Estimate::sources if used this recently
+
+  static RelativeEkfOptions from_config(const ConfigNode& c);
+  static RelativeEkfOptions load(const std::string& path);
+  /// Throws std::invalid_argument naming the field when inconsistent.
+  void validate() const;
+  std::string to_string() const;
+};
+
+}  // namespace flexstereo::filter

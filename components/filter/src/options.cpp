@@ -1,0 +1,117 @@
+#include "flexstereo/filter/options.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+namespace flexstereo::filter {
+
+const char* to_string(Mode m) {
+  switch (m) {
+    case Mode::kFixed: return "fixed";
+    case Mode::kVisualPrior: return "visual_prior";
+    case Mode::kImuPrior: return "imu_prior";
+    case Mode::kFull: return "full";
+  }
+  return "unknown";
+}
+
+Mode mode_from_string(const std::string& s) {
+  if (s == "fixed") return Mode::kFixed;
+  if (s == "visual_prior") return Mode::kVisualPrior;
+  if (s == "imu_prior") return Mode::kImuPrior;
+  if (s == "full") return Mode::kFull;
+  throw std::invalid_argument("filter mode '" + s + "' is not one of fixed, visual_prior, imu_prior, full");
+}
+
+RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
+  RelativeEkfOptions o;
+  const std::string mode = c.get<std::string>("mode", filter::to_string(o.mode));
+  try {
+    o.mode = mode_from_string(mode);
+  } catch (const std::invalid_argument& e) {
+    throw c.error("mode", e.what());
+  }
+  const ConfigNode imu = c.child("imu");
+  o.imu_rate_hz = imu.get_in_range("rate_hz", o.imu_rate_hz, 1.0, 10000.0);
+  o.gyro_noise_density = imu.get_in_range("gyro_noise_density", o.gyro_noise_density, 1e-9, 1.0);
+  o.accel_noise_density = imu.get_in_range("accel_noise_density", o.accel_noise_density, 1e-9, 10.0);
+  o.max_angular_rate = imu.get_in_range("max_angular_rate", o.max_angular_rate, 0.1, 1000.0);
+  o.max_specific_force = imu.get_in_range("max_specific_force", o.max_specific_force, 1.0, 10000.0);
+  const ConfigNode pn = c.child("process_noise");
+  o.omega_random_walk = pn.get_in_range("omega_random_walk", o.omega_random_walk, 1e-9, 1e4);
+  o.accel_random_walk = pn.get_in_range("accel_random_walk", o.accel_random_walk, 1e-9, 1e5);
+  const ConfigNode init = c.child("init");
+  o.init_sigma_omega = init.get_in_range("sigma_omega", o.init_sigma_omega, 1e-9, 100.0);
+  o.init_sigma_velocity = init.get_in_range("sigma_velocity", o.init_sigma_velocity, 1e-9, 100.0);
+  o.init_sigma_accel = init.get_in_range("sigma_accel", o.init_sigma_accel, 1e-9, 1000.0);
+  const ConfigNode pr = c.child("prior");
+  o.prior_rate_hz = pr.get_in_range("rate_hz", o.prior_rate_hz, 0.01, 10000.0);
+  o.prior_covariance_scale = pr.get_in_range("covariance_scale", o.prior_covariance_scale, 1e-6, 1e6);
+  o.vision_timeout_s = pr.get_in_range("vision_timeout_s", o.vision_timeout_s, 0.0, 1e6);
+  const ConfigNode tm = c.child("timing");
+  o.merge_timeout_s = tm.get_in_range("merge_timeout_s", o.merge_timeout_s, 0.0, 10.0);
+  o.imu_silent_timeout_s = tm.get_in_range("imu_silent_timeout_s", o.imu_silent_timeout_s, 1e-4, 100.0);
+  o.max_time_jump_s = tm.get_in_range("max_time_jump_s", o.max_time_jump_s, 1e-3, 1e6);
+  o.resync_samples = tm.get_int_in_range("resync_samples", o.resync_samples, 1, 1000000);
+  o.max_imu_gap_s = tm.get_in_range("max_imu_gap_s", o.max_imu_gap_s, 1e-3, 1e6);
+  o.max_propagation_step_s = tm.get_in_range("max_propagation_step_s", o.max_propagation_step_s, 1e-5, 1.0);
+  o.history_s = tm.get_in_range("history_s", o.history_s, 0.0, 60.0);
+  o.max_pending_measurements = tm.get_int_in_range("max_pending_measurements", o.max_pending_measurements, 1, 100000);
+  const ConfigNode h = c.child("health");
+  o.vision_nis_gate = h.get_in_range("vision_nis_gate", o.vision_nis_gate, 0.0, 1e9);
+  o.max_consecutive_nis_rejects = h.get_int_in_range("max_consecutive_nis_rejects", o.max_consecutive_nis_rejects, 0, 1000000);
+  o.divergence_prior_nis = h.get_in_range("divergence_prior_nis", o.divergence_prior_nis, 1.0, 1e12);
+  o.max_sigma_rot_rad = h.get_in_range("max_sigma_rot_rad", o.max_sigma_rot_rad, 1e-9, 10.0);
+  o.max_sigma_pos_m = h.get_in_range("max_sigma_pos_m", o.max_sigma_pos_m, 1e-9, 100.0);
+  o.degraded_sigma_rot_rad = h.get_in_range("degraded_sigma_rot_rad", o.degraded_sigma_rot_rad, 1e-9, 10.0);
+  o.degraded_sigma_pos_m = h.get_in_range("degraded_sigma_pos_m", o.degraded_sigma_pos_m, 1e-9, 100.0);
+  o.source_window_s = h.get_in_range("source_window_s", o.source_window_s, 0.0, 1e6);
+  try {
+    o.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(c.source() + ": " + e.what());
+  }
+  return o;
+}
+
+RelativeEkfOptions RelativeEkfOptions::load(const std::string& path) {
+  const ConfigNode c = ConfigNode::load_file(path);
+  RelativeEkfOptions o = from_config(c);
+  c.check_all_used();
+  return o;
+}
+
+void RelativeEkfOptions::validate() const {
+  auto fail = [](const std::string& m) { throw std::invalid_argument("RelativeEkfOptions: " + m); };
+  if (!(imu_rate_hz > 0 && gyro_noise_density > 0 && accel_noise_density > 0)) fail("imu rate/noise must be > 0");
+  if (!(omega_random_walk > 0 && accel_random_walk > 0)) fail("process_noise random walks must be > 0");
+  if (!(prior_rate_hz > 0 && prior_covariance_scale > 0)) fail("prior rate_hz/covariance_scale must be > 0");
+  if (!(max_propagation_step_s > 0)) fail("timing.max_propagation_step_s must be > 0");
+  if (max_imu_gap_s >= max_time_jump_s) fail("timing.max_imu_gap_s must be < timing.max_time_jump_s");
+  if (history_s * imu_rate_hz * 2.5 > 1e6) fail("timing.history_s too long for the ring buffer");
+  if (degraded_sigma_rot_rad > max_sigma_rot_rad || degraded_sigma_pos_m > max_sigma_pos_m)
+    fail("health.degraded_sigma_* must not exceed health.max_sigma_*");
+}
+
+std::string RelativeEkfOptions::to_string() const {
+  std::ostringstream os;
+  os << "filter: mode=" << filter::to_string(mode) << " imu{rate_hz=" << imu_rate_hz
+     << " gyro_noise_density=" << gyro_noise_density << " accel_noise_density=" << accel_noise_density
+     << " max_angular_rate=" << max_angular_rate << " max_specific_force=" << max_specific_force << "}"
+     << " process_noise{omega_random_walk=" << omega_random_walk << " accel_random_walk=" << accel_random_walk
+     << "} init{sigma_omega=" << init_sigma_omega << " sigma_velocity=" << init_sigma_velocity
+     << " sigma_accel=" << init_sigma_accel << "} prior{rate_hz=" << prior_rate_hz
+     << " covariance_scale=" << prior_covariance_scale << " vision_timeout_s=" << vision_timeout_s
+     << "} timing{merge_timeout_s=" << merge_timeout_s << " imu_silent_timeout_s=" << imu_silent_timeout_s
+     << " max_time_jump_s=" << max_time_jump_s << " resync_samples=" << resync_samples
+     << " max_imu_gap_s=" << max_imu_gap_s << " max_propagation_step_s=" << max_propagation_step_s
+     << " history_s=" << history_s << " max_pending_measurements=" << max_pending_measurements
+     << "} health{vision_nis_gate=" << vision_nis_gate << " max_consecutive_nis_rejects="
+     << max_consecutive_nis_rejects << " divergence_prior_nis=" << divergence_prior_nis
+     << " max_sigma_rot_rad=" << max_sigma_rot_rad << " max_sigma_pos_m=" << max_sigma_pos_m
+     << " degraded_sigma_rot_rad=" << degraded_sigma_rot_rad << " degraded_sigma_pos_m=" << degraded_sigma_pos_m
+     << " source_window_s=" << source_window_s << "}";
+  return os.str();
+}
+
+}  // namespace flexstereo::filter

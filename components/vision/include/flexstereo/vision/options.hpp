@@ -1,0 +1,79 @@
+#pragma once
+// Options of the vision relative-pose stage (docs/vision.md explains every field; the defaults are the
+// ones in bringup/params/vision.yaml).
+#include <cstdint>
+#include <string>
+
+#include "flexstereo/common/config.hpp"
+
+namespace flexstereo::vision {
+
+enum class FeatureType { kOrb, kSift, kAkaze };
+enum class MatcherType { kBruteForce, kFlann };
+enum class SolverType { kOpenGv, kOpenCv };
+/// How the k-sigma outlier gate reads the paper's formula (docs/vision.md, "Gate").
+enum class GateMode { kInnovation, kPrior };
+
+struct VisionOptions {
+  // --- features ---
+  FeatureType feature = FeatureType::kOrb;
+  int max_features = 1000;         // ORB/SIFT keypoint budget per image (AKAZE: its threshold decides)
+  double orb_scale_factor = 1.2;   // pyramid decimation
+  int orb_levels = 8;
+  int orb_fast_threshold = 12;     // lower than OpenCV's 20: aerial texture is low contrast
+  int orb_patch_size = 31;         // also the edge threshold
+  double sift_contrast_threshold = 0.04;
+  double akaze_threshold = 1e-3;
+
+  // --- matching ---
+  MatcherType matcher = MatcherType::kBruteForce;  // Hamming for binary, L2 for SIFT; FLANN = LSH/KD-tree
+  double ratio = 0.8;              // Lowe ratio test on the two nearest neighbours
+  bool cross_check = true;         // keep only mutual best matches
+  bool prior_band = true;          // drop matches outside the prior's epipolar band
+  double prior_band_k = 3.0;       // band half-width in prior sigmas (must be >= gate_k)
+
+  // --- 5-point RANSAC ---
+  SolverType solver = SolverType::kOpenGv;
+  bool opencv_usac = true;         // OpenCV solver: USAC_ACCURATE (true) or classic RANSAC
+  double ransac_threshold_rad = 3e-3;  // inlier threshold as an angle (1.5 px at f = 500 px)
+  int ransac_max_iterations = 500;
+  double ransac_confidence = 0.999;
+  int64_t seed = -1;               // >= 0: fixed RANSAC seed (reproducible); -1: seeded from time
+
+  // --- refinement and covariance ---
+  bool refine = true;              // Gauss-Newton on the Sampson angular error of the inliers
+  int refine_max_iterations = 10;
+  double huber_rad = 1.5e-3;       // robust loss knee of the refinement
+  double small_sample_inliers = 20.0;  // covariance inflated by (1 + this / inliers)
+  double covariance_inflation = 1.3;   // extra factor on Sigma_cam (chi^2 calibration, tests/vision)
+  double scale_variance_factor = 1e4;  // along-baseline variance = this x prior's (vision has no scale)
+
+  // --- quality checks (feature-poor / degenerate) ---
+  int min_features = 80;           // per image
+  int min_matches = 40;
+  int min_inliers = 30;
+  double min_inlier_ratio = 0.3;   // inliers / matches entering RANSAC
+  double max_rotation_sigma_rad = 0.02;   // beyond: rotation unobservable -> degenerate
+  double max_direction_sigma_rad = 0.5;   // beyond: translation direction unobservable -> degenerate
+  double min_cheirality_ratio = 0.6;      // inliers triangulating in front of both cameras
+
+  // --- fusion with the prior ---
+  double gate_k = 2.0;             // reject when any axis is beyond k sigma (paper: 2)
+  GateMode gate_mode = GateMode::kInnovation;
+
+  /// Reads the `vision:` section layout of bringup/params/vision.yaml; every error names file + key.
+  static VisionOptions from_config(const ConfigNode& c);
+  /// Loads a YAML file with a top-level `vision:` map and rejects unknown keys.
+  static VisionOptions load(const std::string& path);
+  /// Throws ConfigError (naming `where`) on inconsistent values.
+  void validate(const std::string& where) const;
+  /// One line per option, for the start-up log.
+  std::string describe() const;
+};
+
+const char* to_string(FeatureType t);
+const char* to_string(MatcherType t);
+const char* to_string(SolverType t);
+const char* to_string(GateMode t);
+
+}  // namespace flexstereo::vision

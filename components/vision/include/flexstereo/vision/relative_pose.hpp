@@ -1,0 +1,62 @@
+#pragma once
+// Camera-frame relative pose from bearing correspondences: 5-point RANSAC (OpenGV Nister or OpenCV),
+// Gauss-Newton refinement on the Sampson angular error, and the covariance of the 5-DOF solution.
+// Convention (OpenGV's): x_c1 = R_c1_c2 x_c2 + t_c1_c2, |t_c1_c2| = 1. OpenCV's recoverPose returns
+// the inverse (x_c2 = R x_c1 + t); the conversion happens in one place (relative_pose.cpp).
+#include <vector>
+
+#include "flexstereo/common/geometry.hpp"
+#include "flexstereo/vision/options.hpp"
+
+namespace flexstereo::vision {
+
+using Bearings = std::vector<Vec3>;  // unit vectors in the camera frame
+using Vec5 = Eigen::Matrix<double, 5, 1>;
+using Mat5 = Eigen::Matrix<double, 5, 5>;
+
+struct CameraRelativePose {
+  Quat q_c1_c2 = Quat::Identity();
+  Vec3 t_c1_c2 = Vec3::UnitX();  // unit translation direction
+};
+
+/// E = [t]x R: f1^T E f2 = 0 for a noise-free correspondence.
+Mat3 essential(const CameraRelativePose& T);
+/// First-order geometric (Sampson) error of a bearing pair on the unit sphere, in radians: the
+/// algebraic error over the norm of its gradient in the two tangent planes.
+double sampson_angular_error(const Mat3& E, const Vec3& f1, const Vec3& f2);
+
+/// Orthonormal basis of the plane perpendicular to the unit vector t (columns).
+Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& t);
+/// The 5-DOF local perturbation used for refinement and covariance:
+/// q = q_hat ⊗ Exp(x[0:3]) (rotation error in c2), t = normalise(t_hat + B x[3:5]), B = tangent_basis.
+CameraRelativePose perturb(const CameraRelativePose& T, const Vec5& x);
+
+struct RansacResult {
+  bool ok = false;
+  CameraRelativePose pose;
+  std::vector<int> inliers;  // indices into the bearing lists
+  int iterations = 0;
+};
+/// 5-point RANSAC with the configured solver; `options.seed >= 0` makes it reproducible.
+RansacResult ransac_relative_pose(const Bearings& f1, const Bearings& f2, const VisionOptions& options);
+
+struct RefinedPose {
+  bool ok = false;
+  CameraRelativePose pose;
+  Mat5 covariance = Mat5::Identity();  // over the perturbation x of `perturb`
+  std::vector<int> inliers;           // final inlier set (Sampson error <= RANSAC threshold)
+  double residual_sigma_rad = 0.0;    // robust residual standard deviation
+  int iterations = 0;
+};
+/// Gauss-Newton with a Huber loss over the inliers (skipped when options.refine is false), inlier
+/// re-selection over all pairs, and covariance = s^2 (J^T W J)^-1, inflated for small inlier sets.
+/// A direction the data cannot see (e.g. translation with all points at infinity) gets a huge variance.
+RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
+                                 const CameraRelativePose& initial, const VisionOptions& options);
+
+/// Fraction of `inliers` that triangulate in front of both cameras. If most are behind, flips the sign
+/// of pose.t_c1_c2 (the essential matrix cannot tell) and returns the fraction for the flipped pose.
+double enforce_cheirality(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
+                          CameraRelativePose& pose);
+
+}  // namespace flexstereo::vision

@@ -1,0 +1,75 @@
+#pragma once
+// The vision relative-pose stage (paper: "Vision-Based Relative Pose Measurements", "Fusing the
+// Baseline Prior with Visual Estimates", "Visual Outlier Rejection"): one stereo pair in, one
+// RelativePoseMeasurement for the EKF out. Plain library, no middleware; not thread-safe per instance.
+#include <cstdint>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "flexstereo/common/baseline_prior.hpp"
+#include "flexstereo/common/camera.hpp"
+#include "flexstereo/common/measurements.hpp"
+#include "flexstereo/vision/features.hpp"
+#include "flexstereo/vision/fusion.hpp"
+#include "flexstereo/vision/options.hpp"
+#include "flexstereo/vision/relative_pose.hpp"
+
+namespace flexstereo::vision {
+
+struct StageTimings {
+  double detect_ms = 0.0, match_ms = 0.0, ransac_ms = 0.0, refine_ms = 0.0, total_ms = 0.0;
+};
+
+struct VisionResult {
+  VisionStatus status = VisionStatus::kInvalidInput;
+  std::string message;  // why it was rejected (empty when accepted)
+
+  // Raw camera-frame solution (valid when has_solution): x_c1 = R_c1_c2 x_c2 + t, |t_dir| = 1.
+  bool has_solution = false;
+  Quat q_c1_c2 = Quat::Identity();
+  Vec3 t_dir_c1_c2 = Vec3::Zero();
+  Mat5 Sigma_cam = Mat5::Identity();  // over [rotation error in c2 (rad), tangent direction error (rad)]
+  Vec6 delta_v = Vec6::Zero();        // rig-frame deviation from the prior mean
+  Mat6 Sigma_v = Mat6::Identity();    // its covariance over [delta_theta, delta_p]
+  double residual_sigma_rad = 0.0;
+  double cheirality_ratio = 0.0;
+
+  int num_features1 = 0, num_features2 = 0;
+  int num_matches = 0;       // after ratio test, cross-check and prior band
+  int num_band_rejected = 0; // matches dropped by the prior epipolar band
+  int num_inliers = 0;       // after refinement
+  double inlier_ratio = 0.0;
+  StageTimings timings;
+
+  RelativePoseMeasurement measurement;  // for the EKF (prior pseudo-measurement unless accepted)
+};
+
+class VisionRelativePose {
+ public:
+  /// Throws ConfigError when options, rig intrinsics or prior are invalid.
+  VisionRelativePose(const VisionOptions& options, const StereoRig& rig, const BaselinePrior& prior);
+
+  /// Processes one synchronised pair (left = camera 1, right = camera 2, CV_8UC1 at the rig's sizes).
+  /// Never throws on bad images: reports kInvalidInput with a message and the prior measurement.
+  VisionResult process(const cv::Mat& left, const cv::Mat& right, int64_t t_ns = 0) const;
+
+  /// A new prior (e.g. re-identified wing model) without rebuilding detectors.
+  void set_prior(const BaselinePrior& prior);
+  const VisionOptions& options() const { return options_; }
+  const StereoRig& rig() const { return rig_; }
+  const BaselinePrior& prior() const { return prior_; }
+
+ private:
+  /// Keeps matches consistent with the prior's epipolar geometry within prior_band_k sigma.
+  std::vector<int> prior_band(const Bearings& f1, const Bearings& f2) const;
+  void finish_with_prior(VisionResult& r, VisionStatus status, const std::string& why) const;
+
+  VisionOptions options_;
+  StereoRig rig_;
+  BaselinePrior prior_;
+  FeatureExtractor extractor_;
+  FeatureMatcher matcher_;
+};
+
+}  // namespace flexstereo::vision

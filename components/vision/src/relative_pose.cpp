@@ -1,0 +1,267 @@
+#include "flexstereo/vision/relative_pose.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <functional>
+#include <memory>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opengv/relative_pose/CentralRelativeAdapter.hpp>
+#include <opengv/sac/Ransac.hpp>
+#include <opengv/sac_problems/relative_pose/CentralRelativePoseSacProblem.hpp>
+
+namespace flexstereo::vision {
+namespace {
+
+using opengv::sac_problems::relative_pose::CentralRelativePoseSacProblem;
+
+// OpenGV seeds its generator from the clock in the base constructor (and std::bind copies it), so a
+// fixed seed has to re-create the bound generator.
+class SeededRelativePoseProblem : public CentralRelativePoseSacProblem {
+ public:
+  SeededRelativePoseProblem(adapter_t& adapter, algorithm_t algorithm, int64_t seed)
+      : CentralRelativePoseSacProblem(adapter, algorithm, seed < 0) {
+    if (seed >= 0) {
+      rng_alg_.seed(static_cast<std::mt19937::result_type>(seed));
+      rng_gen_ = std::make_shared<std::function<int()>>(std::bind(*rng_dist_, rng_alg_));
+    }
+  }
+};
+
+RansacResult ransac_opengv(const Bearings& f1, const Bearings& f2, const VisionOptions& o) {
+  opengv::bearingVectors_t b1(f1.begin(), f1.end()), b2(f2.begin(), f2.end());
+  opengv::relative_pose::CentralRelativeAdapter adapter(b1, b2);
+  opengv::sac::Ransac<CentralRelativePoseSacProblem> ransac;
+  ransac.sac_model_ =
+      std::make_shared<SeededRelativePoseProblem>(adapter, CentralRelativePoseSacProblem::NISTER, o.seed);
+  // OpenGV scores (1 - cos) of the reprojection angle in each view, summed over both views.
+  ransac.threshold_ = 2.0 * (1.0 - std::cos(o.ransac_threshold_rad));
+  ransac.max_iterations_ = o.ransac_max_iterations;
+  ransac.probability_ = o.ransac_confidence;
+  RansacResult r;
+  if (!ransac.computeModel()) return r;
+  const opengv::transformation_t& T = ransac.model_coefficients_;  // x1 = R x2 + t
+  const Mat3 R = T.block<3, 3>(0, 0);
+  const Vec3 t = T.col(3);
+  if (!R.allFinite() || !t.allFinite() || t.norm() < 1e-12) return r;
+  r.pose.q_c1_c2 = Quat(R).normalized();
+  r.pose.t_c1_c2 = t.normalized();
+  r.inliers = ransac.inliers_;
+  r.iterations = ransac.iterations_;
+  r.ok = true;
+  return r;
+}
+
+RansacResult ransac_opencv(const Bearings& f1, const Bearings& f2, const VisionOptions& o) {
+  std::vector<cv::Point2d> p1, p2;
+  p1.reserve(f1.size());
+  p2.reserve(f2.size());
+  for (size_t i = 0; i < f1.size(); ++i) {
+    p1.emplace_back(f1[i].x() / f1[i].z(), f1[i].y() / f1[i].z());
+    p2.emplace_back(f2[i].x() / f2[i].z(), f2[i].y() / f2[i].z());
+  }
+  const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);  // normalised image coordinates: threshold ~ angle
+  cv::Mat mask;
+  const int method = o.opencv_usac ? cv::USAC_ACCURATE : cv::RANSAC;
+  RansacResult r;
+  cv::Mat E = cv::findEssentialMat(p1, p2, K, method, o.ransac_confidence, o.ransac_threshold_rad,
+                                   o.ransac_max_iterations, mask);
+  if (E.rows != 3 || E.cols != 3) return r;  // none, or several stacked solutions on tiny inputs
+  cv::Mat R_cv, t_cv;
+  cv::Mat pose_mask = mask.clone();
+  if (cv::recoverPose(E, p1, p2, K, R_cv, t_cv, pose_mask) <= 0) return r;
+  Mat3 R_c2_c1;
+  Vec3 t_c2_c1;
+  cv::cv2eigen(R_cv, R_c2_c1);
+  cv::cv2eigen(t_cv, t_c2_c1);
+  // OpenCV: x2 = R x1 + t  ->  ours: x1 = R^T x2 - R^T t.
+  r.pose.q_c1_c2 = Quat(R_c2_c1.transpose()).normalized();
+  r.pose.t_c1_c2 = (-(R_c2_c1.transpose() * t_c2_c1)).normalized();
+  for (int i = 0; i < mask.rows; ++i) {
+    if (mask.at<uchar>(i)) r.inliers.push_back(i);
+  }
+  r.ok = r.pose.t_c1_c2.allFinite();
+  return r;
+}
+
+// Inverse of a symmetric PSD matrix that turns unobservable directions into huge (not infinite) ones.
+Mat5 robust_inverse(const Mat5& H) {
+  Eigen::SelfAdjointEigenSolver<Mat5> es(H);
+  const double floor = std::max(es.eigenvalues().maxCoeff(), 1e-300) * 1e-14;
+  Vec5 inv;
+  for (int i = 0; i < 5; ++i) inv(i) = 1.0 / std::max(es.eigenvalues()(i), floor);
+  return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+}
+
+struct Linearisation {
+  Mat5 H = Mat5::Zero();  // J^T W J
+  Vec5 g = Vec5::Zero();  // J^T W r
+  double cost = 0.0;      // sum of Huber losses
+  double weighted_sq = 0.0, weight_sum = 0.0;
+};
+
+double huber_weight(double r, double c) { return std::abs(r) <= c ? 1.0 : c / std::abs(r); }
+
+double huber_loss(double r, double c) {
+  const double a = std::abs(r);
+  return a <= c ? 0.5 * r * r : c * (a - 0.5 * c);
+}
+
+// The 10 essential matrices of the central differences are shared by all correspondences, which
+// makes numerical Jacobians cheap (no per-point pose algebra).
+Linearisation linearise(const Bearings& f1, const Bearings& f2, const std::vector<int>& idx,
+                        const CameraRelativePose& T, double huber) {
+  constexpr double kStep = 1e-6;
+  Mat3 E_plus[5], E_minus[5];
+  for (int k = 0; k < 5; ++k) {
+    Vec5 d = Vec5::Zero();
+    d(k) = kStep;
+    E_plus[k] = essential(perturb(T, d));
+    E_minus[k] = essential(perturb(T, -d));
+  }
+  const Mat3 E0 = essential(T);
+  Linearisation L;
+  for (int i : idx) {
+    const double r = sampson_angular_error(E0, f1[i], f2[i]);
+    Vec5 J;
+    for (int k = 0; k < 5; ++k) {
+      J(k) = (sampson_angular_error(E_plus[k], f1[i], f2[i]) - sampson_angular_error(E_minus[k], f1[i], f2[i])) /
+             (2.0 * kStep);
+    }
+    const double w = huber_weight(r, huber);
+    L.H += w * J * J.transpose();
+    L.g += w * J * r;
+    L.cost += huber_loss(r, huber);
+    L.weighted_sq += w * r * r;
+    L.weight_sum += w;
+  }
+  return L;
+}
+
+double cost_of(const Bearings& f1, const Bearings& f2, const std::vector<int>& idx, const CameraRelativePose& T,
+               double huber) {
+  const Mat3 E = essential(T);
+  double c = 0.0;
+  for (int i : idx) c += huber_loss(sampson_angular_error(E, f1[i], f2[i]), huber);
+  return c;
+}
+
+// Gauss-Newton with step halving (the problem is small and starts close to the optimum).
+int gauss_newton(const Bearings& f1, const Bearings& f2, const std::vector<int>& idx, CameraRelativePose& T,
+                 const VisionOptions& o) {
+  int it = 0;
+  for (; it < o.refine_max_iterations; ++it) {
+    const Linearisation L = linearise(f1, f2, idx, T, o.huber_rad);
+    const Vec5 dx = -robust_inverse(L.H) * L.g;
+    if (!dx.allFinite()) break;
+    double step = 1.0;
+    bool improved = false;
+    for (int h = 0; h < 8 && !improved; ++h, step *= 0.5) {
+      const CameraRelativePose cand = perturb(T, step * dx);
+      if (cost_of(f1, f2, idx, cand, o.huber_rad) < L.cost) {
+        T = cand;
+        improved = true;
+      }
+    }
+    if (!improved || step * dx.norm() < 1e-10) break;
+  }
+  return it;
+}
+
+std::vector<int> select_inliers(const Bearings& f1, const Bearings& f2, const CameraRelativePose& T,
+                                double threshold) {
+  const Mat3 E = essential(T);
+  std::vector<int> idx;
+  for (size_t i = 0; i < f1.size(); ++i) {
+    if (std::abs(sampson_angular_error(E, f1[i], f2[i])) <= threshold) idx.push_back(static_cast<int>(i));
+  }
+  return idx;
+}
+
+}  // namespace
+
+Mat3 essential(const CameraRelativePose& T) { return skew(T.t_c1_c2) * T.q_c1_c2.toRotationMatrix(); }
+
+double sampson_angular_error(const Mat3& E, const Vec3& f1, const Vec3& f2) {
+  const Vec3 Ef2 = E * f2;
+  const Vec3 Etf1 = E.transpose() * f1;
+  const double e = f1.dot(Ef2);
+  // Gradients restricted to the tangent planes of the two unit spheres.
+  const Vec3 g1 = Ef2 - f1 * f1.dot(Ef2);
+  const Vec3 g2 = Etf1 - f2 * f2.dot(Etf1);
+  const double n = std::sqrt(g1.squaredNorm() + g2.squaredNorm());
+  return n > 1e-15 ? e / n : 0.0;
+}
+
+Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& t) {
+  const Vec3 u = t.normalized();
+  const Vec3 a = std::abs(u.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  const Vec3 b1 = u.cross(a).normalized();
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = b1;
+  B.col(1) = u.cross(b1);
+  return B;
+}
+
+CameraRelativePose perturb(const CameraRelativePose& T, const Vec5& x) {
+  CameraRelativePose out;
+  out.q_c1_c2 = (T.q_c1_c2 * exp_so3(x.head<3>())).normalized();
+  out.t_c1_c2 = (T.t_c1_c2 + tangent_basis(T.t_c1_c2) * x.tail<2>()).normalized();
+  return out;
+}
+
+RansacResult ransac_relative_pose(const Bearings& f1, const Bearings& f2, const VisionOptions& o) {
+  if (f1.size() != f2.size() || f1.size() < 5) return {};
+  return o.solver == SolverType::kOpenCv ? ransac_opencv(f1, f2, o) : ransac_opengv(f1, f2, o);
+}
+
+RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
+                                 const CameraRelativePose& initial, const VisionOptions& o) {
+  RefinedPose out;
+  out.pose = initial;
+  out.inliers = inliers;
+  if (o.refine) {
+    // Two passes: refine on RANSAC's set, re-select with our own error, refine again.
+    out.iterations = gauss_newton(f1, f2, out.inliers, out.pose, o);
+    out.inliers = select_inliers(f1, f2, out.pose, o.ransac_threshold_rad);
+    if (out.inliers.size() < 6) return out;
+    out.iterations += gauss_newton(f1, f2, out.inliers, out.pose, o);
+  }
+  const int n = static_cast<int>(out.inliers.size());
+  if (n < 6) return out;
+  const Linearisation L = linearise(f1, f2, out.inliers, out.pose, o.huber_rad);
+  const double dof = std::max(1, n - 5);
+  const double s2 = L.weighted_sq / dof * (n / std::max(L.weight_sum, 1.0));
+  out.residual_sigma_rad = std::sqrt(s2);
+  const double inflation = (1.0 + o.small_sample_inliers / n) * o.covariance_inflation;
+  out.covariance = s2 * inflation * robust_inverse(L.H);
+  out.covariance = 0.5 * (out.covariance + out.covariance.transpose());
+  out.ok = out.covariance.allFinite() && out.pose.t_c1_c2.allFinite();
+  return out;
+}
+
+double enforce_cheirality(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
+                          CameraRelativePose& pose) {
+  if (inliers.empty()) return 0.0;
+  auto count_in_front = [&](const Vec3& t) {
+    const Mat3 R = pose.q_c1_c2.toRotationMatrix();
+    int front = 0;
+    for (int i : inliers) {
+      // Midpoint triangulation: l1 f1 ≈ l2 R f2 + t.
+      const Vec3 a = f1[i], b = R * f2[i];
+      const double ab = a.dot(b), den = 1.0 - ab * ab;
+      if (den < 1e-12) continue;  // parallel rays: no depth information
+      const double l1 = (a.dot(t) - ab * b.dot(t)) / den;
+      const double l2 = (ab * a.dot(t) - b.dot(t)) / den;
+      if (l1 > 0.0 && l2 > 0.0) ++front;
+    }
+    return front;
+  };
+  const int fwd = count_in_front(pose.t_c1_c2);
+  const int bwd = count_in_front(-pose.t_c1_c2);
+  if (bwd > fwd) pose.t_c1_c2 = -pose.t_c1_c2;
+  return static_cast<double>(std::max(fwd, bwd)) / static_cast<double>(inliers.size());
+}
+
+}  // namespace flexstereo::vision

@@ -1,0 +1,69 @@
+# Type support for every message in idl/: fastddsgen runs at build time (nothing generated is committed)
+# on each rosidl-style IDL, into a mirrored tree gen/<pkg>/msg/dds_/, and everything is compiled into ONE
+# library, `flexstereo_msgs`. Consumers:
+#   #include "sensor_msgs/msg/dds_/Imu_.h"            // sensor_msgs::msg::dds_::Imu_
+#   #include "sensor_msgs/msg/dds_/Imu_PubSubTypes.h" // sensor_msgs::msg::dds_::Imu_PubSubType
+#   #include "flexstereo_msgs/msg_dir.hpp"            // flexstereo_msgs::kMsgDir: the .msg files (schemas)
+# The IDL itself is written from the .msg files by msg2idl.py (the test `msgs_idl_in_sync` checks it).
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+# ros_discovery_info's Gid differs by ROS 2 distro: 16 bytes on Iron/Jazzy (idl/rmw_dds_common), 24 on
+# Humble (idl/humble/rmw_dds_common). Same DDS type name, so only one can be linked.
+set(FLEXSTEREO_ROS_DISTRO_GID "jazzy" CACHE STRING "rmw_dds_common Gid layout: jazzy (16 B) or humble (24 B)")
+set_property(CACHE FLEXSTEREO_ROS_DISTRO_GID PROPERTY STRINGS jazzy humble)
+if(NOT FLEXSTEREO_ROS_DISTRO_GID MATCHES "^(jazzy|humble)$")
+  message(FATAL_ERROR "FLEXSTEREO_ROS_DISTRO_GID must be jazzy or humble, not '${FLEXSTEREO_ROS_DISTRO_GID}'")
+endif()
+
+# Where the ROS 2 .msg files live (<dir>/<pkg>/msg/<Name>.msg): Foxglove/MCAP schemas are read from here.
+set(FLEXSTEREO_MSG_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE INTERNAL "ROS 2 .msg files of all flexstereo types")
+set(FLEXSTEREO_IDL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE INTERNAL "rosidl-style IDL root (also for idlc)")
+set(FLEXSTEREO_GEN_DIR "${CMAKE_CURRENT_BINARY_DIR}/gen")
+
+file(GLOB idls RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS */msg/dds_/*_.idl)
+set(humble_root ${CMAKE_CURRENT_SOURCE_DIR}/humble)
+if(FLEXSTEREO_ROS_DISTRO_GID STREQUAL "humble")
+  list(FILTER idls EXCLUDE REGEX "^rmw_dds_common/")
+  file(GLOB humble_idls RELATIVE ${humble_root} CONFIGURE_DEPENDS ${humble_root}/*/msg/dds_/*_.idl)
+endif()
+set(FLEXSTEREO_IDL_FILES "${idls}" CACHE INTERNAL "IDL files (relative to FLEXSTEREO_IDL_DIR) compiled in")
+
+set(gen_sources "")
+function(flexstereo_fastddsgen root idl)
+  get_filename_component(dir ${idl} DIRECTORY)
+  get_filename_component(name ${idl} NAME_WE)
+  set(out ${FLEXSTEREO_GEN_DIR}/${dir})
+  # Regenerate when the IDL or a directly included IDL changes (that is all the output depends on).
+  file(STRINGS ${root}/${idl} inc_lines REGEX "^#include \"")
+  set(deps ${root}/${idl})
+  foreach(line ${inc_lines})
+    string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" inc "${line}")
+    list(APPEND deps ${root}/${inc})
+  endforeach()
+  set(outputs ${out}/${name}.h ${out}/${name}.cxx ${out}/${name}PubSubTypes.h ${out}/${name}PubSubTypes.cxx)
+  string(REPLACE "/" "_" tag ${dir}_${name})
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${FASTDDSGEN} -DIDL_ROOT=${root} -DIDL=${idl} -DOUT_DIR=${out}
+            -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/scratch/${tag}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fastddsgen_one.cmake
+    DEPENDS ${deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fastddsgen_one.cmake
+    COMMENT "fastddsgen ${idl}"
+    VERBATIM)
+  set(gen_sources ${gen_sources} ${outputs} PARENT_SCOPE)
+endfunction()
+
+foreach(idl ${idls})
+  flexstereo_fastddsgen(${CMAKE_CURRENT_SOURCE_DIR} ${idl})
+endforeach()
+foreach(idl ${humble_idls})
+  flexstereo_fastddsgen(${humble_root} ${idl})
+endforeach()
+
+configure_file(msg_dir.hpp.in ${FLEXSTEREO_GEN_DIR}/flexstereo_msgs/msg_dir.hpp @ONLY)
+
+add_library(flexstereo_msgs STATIC ${gen_sources})
+# SYSTEM: generated code is not ours to warn about, in this library or in its consumers.
+target_include_directories(flexstereo_msgs SYSTEM PUBLIC ${FLEXSTEREO_GEN_DIR})
+target_compile_options(flexstereo_msgs PRIVATE -w)
+target_link_libraries(flexstereo_msgs PUBLIC fastrtps fastcdr)

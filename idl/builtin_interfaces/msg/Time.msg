@@ -1,0 +1,3 @@
+# Time since an epoch (ROS: system or simulated clock).
+int32 sec
+uint32 nanosec

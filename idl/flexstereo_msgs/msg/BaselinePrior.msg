@@ -1,0 +1,13 @@
+# The wing model (paper: "Establishing a Wing Model"): mean relative rig pose and per-axis standard
+# deviations of the local deviation, q = q_mu * Exp(delta_theta), p = p_mu + delta_p.
+# Published latched (reliable + transient-local), like /tf_static.
+std_msgs/Header header                     # stamp = when the prior was identified; frame_id = parent_frame
+string parent_frame                        # frame of rig 1, e.g. "i1"
+string child_frame                         # frame of rig 2, e.g. "i2"
+geometry_msgs/Transform mean_i1_i2         # T_mu: mean pose of rig 2 in rig 1
+float64[3] sigma_rot_rad                   # sigma of delta_theta about x, y, z [rad], inflation applied
+float64[3] sigma_pos_m                     # sigma of delta_p along x, y, z [m], inflation applied
+float64 variance_inflation                 # factor already applied to the variances (paper: 1.1)
+uint32 num_samples                         # number of poses the prior was identified from
+geometry_msgs/Transform transform_i1_c1    # camera 1 in rig 1 (fixed extrinsic T_i1_c1)
+geometry_msgs/Transform transform_i2_c2    # camera 2 in rig 2 (fixed extrinsic T_i2_c2)

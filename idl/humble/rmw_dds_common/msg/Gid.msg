@@ -1,0 +1,2 @@
+# Humble layout: char[24] (ROS 2 char = uint8).
+char[24] data

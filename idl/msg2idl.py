@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""Writes rosidl-style DDS IDL (idl/<pkg>/msg/dds_/<Name>_.idl) from the ROS 2 .msg files next to it.
+
+The .msg files are the single source of truth; the IDL is committed (fastddsgen and Cyclone's idlc read
+it) and `--check` (run by ctest) fails when it is out of date. Usage, from anywhere:
+  idl/msg2idl.py          # rewrite every .idl under idl/
+  idl/msg2idl.py --check  # exit 1 and name the stale files
+
+The output follows rosidl_generator_dds_idl: `module pkg { module msg { module dds_ { struct Name_` so
+the DDS type name is ROS 2's (`sensor_msgs::msg::dds_::Imu_`), constants in `module Name_Constants`.
+Member names are the .msg names without rosidl's trailing underscore (the wire does not carry names).
+Structs carry no extensibility annotation: final, XCDR1, like ROS 2 on the wire.
+"""
+import pathlib
+import re
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent
+IDL_ROOTS = [ROOT, ROOT / "humble"]  # humble/ holds the Humble rmw_dds_common (Gid = char[24])
+
+PRIMITIVES = {
+    "bool": "boolean", "byte": "octet", "char": "octet", "uint8": "octet", "int8": "char",
+    "int16": "short", "uint16": "unsigned short", "int32": "long", "uint32": "unsigned long",
+    "int64": "long long", "uint64": "unsigned long long", "float32": "float", "float64": "double",
+    "string": "string",
+}
+FIELD_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+CONST_NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
+CONST = re.compile(r"^(\S+)\s+([A-Za-z0-9_]+)\s*=(.*)$")
+TYPE = re.compile(r"^(?P<base>[A-Za-z0-9_/]+?)(?:<=(?P<sbound>\d+))?(?:\[(?P<arr>(?:<=)?\d*)\])?$")
+
+
+class MsgError(Exception):
+    pass
+
+
+def split_comment(line):
+    code, _, comment = line.partition("#")
+    return code.strip(), comment.strip()
+
+
+def idl_type(pkg, base, sbound, where):
+    """IDL spelling of a .msg base type and the include it needs (or None)."""
+    if base in PRIMITIVES:
+        t = PRIMITIVES[base]
+        if base == "string" and sbound:
+            t = f"string<{sbound}>"
+        return t, None
+    dep_pkg, _, name = base.rpartition("/")
+    dep_pkg = dep_pkg or pkg
+    if base == "Header":  # ROS 1 shorthand, accepted by rosidl
+        dep_pkg, name = "std_msgs", "Header"
+    if not re.match(r"^[A-Z][A-Za-z0-9]*$", name):
+        raise MsgError(f"{where}: unknown type '{base}'")
+    return f"{dep_pkg}::msg::dds_::{name}_", f"{dep_pkg}/msg/dds_/{name}_.idl"
+
+
+def parse(msg_path, pkg):
+    """(header comment lines, constants [(idl type, NAME, value)], fields [(idl decl, name, comment)],
+    includes) of one .msg."""
+    name = msg_path.stem
+    header, consts, fields, includes = [], [], [], []
+    in_header = True  # the first comment block describes the message
+    for no, raw in enumerate(msg_path.read_text().splitlines(), 1):
+        where = f"{msg_path}:{no}"
+        stripped = raw.strip()
+        if not stripped or stripped.startswith("#"):
+            if in_header and stripped:
+                header.append(stripped.lstrip("#").strip())
+            in_header = in_header and (bool(stripped) or not header)
+            continue
+        in_header = False
+        const = CONST.match(stripped)
+        if const:  # 'type NAME=value' (a string value keeps any '#')
+            ctype, cname, value = const[1], const[2], const[3].strip()
+            if ctype != "string":
+                value, _ = split_comment(value)
+            if not CONST_NAME.match(cname) or ctype not in PRIMITIVES:
+                raise MsgError(f"{where}: bad constant '{stripped}'")
+            t, _ = idl_type(pkg, ctype, None, where)
+            if ctype == "string":
+                value = '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+            elif ctype == "bool":
+                value = "TRUE" if value.lower() in ("true", "1") else "FALSE"
+            consts.append((t, cname, value))
+            continue
+        code, comment = split_comment(stripped)
+        parts = code.split()
+        if len(parts) not in (2, 3):  # 3: field with a default value (not carried to DDS IDL)
+            raise MsgError(f"{where}: expected 'type name [default]', got '{code}'")
+        m = TYPE.match(parts[0])
+        if not m or not FIELD_NAME.match(parts[1]) or "__" in parts[1] or parts[1].endswith("_"):
+            raise MsgError(f"{where}: bad field '{code}' (ROS 2 field names are lower_snake_case)")
+        t, inc = idl_type(pkg, m["base"], m["sbound"], where)
+        if inc and inc not in includes:
+            includes.append(inc)
+        arr = m["arr"]
+        if arr is None:
+            decl = f"{t} {parts[1]};"
+        elif arr == "":
+            decl = f"sequence<{t}> {parts[1]};"
+        elif arr.startswith("<="):
+            decl = f"sequence<{t}, {arr[2:]}> {parts[1]};"
+        else:
+            decl = f"{t} {parts[1]}[{arr}];"
+        fields.append((decl, parts[1], comment))
+    if not fields:
+        raise MsgError(f"{msg_path}: no fields (DDS structs cannot be empty)")
+
+    return header, consts, fields, includes
+
+
+def convert(msg_path, pkg):
+    name = msg_path.stem
+    header, consts, fields, includes = parse(msg_path, pkg)
+    guard = f"__{pkg}__msg__{name}___idl__"
+    out = [f"// Generated from {pkg}/msg/{name}.msg by idl/msg2idl.py: edit the .msg, then rerun it.",
+           f"#ifndef {guard}", f"#define {guard}", ""]
+    out += [f'#include "{inc}"' for inc in includes]
+    if includes:
+        out.append("")
+    out += [f"module {pkg} {{", "  module msg {", "    module dds_ {"]
+    if consts:
+        out.append(f"      module {name}_Constants {{")
+        out += [f"        const {t} {c} = {v};" for t, c, v in consts]
+        out.append("      };")
+    out += [f"      // {h}" for h in header if h]
+    out.append(f"      struct {name}_ {{")
+    for decl, _, comment in fields:
+        out.append(f"        {decl}" + (f"  // {comment}" if comment else ""))
+    out += ["      };", "    };", "  };", "};", "", f"#endif  // {guard}", ""]
+    return "\n".join(out)
+
+
+def messages(gid_layout="jazzy"):
+    """[(pkg, name, .msg path)] of every message compiled in; Gid layout 'jazzy' or 'humble'."""
+    out = []
+    for root in IDL_ROOTS:
+        for msg in sorted(root.glob("*/msg/*.msg")):
+            pkg = msg.parent.parent.name
+            humble = root != ROOT
+            if pkg == "rmw_dds_common" and humble != (gid_layout == "humble"):
+                continue
+            out.append((pkg, msg.stem, msg))
+    return out
+
+
+def main(argv):
+    check = "--check" in argv
+    stale, count = [], 0
+    for root in IDL_ROOTS:
+        for msg in sorted(root.glob("*/msg/*.msg")):
+            pkg = msg.parent.parent.name
+            target = msg.parent / "dds_" / f"{msg.stem}_.idl"
+            try:
+                text = convert(msg, pkg)
+            except MsgError as e:
+                print(f"msg2idl: {e}", file=sys.stderr)
+                return 2
+            count += 1
+            if target.exists() and target.read_text() == text:
+                continue
+            stale.append(target)
+            if not check:
+                target.parent.mkdir(exist_ok=True)
+                target.write_text(text)
+    if check and stale:
+        print("msg2idl: IDL out of date with its .msg (run idl/msg2idl.py):", file=sys.stderr)
+        for s in stale:
+            print(f"  {s}", file=sys.stderr)
+        return 1
+    print(f"msg2idl: {count} messages, {len(stale)} {'stale' if check else 'written'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

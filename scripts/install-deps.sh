@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages flexstereo builds, tests and runs with. Idempotent: packages already
+# present are skipped, so a second run costs a dpkg query and nothing else.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  libeigen3-dev libopencv-dev libopencv-contrib-dev libopengv-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  libwebsocketpp-dev libboost-system-dev libasio-dev libzstd-dev liblz4-dev libtiff-dev
+  libtinyxml2-dev libgtest-dev libgmock-dev libbenchmark-dev
+  cyclonedds-dev cyclonedds-tools libcycloneddsidl0 
+  python3-numpy python3-matplotlib
+  openssl iproute2
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,89 @@
+// Launch files fail at start with file, key and problem.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "flexstereo/core/component.hpp"
+#include "flexstereo/core/launch.hpp"
+
+using namespace flexstereo;
+
+namespace {
+
+class Dummy : public core::Component {
+ public:
+  explicit Dummy(core::Context& ctx) : Component(ctx) { ctx.params().get<double>("rate_hz", 1.0); }
+};
+
+std::string write_launch(const std::string& name, const std::string& body) {
+  const std::string dir = ::testing::TempDir();
+  const std::string path = dir + name;
+  std::ofstream(path) << "qos: " << FLEXSTEREO_SOURCE_DIR << "/bringup/qos/flexstereo_qos.xml\n" << body;
+  return path;
+}
+
+std::string load_error(const std::string& path) {
+  try {
+    core::LaunchSpec::load(path);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+struct RegisterDummy {
+  RegisterDummy() {
+    core::ComponentRegistry::instance().add("dummy", "test component",
+                                            [](core::Context& c) { return std::make_unique<Dummy>(c); });
+  }
+} register_dummy;
+
+}  // namespace
+
+TEST(Launch, ParsesProcessesAndComponents) {
+  const auto path = write_launch("ok.yaml", R"(
+processes:
+  - name: onboard
+    components:
+      - {type: dummy, name: a, parameters: {rate_hz: 5}}
+      - {type: dummy}
+  - name: ground
+    respawn: true
+    components: [{type: dummy, name: c}]
+)");
+  const auto spec = core::LaunchSpec::load(path);
+  ASSERT_EQ(spec.processes.size(), 2u);
+  EXPECT_EQ(spec.processes[0].components[1].name, "dummy");
+  EXPECT_TRUE(spec.processes[1].respawn);
+  EXPECT_EQ(spec.processes[0].components[0].params.get<double>("rate_hz", 0), 5.0);
+}
+
+TEST(Launch, UnknownKeyIsNamed) {
+  const auto err = load_error(write_launch("typo.yaml", "procesess: []\nprocesses: [{name: p, components: [{type: dummy}]}]\n"));
+  EXPECT_NE(err.find("procesess"), std::string::npos) << err;
+  EXPECT_NE(err.find("typo.yaml"), std::string::npos) << err;
+}
+
+TEST(Launch, UnknownComponentTypeIsNamed) {
+  const auto err = load_error(write_launch("type.yaml", "processes: [{name: p, components: [{type: nosuch}]}]\n"));
+  EXPECT_NE(err.find("nosuch"), std::string::npos) << err;
+  EXPECT_NE(err.find("processes[0].components[0].type"), std::string::npos) << err;
+}
+
+TEST(Launch, MissingQosFileAndEmptyProcessFail) {
+  EXPECT_NE(load_error(write_launch("empty.yaml", "processes: [{name: p, components: []}]\n")).find("components"),
+            std::string::npos);
+  const std::string path = ::testing::TempDir() + "noqos.yaml";
+  std::ofstream(path) << "qos: missing.xml\nprocesses: [{name: p, components: [{type: dummy}]}]\n";
+  const auto spec = core::LaunchSpec::load(path);
+  core::QosLibrary q;
+  EXPECT_THROW(q.load(spec.qos_file), core::QosError);
+}
+
+TEST(Launch, MalformedYamlNamesLine) {
+  const std::string path = ::testing::TempDir() + "syntax.yaml";
+  std::ofstream(path) << "qos: a.xml\nprocesses: [\n  {name: p\n";
+  const auto err = load_error(path);
+  EXPECT_NE(err.find("syntax.yaml"), std::string::npos) << err;
+  EXPECT_NE(err.find("line"), std::string::npos) << err;
+}

@@ -1,0 +1,121 @@
+// Publisher/Subscription/Context over a real DDS participant (intra-process delivery).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <condition_variable>
+#include <future>
+#include <fstream>
+#include <mutex>
+
+#include "flexstereo/core/component.hpp"
+#include "flexstereo/core/messages.hpp"
+
+using namespace flexstereo;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::shared_ptr<core::QosLibrary> bringup_qos() {
+  auto q = std::make_shared<core::QosLibrary>();
+  q->load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/qos/flexstereo_qos.xml");
+  return q;
+}
+
+// A per-test domain keeps concurrent ctest runs apart.
+int test_domain() { return 100 + (::getpid() % 100); }
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace
+
+TEST(Qos, LoadsBringupProfiles) {
+  auto q = bringup_qos();
+  for (const char* role : {"sensor", "state", "latched", "image_pair", "image"}) {
+    EXPECT_NO_THROW(q->check_role(role, true)) << role;
+    EXPECT_NO_THROW(q->check_role(role, false)) << role;
+  }
+  EXPECT_THROW(q->check_role("nonexistent", true), core::QosError);
+}
+
+TEST(Qos, MalformedXmlNamesFileAndLine) {
+  const std::string path = write_temp("bad_qos.xml", "<dds>\n<profiles>\n<data_writer profile_name='x'>\n</dds>\n");
+  core::QosLibrary q;
+  try {
+    q.load(path);
+    FAIL() << "expected QosError";
+  } catch (const core::QosError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("line"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Runtime, PublishSubscribeThroughContexts) {
+  core::ParticipantOptions po;
+  po.domain_id = test_domain();
+  po.name = "core_test";
+  auto participant = std::make_shared<core::Participant>(po, bringup_qos());
+  core::Context talker("talker", "/flexstereo_test", participant, ConfigNode());
+  core::Context listener("listener", "/flexstereo_test", participant, ConfigNode());
+
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<int64_t> stamps;
+  auto sub = listener.create_subscription<msg::Imu>("imu", "state", [&](const msg::Imu& imu, const core::MessageInfo&) {
+    std::lock_guard<std::mutex> lock(m);
+    stamps.push_back(msg::to_ns(imu.header().stamp()));
+    cv.notify_all();
+  });
+  auto pub = talker.create_publisher<msg::Imu>("imu", "state");
+  ASSERT_TRUE(pub->wait_for_matched(1, 5s));
+  EXPECT_EQ(pub->ros_topic(), "/flexstereo_test/imu");
+  for (int i = 0; i < 20; ++i) {
+    msg::Imu imu;
+    imu.header().stamp(msg::to_time(1000 + i));
+    imu.angular_velocity().x(i);
+    ASSERT_TRUE(pub->publish(imu));
+  }
+  std::unique_lock<std::mutex> lock(m);
+  ASSERT_TRUE(cv.wait_for(lock, 5s, [&] { return stamps.size() == 20; })) << stamps.size();
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(stamps[i], 1000 + i);
+}
+
+TEST(Runtime, LatchedTopicReachesLateJoiner) {
+  core::ParticipantOptions po;
+  po.domain_id = test_domain();
+  auto participant = std::make_shared<core::Participant>(po, bringup_qos());
+  core::Context a("a", "/flexstereo_test", participant, ConfigNode());
+  auto pub = a.create_publisher<msg::BaselinePrior>("prior", "latched");
+  msg::BaselinePrior prior;
+  prior.num_samples(42);
+  pub->publish(prior);
+  std::promise<uint32_t> got;
+  core::Context b("b", "/flexstereo_test", participant, ConfigNode());
+  auto sub = b.create_subscription<msg::BaselinePrior>(
+      "prior", "latched", [&](const msg::BaselinePrior& p, const core::MessageInfo&) { got.set_value(p.num_samples()); });
+  auto f = got.get_future();
+  ASSERT_EQ(f.wait_for(5s), std::future_status::ready);
+  EXPECT_EQ(f.get(), 42u);
+}
+
+TEST(Runtime, RemapParameterRenamesTopic) {
+  core::ParticipantOptions po;
+  po.domain_id = test_domain();
+  auto participant = std::make_shared<core::Participant>(po, bringup_qos());
+  const ConfigNode params = ConfigNode::from_node(YAML::Load("remap: {imu: /other/imu}"), "inline");
+  core::Context c("c", "/flexstereo_test", participant, params);
+  EXPECT_EQ(c.topic("imu"), "/other/imu");
+  EXPECT_EQ(c.topic("depth"), "/flexstereo_test/depth");
+  EXPECT_THROW(c.topic("bad//name"), std::invalid_argument);
+}
+
+TEST(Stamps, TimeConversionRoundTrips) {
+  for (int64_t t : {int64_t(0), int64_t(1), int64_t(1999999999), int64_t(-1), int64_t(1700000000123456789)}) {
+    EXPECT_EQ(msg::to_ns(msg::to_time(t)), t);
+    EXPECT_LT(msg::to_time(t).nanosec(), 1000000000u);
+  }
+}

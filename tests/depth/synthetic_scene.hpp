@@ -1,0 +1,52 @@
+#pragma once
+// Test helper: a textured plane z = depth (in c1) seen by both cameras of a rig, rendered exactly by
+// plane-induced homographies, so the true depth of every left pixel is known.
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "flexstereo/common/camera.hpp"
+
+namespace flexstereo::depth::test {
+
+/// Blurred random texture, in plane metres at `m_per_px`, centred on the c1 optical axis.
+inline cv::Mat make_texture(int w, int h, uint64_t seed = 7) {
+  cv::Mat noise(h, w, CV_8UC1);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  cv::Mat tex;
+  cv::GaussianBlur(noise, tex, cv::Size(0, 0), 1.2);
+  cv::normalize(tex, tex, 0, 255, cv::NORM_MINMAX);
+  return tex;
+}
+
+/// Image of camera `cam` (pose T_c1_c: camera c in c1) of the plane z_c1 = depth_m textured by `tex`.
+inline cv::Mat render_plane(const cv::Mat& tex, double m_per_px, double depth_m, const PinholeCamera& cam,
+                            const Pose& T_c1_c) {
+  const Pose T_c_c1 = T_c1_c.inverse();
+  const Mat3 R = T_c_c1.q.toRotationMatrix();
+  Mat3 M;  // plane (X, Y, 1) -> camera coordinates
+  M.col(0) = R.col(0);
+  M.col(1) = R.col(1);
+  M.col(2) = R.col(2) * depth_m + T_c_c1.p;
+  Mat3 A;  // texture pixel -> plane metres
+  A << m_per_px, 0, -0.5 * (tex.cols - 1) * m_per_px, 0, m_per_px, -0.5 * (tex.rows - 1) * m_per_px, 0, 0, 1;
+  const Mat3 H = cam.K() * M * A;
+  cv::Matx33d Hcv;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) Hcv(r, c) = H(r, c);
+  cv::Mat img;
+  cv::warpPerspective(tex, img, Hcv, cv::Size(cam.width, cam.height), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  return img;
+}
+
+inline PinholeCamera small_camera(int w = 320, int h = 240, double f = 400.0) {
+  PinholeCamera c;
+  c.width = w;
+  c.height = h;
+  c.fx = c.fy = f;
+  c.cx = 0.5 * (w - 1);
+  c.cy = 0.5 * (h - 1);
+  return c;
+}
+
+}  // namespace flexstereo::depth::test

@@ -1,0 +1,144 @@
+// Unit checks of the vision stage's pieces: options, epipolar error, camera<->rig mapping, fusion, gate.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "synthetic_scene.hpp"
+#include "test_helpers.hpp"
+
+namespace flexstereo::vision::test {
+namespace {
+
+ConfigNode yaml(const std::string& text) { return ConfigNode::from_node(YAML::Load(text), "test.yaml"); }
+
+TEST(VisionOptions, DefaultYamlLoadsAndMatchesDefaults) {
+  const VisionOptions o = VisionOptions::load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/vision.yaml");
+  const VisionOptions d;
+  EXPECT_EQ(o.describe(), d.describe());
+}
+
+TEST(VisionOptions, BadValuesNameTheKey) {
+  try {
+    VisionOptions::from_config(yaml("ransac: {solver: magic}"));
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("ransac.solver"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(VisionOptions::from_config(yaml("matching: {ratio: 3.0}")), ConfigError);
+  // A prior band narrower than the gate would hide deviations the gate accepts.
+  EXPECT_THROW(VisionOptions::from_config(yaml("matching: {prior_band_k: 1.0}\ngate: {k: 2.0}")), ConfigError);
+  const std::string path = testing::TempDir() + "/vision_typo.yaml";
+  std::ofstream(path) << "vision:\n  gate: {kk: 2.0}\n";
+  EXPECT_THROW(VisionOptions::load(path), ConfigError);
+}
+
+TEST(VisionGeometry, SampsonErrorIsZeroOnExactPairsAndAnAngle) {
+  CameraRelativePose T;
+  T.q_c1_c2 = exp_so3(Vec3(0.01, -0.2, 0.03));
+  T.t_c1_c2 = Vec3(1.0, 0.02, -0.1).normalized();
+  const Mat3 E = essential(T);
+  const Vec3 X_c2(2.0, -1.0, 30.0);
+  const Vec3 f2 = X_c2.normalized();
+  const Vec3 f1 = (T.q_c1_c2 * X_c2 + T.t_c1_c2).normalized();
+  EXPECT_NEAR(sampson_angular_error(E, f1, f2), 0.0, 1e-12);
+  // Rotate f1 by a small angle normal to the epipolar plane: the first-order error spreads the
+  // correction over both views, so |r| is eps scaled by |g1| / sqrt(|g1|^2 + |g2|^2) in (0, 1].
+  const Vec3 n = T.t_c1_c2.cross(T.q_c1_c2 * f2).normalized();
+  const double eps = 1e-4;
+  const Vec3 f1p = (f1 + eps * n).normalized();
+  const double r = std::abs(sampson_angular_error(E, f1p, f2));
+  EXPECT_GT(r, 0.5 * eps);
+  EXPECT_LE(r, 1.0001 * eps);
+}
+
+TEST(VisionGeometry, PerturbationIsLocalAndKeepsUnitDirection) {
+  CameraRelativePose T;
+  T.t_c1_c2 = Vec3(0.3, 0.9, 0.1).normalized();
+  Vec5 x;
+  x << 1e-3, -2e-3, 3e-3, 4e-3, -5e-3;
+  const CameraRelativePose P = perturb(T, x);
+  EXPECT_NEAR(P.t_c1_c2.norm(), 1.0, 1e-12);
+  EXPECT_LT((log_so3(T.q_c1_c2.conjugate() * P.q_c1_c2) - x.head<3>()).norm(), 1e-12);
+  const Eigen::Matrix<double, 3, 2> B = tangent_basis(T.t_c1_c2);
+  EXPECT_LT((B.transpose() * B - Eigen::Matrix2d::Identity()).norm(), 1e-12);
+  EXPECT_LT((B.transpose() * T.t_c1_c2).norm(), 1e-12);
+  EXPECT_LT((B.transpose() * P.t_c1_c2 - x.tail<2>()).norm(), 1e-4);  // first order
+}
+
+TEST(VisionFusion, CameraToRigRoundTripAndScale) {
+  const StereoRig rig = paper_rig();
+  const BaselinePrior prior = paper_prior(rig);
+  // The prior mean mapped to camera frames and back is the prior mean: zero deviation.
+  const CameraRelativePose c = prior_camera_pose(rig, prior);
+  const RigVisionEstimate e = to_rig_frame(c, Mat5::Identity() * 1e-8, rig, prior, 1e4);
+  EXPECT_LT(e.delta_v.norm(), 1e-12);
+  // A rolled truth: its direction and rotation come back, its scale is the prior's.
+  const Pose T_true = pose_perturb(prior.T_mu, (Vec6() << 0.03, 0, 0, 0, 0, 0.05).finished());
+  const Pose T_c = rig.T_c1_c2(T_true);
+  CameraRelativePose ct;
+  ct.q_c1_c2 = T_c.q;
+  ct.t_c1_c2 = T_c.p.normalized();
+  const RigVisionEstimate et = to_rig_frame(ct, Mat5::Identity() * 1e-8, rig, prior, 1e4);
+  EXPECT_LT((et.delta_v.head<3>() - Vec3(0.03, 0, 0)).norm(), 1e-9);
+  EXPECT_NEAR(et.T_i1_i2.p.norm(), prior.T_mu.p.norm(), 1e-9);
+  EXPECT_NEAR(et.delta_v(5), 0.05, 1e-3);  // z offset survives (direction), up to the scale convention
+  // Along the baseline Sigma_v is huge: vision says nothing about scale.
+  const Vec3 u = et.T_i1_i2.p.normalized();
+  EXPECT_GT(u.transpose() * et.Sigma_v.bottomRightCorner<3, 3>() * u, 1e3 * prior.sigma(4) * prior.sigma(4));
+}
+
+TEST(VisionFusion, MapFusionMatchesScalarKalmanAndKeepsPriorScale) {
+  const Mat6 Sc = (Vec6() << 4, 1, 1, 1, 1, 1).finished().asDiagonal();
+  Mat6 Sv = Mat6::Identity();
+  Sv(4, 4) = 1e12;  // unobservable axis
+  Vec6 dv;
+  dv << 1.0, 0.5, -0.5, 0.2, 7.0, -0.1;
+  const FusionResult f = fuse_with_prior(dv, Sv, Sc, 100.0, GateMode::kInnovation);
+  EXPECT_NEAR(f.delta_f(0), 4.0 / 5.0 * 1.0, 1e-12);
+  EXPECT_NEAR(f.Sigma_f(0, 0), 4.0 - 16.0 / 5.0, 1e-12);
+  EXPECT_NEAR(f.delta_f(1), 0.25, 1e-12);
+  EXPECT_NEAR(f.delta_f(4), 0.0, 1e-9);       // prior kept where vision is blind
+  EXPECT_NEAR(f.Sigma_f(4, 4), 1.0, 1e-9);
+  EXPECT_TRUE(f.gate_passed);
+  EXPECT_LT((f.Sigma_f - f.Sigma_f.transpose()).norm(), 1e-15);
+}
+
+TEST(VisionFusion, GateRejectsBeyondKSigmaOnAnyAxis) {
+  const Mat6 Sc = Mat6::Identity() * 1.0;
+  const Mat6 Sv = Mat6::Identity() * 0.01;
+  const double k = 2.0;
+  Vec6 dv = Vec6::Zero();
+  dv(3) = 0.99 * k * std::sqrt(1.01);
+  EXPECT_TRUE(fuse_with_prior(dv, Sv, Sc, k, GateMode::kInnovation).gate_passed);
+  dv(3) = 1.01 * k * std::sqrt(1.01);
+  const FusionResult f = fuse_with_prior(dv, Sv, Sc, k, GateMode::kInnovation);
+  EXPECT_FALSE(f.gate_passed);
+  EXPECT_NEAR(f.gate_ratio(3), 1.01 * 1.01 * k * k, 1e-9);
+  // The prior-only reading uses Sigma_c alone.
+  dv(3) = 1.005 * k;
+  EXPECT_FALSE(fuse_with_prior(dv, Sv, Sc, k, GateMode::kPrior).gate_passed);
+  EXPECT_TRUE(fuse_with_prior(dv, Sv, Sc, k, GateMode::kInnovation).gate_passed);
+  dv(3) = std::nan("");
+  EXPECT_FALSE(fuse_with_prior(dv, Sv, Sc, k, GateMode::kInnovation).gate_passed);
+}
+
+TEST(VisionStage, InvalidInputIsReportedNotThrown) {
+  const StereoRig rig = paper_rig();
+  const BaselinePrior prior = paper_prior(rig);
+  const VisionRelativePose stage(seeded_options(), rig, prior);
+  const cv::Mat good(480, 720, CV_8UC1, cv::Scalar(100));
+  for (const cv::Mat& bad : {cv::Mat(), cv::Mat(480, 720, CV_8UC3), cv::Mat(240, 360, CV_8UC1)}) {
+    const VisionResult r = stage.process(good, bad, 5);
+    EXPECT_EQ(r.status, VisionStatus::kInvalidInput);
+    EXPECT_NE(r.message.find("right"), std::string::npos) << r.message;
+    EXPECT_FALSE(r.measurement.from_vision);
+    EXPECT_EQ(r.measurement.t_ns, 5);
+    EXPECT_LT((r.measurement.covariance - prior.covariance()).norm(), 1e-18);
+  }
+  BaselinePrior broken = prior;
+  broken.sigma(2) = -1.0;
+  EXPECT_THROW(VisionRelativePose(seeded_options(), rig, broken), ConfigError);
+}
+
+}  // namespace
+}  // namespace flexstereo::vision::test
