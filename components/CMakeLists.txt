@@ -1,11 +1,13 @@
-# Stage libraries (no DDS inside) first, then the runtime, then the DDS components and the CLI.
+# Stage libraries (no DDS inside) first, then the runtime, then each stage's DDS adapters
+# (<stage>/component) and the CLI that links them all.
+set(FLEXSTEREO_STAGES sim vision filter calib depth eval)
 add_subdirectory(common)
 add_subdirectory(dataset)
-add_subdirectory(sim)
-add_subdirectory(vision)
-add_subdirectory(filter)
-add_subdirectory(calib)
-add_subdirectory(depth)
-add_subdirectory(eval)
+foreach(stage ${FLEXSTEREO_STAGES})
+  add_subdirectory(${stage})
+endforeach()
 add_subdirectory(core)
+foreach(stage ${FLEXSTEREO_STAGES})
+  add_subdirectory(${stage}/component ${CMAKE_CURRENT_BINARY_DIR}/${stage}_component)
+endforeach()
 add_subdirectory(cli)

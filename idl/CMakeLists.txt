@@ -3,9 +3,11 @@
 # library, `flexstereo_msgs`. Consumers:
 #   #include "sensor_msgs/msg/dds_/Imu_.h"            // sensor_msgs::msg::dds_::Imu_
 #   #include "sensor_msgs/msg/dds_/Imu_PubSubTypes.h" // sensor_msgs::msg::dds_::Imu_PubSubType
-#   #include "flexstereo_msgs/msg_dir.hpp"            // flexstereo_msgs::kMsgDir: the .msg files (schemas)
+#   #include "flexstereo_msgs/ros2msg_schemas.hpp"    // ros2msg_schema("sensor_msgs/msg/Imu"): full text
+#   #include "flexstereo_msgs/msg_dir.hpp"            // flexstereo_msgs::kMsgDir: the .msg files on disk
 # The IDL itself is written from the .msg files by msg2idl.py (the test `msgs_idl_in_sync` checks it).
 find_program(FASTDDSGEN fastddsgen REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 # ros_discovery_info's Gid differs by ROS 2 distro: 16 bytes on Iron/Jazzy (idl/rmw_dds_common), 24 on
 # Humble (idl/humble/rmw_dds_common). Same DDS type name, so only one can be linked.
@@ -15,7 +17,8 @@ if(NOT FLEXSTEREO_ROS_DISTRO_GID MATCHES "^(jazzy|humble)$")
   message(FATAL_ERROR "FLEXSTEREO_ROS_DISTRO_GID must be jazzy or humble, not '${FLEXSTEREO_ROS_DISTRO_GID}'")
 endif()
 
-# Where the ROS 2 .msg files live (<dir>/<pkg>/msg/<Name>.msg): Foxglove/MCAP schemas are read from here.
+# Where the ROS 2 .msg files live (<dir>/<pkg>/msg/<Name>.msg; humble/ for the Humble Gid). Schemas are also
+# compiled in (ros2msg_schema() below), so run-time code needs this only to show or copy the files.
 set(FLEXSTEREO_MSG_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE INTERNAL "ROS 2 .msg files of all flexstereo types")
 set(FLEXSTEREO_IDL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE INTERNAL "rosidl-style IDL root (also for idlc)")
 set(FLEXSTEREO_GEN_DIR "${CMAKE_CURRENT_BINARY_DIR}/gen")
@@ -62,8 +65,19 @@ endforeach()
 
 configure_file(msg_dir.hpp.in ${FLEXSTEREO_GEN_DIR}/flexstereo_msgs/msg_dir.hpp @ONLY)
 
-add_library(flexstereo_msgs STATIC ${gen_sources})
+# Full ros2msg schema text of every type, compiled in (Foxglove / MCAP need no source tree at run time).
+file(GLOB_RECURSE msg_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.msg)
+set(schemas_cpp ${CMAKE_CURRENT_BINARY_DIR}/ros2msg_schemas.cpp)
+add_custom_command(
+  OUTPUT ${schemas_cpp}
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/gen_schemas.py ${FLEXSTEREO_ROS_DISTRO_GID} ${schemas_cpp}
+  DEPENDS ${msg_files} ${CMAKE_CURRENT_SOURCE_DIR}/gen_schemas.py ${CMAKE_CURRENT_SOURCE_DIR}/msg2idl.py
+  COMMENT "Generating ros2msg schemas"
+  VERBATIM)
+
+add_library(flexstereo_msgs STATIC ${gen_sources} ${schemas_cpp})
 # SYSTEM: generated code is not ours to warn about, in this library or in its consumers.
+target_include_directories(flexstereo_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(flexstereo_msgs SYSTEM PUBLIC ${FLEXSTEREO_GEN_DIR})
 target_compile_options(flexstereo_msgs PRIVATE -w)
 target_link_libraries(flexstereo_msgs PUBLIC fastrtps fastcdr)

@@ -2,7 +2,8 @@
 """Writes rosidl-style DDS IDL (idl/<pkg>/msg/dds_/<Name>_.idl) from the ROS 2 .msg files next to it.
 
 The .msg files are the single source of truth; the IDL is committed (fastddsgen and Cyclone's idlc read
-it) and `--check` (run by ctest) fails when it is out of date. Usage, from anywhere:
+it) and `--check` (run by ctest) fails when it is out of date, or when an ament CMakeLists.txt.ros2 misses
+one of its package's .msg files. Usage, from anywhere:
   idl/msg2idl.py          # rewrite every .idl under idl/
   idl/msg2idl.py --check  # exit 1 and name the stale files
 
@@ -24,6 +25,20 @@ PRIMITIVES = {
     "int64": "long long", "uint64": "unsigned long long", "float32": "float", "float64": "double",
     "string": "string",
 }
+# IDL 4.2 keywords collide with identifiers case-insensitively (PointField's INT8); such names are written
+# as IDL escaped identifiers (`_INT8`), which fastddsgen and idlc both map back to the plain name.
+IDL_KEYWORDS = set("""abstract any alias attribute bitfield bitmask bitset boolean case char component connector
+const consumes context custom default double exception emits enum eventtype factory false finder fixed float
+getraises getter home import in inout interface local long manages map mirrorport module multiple native object
+octet oneway out primarykey private port porttype provides public publishes raises readonly setraises setter
+sequence short string struct supports switch true truncatable typedef typeid typename typeprefix unsigned union
+uses valuebase valuetype void wchar wstring int8 uint8 int16 int32 int64 uint16 uint32 uint64""".split())
+
+
+def ident(name):
+    return "_" + name if name.lower() in IDL_KEYWORDS else name
+
+
 FIELD_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
 CONST_NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
 CONST = re.compile(r"^(\S+)\s+([A-Za-z0-9_]+)\s*=(.*)$")
@@ -94,15 +109,15 @@ def parse(msg_path, pkg):
         t, inc = idl_type(pkg, m["base"], m["sbound"], where)
         if inc and inc not in includes:
             includes.append(inc)
-        arr = m["arr"]
+        arr, fname = m["arr"], ident(parts[1])
         if arr is None:
-            decl = f"{t} {parts[1]};"
+            decl = f"{t} {fname};"
         elif arr == "":
-            decl = f"sequence<{t}> {parts[1]};"
+            decl = f"sequence<{t}> {fname};"
         elif arr.startswith("<="):
-            decl = f"sequence<{t}, {arr[2:]}> {parts[1]};"
+            decl = f"sequence<{t}, {arr[2:]}> {fname};"
         else:
-            decl = f"{t} {parts[1]}[{arr}];"
+            decl = f"{t} {fname}[{arr}];"
         fields.append((decl, parts[1], comment))
     if not fields:
         raise MsgError(f"{msg_path}: no fields (DDS structs cannot be empty)")
@@ -122,7 +137,7 @@ def convert(msg_path, pkg):
     out += [f"module {pkg} {{", "  module msg {", "    module dds_ {"]
     if consts:
         out.append(f"      module {name}_Constants {{")
-        out += [f"        const {t} {c} = {v};" for t, c, v in consts]
+        out += [f"        const {t} {ident(c)} = {v};" for t, c, v in consts]
         out.append("      };")
     out += [f"      // {h}" for h in header if h]
     out.append(f"      struct {name}_ {{")
@@ -164,6 +179,13 @@ def main(argv):
             if not check:
                 target.parent.mkdir(exist_ok=True)
                 target.write_text(text)
+    # An ament package (CMakeLists.txt.ros2) must list every one of its .msg files.
+    for ament in sorted(ROOT.glob("*/CMakeLists.txt.ros2")):
+        listed = ament.read_text()
+        for msg in sorted(ament.parent.glob("msg/*.msg")):
+            if f'"msg/{msg.name}"' not in listed:
+                print(f"msg2idl: {ament} does not list msg/{msg.name}", file=sys.stderr)
+                return 1
     if check and stale:
         print("msg2idl: IDL out of date with its .msg (run idl/msg2idl.py):", file=sys.stderr)
         for s in stale:

@@ -25,11 +25,19 @@ void add_launch_commands(CLI::App& app, const std::string& exe) {
   auto* launch = app.add_subcommand("launch", "Start the components a bringup YAML describes, grouped into processes");
   static std::string file, process;
   static bool single = false;
+  static std::vector<std::string> arg_list;
   launch->add_option("file", file, "launch file, e.g. bringup/single_host.yaml")->required()->check(CLI::ExistingFile);
   launch->add_option("--process", process, "run only this process of the file (used by the launcher itself)");
   launch->add_flag("--single-process", single, "run every component of the file in this one process");
+  launch->add_option("--arg", arg_list, "NAME=VALUE substituted for ${NAME} in the file (repeatable)");
   launch->callback([exe] {
-    const core::LaunchSpec spec = core::LaunchSpec::load(file);
+    std::map<std::string, std::string> args;
+    for (const auto& a : arg_list) {
+      const auto eq = a.find('=');
+      if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--arg '" + a + "' is not NAME=VALUE");
+      args[a.substr(0, eq)] = a.substr(eq + 1);
+    }
+    const core::LaunchSpec spec = core::LaunchSpec::load(file, args);
     if (!process.empty()) {
       std::vector<const core::ComponentSpec*> comps;
       for (const auto& c : spec.process(process).components) comps.push_back(&c);

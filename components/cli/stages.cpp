@@ -1,10 +1,51 @@
-// The one place that lists the stages linked into `flexstereo`.
+// The one place that lists the stages linked into `flexstereo`: their subcommands and components.
+#include "flexstereo/calib/cli.hpp"
 #include "flexstereo/cli/commands.hpp"
+#include "flexstereo/depth/cli.hpp"
+#include "flexstereo/eval/cli.hpp"
+#include "flexstereo/sim/cli.hpp"
+#include "flexstereo/vision/cli.hpp"
 
-namespace flexstereo::cli {
+namespace flexstereo {
+namespace sim {
+void register_player_component();
+void register_live_sim_component();
+}  // namespace sim
+namespace vision {
+void register_vision_components();
+}
+namespace filter {
+void register_filter_components();
+}
+namespace depth {
+void register_depth_components();
+}
+namespace calib {
+void register_calib_components();
+}
+namespace eval {
+void register_eval_components();
+}
 
-void register_all_components() {}
+namespace cli {
 
-void add_stage_commands(CLI::App& app) { (void)app; }
+void register_all_components() {
+  sim::register_player_component();
+  sim::register_live_sim_component();
+  vision::register_vision_components();
+  filter::register_filter_components();
+  depth::register_depth_components();
+  calib::register_calib_components();
+  eval::register_eval_components();
+}
 
-}  // namespace flexstereo::cli
+void add_stage_commands(CLI::App& app) {
+  sim::add_sim_command(app);
+  calib::add_calib_command(app);
+  vision::add_vision_command(app);
+  depth::add_depth_middlebury_command(app);
+  eval::add_eval_command(app);
+}
+
+}  // namespace cli
+}  // namespace flexstereo

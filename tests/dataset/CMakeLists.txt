@@ -1,2 +1,7 @@
-# Added from tests/sim/CMakeLists.txt (tests/CMakeLists.txt has no 'dataset' entry).
-flexstereo_add_gtest(test_dataset SOURCES test_dataset.cpp DEPS flexstereo_dataset opencv_imgproc TIMEOUT 60 LABELS dataset)
+# tests/CMakeLists.txt has no 'dataset' entry yet, so tests/sim adds this folder; the guard keeps a
+# later direct add_subdirectory(dataset) from defining the target twice.
+if(TARGET test_dataset)
+  return()
+endif()
+flexstereo_add_gtest(test_dataset SOURCES test_dataset.cpp DEPS flexstereo_dataset opencv_imgproc opencv_imgcodecs
+  TIMEOUT 60 LABELS dataset)

@@ -1,14 +1,13 @@
 // Dataset round trip, EuRoC reading, and error messages that name the file and the line.
 #include <gtest/gtest.h>
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <unistd.h>
-#include <cstring>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "flexstereo/dataset/dataset.hpp"

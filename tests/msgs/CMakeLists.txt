@@ -31,6 +31,9 @@ add_dependencies(msgs_roundtrip_test msgs_roundtrip_peer)
 add_test(NAME msgs_roundtrip COMMAND msgs_roundtrip_test)
 set_tests_properties(msgs_roundtrip PROPERTIES TIMEOUT 120 LABELS "dds;msgs")
 
+# The compiled-in ros2msg schemas (in-process, no DDS).
+flexstereo_add_gtest(msgs_schemas_test SOURCES schemas_test.cpp DEPS msgs_test_support TIMEOUT 60 LABELS msgs)
+
 # The committed IDL must match the .msg files it is written from.
 add_test(NAME msgs_idl_in_sync COMMAND Python3::Interpreter ${FLEXSTEREO_IDL_DIR}/msg2idl.py --check)
 set_tests_properties(msgs_idl_in_sync PROPERTIES LABELS "msgs")

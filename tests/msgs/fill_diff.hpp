@@ -1,6 +1,7 @@
 #pragma once
 // fill(): every field gets a random non-default value (sequences a random non-zero size; octet sequences
-// up to kMaxBytes so large samples fragment). diff(): "" if equal, else the path of the first difference.
+// up to kMaxBytes so large samples fragment). diff(expected, got): "" if equal, else the path and values
+// of the first difference.
 #include <array>
 #include <limits>
 #include <sstream>
@@ -60,11 +61,11 @@ std::enable_if_t<std::is_arithmetic_v<T>, std::string> diff(const T& a, const T&
   if (a == b) return "";
   std::ostringstream os;
   os.precision(17);
-  os << p << ": sent " << +a << ", received " << +b;
+  os << p << ": expected " << +a << ", got " << +b;
   return os.str();
 }
 inline std::string diff(const std::string& a, const std::string& b, const std::string& p) {
-  return a == b ? "" : p + ": sent \"" + a + "\", received \"" + b + "\"";
+  return a == b ? "" : p + ": expected \"" + a + "\", got \"" + b + "\"";
 }
 template <std::size_t N>
 std::string diff(const eprosima::fastrtps::fixed_string<N>& a, const eprosima::fastrtps::fixed_string<N>& b,
@@ -81,7 +82,7 @@ template <class T>
 std::string diff(const std::vector<T>& a, const std::vector<T>& b, const std::string& p) {
   if (a == b) return "";
   if (a.size() != b.size())
-    return p + ": sent " + std::to_string(a.size()) + " elements, received " + std::to_string(b.size());
+    return p + ": expected " + std::to_string(a.size()) + " elements, got " + std::to_string(b.size());
   for (std::size_t i = 0; i < a.size(); ++i)
     if (auto d = diff(T(a[i]), T(b[i]), p + "[" + std::to_string(i) + "]"); !d.empty()) return d;
   return "";

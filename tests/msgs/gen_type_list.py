@@ -9,6 +9,7 @@ import pathlib
 import sys
 
 idl_dir, gid, out_dir = pathlib.Path(sys.argv[1]), sys.argv[2], pathlib.Path(sys.argv[3])
+sys.dont_write_bytecode = True  # keep the source tree clean
 sys.path.insert(0, str(idl_dir))
 import msg2idl  # noqa: E402
 

@@ -18,7 +18,7 @@
 namespace {
 using namespace msgs_test;
 
-class EchoBase : public dds::DataReaderListener {
+class EchoBase : public fdds::DataReaderListener {
  public:
   ~EchoBase() override = default;
 };
@@ -30,15 +30,15 @@ class Echo : public EchoBase {
     writer_ = p.writer<PubSubType>(topic_name(prefix, "pong", ros_name));
     p.reader<PubSubType>(topic_name(prefix, "ping", ros_name), this);
   }
-  void on_data_available(dds::DataReader* r) override {
+  void on_data_available(fdds::DataReader* r) override {
     T sample;
-    dds::SampleInfo info;
+    fdds::SampleInfo info;
     while (r->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
       if (info.valid_data) writer_->write(&sample);
   }
 
  private:
-  dds::DataWriter* writer_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
 };
 }  // namespace
 

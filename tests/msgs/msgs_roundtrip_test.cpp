@@ -73,6 +73,8 @@ const std::vector<TypeCase> kCases = {
 #undef MSGS_CASE
 };
 
+void PrintTo(const TypeCase& c, std::ostream* os) { *os << c.ros_name; }
+
 class RoundTrip : public ::testing::TestWithParam<TypeCase> {};
 
 TEST_P(RoundTrip, RegisteredNameIsRos2) {

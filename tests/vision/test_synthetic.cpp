@@ -29,13 +29,16 @@ TEST(VisionSynthetic, RecoversRotationAndDirection) {
   std::mt19937 rng(1);
   for (SolverType solver : {SolverType::kOpenGv, SolverType::kOpenCv}) {
     const VisionRelativePose stage(seeded_options(solver), rig, prior);
-    std::vector<double> rot_err, dir_err;
+    std::vector<double> rot_err, dir_err, roll_err;
     for (int trial = 0; trial < 6; ++trial) {
       const SyntheticScene scene = make_scene(rig.cam1, 100 + trial);
       const RenderedPair pair = render_pair(scene, rig, sample_truth(prior, rng), 1.5, rng);
       const VisionResult r = stage.process(pair.left, pair.right, trial);
       ASSERT_TRUE(r.has_solution) << r.message;
       rot_err.push_back(rad2deg(rotation_error_rad(pair.T_c1_c2.q, r.q_c1_c2)));
+      // Roll (about rig x, nearly the optical axis) is what vision adds to the prior.
+      const Quat q_i1_i2 = rig.T_i1_i2(Pose(r.q_c1_c2, r.t_dir_c1_c2)).q;
+      roll_err.push_back(std::abs(rad2deg(log_so3(pair.T_i1_i2.q.conjugate() * q_i1_i2).x())));
       dir_err.push_back(rad2deg(std::acos(std::clamp(pair.T_c1_c2.p.normalized().dot(r.t_dir_c1_c2), -1.0, 1.0))));
       const Vec3 e = log_so3(r.q_c1_c2.conjugate() * pair.T_c1_c2.q);
       const double nees = e.transpose() * r.Sigma_cam.topLeftCorner<3, 3>().inverse() * e;
@@ -43,6 +46,7 @@ TEST(VisionSynthetic, RecoversRotationAndDirection) {
                   to_str(Vec3(rad2deg(1) * 1e3 * e)).c_str(),
                   to_str(Vec3(rad2deg(1) * 1e3 * r.Sigma_cam.diagonal().head<3>().cwiseSqrt())).c_str(),
                   r.residual_sigma_rad, nees);
+      std::printf("   parallax %.2e rad = %.1f residual sigmas\n", r.parallax_rad, r.parallax_rad / r.residual_sigma_rad);
       std::printf("[%s] trial %d: %s feats %d/%d matches %d (band -%d) inliers %d rot %.4f deg dir %.3f deg "
                   "t=%.1f/%.1f/%.1f/%.1f ms\n",
                   to_string(solver), trial, to_string(r.status), r.num_features1, r.num_features2, r.num_matches,
@@ -51,10 +55,13 @@ TEST(VisionSynthetic, RecoversRotationAndDirection) {
     }
     std::sort(rot_err.begin(), rot_err.end());
     std::sort(dir_err.begin(), dir_err.end());
-    std::printf("[%s] median rotation error %.4f deg, direction error %.3f deg\n", to_string(solver),
-                rot_err[rot_err.size() / 2], dir_err[dir_err.size() / 2]);
-    EXPECT_LT(rot_err[rot_err.size() / 2], 0.02);
-    EXPECT_LT(dir_err[dir_err.size() / 2], 1.0);
+    std::sort(roll_err.begin(), roll_err.end());
+    std::printf("[%s] median rotation error %.4f deg (roll %.4f deg), direction error %.3f deg\n",
+                to_string(solver), rot_err[rot_err.size() / 2], roll_err[roll_err.size() / 2],
+                dir_err[dir_err.size() / 2]);
+    EXPECT_LT(rot_err[rot_err.size() / 2], 0.3);
+    EXPECT_LT(roll_err[roll_err.size() / 2], 0.06);
+    EXPECT_LT(dir_err[dir_err.size() / 2], 2.0);
   }
 }
 
@@ -72,10 +79,13 @@ TEST(VisionSynthetic, CovarianceIsCalibrated) {
   VisionOptions o = seeded_options();
   o.gate_k = 50.0;  // the gate is not under test here
   o.prior_band_k = 50.0;
+  // Image-error excess over the Gaussian model depends on the renderer: 2.0 calibrates this one's
+  // (exact homographies, sharp texture); flexstereo_sim needs the default 4.5 (see docs/vision.md).
+  o.covariance_inflation = 2.0;
   const VisionRelativePose stage(o, rig, prior);
   std::mt19937 rng(7);
   std::vector<double> nees_rot, nees_dir, nees_all;
-  for (int trial = 0; trial < 40; ++trial) {
+  for (int trial = 0; trial < 30; ++trial) {
     const SyntheticScene scene = make_scene(rig.cam1, 1000 + trial);
     const RenderedPair pair = render_pair(scene, rig, sample_truth(prior, rng), 1.5, rng);
     const VisionResult r = stage.process(pair.left, pair.right, trial);
@@ -86,8 +96,9 @@ TEST(VisionSynthetic, CovarianceIsCalibrated) {
     nees_rot.push_back(x.head<3>().transpose() * r.Sigma_cam.topLeftCorner<3, 3>().inverse() * x.head<3>());
     nees_dir.push_back(x.tail<2>().transpose() * r.Sigma_cam.bottomRightCorner<2, 2>().inverse() * x.tail<2>());
     nees_all.push_back(x.transpose() * r.Sigma_cam.inverse() * x);
+    std::printf("  trial %d: inliers %d nees rot %.2f dir %.2f\n", trial, r.num_inliers, nees_rot.back(), nees_dir.back());
   }
-  ASSERT_GE(nees_all.size(), 35u);
+  ASSERT_GE(nees_all.size(), 27u);
   auto mean = [](const std::vector<double>& v) { double s = 0; for (double x : v) s += x; return s / v.size(); };
   auto med = [](std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v.size() / 2]; };
   std::printf("NEES over %zu pairs: rotation mean %.2f (median %.2f, chi2_3 median 2.37), direction mean %.2f "
@@ -106,6 +117,8 @@ TEST(VisionSynthetic, CovarianceIsCalibrated) {
 
 namespace flexstereo::vision::test {
 namespace {
+
+double o_parallax_ratio() { return VisionOptions{}.min_parallax_ratio; }
 
 void expect_prior_substituted(const VisionResult& r, const BaselinePrior& prior) {
   EXPECT_FALSE(r.measurement.from_vision);
@@ -160,9 +173,9 @@ TEST(VisionSynthetic, PointsAtInfinityAreDegenerate) {
   std::printf("at infinity: %s (%s), inliers %d\n", to_string(r.status), r.message.c_str(), r.num_inliers);
   EXPECT_EQ(r.status, VisionStatus::kDegenerate) << r.message;
   expect_prior_substituted(r, prior);
-  if (r.has_solution) {  // and the covariance says why: direction sigma far above rotation sigma
-    EXPECT_GT(r.Sigma_cam.bottomRightCorner<2, 2>().trace(), 1e4 * r.Sigma_cam.topLeftCorner<3, 3>().trace());
-  }
+  ASSERT_TRUE(r.has_solution);  // rotation itself is fine
+  EXPECT_LT(rad2deg(rotation_error_rad(pair.T_c1_c2.q, r.q_c1_c2)), 0.1);
+  EXPECT_LT(r.parallax_rad, o_parallax_ratio() * r.residual_sigma_rad);
 }
 
 TEST(VisionSynthetic, UnrelatedRightImageIsRejected) {

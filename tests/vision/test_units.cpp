@@ -84,7 +84,8 @@ TEST(VisionFusion, CameraToRigRoundTripAndScale) {
   EXPECT_NEAR(et.delta_v(5), 0.05, 1e-3);  // z offset survives (direction), up to the scale convention
   // Along the baseline Sigma_v is huge: vision says nothing about scale.
   const Vec3 u = et.T_i1_i2.p.normalized();
-  EXPECT_GT(u.transpose() * et.Sigma_v.bottomRightCorner<3, 3>() * u, 1e3 * prior.sigma(4) * prior.sigma(4));
+  const double var_along = u.transpose() * et.Sigma_v.bottomRightCorner<3, 3>() * u;
+  EXPECT_GT(var_along, 1e3 * prior.sigma(4) * prior.sigma(4));
 }
 
 TEST(VisionFusion, MapFusionMatchesScalarKalmanAndKeepsPriorScale) {
@@ -115,7 +116,7 @@ TEST(VisionFusion, GateRejectsBeyondKSigmaOnAnyAxis) {
   EXPECT_FALSE(f.gate_passed);
   EXPECT_NEAR(f.gate_ratio(3), 1.01 * 1.01 * k * k, 1e-9);
   // The prior-only reading uses Sigma_c alone.
-  dv(3) = 1.005 * k;
+  dv(3) = 1.003 * k;
   EXPECT_FALSE(fuse_with_prior(dv, Sv, Sc, k, GateMode::kPrior).gate_passed);
   EXPECT_TRUE(fuse_with_prior(dv, Sv, Sc, k, GateMode::kInnovation).gate_passed);
   dv(3) = std::nan("");
@@ -138,6 +139,60 @@ TEST(VisionStage, InvalidInputIsReportedNotThrown) {
   BaselinePrior broken = prior;
   broken.sigma(2) = -1.0;
   EXPECT_THROW(VisionRelativePose(seeded_options(), rig, broken), ConfigError);
+}
+
+}  // namespace
+}  // namespace flexstereo::vision::test
+
+namespace flexstereo::vision::test {
+namespace {
+
+// The estimator's own calibration, free of image effects: exact bearings of random points at 40-400 m
+// seen by the paper rig, Gaussian angular noise, RANSAC + refinement. NEES must average the DOF.
+TEST(VisionGeometry, CovarianceIsChiSquaredOnIdealBearings) {
+  const StereoRig rig = paper_rig();
+  const BaselinePrior prior = paper_prior(rig);
+  VisionOptions o = seeded_options();
+  o.covariance_inflation = 1.0;
+  std::mt19937 rng(17);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  const double noise = 1e-3;  // rad, ~0.5 px
+  double sum_rot = 0.0, sum_all = 0.0;
+  const int trials = 200;
+  for (int t = 0; t < trials; ++t) {
+    Vec6 d;
+    for (int i = 0; i < 6; ++i) d(i) = prior.sigma(i) * n01(rng);
+    const Pose T_c1_c2 = rig.T_c1_c2(pose_perturb(prior.T_mu, d));
+    const Pose T_c2_c1 = T_c1_c2.inverse();
+    Bearings f1, f2;
+    while (f1.size() < 200) {
+      const double z = 40.0 + 360.0 * (0.5 + 0.5 * uni(rng));
+      const Vec3 X(0.6 * z * uni(rng), 0.4 * z * uni(rng), z);
+      const Vec3 X2 = T_c2_c1.transform(X);
+      if (X2.z() < 1.0 || std::abs(X2.x() / X2.z()) > 0.7) continue;
+      auto noisy = [&](const Vec3& v) {
+        const Eigen::Matrix<double, 3, 2> B = tangent_basis(v.normalized());
+        return (v.normalized() + B * Eigen::Vector2d(n01(rng), n01(rng)) * noise).normalized().eval();
+      };
+      f1.push_back(noisy(X));
+      f2.push_back(noisy(X2));
+    }
+    const RansacResult rr = ransac_relative_pose(f1, f2, o);
+    ASSERT_TRUE(rr.ok);
+    RefinedPose p = refine_relative_pose(f1, f2, rr.inliers, rr.pose, o);
+    ASSERT_TRUE(p.ok);
+    enforce_cheirality(f1, f2, p.inliers, p.pose);
+    Vec5 x;
+    x.head<3>() = log_so3(p.pose.q_c1_c2.conjugate() * T_c1_c2.q);
+    x.tail<2>() = tangent_basis(p.pose.t_c1_c2).transpose() * T_c1_c2.p.normalized();
+    sum_rot += x.head<3>().transpose() * p.covariance.topLeftCorner<3, 3>().inverse() * x.head<3>();
+    sum_all += x.transpose() * p.covariance.inverse() * x;
+  }
+  std::printf("ideal bearings: mean NEES rotation %.2f (3), all %.2f (5)\n", sum_rot / trials, sum_all / trials);
+  // 200 trials: the mean of chi^2_5 has sigma sqrt(10/200) = 0.22; allow the small-sample inflation.
+  EXPECT_NEAR(sum_all / trials, 5.0, 1.2);
+  EXPECT_NEAR(sum_rot / trials, 3.0, 0.9);
 }
 
 }  // namespace

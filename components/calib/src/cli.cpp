@@ -1,68 +1,52 @@
 #include "flexstereo/calib/cli.hpp"
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 
 #include "flexstereo/calib/wing_model.hpp"
+#include "flexstereo/dataset/dataset.hpp"
 
 namespace flexstereo::calib {
 namespace {
 
-struct StampedPose {
-  int64_t t_ns;
-  Pose T;
-};
+using dataset::StampedPose;
 
-// Pose CSV "timestamp_ns, px, py, pz, qw, qx, qy, qz". Kept local until flexstereo_dataset is a
-// component library (then: dataset::read_pose_csv / Dataset::open(dir).gt_T_i1_i2()).
-std::vector<StampedPose> read_pose_csv(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot open");
-  std::vector<StampedPose> out;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(f, line)) {
-    ++line_no;
-    if (line.empty() || line[0] == '#') continue;
-    for (char& ch : line) if (ch == ',') ch = ' ';
-    std::istringstream is(line);
-    long long t = 0;
-    double v[7];
-    if (!(is >> t >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5] >> v[6])) {
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected 8 numbers");
-    }
-    const Quat q(v[3], v[4], v[5], v[6]);
-    if (!(std::abs(q.norm() - 1.0) < 1e-3)) {
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": quaternion is not unit length");
-    }
-    if (!out.empty() && t <= out.back().t_ns) {
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": timestamps not increasing");
-    }
-    out.push_back({t, Pose(q, Vec3(v[0], v[1], v[2]))});
-  }
-  if (out.empty()) throw std::runtime_error(path + ": no poses");
-  return out;
-}
-
-std::vector<StampedPose> relative_from_world(const std::string& gt_dir) {
-  const auto w1 = read_pose_csv(gt_dir + "/T_w_i1.csv");
-  const auto w2 = read_pose_csv(gt_dir + "/T_w_i2.csv");
+// T_i1_i2 = T_w_i1^-1 T_w_i2 at equal stamps.
+std::vector<StampedPose> compose_relative(const std::vector<StampedPose>& w1, const std::vector<StampedPose>& w2,
+                                          const std::string& where) {
   if (w1.size() != w2.size()) {
-    throw std::runtime_error(gt_dir + ": T_w_i1.csv and T_w_i2.csv have different lengths (use --use-relative-gt)");
+    throw std::runtime_error(where + ": T_w_i1 and T_w_i2 have different lengths (use --use-relative-gt)");
   }
   std::vector<StampedPose> out;
   for (size_t i = 0; i < w1.size(); ++i) {
     if (w1[i].t_ns != w2[i].t_ns) {
-      throw std::runtime_error(gt_dir + ": T_w_i1/T_w_i2 stamps differ at row " + std::to_string(i + 1) +
+      throw std::runtime_error(where + ": T_w_i1/T_w_i2 stamps differ at row " + std::to_string(i + 1) +
                                " (use --use-relative-gt)");
     }
     out.push_back({w1[i].t_ns, w1[i].T.inverse() * w2[i].T});
   }
   return out;
+}
+
+// A full dataset (DIR/sensor.yaml) is opened with the dataset reader; a bare calibration recording
+// (only DIR/mav0/groundtruth/*.csv) is read with the same pose-CSV reader.
+std::vector<StampedPose> read_relative_poses(const std::string& dir, bool use_relative_gt) {
+  const std::string gt_dir = dir + "/mav0/groundtruth";
+  if (std::filesystem::exists(dir + "/sensor.yaml")) {
+    const dataset::Dataset ds = dataset::Dataset::open(dir);
+    const auto& rel = ds.gt_T_i1_i2();
+    if (use_relative_gt) {
+      if (rel.empty()) throw std::runtime_error(dir + ": dataset has no relative ground truth T_i1_i2");
+      return rel;
+    }
+    return compose_relative(ds.gt_T_w_i1(), ds.gt_T_w_i2(), dir);
+  }
+  if (!std::filesystem::is_directory(gt_dir)) throw std::runtime_error(dir + ": no mav0/groundtruth folder");
+  if (use_relative_gt) return dataset::read_pose_csv(gt_dir + "/T_i1_i2.csv");
+  return compose_relative(dataset::read_pose_csv(gt_dir + "/T_w_i1.csv"), dataset::read_pose_csv(gt_dir + "/T_w_i2.csv"),
+                          gt_dir);
 }
 
 struct CalibArgs {
@@ -75,9 +59,8 @@ void run_calib(const CalibArgs& a) {
   CalibOptions opt = a.config.empty() ? CalibOptions{} : CalibOptions::load(a.config);
   if (a.inflation > 0.0) opt.variance_inflation = a.inflation;
   std::cerr << opt.to_string() << "\n";
-  const std::string gt_dir = a.dataset + "/mav0/groundtruth";
-  if (!std::filesystem::is_directory(gt_dir)) throw std::runtime_error(a.dataset + ": no mav0/groundtruth folder");
-  const auto poses = a.use_relative_gt ? read_pose_csv(gt_dir + "/T_i1_i2.csv") : relative_from_world(gt_dir);
+  const auto poses = read_relative_poses(a.dataset, a.use_relative_gt);
+  if (poses.empty()) throw std::runtime_error(a.dataset + ": no ground-truth poses");
   std::vector<Pose> samples;
   const int64_t t_start = poses.front().t_ns + static_cast<int64_t>(opt.skip_initial_s * 1e9);
   for (const auto& sp : poses) if (sp.t_ns >= t_start) samples.push_back(sp.T);

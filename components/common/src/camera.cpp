@@ -33,6 +33,11 @@ void PinholeCamera::validate(const std::string& where) const {
 
 PinholeCamera PinholeCamera::from_config(const ConfigNode& c) {
   PinholeCamera cam;
+  const std::string model = c.get<std::string>("camera_model", "pinhole");
+  if (model != "pinhole") throw c.error("camera_model", "only 'pinhole' is supported, not '" + model + "'");
+  for (double d : c.get<std::vector<double>>("distortion_coefficients", {})) {
+    if (d != 0.0) throw c.error("distortion_coefficients", "must be zero: undistort images before flexstereo");
+  }
   const auto res = c.get_vector("resolution", {double(cam.width), double(cam.height)}, 2);
   cam.width = static_cast<int>(res[0]);
   cam.height = static_cast<int>(res[1]);

@@ -19,6 +19,19 @@ ConfigNode ConfigNode::load_file(const std::string& path) {
   return c;
 }
 
+ConfigNode ConfigNode::load_string(const std::string& text, const std::string& source) {
+  ConfigNode c;
+  try {
+    c.node_ = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (c.node_.IsNull()) c.node_ = YAML::Node(YAML::NodeType::Map);
+  if (!c.node_.IsMap()) throw ConfigError(source + ": top level must be a map");
+  c.state_->source = source;
+  return c;
+}
+
 ConfigNode ConfigNode::from_node(const YAML::Node& node, const std::string& source) {
   ConfigNode c;
   c.node_ = node ? node : YAML::Node(YAML::NodeType::Map);

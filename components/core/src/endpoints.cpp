@@ -22,6 +22,12 @@ bool PublisherBase::wait_for_matched(size_t n, std::chrono::milliseconds timeout
   return true;
 }
 
+bool PublisherBase::wait_for_acknowledgments(std::chrono::milliseconds timeout) const {
+  const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(timeout.count() / 1000),
+                                         static_cast<uint32_t>((timeout.count() % 1000) * 1000000));
+  return writer_->wait_for_acknowledgments(d) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+}
+
 size_t SubscriptionBase::matched() const {
   eprosima::fastdds::dds::SubscriptionMatchedStatus s;
   reader_->get_subscription_matched_status(s);

@@ -9,6 +9,8 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <cstring>
 #include <thread>
 
@@ -18,10 +20,42 @@ extern char** environ;
 
 namespace flexstereo::core {
 
-LaunchSpec LaunchSpec::load(const std::string& path) {
+namespace {
+
+// ${name} -> args[name], else the environment; anything else is an error naming the line.
+std::string substitute(const std::string& path, const std::string& text, const std::map<std::string, std::string>& args) {
+  std::string out;
+  size_t line = 1;
+  for (size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\n') ++line;
+    if (text[i] == '$' && i + 1 < text.size() && text[i + 1] == '{') {
+      const size_t end = text.find('}', i);
+      if (end == std::string::npos) throw ConfigError(path + ":" + std::to_string(line) + ": unterminated ${");
+      const std::string name = text.substr(i + 2, end - i - 2);
+      const auto it = args.find(name);
+      const char* env = std::getenv(name.c_str());
+      if (it != args.end()) out += it->second;
+      else if (env) out += env;
+      else throw ConfigError(path + ":" + std::to_string(line) + ": ${" + name + "} is not set (give --arg " + name + "=...)");
+      i = end;
+      continue;
+    }
+    out += text[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string, std::string>& args) {
   LaunchSpec spec;
   spec.file = path;
-  spec.root = ConfigNode::load_file(path);
+  spec.args = args;
+  std::ifstream f(path);
+  if (!f) throw ConfigError(path + ": file not found");
+  std::stringstream text;
+  text << f.rdbuf();
+  spec.root = ConfigNode::load_string(substitute(path, text.str(), args), path);
   const ConfigNode& r = spec.root;
   spec.qos_file = r.resolve_path(r.require<std::string>("qos"));
   spec.participant_profile = r.get<std::string>("participant_profile", "");
@@ -90,9 +124,15 @@ int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>&
   std::vector<std::unique_ptr<Context>> contexts;
   std::vector<std::unique_ptr<Component>> instances;
   for (const ComponentSpec* cs : components) {
-    contexts.push_back(std::make_unique<Context>(cs->name, spec.ns, participant, cs->params));
-    instances.push_back(ComponentRegistry::instance().create(cs->type, *contexts.back()));
-    cs->params.check_all_used();
+    try {
+      contexts.push_back(std::make_unique<Context>(cs->name, spec.ns, participant, cs->params));
+      instances.push_back(ComponentRegistry::instance().create(cs->type, *contexts.back()));
+      cs->params.check_all_used();
+    } catch (const std::exception& e) {
+      for (auto& c : contexts) c->stop();
+      throw std::runtime_error("process '" + process_name + "', component '" + cs->name + "' (" + cs->type +
+                               "): " + e.what());
+    }
     contexts.back()->log().info("started ({})", cs->type);
   }
   const int code = wait_for_shutdown();
@@ -108,6 +148,10 @@ namespace {
 
 pid_t spawn_process(const std::string& self, const LaunchSpec& spec, const ProcessSpec& p) {
   std::vector<std::string> args = {self, "launch", spec.file, "--process", p.name};
+  for (const auto& [k, v] : spec.args) {
+    args.push_back("--arg");
+    args.push_back(k + "=" + v);
+  }
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

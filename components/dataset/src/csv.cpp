@@ -1,12 +1,11 @@
 // CSV and TIFF helpers of the dataset layout: strict parsing, errors name the file and the line.
-#include <opencv2/imgcodecs.hpp>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "flexstereo/dataset/dataset.hpp"
@@ -104,9 +103,8 @@ void write_pose_csv(const std::string& path, const std::vector<StampedPose>& pos
   for (const auto& sp : poses) {
     // %.17g round-trips doubles exactly; the canonical sign (qw >= 0) keeps files comparable.
     const Quat q = sp.T.q.w() < 0 ? Quat(-sp.T.q.coeffs()) : sp.T.q;
-    std::snprintf(buf, sizeof(buf), "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                  static_cast<long long>(sp.t_ns), sp.T.p.x(), sp.T.p.y(), sp.T.p.z(), q.w(), q.x(), q.y(),
-                  q.z());
+    std::snprintf(buf, sizeof(buf), "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(sp.t_ns),
+                  sp.T.p.x(), sp.T.p.y(), sp.T.p.z(), q.w(), q.x(), q.y(), q.z());
     s += buf;
   }
   detail::write_text(path, s);
@@ -114,8 +112,8 @@ void write_pose_csv(const std::string& path, const std::vector<StampedPose>& pos
 
 std::optional<Pose> interpolate_pose(const std::vector<StampedPose>& poses, int64_t t_ns) {
   if (poses.empty() || t_ns < poses.front().t_ns || t_ns > poses.back().t_ns) return std::nullopt;
-  auto it = std::lower_bound(poses.begin(), poses.end(), t_ns,
-                             [](const StampedPose& a, int64_t t) { return a.t_ns < t; });
+  auto it =
+      std::lower_bound(poses.begin(), poses.end(), t_ns, [](const StampedPose& a, int64_t t) { return a.t_ns < t; });
   if (it->t_ns == t_ns) return it->T;
   const auto& b = *it;
   const auto& a = *(it - 1);

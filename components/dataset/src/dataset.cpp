@@ -4,13 +4,12 @@
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "internal.hpp"
@@ -123,7 +122,8 @@ Dataset Dataset::open(const std::string& dir) {
   } else if (fs::exists(join(dir, "mav0/cam0/sensor.yaml"))) {
     ds.open_euroc();
   } else {
-    throw DatasetError(dir + ": neither a flexstereo dataset (sensor.yaml) nor a EuRoC sequence "
+    throw DatasetError(dir +
+                       ": neither a flexstereo dataset (sensor.yaml) nor a EuRoC sequence "
                        "(mav0/cam0/sensor.yaml)");
   }
   return ds;
@@ -147,6 +147,9 @@ void Dataset::read_frames(bool with_depth) {
     if (id != d0.end()) fr.depth_path = id->second;
     frames_.push_back(fr);
   }
+  const bool any_depth =
+      std::any_of(frames_.begin(), frames_.end(), [](const FrameRecord& f) { return !f.depth_path.empty(); });
+  if (with_depth && !frames_.empty() && !any_depth) unavailable_.push_back("depth");
   const size_t skipped = c0.size() + c1.size() - 2 * frames_.size();
   if (skipped > 0) spdlog::warn("{}: {} cam0/cam1 stamps without a partner were skipped", dir_, skipped);
 }
@@ -158,7 +161,8 @@ void Dataset::open_flexstereo() {
     rig_ = StereoRig::from_config(c);
     for (const char* cam : {"cam0", "cam1"}) {
       const ConfigNode n = c.child(cam);
-      if (n.get<std::string>("camera_model", "pinhole") != "pinhole") throw n.error("camera_model", "must be 'pinhole'");
+      if (n.get<std::string>("camera_model", "pinhole") != "pinhole")
+        throw n.error("camera_model", "must be 'pinhole'");
       for (double d : n.get_vector("distortion_coefficients", {0, 0, 0, 0}, 4)) {
         if (d != 0.0) throw n.error("distortion_coefficients", "simulated cameras have no distortion");
       }
@@ -185,7 +189,8 @@ void Dataset::open_euroc() {
   const EurocSensor s0 = read_euroc_sensor(join(dir_, "mav0/cam0/sensor.yaml"), true);
   const EurocSensor s1 = read_euroc_sensor(join(dir_, "mav0/cam1/sensor.yaml"), true);
   EurocSensor si;  // body = IMU frame unless imu0/sensor.yaml says otherwise
-  if (fs::exists(join(dir_, "mav0/imu0/sensor.yaml"))) si = read_euroc_sensor(join(dir_, "mav0/imu0/sensor.yaml"), false);
+  if (fs::exists(join(dir_, "mav0/imu0/sensor.yaml")))
+    si = read_euroc_sensor(join(dir_, "mav0/imu0/sensor.yaml"), false);
   // One IMU: frames i1 and i2 are both that IMU, so T_i1_i2 = I and the cameras' T_BS give T_i_c.
   const Pose T_i_B = si.T_B_S.inverse();
   rig_.cam1 = s0.cam;
@@ -205,13 +210,12 @@ void Dataset::open_euroc() {
   } else {
     unavailable_.push_back("world ground truth T_w_i1");
   }
-  unavailable_.insert(unavailable_.end(), {"imu2 (EuRoC has one IMU)", "ground truth T_w_i2",
-                                           "relative ground truth T_i1_i2/T_c1_c2 (rigid rig: use sensor.yaml)",
-                                           "depth"});
+  unavailable_.insert(unavailable_.end(),
+                      {"imu2 (EuRoC has one IMU)", "ground truth T_w_i2",
+                       "relative ground truth T_i1_i2/T_c1_c2 (rigid rig: use sensor.yaml)", "depth"});
   std::string list;
   for (const auto& u : unavailable_) list += (list.empty() ? "" : "; ") + u;
-  spdlog::warn("{}: real EuRoC sequence: unavailable: {}. Images are not undistorted (radtan ignored).", dir_,
-               list);
+  spdlog::warn("{}: real EuRoC sequence: unavailable: {}. Images are not undistorted (radtan ignored).", dir_, list);
 }
 
 std::vector<ImuSample> Dataset::imu_merged() const {
@@ -252,8 +256,8 @@ DatasetWriter::DatasetWriter(const std::string& dir, const StereoRig& rig)
     throw DatasetError(dir + ": already holds a dataset; choose an empty or new directory");
   }
   std::error_code ec;
-  for (const char* sub : {"mav0/cam0/data", "mav0/cam1/data", "mav0/depth0/data", "mav0/imu0", "mav0/imu1",
-                          "mav0/groundtruth"}) {
+  for (const char* sub :
+       {"mav0/cam0/data", "mav0/cam1/data", "mav0/depth0/data", "mav0/imu0", "mav0/imu1", "mav0/groundtruth"}) {
     fs::create_directories(join(dir, sub), ec);
     if (ec) throw DatasetError(join(dir, sub) + ": cannot create directory: " + ec.message());
   }

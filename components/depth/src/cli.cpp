@@ -40,7 +40,9 @@ void run(const MiddleburyArgs& a) {
   o.validate();
   std::fprintf(stderr, "%s\n", o.summary().c_str());
   nlohmann::json out = nlohmann::json::object();
-  std::printf("%-7s | %-22s | %-22s | depth<->disp\n", "scene", "ours bad>%.1fpx / dense", "bare OpenCV");
+  char head[64];
+  std::snprintf(head, sizeof head, "ours bad>%.1fpx / dense", a.threshold_px);
+  std::printf("%-7s | %-22s | %-22s | depth<->disp\n", "scene", head, "bare OpenCV bad / dense");
   for (const char* scene : {"teddy", "cones"}) {
     const std::string dir = a.data_dir + "/" + scene;
     if (!std::filesystem::is_directory(dir)) throw std::runtime_error("depth-middlebury: no scene folder " + dir);

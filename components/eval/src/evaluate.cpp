@@ -28,6 +28,8 @@ EvalOptions EvalOptions::from_config(const ConfigNode& c) {
   o.triptych_frames = c.get_int_in_range("triptych_frames", o.triptych_frames, 0, 20);
   o.make_plots = c.get<bool>("make_plots", o.make_plots);
   o.python = c.get<std::string>("python", o.python);
+  o.min_true_sigma_rot_rad = c.get_in_range("min_true_sigma_rot_rad", o.min_true_sigma_rot_rad, 1e-300, 1.0);
+  o.min_true_sigma_pos_m = c.get_in_range("min_true_sigma_pos_m", o.min_true_sigma_pos_m, 1e-12, 1.0);
   o.plot_script = c.get<std::string>("plot_script", o.plot_script);
   if (!o.plot_script.empty()) o.plot_script = c.resolve_path(o.plot_script);
   const ConfigNode pv = c.child("preview");
@@ -72,6 +74,7 @@ ConfigMetrics evaluate_pose(const std::vector<StampedPose>& truth, const std::ve
   m.nrmse_mean = mean(n);
   m.nrmse_p25 = percentile(n, 0.25);
   m.nrmse_p75 = percentile(n, 0.75);
+  m.nrmse_axis = rmse.cwiseQuotient(true_sigma);
   return m;
 }
 
@@ -123,7 +126,7 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
   if (truth.size() < 2) throw std::runtime_error("eval: dataset " + ds.dir() + " has no relative ground truth (T_i1_i2)");
   if (estimates_by_config.empty()) throw std::runtime_error("eval: no estimates given");
   for (const auto& [name, s] : estimates_by_config) check_series(name, s);
-  for (const std::string& dir : {"", "/estimates", "/errors", "/depth", "/plots"}) {
+  for (const char* dir : {"", "/estimates", "/errors", "/depth", "/plots"}) {
     std::error_code ec;
     fs::create_directories(out_dir + dir, ec);
     if (ec) throw std::runtime_error("eval: cannot create " + out_dir + dir + ": " + ec.message());
@@ -132,13 +135,18 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
   EvalResult r;
   r.out_dir = out_dir;
   r.true_sigma = deviation_sigma(truth, mean_pose(truth));
+  const Vec6 sigma_floor = (Vec6() << Vec3::Constant(o.min_true_sigma_rot_rad), Vec3::Constant(o.min_true_sigma_pos_m)).finished();
+  const Vec6 sigma = r.true_sigma.cwiseMax(sigma_floor);
+  r.sigma_floor_rot_rad = o.min_true_sigma_rot_rad;
+  r.sigma_floor_pos_m = o.min_true_sigma_pos_m;
 
   // ---- Pose metrics and per-estimate files. ----
   for (const auto& [name, est] : estimates_by_config) {
-    ConfigMetrics m = evaluate_pose(truth, est, r.true_sigma);
+    ConfigMetrics m = evaluate_pose(truth, est, sigma);
+    m.nrmse_median_raw = evaluate_pose(truth, est, r.true_sigma.cwiseMax(1e-300)).nrmse_median;
     const PoseErrorSeries e = pose_errors(truth, est);
     if (e.delta.empty()) throw std::runtime_error("eval: no estimate of '" + name + "' lies inside the ground-truth time range");
-    write_errors_csv(out_dir + "/errors/" + name + ".csv", e, normalised_errors(e.delta, r.true_sigma));
+    write_errors_csv(out_dir + "/errors/" + name + ".csv", e, normalised_errors(e.delta, sigma));
     dataset::write_pose_csv(out_dir + "/estimates/" + name + "_T_i1_i2.csv", est);
     dataset::write_pose_csv(out_dir + "/estimates/" + name + "_T_c1_c2.csv", to_c1_c2(ds.rig(), est));
     r.configs[name] = m;

@@ -37,6 +37,9 @@ nlohmann::json config_json(const ConfigMetrics& m) {
   nlohmann::json j = {{"rmse_rot_deg", vec(m.rmse_rot_deg)}, {"rmse_pos_mm", vec(m.rmse_pos_mm)},
                       {"nrmse_median", num(m.nrmse_median)}, {"nrmse_mean", num(m.nrmse_mean)},
                       {"nrmse_p25", num(m.nrmse_p25)}, {"nrmse_p75", num(m.nrmse_p75)},
+                      {"nrmse_median_raw", num(m.nrmse_median_raw)},
+                      {"nrmse_axis", {num(m.nrmse_axis[0]), num(m.nrmse_axis[1]), num(m.nrmse_axis[2]),
+                                      num(m.nrmse_axis[3]), num(m.nrmse_axis[4]), num(m.nrmse_axis[5])}},
                       {"num_estimates", m.num_estimates}};
   if (m.depth.present) {
     const DepthStats& d = m.depth;
@@ -93,23 +96,26 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
     << "] mm (paper 0.27, 3.0, 50.5).\n\n";
 
   s << "## Relative pose RMSE (Table \"est\")\n\n"
-    << "| configuration | δθx [deg] | δθy [deg] | δθz [deg] | Δpx [mm] | Δpy [mm] | Δpz [mm] | NRMSE median (paper) | NRMSE mean | estimates |\n"
-    << "|---|---|---|---|---|---|---|---|---|---|\n";
+    << "| configuration | δθx [deg] | δθy [deg] | δθz [deg] | Δpx [mm] | Δpy [mm] | Δpz [mm] | NRMSE median (paper) | NRMSE mean | unfloored median | estimates |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& c : all_configs()) {
     const auto it = r.configs.find(c);
     if (it == r.configs.end()) continue;
     const ConfigMetrics& m = it->second;
     s << "| " << c << " | " << f(m.rmse_rot_deg.x()) << " | " << f(m.rmse_rot_deg.y()) << " | " << f(m.rmse_rot_deg.z())
       << " | " << f(m.rmse_pos_mm.x()) << " | " << f(m.rmse_pos_mm.y()) << " | " << f(m.rmse_pos_mm.z()) << " | "
-      << f(m.nrmse_median) << " (" << f(paper_nrmse_median(c)) << ") | " << f(m.nrmse_mean) << " | " << m.num_estimates << " |\n";
+      << f(m.nrmse_median) << " (" << f(paper_nrmse_median(c)) << ") | " << f(m.nrmse_mean) << " | "
+      << f(m.nrmse_median_raw) << " | " << m.num_estimates << " |\n";
     for (const PaperPose& p : kPaperRmse) {
       if (c == p.config) {
         s << "| *paper " << c << "* | " << p.rot[0] << " | " << p.rot[1] << " | " << p.rot[2] << " | " << p.pos[0]
-          << " | " << p.pos[1] << " | " << p.pos[2] << " | | | |\n";
+          << " | " << p.pos[1] << " | " << p.pos[2] << " | | | | |\n";
       }
     }
   }
-  s << "\n![error over time](plots/pose_errors.png)\n\n![normalised RMSE](plots/nrmse_box.png)\n\n";
+  s << "\nNRMSE: per estimate ‖δ ⊘ σ̃‖/√6 with σ̃ the true deviation's σ floored at (" << f(r.sigma_floor_rot_rad)
+    << " rad, " << f(r.sigma_floor_pos_m) << " m) per axis; \"unfloored\" uses σ itself (docs/evaluation.md).\n"
+    << "\n![error over time](plots/pose_errors.png)\n\n![normalised RMSE](plots/nrmse_box.png)\n\n";
 
   s << "## Depth maps\n\nMean scene depth over the valid pixels of D(T): **" << f(r.scene_depth_mean_m, "%.1f")
     << " m** (paper 122 m; renderer ground truth of the same frames: " << f(r.scene_depth_mean_rendered_m, "%.1f") << " m).\n\n"

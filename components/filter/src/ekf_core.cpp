@@ -99,26 +99,30 @@ void propagate(EkfState& x, ErrMat& P, double dt, const ProcessNoise& noise) {
   const Mat3 A31 = skew(x.p_i1_i2), A33 = -skew(x.omega_i1);
   const Mat3 A40 = -C * skew(x.a_i2), A41 = skew(x.v_i1), A44 = A33;
 
-  // FP = F_d P: only block rows theta, p, v change.
+  // FP = F_d P: only block rows theta, p, v change (the others are read in place).
   {
-    const Rows P0 = P.block<3, kErrorDim>(kTheta, 0), P1 = P.block<3, kErrorDim>(kOmega1, 0);
-    const Rows P2 = P.block<3, kErrorDim>(kOmega2, 0), P3 = P.block<3, kErrorDim>(kPos, 0);
-    const Rows P4 = P.block<3, kErrorDim>(kVel, 0), P5 = P.block<3, kErrorDim>(kAcc1, 0);
-    const Rows P6 = P.block<3, kErrorDim>(kAcc2, 0);
-    P.block<3, kErrorDim>(kTheta, 0) = P0 + dt * (A00 * P0 + A01 * P1 + P2);
-    P.block<3, kErrorDim>(kPos, 0) = P3 + dt * (A31 * P1 + A33 * P3 + P4);
-    P.block<3, kErrorDim>(kVel, 0) = P4 + dt * (A40 * P0 + A41 * P1 + A44 * P4 - P5 + C * P6);
+    const auto P1 = P.block<3, kErrorDim>(kOmega1, 0);
+    const auto P2 = P.block<3, kErrorDim>(kOmega2, 0);
+    const auto P5 = P.block<3, kErrorDim>(kAcc1, 0);
+    const auto P6 = P.block<3, kErrorDim>(kAcc2, 0);
+    const Rows P0 = P.block<3, kErrorDim>(kTheta, 0), P3 = P.block<3, kErrorDim>(kPos, 0);
+    const Rows P4 = P.block<3, kErrorDim>(kVel, 0);
+    P.block<3, kErrorDim>(kTheta, 0).noalias() += dt * (A00 * P0 + A01 * P1 + P2);
+    P.block<3, kErrorDim>(kPos, 0).noalias() += dt * (A31 * P1 + A33 * P3 + P4);
+    P.block<3, kErrorDim>(kVel, 0).noalias() += dt * (A40 * P0 + A41 * P1 + A44 * P4 - P5 + C * P6);
   }
   // (F_d P) F_d^T: the same on block columns.
   {
-    const Cols P0 = P.block<kErrorDim, 3>(0, kTheta), P1 = P.block<kErrorDim, 3>(0, kOmega1);
-    const Cols P2 = P.block<kErrorDim, 3>(0, kOmega2), P3 = P.block<kErrorDim, 3>(0, kPos);
-    const Cols P4 = P.block<kErrorDim, 3>(0, kVel), P5 = P.block<kErrorDim, 3>(0, kAcc1);
-    const Cols P6 = P.block<kErrorDim, 3>(0, kAcc2);
-    P.block<kErrorDim, 3>(0, kTheta) = P0 + dt * (P0 * A00.transpose() + P1 * A01.transpose() + P2);
-    P.block<kErrorDim, 3>(0, kPos) = P3 + dt * (P1 * A31.transpose() + P3 * A33.transpose() + P4);
-    P.block<kErrorDim, 3>(0, kVel) =
-        P4 + dt * (P0 * A40.transpose() + P1 * A41.transpose() + P4 * A44.transpose() - P5 + P6 * C.transpose());
+    const auto P1 = P.block<kErrorDim, 3>(0, kOmega1);
+    const auto P2 = P.block<kErrorDim, 3>(0, kOmega2);
+    const auto P5 = P.block<kErrorDim, 3>(0, kAcc1);
+    const auto P6 = P.block<kErrorDim, 3>(0, kAcc2);
+    const Cols P0 = P.block<kErrorDim, 3>(0, kTheta), P3 = P.block<kErrorDim, 3>(0, kPos);
+    const Cols P4 = P.block<kErrorDim, 3>(0, kVel);
+    P.block<kErrorDim, 3>(0, kTheta).noalias() += dt * (P0 * A00.transpose() + P1 * A01.transpose() + P2);
+    P.block<kErrorDim, 3>(0, kPos).noalias() += dt * (P1 * A31.transpose() + P3 * A33.transpose() + P4);
+    P.block<kErrorDim, 3>(0, kVel).noalias() +=
+        dt * (P0 * A40.transpose() + P1 * A41.transpose() + P4 * A44.transpose() - P5 + P6 * C.transpose());
   }
   // Q_d = dt F_d G_c Q_c G_c^T F_d^T; F_d G_c selects F_d's columns omega1, omega2, a1, a2.
   {
@@ -167,8 +171,7 @@ bool update_selected(EkfState& x, ErrMat& P, int offset, const Vec3& z, double r
   const ErrVec dx = K * (z - x_sel);
   // With the exact gain K = U S^-1 the Joseph form (I-KH)P(I-KH)^T + KRK^T equals P - U S^-1 U^T;
   // written as K U^T and symmetrised it stays symmetric PSD up to round-off.
-  P.noalias() -= K * U.transpose();
-  P = 0.5 * (P + P.transpose()).eval();
+  P.noalias() -= K * U.transpose();  // symmetrised once per step in propagate()
   // The selected states change most; the small rotation increment needs no covariance reset.
   x = x.boxplus(dx);
   return true;
@@ -198,6 +201,18 @@ double update_joseph(EkfState& x, ErrMat& P, const Eigen::Matrix<double, M, 1>& 
   x = x.boxplus(dx);
   return nis;
 }
+
+template <int M>
+double innovation_nis(const ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
+                      const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R) {
+  using MatM = Eigen::Matrix<double, M, M>;
+  const MatM S = H * P * H.transpose() + R;
+  Eigen::LLT<MatM> llt(S);
+  if (llt.info() != Eigen::Success) return -1.0;
+  return r.dot(llt.solve(r));
+}
+template double innovation_nis<6>(const ErrMat&, const Eigen::Matrix<double, 6, 1>&,
+                                  const Eigen::Matrix<double, 6, kErrorDim>&, const Eigen::Matrix<double, 6, 6>&);
 
 template double update_joseph<5>(EkfState&, ErrMat&, const Eigen::Matrix<double, 5, 1>&,
                                  const Eigen::Matrix<double, 5, kErrorDim>&, const Eigen::Matrix<double, 5, 5>&,

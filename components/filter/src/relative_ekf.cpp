@@ -47,8 +47,7 @@ RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& o
   }
   noise_.omega_psd = opt_.omega_random_walk * opt_.omega_random_walk;
   noise_.accel_psd = opt_.accel_random_walk * opt_.accel_random_walk;
-  r_gyro_ = opt_.gyro_noise_density * opt_.gyro_noise_density * opt_.imu_rate_hz;
-  r_accel_ = opt_.accel_noise_density * opt_.accel_noise_density * opt_.imu_rate_hz;
+  dt_imu_s_[0] = dt_imu_s_[1] = 1.0 / opt_.imu_rate_hz;
   const size_t cap = static_cast<size_t>(std::ceil(opt_.history_s * opt_.imu_rate_hz * 2.0 * 1.25)) + 16;
   ring_.resize(imu_mode(opt_.mode) ? cap : 1);
   latest_ = prior_estimate(0);
@@ -99,7 +98,7 @@ bool RelativeEkf::check_imu(const ImuSample& s) {
   const int64_t newest_any = std::max(newest_[0], newest_[1]);
   if (newest_any != INT64_MIN && s.t_ns > newest_any + to_ns(opt_.max_time_jump_s)) {
     // A single stamp far ahead is corrupt; a consistent run of them means the clock really jumped.
-    const bool follows = jump_count_ > 0 && s.t_ns > jump_candidate_ns_ &&
+    const bool follows = jump_count_ > 0 && s.t_ns >= jump_candidate_ns_ &&
                          s.t_ns - jump_candidate_ns_ < to_ns(opt_.max_time_jump_s);
     jump_count_ = follows ? jump_count_ + 1 : 1;
     jump_candidate_ns_ = s.t_ns;
@@ -252,6 +251,7 @@ void RelativeEkf::initialize(int64_t t_ns, const ImuSample* s1, const ImuSample*
   P_.block<3, 3>(kAcc2, kAcc2).diagonal().setConstant(sa2 * sa2);
   t_ns_ = t_ns;
   last_prior_ns_ = last_update_ns_ = t_ns;
+  last_sample_ns_[0] = last_sample_ns_[1] = t_ns;  // silence is judged from here on
   consecutive_nis_rejects_ = 0;
   ring_size_ = 0;
   applied_meas_.clear();
@@ -272,10 +272,10 @@ void RelativeEkf::propagate_to(int64_t t_ns) {
   t_ns_ = t_ns;
 }
 
-void RelativeEkf::imu_update(const ImuSample& s) {
+void RelativeEkf::imu_update(const ImuSample& s, double r_gyro, double r_accel) {
   const int r = rig_index(s.rig);
-  const bool ok = update_selected(x_, P_, omega_offset(r), s.omega, r_gyro_) &&
-                  update_selected(x_, P_, accel_offset(r), s.specific_force, r_accel_);
+  const bool ok = update_selected(x_, P_, omega_offset(r), s.omega, r_gyro) &&
+                  update_selected(x_, P_, accel_offset(r), s.specific_force, r_accel);
   if (!ok && !replaying_) {
     ++diag_.meas_numerical_failures;
     note(s.t_ns, "IMU update skipped: innovation covariance not positive definite");
@@ -287,7 +287,12 @@ bool RelativeEkf::apply_prior(int64_t t_ns) {
   Eigen::Matrix<double, 6, kErrorDim> H;
   Eigen::Matrix<double, 6, 6> R;
   pose_residual(x_, prior_.T_mu, prior_.covariance() * opt_.prior_covariance_scale, r, H, R);
-  const double nis = update_joseph<6>(x_, P_, r, H, R, 0.0);
+  // The prior describes where the wing usually is, not a measurement of where it is now: during a
+  // gust the state is legitimately many sigma away, so a large innovation is down-weighted (Huber)
+  // instead of dragging p and, through the correlations, v toward the mean.
+  const double nis0 = innovation_nis<6>(P_, r, H, R);
+  if (opt_.prior_robust_nis > 0.0 && nis0 > opt_.prior_robust_nis) R *= nis0 / opt_.prior_robust_nis;
+  const double nis = update_joseph<6>(x_, P_, r, H, R, 0.0) >= 0.0 ? nis0 : -1.0;
   last_prior_ns_ = t_ns;
   if (replaying_) return nis >= 0.0;
   ++diag_.prior_applied;
@@ -411,7 +416,7 @@ void RelativeEkf::replay_from(size_t i) {
       apply_vision(m);
     }
     propagate_to(s.t_ns);
-    imu_update(s.sample);
+    imu_update(s.sample, s.r_gyro, s.r_accel);
     if (s.prior_applied) apply_prior(s.t_ns);
     for (const auto& m : applied_meas_) {
       if (m.t_ns == s.t_ns && m.t_ns > t_applied) apply_vision(m);
@@ -471,8 +476,16 @@ void RelativeEkf::process_sample(const ImuSample& s, bool emit_now) {
     ++diag_.resets_gap;
     reset_to_prior(s.t_ns, "IMU gap longer than max_imu_gap_s");
   }
+  // White noise of density n sampled every dt has variance n^2/dt: track the real interval (the
+  // configured rate is only the starting guess), ignoring gaps and bursts.
+  if (have_last_imu_[r]) {
+    const double dt = (s.t_ns - last_imu_[r].t_ns) / kNsPerS;
+    if (dt > 0.25 * dt_imu_s_[r] && dt < 4.0 * dt_imu_s_[r]) dt_imu_s_[r] += 0.1 * (dt - dt_imu_s_[r]);
+  }
+  const double r_gyro = opt_.gyro_noise_density * opt_.gyro_noise_density / dt_imu_s_[r];
+  const double r_accel = opt_.accel_noise_density * opt_.accel_noise_density / dt_imu_s_[r];
   propagate_to(s.t_ns);
-  imu_update(s);
+  imu_update(s, r_gyro, r_accel);
   ++diag_.imu_processed;
   last_imu_[r] = s;
   have_last_imu_[r] = true;
@@ -488,13 +501,11 @@ void RelativeEkf::process_sample(const ImuSample& s, bool emit_now) {
   }
   bool prior_now = false;
   const int64_t period = to_ns(1.0 / opt_.prior_rate_hz);
-  if (opt_.mode == Mode::kImuPrior) prior_now = s.t_ns - last_prior_ns_ >= period;
-  if (opt_.mode == Mode::kFull) {
-    prior_now = s.t_ns - last_prior_ns_ >= period && s.t_ns - last_update_ns_ >= to_ns(opt_.vision_timeout_s);
-  }
+  // Both IMU modes: vision carries no scale, so the prior keeps |p| (and z) bounded in full mode too.
+  if (imu_mode(opt_.mode)) prior_now = s.t_ns - last_prior_ns_ >= period;
   if (prior_now) apply_prior(s.t_ns);
   check_divergence(s.t_ns);
-  ring_push(Snapshot{s.t_ns, s, prior_now && !reset_pending_output_, false, x_, P_});
+  ring_push(Snapshot{s.t_ns, s, prior_now && !reset_pending_output_, r_gyro, r_accel, x_, P_});
   apply_pending();
   if (emit_now) emit(make_estimate(t_ns_, x_, P_));
 }

@@ -26,13 +26,15 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--config", args->config, "simulator YAML (default: built-in = bringup/params/sim.yaml)");
   cmd->add_option("--duration", args->duration, "flight duration [s] (overrides duration_s)");
   cmd->add_option("--seed", args->seed, "random seed (overrides seed)");
-  cmd->add_option("--imu-noise-scale", args->noise_scale, "IMU noise multiplier, e.g. 1..32 (overrides imu.noise_scale)");
+  cmd->add_option("--imu-noise-scale", args->noise_scale,
+                  "IMU noise multiplier, e.g. 1..32 (overrides imu.noise_scale)");
   cmd->add_flag("--no-images", args->no_images, "IMU and ground truth only");
   cmd->add_option("--threads", args->threads, "rendering threads")->check(CLI::Range(1, 64));
   cmd->callback([args] {
     SimOptions o = args->config.empty() ? SimOptions() : SimOptions::load(args->config);
     if (args->duration >= 0) {
-      if (!(args->duration >= 0.05 && args->duration <= 36000)) throw std::runtime_error("--duration out of [0.05, 36000] s");
+      if (!(args->duration >= 0.05 && args->duration <= 36000))
+        throw std::runtime_error("--duration out of [0.05, 36000] s");
       o.duration_s = args->duration;
     }
     if (args->seed >= 0) o.seed = static_cast<uint64_t>(args->seed);

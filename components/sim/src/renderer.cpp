@@ -64,7 +64,8 @@ inline double unit_hash(uint32_t a, uint32_t b) { return hash_u32(a, b, 77u) * (
 }  // namespace
 
 Renderer::Renderer(const Scene& scene, const CameraOptions& camera) : scene_(scene), o_(camera) {
-  const double az = scene.options().sun_azimuth_deg * M_PI / 180.0, el = scene.options().sun_elevation_deg * M_PI / 180.0;
+  const double az = scene.options().sun_azimuth_deg * M_PI / 180.0,
+               el = scene.options().sun_elevation_deg * M_PI / 180.0;
   sun_w_ = Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
 }
 
@@ -89,7 +90,9 @@ double Renderer::shade(const Triangle& t, const Vec3& P, double fp) const {
         const double per = 1.5 + 3.0 * kind;
         albedo += 0.08 * resolve(per, 2.0 * fp) * std::sin(2.0 * M_PI * (kind > 0.2 ? u : v) / per);
       }
-      albedo += 0.22 * fbm(P.x(), P.y(), 64.0, 0.06, 0.78, fp, 20u);
+      const double contrast =
+          0.6 + 0.8 * unit_hash(static_cast<uint32_t>(int64_t(fu)) + 7u, static_cast<uint32_t>(int64_t(fv)));
+      albedo += 0.30 * contrast * fbm(P.x(), P.y(), 32.0, 0.05, 0.9, fp, 20u);
       albedo += 0.10 * (value_noise(P.x() / 300.0, P.y() / 300.0, 9u) - 0.5);
       break;
     }
@@ -103,7 +106,8 @@ double Renderer::shade(const Triangle& t, const Vec3& P, double fp) const {
     }
     case Material::kRoof: {
       const double base = 0.22 + 0.3 * unit_hash(t.object, 3);
-      albedo = base + 0.06 * (pulse(P.z() * 3.0, 1.0, 0.5, 3.0 * fp) - 0.5) + 0.12 * fbm(P.x(), P.y(), 8.0, 0.05, 0.7, fp, 50u);
+      albedo = base + 0.06 * (pulse(P.z() * 3.0, 1.0, 0.5, 3.0 * fp) - 0.5) +
+               0.12 * fbm(P.x(), P.y(), 8.0, 0.05, 0.7, fp, 50u);
       break;
     }
     case Material::kTower:
@@ -116,15 +120,16 @@ double Renderer::shade(const Triangle& t, const Vec3& P, double fp) const {
       albedo = 0.22 + 0.06 * fbm(P.x() + P.y(), P.z(), 1.0, 0.05, 0.7, fp, 80u);
       break;
     case Material::kCrown:
-      albedo = 0.16 + 0.10 * unit_hash(t.object, 4) + 0.16 * fbm(P.x() + 0.7 * P.y(), P.z() + 0.3 * P.x(), 3.0, 0.05, 0.85, fp, 90u);
+      albedo = 0.16 + 0.10 * unit_hash(t.object, 4) +
+               0.16 * fbm(P.x() + 0.7 * P.y(), P.z() + 0.3 * P.x(), 3.0, 0.05, 0.85, fp, 90u);
       break;
   }
   const double light = 0.55 + 0.65 * std::max(0.0, n.dot(sun_w_));
   return std::clamp(albedo, 0.02, 1.0) * light;
 }
 
-void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t noise_seed, cv::Mat& image,
-                      cv::Mat* depth, cv::Mat* tri_ids) const {
+void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t noise_seed, cv::Mat& image, cv::Mat* depth,
+                      cv::Mat* tri_ids) const {
   const int W = cam.width, H = cam.height;
   const double fx = cam.fx, fy = cam.fy, cx = cam.cx, cy = cam.cy;
   cv::Mat inv_z(H, W, CV_32FC1, cv::Scalar(0.0f));
@@ -132,8 +137,11 @@ void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t nois
   const Eigen::Matrix3f R_c_w = T_w_c.q.conjugate().toRotationMatrix().cast<float>();
   const Eigen::Vector3f o = T_w_c.p.cast<float>();
   // Frustum half-spaces a.x >= 0 in the camera frame (pixel centres -0.5 .. W-0.5).
-  const Eigen::Vector3f planes[5] = {{0, 0, 1}, {float(fx), 0, float(cx + 0.5)}, {float(-fx), 0, float(W - 0.5 - cx)},
-                                     {0, float(fy), float(cy + 0.5)}, {0, float(-fy), float(H - 0.5 - cy)}};
+  const Eigen::Vector3f planes[5] = {{0, 0, 1},
+                                     {float(fx), 0, float(cx + 0.5)},
+                                     {float(-fx), 0, float(W - 0.5 - cx)},
+                                     {0, float(fy), float(cy + 0.5)},
+                                     {0, float(-fy), float(H - 0.5 - cy)}};
   const float plane_off[5] = {float(-kNear), 0, 0, 0, 0};
 
   auto raster = [&](const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& c, int id) {
@@ -173,7 +181,8 @@ void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t nois
     // Cull the chunk if all 8 box corners are outside one frustum plane.
     Eigen::Vector3f corners[8];
     for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3f w((k & 1) ? ch.hi.x() : ch.lo.x(), (k & 2) ? ch.hi.y() : ch.lo.y(), (k & 4) ? ch.hi.z() : ch.lo.z());
+      const Eigen::Vector3f w((k & 1) ? ch.hi.x() : ch.lo.x(), (k & 2) ? ch.hi.y() : ch.lo.y(),
+                              (k & 4) ? ch.hi.z() : ch.lo.z());
       corners[k] = R_c_w * (w - o);
     }
     bool culled = false;
@@ -236,7 +245,8 @@ void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t nois
       const double z = (n.dot(t.v[0].cast<double>()) - n.dot(od)) / nd;  // dir has unit optical z
       const Vec3 P = od + z * dir;
       const double cosi = std::max(std::abs(nd) / dir.norm(), 0.02);
-      const double fp = z * dir.norm() / fx * std::pow(cosi, -a);
+      const double stretch = a == 0.5 ? 1.0 / std::sqrt(cosi) : (a == 0.0 ? 1.0 : std::pow(cosi, -a));
+      const double fp = z * dir.norm() / fx * stretch;
       out[x] = float(255.0 * shade(t, P, fp));
       if (dr) dr[x] = float(z);
     }

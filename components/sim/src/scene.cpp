@@ -8,25 +8,44 @@
 namespace flexstereo::sim {
 
 uint32_t hash_u32(uint32_t a, uint32_t b, uint32_t c) {
-  // murmur3-style finaliser over a mixed word: cheap and well distributed.
+  // Multiply-xorshift finaliser over a mixed word: cheap and well distributed.
   uint32_t h = a * 0x8da6b343u ^ b * 0xd8163841u ^ c * 0xcb1ab31fu;
-  h ^= h >> 16;
-  h *= 0x85ebca6bu;
-  h ^= h >> 13;
-  h *= 0xc2b2ae35u;
-  h ^= h >> 16;
+  h ^= h >> 15;
+  h *= 0x2c1b3c6du;
+  h ^= h >> 12;
+  h *= 0x297a2d39u;
+  h ^= h >> 15;
   return h;
 }
 
+namespace {
+inline int64_t fast_floor(double x) {
+  // std::floor is a libm call on the x86-64 baseline ISA (no SSE4.1 round): do it by conversion.
+  const auto i = static_cast<int64_t>(x);
+  return x < static_cast<double>(i) ? i - 1 : i;
+}
+inline uint32_t finish(uint32_t h) {
+  h ^= h >> 15;
+  h *= 0x2c1b3c6du;
+  h ^= h >> 12;
+  h *= 0x297a2d39u;
+  h ^= h >> 15;
+  return h;
+}
+}  // namespace
+
 double value_noise(double x, double y, uint32_t layer) {
-  const double fx = std::floor(x), fy = std::floor(y);
-  const double tx = x - fx, ty = y - fy;
-  const auto ix = static_cast<uint32_t>(static_cast<int64_t>(fx)), iy = static_cast<uint32_t>(static_cast<int64_t>(fy));
+  const int64_t ix = fast_floor(x), iy = fast_floor(y);
+  const double tx = x - double(ix), ty = y - double(iy);
+  const uint32_t hx0 = static_cast<uint32_t>(ix) * 0x8da6b343u, hx1 = hx0 + 0x8da6b343u;
+  const uint32_t hy0 = static_cast<uint32_t>(iy) * 0xd8163841u ^ layer * 0xcb1ab31fu;
+  const uint32_t hy1 = (static_cast<uint32_t>(iy) + 1u) * 0xd8163841u ^ layer * 0xcb1ab31fu;
   constexpr double kInv = 1.0 / 4294967296.0;
-  const double a = hash_u32(ix, iy, layer) * kInv, b = hash_u32(ix + 1, iy, layer) * kInv;
-  const double c = hash_u32(ix, iy + 1, layer) * kInv, d = hash_u32(ix + 1, iy + 1, layer) * kInv;
+  const double a = finish(hx0 ^ hy0) * kInv, b = finish(hx1 ^ hy0) * kInv;
+  const double c = finish(hx0 ^ hy1) * kInv, d = finish(hx1 ^ hy1) * kInv;
   const double sx = tx * tx * (3.0 - 2.0 * tx), sy = ty * ty * (3.0 - 2.0 * ty);
-  return (a + (b - a) * sx) + ((c + (d - c) * sx) - (a + (b - a) * sx)) * sy;
+  const double ab = a + (b - a) * sx;
+  return ab + ((c + (d - c) * sx) - ab) * sy;
 }
 
 namespace {
@@ -120,6 +139,7 @@ Scene Scene::build(const SceneOptions& o, uint64_t seed) {
   s.o_ = o;
   s.seed_ = seed;
   Builder b;
+  b.tris.reserve(1024);
   const double e = o.terrain_half_extent_m, c = o.terrain_cell_m;
   const int n = static_cast<int>(std::ceil(2.0 * e / c));
   // Chunk grid (for culling) over the detailed square; objects join the chunk of their centre.
@@ -156,8 +176,8 @@ Scene Scene::build(const SceneOptions& o, uint64_t seed) {
     for (int i = -nf; i < nf; ++i) {
       const double x0 = e * (2 * i + 1), y0 = e * (2 * j + 1), w = 2.0 * e;
       if (std::abs(x0 + e) < 1e-6 && std::abs(y0 + e) < 1e-6) continue;  // the detailed square
-      b.quad(Vec3(x0, y0, 0), Vec3(x0 + w, y0, 0), Vec3(x0 + w, y0 + w, 0), Vec3(x0, y0 + w, 0),
-             Material::kFarTerrain, 0);
+      b.quad(Vec3(x0, y0, 0), Vec3(x0 + w, y0, 0), Vec3(x0 + w, y0 + w, 0), Vec3(x0, y0 + w, 0), Material::kFarTerrain,
+             0);
     }
   }
   flush(nc * nc);

@@ -49,6 +49,22 @@ nlohmann::json to_json(const VisionResult& r) {
   return j;
 }
 
+// StereoRig::load rejects the camera_model/distortion keys StereoRig::save writes (common/camera.cpp):
+// read them here, and refuse what this stage cannot handle (it assumes undistorted pinhole images).
+StereoRig load_rig(const std::string& path) {
+  const ConfigNode c = ConfigNode::load_file(path);
+  StereoRig rig = StereoRig::from_config(c);
+  for (const char* cam : {"cam0", "cam1"}) {
+    const ConfigNode n = c.child(cam);
+    if (n.get<std::string>("camera_model", "pinhole") != "pinhole") throw n.error("camera_model", "must be 'pinhole'");
+    for (double d : n.get_vector("distortion_coefficients", {0, 0, 0, 0}, 4)) {
+      if (d != 0.0) throw n.error("distortion_coefficients", "the vision stage expects undistorted images");
+    }
+  }
+  c.check_all_used();
+  return rig;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
@@ -63,10 +79,10 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts, const BaselinePrio
     csv = std::make_unique<std::ofstream>(a.out);
     if (!*csv) throw std::runtime_error("vision: cannot write --out '" + a.out + "'");
     *csv << "t_ns,status,features1,features2,matches,inliers,detect_ms,match_ms,ransac_ms,refine_ms,total_ms,"
-            "rot_err_raw_deg,rot_err_fused_deg,rot_err_prior_deg\n";
+            "rot_err_raw_deg,rot_err_fused_deg,rot_err_prior_deg,gate_max_ratio,gate_axis,message\n";
   }
   const size_t n = a.max_frames > 0 ? std::min<size_t>(a.max_frames, ds.frames().size()) : ds.frames().size();
-  std::vector<double> err_raw, err_fused, err_prior, total_ms;
+  std::vector<double> err_raw, err_fused, err_prior, total_ms, nees;
   int accepted = 0;
   for (size_t i = 0; i < n; ++i) {
     const int64_t t = ds.frames()[i].t_ns;
@@ -79,7 +95,12 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts, const BaselinePrio
       if (r.has_solution) e_raw = rotation_error_deg(gt_c.q, r.q_c1_c2);
       e_fused = rotation_error_deg(gt->q, r.measurement.T_i1_i2.q);
       e_prior = rotation_error_deg(gt->q, prior.T_mu.q);
-      if (r.has_solution) err_raw.push_back(e_raw);
+      if (r.has_solution) {
+        err_raw.push_back(e_raw);
+        // Consistency of Sigma_v against the truth (6 DOF; the scale direction contributes ~0).
+        const Vec6 e = r.delta_v - pose_error(prior.T_mu, *gt);
+        nees.push_back(e.transpose() * r.Sigma_v.ldlt().solve(e));
+      }
       err_fused.push_back(e_fused);
       err_prior.push_back(e_prior);
     }
@@ -87,7 +108,11 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts, const BaselinePrio
       *csv << t << ',' << to_string(r.status) << ',' << r.num_features1 << ',' << r.num_features2 << ','
            << r.num_matches << ',' << r.num_inliers << ',' << r.timings.detect_ms << ',' << r.timings.match_ms
            << ',' << r.timings.ransac_ms << ',' << r.timings.refine_ms << ',' << r.timings.total_ms << ','
-           << e_raw << ',' << e_fused << ',' << e_prior << '\n';
+           << e_raw << ',' << e_fused << ',' << e_prior << ',';
+      int axis = 0;
+      const double g = r.measurement.gate_ratio.maxCoeff(&axis);
+      static const char* kAxes[] = {"roll", "pitch", "yaw", "x", "y", "z"};
+      *csv << g << ',' << kAxes[axis] << ",\"" << r.message << "\"\n";
     }
     if ((i + 1) % 10 == 0 || i + 1 == n) std::fprintf(stderr, "vision: %zu/%zu frames\n", i + 1, n);
   }
@@ -98,6 +123,8 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts, const BaselinePrio
   s["median_rotation_error_fused_deg"] = median(err_fused);
   s["median_rotation_error_prior_deg"] = median(err_prior);
   s["median_total_ms"] = median(total_ms);
+  s["median_nees_sigma_v"] = median(nees);  // chi^2_6 median: 5.35
+  s["nees_frames"] = nees.size();
   std::cout << s.dump(2) << std::endl;
 }
 
@@ -113,7 +140,7 @@ void run(const CliArgs& a) {
   if (a.left.empty() || a.right.empty() || a.sensor.empty()) {
     throw std::runtime_error("vision: give --dataset DIR, or --left, --right and --sensor");
   }
-  const StereoRig rig = StereoRig::load(a.sensor);
+  const StereoRig rig = load_rig(a.sensor);
   const VisionRelativePose stage(opts, rig, prior);
   const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE), r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
   if (l.empty()) throw std::runtime_error("vision: cannot read --left '" + a.left + "'");

@@ -1,5 +1,7 @@
 #include "flexstereo/vision/features.hpp"
 
+#include <algorithm>
+
 #include <opencv2/flann.hpp>
 
 namespace flexstereo::vision {
@@ -50,21 +52,29 @@ std::vector<cv::DMatch> FeatureMatcher::match(const FeatureSet& a, const Feature
   if (a.keypoints.size() < 2 || b.keypoints.size() < 2) return out;
   std::vector<std::vector<cv::DMatch>> knn;
   matcher_->knnMatch(a.descriptors, b.descriptors, knn, 2);
-  std::vector<int> back;  // best a-index for every b (mutual check)
-  if (cross_check_) {
-    std::vector<cv::DMatch> rev;
-    matcher_->match(b.descriptors, a.descriptors, rev);
-    back.assign(b.keypoints.size(), -1);
-    for (const cv::DMatch& m : rev) back[m.queryIdx] = m.trainIdx;
-  }
-  out.reserve(knn.size());
   for (const auto& nn : knn) {
     if (nn.size() < 2) continue;  // LSH may return fewer than k
-    if (nn[0].distance > ratio_ * nn[1].distance) continue;
-    if (cross_check_ && back[nn[0].trainIdx] != nn[0].queryIdx) continue;
-    out.push_back(nn[0]);
+    if (nn[0].distance <= ratio_ * nn[1].distance) out.push_back(nn[0]);
   }
-  return out;
+  if (!cross_check_ || out.empty()) return out;
+  // Mutual check only for the b rows that survived the ratio test: a fraction of a full reverse pass.
+  std::vector<int> rows;
+  rows.reserve(out.size());
+  for (const cv::DMatch& m : out) rows.push_back(m.trainIdx);
+  std::sort(rows.begin(), rows.end());
+  rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+  cv::Mat sub(static_cast<int>(rows.size()), b.descriptors.cols, b.descriptors.type());
+  for (size_t i = 0; i < rows.size(); ++i) b.descriptors.row(rows[i]).copyTo(sub.row(static_cast<int>(i)));
+  std::vector<cv::DMatch> rev;
+  matcher_->match(sub, a.descriptors, rev);
+  std::vector<int> back(b.keypoints.size(), -1);  // best a-index of every checked b row
+  for (const cv::DMatch& m : rev) back[rows[m.queryIdx]] = m.trainIdx;
+  std::vector<cv::DMatch> mutual;
+  mutual.reserve(out.size());
+  for (const cv::DMatch& m : out) {
+    if (back[m.trainIdx] == m.queryIdx) mutual.push_back(m);
+  }
+  return mutual;
 }
 
 }  // namespace flexstereo::vision

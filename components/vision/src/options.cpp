@@ -65,6 +65,8 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.refine = g.get<bool>("enabled", o.refine);
   o.refine_max_iterations = g.get_int_in_range("max_iterations", o.refine_max_iterations, 1, 1000);
   o.huber_rad = g.get_in_range("huber_rad", o.huber_rad, 1e-7, 0.1);
+  o.prior_start = g.get<bool>("prior_start", o.prior_start);
+  o.ambiguity_tolerance = g.get_in_range("ambiguity_tolerance", o.ambiguity_tolerance, 0.0, 1e9);
   o.small_sample_inliers = g.get_in_range("small_sample_inliers", o.small_sample_inliers, 0.0, 1e4);
   o.covariance_inflation = g.get_in_range("covariance_inflation", o.covariance_inflation, 1e-3, 1e6);
   o.scale_variance_factor = g.get_in_range("scale_variance_factor", o.scale_variance_factor, 1.0, 1e12);
@@ -77,6 +79,7 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.max_rotation_sigma_rad = q.get_in_range("max_rotation_sigma_rad", o.max_rotation_sigma_rad, 1e-9, 10.0);
   o.max_direction_sigma_rad = q.get_in_range("max_direction_sigma_rad", o.max_direction_sigma_rad, 1e-9, 10.0);
   o.min_cheirality_ratio = q.get_in_range("min_cheirality_ratio", o.min_cheirality_ratio, 0.0, 1.0);
+  o.min_parallax_ratio = q.get_in_range("min_parallax_ratio", o.min_parallax_ratio, 0.0, 1e6);
 
   const ConfigNode k = c.child("gate");
   o.gate_k = k.get_in_range("k", o.gate_k, 0.1, 100.0);
@@ -117,14 +120,15 @@ std::string VisionOptions::describe() const {
      << " threshold_rad=" << ransac_threshold_rad << " max_iterations=" << ransac_max_iterations
      << " confidence=" << ransac_confidence << " seed=" << seed << "\n"
      << "  refine: enabled=" << refine << " max_iterations=" << refine_max_iterations
-     << " huber_rad=" << huber_rad << " small_sample_inliers=" << small_sample_inliers
+     << " huber_rad=" << huber_rad << " prior_start=" << prior_start
+     << " ambiguity_tolerance=" << ambiguity_tolerance << " small_sample_inliers=" << small_sample_inliers
      << " covariance_inflation=" << covariance_inflation << " scale_variance_factor=" << scale_variance_factor
      << "\n"
      << "  quality: min_features=" << min_features << " min_matches=" << min_matches
      << " min_inliers=" << min_inliers << " min_inlier_ratio=" << min_inlier_ratio
      << " max_rotation_sigma_rad=" << max_rotation_sigma_rad
      << " max_direction_sigma_rad=" << max_direction_sigma_rad
-     << " min_cheirality_ratio=" << min_cheirality_ratio << "\n"
+     << " min_cheirality_ratio=" << min_cheirality_ratio << " min_parallax_ratio=" << min_parallax_ratio << "\n"
      << "  gate: k=" << gate_k << " mode=" << to_string(gate_mode) << "\n";
   return os.str();
 }

@@ -1,6 +1,7 @@
 #include "flexstereo/vision/relative_pose.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -110,8 +111,8 @@ double huber_loss(double r, double c) {
 
 // The 10 essential matrices of the central differences are shared by all correspondences, which
 // makes numerical Jacobians cheap (no per-point pose algebra).
-Linearisation linearise(const Bearings& f1, const Bearings& f2, const std::vector<int>& idx,
-                        const CameraRelativePose& T, double huber) {
+Linearisation linearise(const Bearings& f1, const Bearings& f2, const std::vector<double>& s,
+                        const std::vector<int>& idx, const CameraRelativePose& T, double huber) {
   constexpr double kStep = 1e-6;
   Mat3 E_plus[5], E_minus[5];
   for (int k = 0; k < 5; ++k) {
@@ -123,11 +124,12 @@ Linearisation linearise(const Bearings& f1, const Bearings& f2, const std::vecto
   const Mat3 E0 = essential(T);
   Linearisation L;
   for (int i : idx) {
-    const double r = sampson_angular_error(E0, f1[i], f2[i]);
+    const double inv_s = 1.0 / s[i];
+    const double r = sampson_angular_error(E0, f1[i], f2[i]) * inv_s;
     Vec5 J;
     for (int k = 0; k < 5; ++k) {
       J(k) = (sampson_angular_error(E_plus[k], f1[i], f2[i]) - sampson_angular_error(E_minus[k], f1[i], f2[i])) /
-             (2.0 * kStep);
+             (2.0 * kStep) * inv_s;
     }
     const double w = huber_weight(r, huber);
     L.H += w * J * J.transpose();
@@ -139,27 +141,27 @@ Linearisation linearise(const Bearings& f1, const Bearings& f2, const std::vecto
   return L;
 }
 
-double cost_of(const Bearings& f1, const Bearings& f2, const std::vector<int>& idx, const CameraRelativePose& T,
-               double huber) {
+double cost_of(const Bearings& f1, const Bearings& f2, const std::vector<double>& s, const std::vector<int>& idx,
+               const CameraRelativePose& T, double huber) {
   const Mat3 E = essential(T);
   double c = 0.0;
-  for (int i : idx) c += huber_loss(sampson_angular_error(E, f1[i], f2[i]), huber);
+  for (int i : idx) c += huber_loss(sampson_angular_error(E, f1[i], f2[i]) / s[i], huber);
   return c;
 }
 
 // Gauss-Newton with step halving (the problem is small and starts close to the optimum).
-int gauss_newton(const Bearings& f1, const Bearings& f2, const std::vector<int>& idx, CameraRelativePose& T,
-                 const VisionOptions& o) {
+int gauss_newton(const Bearings& f1, const Bearings& f2, const std::vector<double>& s, const std::vector<int>& idx,
+                 CameraRelativePose& T, const VisionOptions& o) {
   int it = 0;
   for (; it < o.refine_max_iterations; ++it) {
-    const Linearisation L = linearise(f1, f2, idx, T, o.huber_rad);
+    const Linearisation L = linearise(f1, f2, s, idx, T, o.huber_rad);
     const Vec5 dx = -robust_inverse(L.H) * L.g;
     if (!dx.allFinite()) break;
     double step = 1.0;
     bool improved = false;
     for (int h = 0; h < 8 && !improved; ++h, step *= 0.5) {
       const CameraRelativePose cand = perturb(T, step * dx);
-      if (cost_of(f1, f2, idx, cand, o.huber_rad) < L.cost) {
+      if (cost_of(f1, f2, s, idx, cand, o.huber_rad) < L.cost) {
         T = cand;
         improved = true;
       }
@@ -169,12 +171,12 @@ int gauss_newton(const Bearings& f1, const Bearings& f2, const std::vector<int>&
   return it;
 }
 
-std::vector<int> select_inliers(const Bearings& f1, const Bearings& f2, const CameraRelativePose& T,
-                                double threshold) {
+std::vector<int> select_inliers(const Bearings& f1, const Bearings& f2, const std::vector<double>& s,
+                                const CameraRelativePose& T, double threshold) {
   const Mat3 E = essential(T);
   std::vector<int> idx;
   for (size_t i = 0; i < f1.size(); ++i) {
-    if (std::abs(sampson_angular_error(E, f1[i], f2[i])) <= threshold) idx.push_back(static_cast<int>(i));
+    if (std::abs(sampson_angular_error(E, f1[i], f2[i])) <= threshold * s[i]) idx.push_back(static_cast<int>(i));
   }
   return idx;
 }
@@ -217,20 +219,22 @@ RansacResult ransac_relative_pose(const Bearings& f1, const Bearings& f2, const 
 }
 
 RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
-                                 const CameraRelativePose& initial, const VisionOptions& o) {
+                                 const CameraRelativePose& initial, const VisionOptions& o,
+                                 const std::vector<double>& noise_scale) {
+  const std::vector<double> s = noise_scale.empty() ? std::vector<double>(f1.size(), 1.0) : noise_scale;
   RefinedPose out;
   out.pose = initial;
   out.inliers = inliers;
   if (o.refine) {
     // Two passes: refine on RANSAC's set, re-select with our own error, refine again.
-    out.iterations = gauss_newton(f1, f2, out.inliers, out.pose, o);
-    out.inliers = select_inliers(f1, f2, out.pose, o.ransac_threshold_rad);
+    out.iterations = gauss_newton(f1, f2, s, out.inliers, out.pose, o);
+    out.inliers = select_inliers(f1, f2, s, out.pose, o.ransac_threshold_rad);
     if (out.inliers.size() < 6) return out;
-    out.iterations += gauss_newton(f1, f2, out.inliers, out.pose, o);
+    out.iterations += gauss_newton(f1, f2, s, out.inliers, out.pose, o);
   }
   const int n = static_cast<int>(out.inliers.size());
   if (n < 6) return out;
-  const Linearisation L = linearise(f1, f2, out.inliers, out.pose, o.huber_rad);
+  const Linearisation L = linearise(f1, f2, s, out.inliers, out.pose, o.huber_rad);
   const double dof = std::max(1, n - 5);
   const double s2 = L.weighted_sq / dof * (n / std::max(L.weight_sum, 1.0));
   out.residual_sigma_rad = std::sqrt(s2);
@@ -239,6 +243,28 @@ RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const s
   out.covariance = 0.5 * (out.covariance + out.covariance.transpose());
   out.ok = out.covariance.allFinite() && out.pose.t_c1_c2.allFinite();
   return out;
+}
+
+double robust_score(const Bearings& f1, const Bearings& f2, const std::vector<double>& noise_scale,
+                    const CameraRelativePose& pose, double threshold) {
+  const Mat3 E = essential(pose);
+  double score = 0.0;
+  for (size_t i = 0; i < f1.size(); ++i) {
+    const double s = noise_scale.empty() ? 1.0 : noise_scale[i];
+    const double r = std::min(std::abs(sampson_angular_error(E, f1[i], f2[i])) / s, threshold);
+    score += r * r;
+  }
+  return score;
+}
+
+double median_parallax_rad(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
+                           const CameraRelativePose& pose) {
+  if (inliers.empty()) return 0.0;
+  std::vector<double> a;
+  a.reserve(inliers.size());
+  for (int i : inliers) a.push_back(std::acos(std::clamp(f1[i].dot(pose.q_c1_c2 * f2[i]), -1.0, 1.0)));
+  std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+  return a[a.size() / 2];
 }
 
 double enforce_cheirality(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,

@@ -1,6 +1,7 @@
 #include "flexstereo/vision/vision.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -33,9 +34,15 @@ Bearings bearings_of(const std::vector<cv::KeyPoint>& kps, const PinholeCamera& 
   return b;
 }
 
+double min_size(const std::vector<cv::KeyPoint>& kps) {
+  double m = 1e300;
+  for (const cv::KeyPoint& k : kps) m = std::min(m, static_cast<double>(k.size));
+  return m > 0.0 && m < 1e300 ? m : 1.0;
+}
+
 template <int N>
-double max_eigenvalue(const Eigen::Matrix<double, N, N>& m) {
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(m, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+double min_eigenvalue(const Eigen::Matrix<double, N, N>& m) {
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(m, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
 }  // namespace
@@ -122,23 +129,30 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
   t0 = Clock::now();
   const std::vector<cv::DMatch> matches = matcher_.match(fs1, fs2);
   Bearings f1, f2;
+  std::vector<double> noise_scale;  // keypoint size relative to the finest: localisation noise grows with it
   {
     const Bearings all1 = bearings_of(fs1.keypoints, rig_.cam1), all2 = bearings_of(fs2.keypoints, rig_.cam2);
+    const double base1 = min_size(fs1.keypoints), base2 = min_size(fs2.keypoints);
     for (const cv::DMatch& m : matches) {
       f1.push_back(all1[m.queryIdx]);
       f2.push_back(all2[m.trainIdx]);
+      noise_scale.push_back(std::max({1.0, fs1.keypoints[m.queryIdx].size / base1,
+                                      fs2.keypoints[m.trainIdx].size / base2}));
     }
   }
   if (o.prior_band) {
     const std::vector<int> keep = prior_band(f1, f2);
     r.num_band_rejected = static_cast<int>(f1.size() - keep.size());
     Bearings k1, k2;
+    std::vector<double> ks;
     for (int i : keep) {
       k1.push_back(f1[i]);
       k2.push_back(f2[i]);
+      ks.push_back(noise_scale[i]);
     }
     f1.swap(k1);
     f2.swap(k2);
+    noise_scale.swap(ks);
   }
   r.timings.match_ms = ms_since(t0);
   r.num_matches = static_cast<int>(f1.size());
@@ -159,7 +173,20 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
   }
 
   t0 = Clock::now();
-  RefinedPose refined = refine_relative_pose(f1, f2, ransac.inliers, ransac.pose, o);
+  RefinedPose refined = refine_relative_pose(f1, f2, ransac.inliers, ransac.pose, o, noise_scale);
+  if (o.prior_start) {
+    // Near-planar ground makes the essential matrix two-fold ambiguous (t and the plane normal swap);
+    // RANSAC picks either. A second start from the prior lands in the prior's basin; RANSAC's branch is
+    // kept only when the data clearly prefer it, so a real deviation still wins.
+    RefinedPose from_prior = refine_relative_pose(f1, f2, ransac.inliers, prior_camera_pose(rig_, prior_), o, noise_scale);
+    if (from_prior.ok) {
+      const double s_ransac = robust_score(f1, f2, noise_scale, refined.pose, o.ransac_threshold_rad);
+      const double s_prior = robust_score(f1, f2, noise_scale, from_prior.pose, o.ransac_threshold_rad);
+      const double var = std::pow(std::max(from_prior.residual_sigma_rad, 1e-12), 2);
+      r.prior_branch = !refined.ok || s_prior <= s_ransac + o.ambiguity_tolerance * var;
+      if (r.prior_branch) refined = std::move(from_prior);
+    }
+  }
   r.cheirality_ratio = enforce_cheirality(f1, f2, refined.inliers, refined.pose);
   r.timings.refine_ms = ms_since(t0);
   r.num_inliers = static_cast<int>(refined.inliers.size());
@@ -178,15 +205,27 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
   r.delta_v = rig_est.delta_v;
   r.Sigma_v = rig_est.Sigma_v;
 
-  const double rot_sigma = std::sqrt(max_eigenvalue<3>(refined.covariance.topLeftCorner<3, 3>()));
-  const double dir_sigma = std::sqrt(max_eigenvalue<2>(refined.covariance.bottomRightCorner<2, 2>()));
+  // Best-observed axis of each block: a single weak axis (yaw coupled to the direction over near-planar
+  // ground) is carried honestly by Sigma_v and the fusion ignores it; only when even the best axis is
+  // useless is the solution degenerate.
+  const double rot_sigma = std::sqrt(min_eigenvalue<3>(refined.covariance.topLeftCorner<3, 3>()));
+  const double dir_sigma = std::sqrt(min_eigenvalue<2>(refined.covariance.bottomRightCorner<2, 2>()));
+  // With (nearly) all points at infinity the epipolar fit of the direction is fitted noise, and its
+  // linearised covariance looks deceptively small: judge observability by the parallax itself.
+  r.parallax_rad = median_parallax_rad(f1, f2, refined.inliers, refined.pose);
+  if (r.parallax_rad < o.min_parallax_ratio * r.residual_sigma_rad) {
+    std::ostringstream os;
+    os << "insufficient parallax: median " << r.parallax_rad << " rad vs residual sigma " << r.residual_sigma_rad
+       << " rad (translation direction unobservable)";
+    return done(VisionStatus::kDegenerate, os.str());
+  }
   if (r.cheirality_ratio < o.min_cheirality_ratio) {
     return done(VisionStatus::kDegenerate, "only " + std::to_string(r.cheirality_ratio) +
                                                " of the inliers triangulate in front of both cameras");
   }
   if (!(rot_sigma <= o.max_rotation_sigma_rad) || !(dir_sigma <= o.max_direction_sigma_rad)) {
-    return done(VisionStatus::kDegenerate, "ill-conditioned geometry: rotation sigma " + std::to_string(rot_sigma) +
-                                               " rad, direction sigma " + std::to_string(dir_sigma) + " rad");
+    return done(VisionStatus::kDegenerate, "ill-conditioned geometry: best rotation sigma " + std::to_string(rot_sigma) +
+                                               " rad, best direction sigma " + std::to_string(dir_sigma) + " rad");
   }
 
   const FusionResult fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, prior_.covariance(), o.gate_k, o.gate_mode);

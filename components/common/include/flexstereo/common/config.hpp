@@ -20,6 +20,8 @@ class ConfigNode {
  public:
   /// Loads a YAML file; throws ConfigError naming the file on I/O or syntax errors.
   static ConfigNode load_file(const std::string& path);
+  /// Parses YAML text; `source` names it in errors and is the base for relative paths.
+  static ConfigNode load_string(const std::string& text, const std::string& source);
   /// Wraps an in-memory node; `source` names it in error messages.
   static ConfigNode from_node(const YAML::Node& node, const std::string& source);
   ConfigNode() = default;

@@ -33,7 +33,9 @@ struct LaunchSpec {
   std::vector<ProcessSpec> processes;
   ConfigNode root;
 
-  static LaunchSpec load(const std::string& path);
+  /// `args` substitute `${name}` in the file text (then the environment does; an unknown name fails).
+  static LaunchSpec load(const std::string& path, const std::map<std::string, std::string>& args = {});
+  std::map<std::string, std::string> args;  // as given, passed on to child processes
   const ProcessSpec& process(const std::string& name) const;
 };
 

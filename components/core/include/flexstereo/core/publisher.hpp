@@ -24,6 +24,8 @@ class PublisherBase {
   size_t matched() const;
   /// Waits (without spinning) until at least `n` readers matched; false on timeout.
   bool wait_for_matched(size_t n, std::chrono::milliseconds timeout) const;
+  /// Blocks until every matched reliable reader acknowledged all samples written; false on timeout.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) const;
 
  protected:
   std::string ros_topic_, role_;

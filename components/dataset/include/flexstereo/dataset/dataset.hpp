@@ -10,12 +10,11 @@
 // they have no second IMU, no relative ground truth and no depth (is_euroc(), warnings logged).
 #include <cstdint>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "flexstereo/common/camera.hpp"
 #include "flexstereo/common/measurements.hpp"

@@ -15,6 +15,7 @@
 #include "flexstereo/common/config.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
+#include "flexstereo/eval/metrics.hpp"
 
 namespace flexstereo::eval {
 
@@ -30,6 +31,11 @@ struct EvalOptions {
   bool make_plots = true;        // run tools/plot_eval.py if python3 + matplotlib exist
   std::string python = "/usr/bin/python3";
   std::string plot_script;       // "" = <source tree>/tools/plot_eval.py
+  // Floors of the true deviation's σ used for normalising: deviations below them do not change the
+  // images measurably (1e-4 rad ≈ 0.05 px at f = 500 px; 1 mm of a 3 m baseline), and an axis the wing
+  // barely moves (simulated pitch σ ~1e-8 rad) would otherwise turn estimator noise into huge NRMSE.
+  // nrmse_median_raw in metrics.json is the unfloored value.
+  double min_true_sigma_rot_rad = 1e-4, min_true_sigma_pos_m = 1e-3;
   double preview_min_depth_m = 10.0, preview_max_depth_m = 400.0;  // colour range of the triptych
   depth::DepthOptions depth;     // the depth stage used for every map (outputs other than depth off)
 
@@ -49,6 +55,8 @@ struct ConfigMetrics {
   size_t num_estimates = 0;
   Vec3 rmse_rot_deg = Vec3::Constant(NAN), rmse_pos_mm = Vec3::Constant(NAN);
   double nrmse_median = NAN, nrmse_mean = NAN, nrmse_p25 = NAN, nrmse_p75 = NAN;
+  double nrmse_median_raw = NAN;  // σ not floored (only > 0 required)
+  Vec6 nrmse_axis = Vec6::Constant(NAN);  // per-axis RMSE / floored σ: which axes dominate
   DepthStats depth;
 };
 
@@ -56,6 +64,7 @@ struct EvalResult {
   double scene_depth_mean_m = NAN;           // over valid pixels of every D(T)
   double scene_depth_mean_rendered_m = NAN;  // over the renderer's ground truth of the same frames
   Vec6 true_sigma = Vec6::Zero();            // σ of the true deviation (rad, m)
+  double sigma_floor_rot_rad = 0, sigma_floor_pos_m = 0;  // floors used for the NRMSE
   std::map<std::string, ConfigMetrics> configs;
   std::vector<int64_t> triptych_t_ns;
   struct SweepPoint {

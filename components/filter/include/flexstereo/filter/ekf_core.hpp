@@ -69,6 +69,11 @@ double update_joseph(EkfState& x, ErrMat& P, const Eigen::Matrix<double, M, 1>& 
                      const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R,
                      double gate);
 
+/// NIS r^T (H P H^T + R)^-1 r of a residual without updating; negative on numerical failure.
+template <int M>
+double innovation_nis(const ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
+                      const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R);
+
 /// Residual/Jacobian of a rotation + translation-direction measurement (5-D: log(q_hat^-1 q_meas),
 /// 2-D tangent of p/|p|), R from the measurement covariance over [delta_theta, delta_p].
 void rotation_direction_residual(const EkfState& x, const Pose& T_meas, const Eigen::Matrix<double, 6, 6>& cov,

@@ -15,8 +15,9 @@ Mode mode_from_string(const std::string& s);  // throws std::invalid_argument na
 struct RelativeEkfOptions {
   Mode mode = Mode::kFull;
 
-  // IMU white noise (per-sample variance R = density^2 * rate_hz) and plausibility limits.
-  double imu_rate_hz = 100.0;
+  // IMU white noise (per-sample variance R = density^2 / dt, dt tracked from the stamps; imu_rate_hz
+  // is the starting guess and sizes the history ring) and plausibility limits.
+  double imu_rate_hz = 200.0;
   double gyro_noise_density = 3.5e-4;   // rad/s/sqrt(Hz)   (paper: variance 1.225e-7)
   double accel_noise_density = 4.0e-3;  // m/s^2/sqrt(Hz)   (paper: variance 1.6e-5)
   double max_angular_rate = 17.0;       // rad/s, beyond = saturated (ADIS16448 +-1000 deg/s)
@@ -33,8 +34,8 @@ struct RelativeEkfOptions {
 
   // Prior pseudo-measurement (T_mu, Sigma_c * covariance_scale) at a fixed rate of filter time.
   double prior_rate_hz = 20.0;
+  double prior_robust_nis = 5.0;  // prior NIS above this inflates R by NIS/this (Huber; 0 = off)
   double prior_covariance_scale = 1.0;
-  double vision_timeout_s = 0.25;  // full mode: the prior runs only while vision was silent this long
 
   // Time handling.
   double merge_timeout_s = 0.05;       // wait at most this long for the other IMU before processing

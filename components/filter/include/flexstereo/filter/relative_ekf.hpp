@@ -99,7 +99,7 @@ class RelativeEkf {
     int64_t t_ns;
     ImuSample sample;     // the sample processed at t (replayed after a late measurement)
     bool prior_applied;   // a prior pseudo-measurement followed the sample
-    bool vision_applied;  // a vision measurement was applied exactly here (kept through replays)
+    double r_gyro, r_accel;  // per-sample IMU variances used (replays repeat them exactly)
     EkfState x;
     ErrMat P;
   };
@@ -110,7 +110,7 @@ class RelativeEkf {
   void initialize(int64_t t_ns, const ImuSample* s1, const ImuSample* s2);
   void reset_to_prior(int64_t t_ns, const std::string& why);
   void propagate_to(int64_t t_ns);
-  void imu_update(const ImuSample& s);
+  void imu_update(const ImuSample& s, double r_gyro, double r_accel);
   bool apply_prior(int64_t t_ns);
   bool apply_vision(const RelativePoseMeasurement& m);
   bool apply_measurement_at(const RelativePoseMeasurement& m);
@@ -127,7 +127,7 @@ class RelativeEkf {
   BaselinePrior prior_;
   RelativeEkfOptions opt_;
   ProcessNoise noise_;
-  double r_gyro_ = 0.0, r_accel_ = 0.0;
+  double dt_imu_s_[2] = {0.0, 0.0};  // smoothed sample interval per rig: R = density^2 / dt
   OutputFn output_;
 
   bool initialized_ = false;

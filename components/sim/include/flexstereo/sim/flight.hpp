@@ -25,8 +25,8 @@ struct RigState {
 
 struct FlightState {
   int64_t t_ns = 0;
-  Pose T_w_b;           // aircraft body
-  RigState rig1, rig2;  // left (+y) and right (-y) wing tips
+  Pose T_w_b;                             // aircraft body
+  RigState rig1, rig2;                    // left (+y) and right (-y) wing tips
   std::array<double, 2> alpha{}, beta{};  // joint angles [rad] of the left, right wing (tip up, nose up > 0)
 };
 

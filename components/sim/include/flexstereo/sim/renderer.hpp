@@ -6,7 +6,6 @@
 // footprint (octaves finer than the footprint fade to their mean; stripes and edges are box-filtered),
 // which is the analytic equivalent of mip-mapping: no aliasing at any distance.
 #include <cstdint>
-
 #include <opencv2/core.hpp>
 
 #include "flexstereo/common/camera.hpp"

@@ -9,12 +9,12 @@
 namespace flexstereo::sim {
 
 struct RunSummary {
-  BaselineStats table_gt;          // over T_i1_i2 at the IMU rate
-  int num_imu_samples = 0;         // per IMU
+  BaselineStats table_gt;   // over T_i1_i2 at the IMU rate
+  int num_imu_samples = 0;  // per IMU
   int num_frames = 0;
-  double mean_scene_depth_m = 0;   // over all non-sky left-camera pixels of all frames
+  double mean_scene_depth_m = 0;  // over all non-sky left-camera pixels of all frames
   double sky_fraction = 0;
-  double render_seconds = 0;       // wall time of rendering + image writing
+  double render_seconds = 0;  // wall time of rendering + image writing
   double total_seconds = 0;
 };
 

@@ -18,7 +18,7 @@ struct Triangle {
   Eigen::Vector3f n;     // unit outward normal
   float d;               // plane: n . x = d
   Material material;
-  uint32_t object;       // per-object id: colour variation, facade layout
+  uint32_t object;  // per-object id: colour variation, facade layout
 };
 
 struct Chunk {

@@ -11,11 +11,10 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <opencv2/core.hpp>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "flexstereo/common/camera.hpp"
 #include "flexstereo/common/measurements.hpp"
@@ -35,7 +34,7 @@ struct Truth {
 
 struct SimEvent {
   int64_t t_ns = 0;
-  bool has_imu = false;    // an IMU stamp: imu1/imu2 (noisy) and their noiseless twins are set
+  bool has_imu = false;  // an IMU stamp: imu1/imu2 (noisy) and their noiseless twins are set
   ImuSample imu1, imu2;
   ImuSample imu1_true, imu2_true;
   bool has_frame = false;  // a camera stamp: render(truth) gives the images

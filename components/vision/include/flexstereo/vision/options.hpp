@@ -19,7 +19,7 @@ struct VisionOptions {
   FeatureType feature = FeatureType::kOrb;
   int max_features = 1000;         // ORB/SIFT keypoint budget per image (AKAZE: its threshold decides)
   double orb_scale_factor = 1.2;   // pyramid decimation
-  int orb_levels = 8;
+  int orb_levels = 4;              // both views see the scene at the same range: little scale change
   int orb_fast_threshold = 12;     // lower than OpenCV's 20: aerial texture is low contrast
   int orb_patch_size = 31;         // also the edge threshold
   double sift_contrast_threshold = 0.04;
@@ -44,8 +44,10 @@ struct VisionOptions {
   bool refine = true;              // Gauss-Newton on the Sampson angular error of the inliers
   int refine_max_iterations = 10;
   double huber_rad = 1.5e-3;       // robust loss knee of the refinement
+  bool prior_start = true;         // also refine from the prior mean; keep it unless RANSAC's is clearly better
+  double ambiguity_tolerance = 10.0;  // "clearly": score lower by more than this many residual variances
   double small_sample_inliers = 20.0;  // covariance inflated by (1 + this / inliers)
-  double covariance_inflation = 1.3;   // extra factor on Sigma_cam (chi^2 calibration, tests/vision)
+  double covariance_inflation = 4.5;   // extra factor on Sigma_cam (chi^2-calibrated on flexstereo_sim)
   double scale_variance_factor = 1e4;  // along-baseline variance = this x prior's (vision has no scale)
 
   // --- quality checks (feature-poor / degenerate) ---
@@ -53,9 +55,10 @@ struct VisionOptions {
   int min_matches = 40;
   int min_inliers = 30;
   double min_inlier_ratio = 0.3;   // inliers / matches entering RANSAC
-  double max_rotation_sigma_rad = 0.02;   // beyond: rotation unobservable -> degenerate
-  double max_direction_sigma_rad = 0.5;   // beyond: translation direction unobservable -> degenerate
+  double max_rotation_sigma_rad = 0.02;   // best-observed rotation axis beyond: degenerate
+  double max_direction_sigma_rad = 0.5;   // best-observed direction axis beyond: degenerate
   double min_cheirality_ratio = 0.6;      // inliers triangulating in front of both cameras
+  double min_parallax_ratio = 5.0;        // median parallax / residual sigma; below: points ~ at infinity
 
   // --- fusion with the prior ---
   double gate_k = 2.0;             // reject when any axis is beyond k sigma (paper: 2)

@@ -50,9 +50,21 @@ struct RefinedPose {
 };
 /// Gauss-Newton with a Huber loss over the inliers (skipped when options.refine is false), inlier
 /// re-selection over all pairs, and covariance = s^2 (J^T W J)^-1, inflated for small inlier sets.
-/// A direction the data cannot see (e.g. translation with all points at infinity) gets a huge variance.
+/// `noise_scale[i]` (>= 1, empty = all 1) is the relative bearing noise of pair i, e.g. the pyramid scale
+/// of its keypoints: residuals are divided by it, so coarse features weigh less and s^2 is the finest
+/// level's noise. A direction the data cannot see at all gets a huge variance.
 RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
-                                 const CameraRelativePose& initial, const VisionOptions& options);
+                                 const CameraRelativePose& initial, const VisionOptions& options,
+                                 const std::vector<double>& noise_scale = {});
+
+/// Truncated-quadratic score over all pairs: sum of min(r_i / noise_scale_i, threshold)^2 (rad^2).
+/// Lower is better; compares solutions refined from different starts on equal terms.
+double robust_score(const Bearings& f1, const Bearings& f2, const std::vector<double>& noise_scale,
+                    const CameraRelativePose& pose, double threshold);
+
+/// Median angle between f1 and R f2 over `inliers`: the parallax the translation direction is seen by.
+double median_parallax_rad(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
+                           const CameraRelativePose& pose);
 
 /// Fraction of `inliers` that triangulate in front of both cameras. If most are behind, flips the sign
 /// of pose.t_c1_c2 (the essential matrix cannot tell) and returns the fraction for the flipped pose.

@@ -34,6 +34,8 @@ struct VisionResult {
   Mat6 Sigma_v = Mat6::Identity();    // its covariance over [delta_theta, delta_p]
   double residual_sigma_rad = 0.0;
   double cheirality_ratio = 0.0;
+  bool prior_branch = false;          // the refinement started from the prior won (see prior_start)
+  double parallax_rad = 0.0;          // median angle between f1 and R f2 over the inliers
 
   int num_features1 = 0, num_features2 = 0;
   int num_matches = 0;       // after ratio test, cross-check and prior band

@@ -1,0 +1,48 @@
+#pragma once
+// Conversions between the stage libraries' types and the wire types. Every from_msg validates what came
+// off the network and throws std::invalid_argument with the reason (size, encoding, NaN, ...).
+#include <array>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "flexstereo/common/baseline_prior.hpp"
+#include "flexstereo/common/camera.hpp"
+#include "flexstereo/common/measurements.hpp"
+#include "flexstereo/core/messages.hpp"
+
+namespace flexstereo::core {
+
+geometry_msgs::msg::dds_::Pose_ to_pose_msg(const Pose& T);
+Pose from_pose_msg(const geometry_msgs::msg::dds_::Pose_& m);
+geometry_msgs::msg::dds_::Transform_ to_transform_msg(const Pose& T);
+Pose from_transform_msg(const geometry_msgs::msg::dds_::Transform_& m);
+
+/// Our covariances are over [delta_theta, delta_p]; ROS orders PoseWithCovariance as [x y z rx ry rz].
+std::array<double, 36> to_ros_covariance(const Mat6& cov_theta_p);
+Mat6 from_ros_covariance(const std::array<double, 36>& ros);
+
+/// mono8 (CV_8UC1), bgr8 (CV_8UC3) or 32FC1 (CV_32FC1) images; the data is copied.
+msg::Image to_image_msg(const cv::Mat& img, int64_t t_ns, const std::string& frame_id);
+/// A cv::Mat viewing the message's data (no copy; valid while the message lives). Validates encoding,
+/// size and step against the data length.
+cv::Mat view_image_msg(const msg::Image& m);
+
+msg::CameraInfo to_camera_info_msg(const PinholeCamera& cam, int64_t t_ns, const std::string& frame_id);
+/// Validates and converts a plumb_bob/none CameraInfo with zero distortion into a PinholeCamera.
+PinholeCamera from_camera_info_msg(const msg::CameraInfo& m);
+
+msg::Imu to_imu_msg(const ImuSample& s, const std::string& frame_id);
+ImuSample from_imu_msg(const msg::Imu& m, RigId rig);
+
+msg::BaselinePrior to_prior_msg(const BaselinePrior& p, const StereoRig& rig, int64_t t_ns);
+BaselinePrior from_prior_msg(const msg::BaselinePrior& m);
+/// Extrinsics carried in the prior message (T_i1_c1, T_i2_c2).
+void extrinsics_from_prior_msg(const msg::BaselinePrior& m, Pose& T_i1_c1, Pose& T_i2_c2);
+
+/// Frame ids used on every topic (docs/conventions.md).
+inline constexpr const char* kFrameRig1 = "i1";
+inline constexpr const char* kFrameRig2 = "i2";
+inline constexpr const char* kFrameCam1 = "c1";
+inline constexpr const char* kFrameCam2 = "c2";
+
+}  // namespace flexstereo::core

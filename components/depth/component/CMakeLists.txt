@@ -1,0 +1,2 @@
+add_library(flexstereo_depth_components STATIC depth_component.cpp)
+target_link_libraries(flexstereo_depth_components PUBLIC flexstereo_core flexstereo_depth)

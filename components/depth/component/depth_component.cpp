@@ -1,0 +1,268 @@
+// stereo_depth: rectifies each stereo pair with the baseline estimate *at the pair's capture stamp*
+// (interpolated between the two bracketing estimates; a pair waits until the filter has caught up)
+// and publishes depth products (flexstereo::depth).
+//   in:  stereo/pair [image_pair], baseline [state], prior [latched] (or `prior`+`sensor` files)
+//   out: depth/image (sensor_msgs/Image 32FC1, NaN invalid) [image], depth/disparity [image],
+//        depth/points (PointCloud2, optional) [image], depth/preview/compressed (JPEG) [image],
+//        depth/summary (flexstereo_msgs/DepthSummary) [state], /diagnostics
+#include <opencv2/imgcodecs.hpp>
+
+#include <chrono>
+#include <deque>
+
+#include "flexstereo/core/convert.hpp"
+#include "flexstereo/core/diagnostics.hpp"
+#include "flexstereo/core/rig_source.hpp"
+#include "flexstereo/depth/stereo_depth.hpp"
+
+namespace flexstereo::depth {
+namespace {
+
+DepthOptions load_options(const ConfigNode& p) {
+  DepthOptions o;
+  if (p.has("depth_file")) {
+    const ConfigNode f = ConfigNode::load_file(p.resolve_path(p.require<std::string>("depth_file")));
+    o = DepthOptions::from_config(f);
+    f.check_all_used();
+  } else {
+    o = DepthOptions::from_config(p.child("depth"));
+  }
+  o.output_point_cloud = p.get<bool>("publish_point_cloud", false);
+  o.output_preview = p.get<bool>("publish_preview", true);
+  o.output_disparity = true;
+  o.output_obstacle = true;
+  o.validate();
+  return o;
+}
+
+class DepthComponent : public core::Component {
+ public:
+  explicit DepthComponent(core::Context& ctx) : Component(ctx), options_(load_options(ctx.params())), diag_(ctx) {
+    const ConfigNode& p = ctx.params();
+    max_wait_s_ = p.get_in_range("max_estimate_wait_s", 0.5, 0.0, 10.0);
+    max_gap_s_ = p.get_in_range("max_estimate_gap_s", 0.1, 0.001, 10.0);
+    history_s_ = p.get_in_range("estimate_history_s", 3.0, 0.1, 60.0);
+    jpeg_quality_ = p.get_int_in_range("preview_jpeg_quality", 80, 1, 100);
+    use_prior_fallback_ = p.get<bool>("fallback_to_prior", false);
+    rig_source_ = std::make_unique<core::RigSource>(ctx, [this](const BaselinePrior&, const StereoRig& r) { init(r); });
+    if (rig_source_->ready()) init(rig_source_->rig());
+    depth_pub_ = ctx.create_publisher<msg::Image>("depth/image", "image");
+    disp_pub_ = ctx.create_publisher<msg::DisparityImage>("depth/disparity", "image");
+    if (options_.output_point_cloud) cloud_pub_ = ctx.create_publisher<msg::PointCloud2>("depth/points", "image");
+    if (options_.output_preview) preview_pub_ = ctx.create_publisher<msg::CompressedImage>("depth/preview/compressed", "image");
+    summary_pub_ = ctx.create_publisher<msg::DepthSummary>("depth/summary", "state");
+    est_sub_ = ctx.create_subscription<msg::BaselineEstimate>(
+        "baseline", "state", [this](const msg::BaselineEstimate& m, const core::MessageInfo&) { on_estimate(m); });
+    pair_sub_ = ctx.create_subscription<msg::StereoImagePair>(
+        "stereo/pair", "image_pair", [this](const msg::StereoImagePair& m, const core::MessageInfo&) { on_pair(m); });
+  }
+
+ private:
+  struct Stamped {
+    int64_t t_ns;
+    Pose T_c1_c2;
+  };
+
+  void init(const StereoRig& rig) {
+    if (!depth_) depth_ = std::make_unique<StereoDepth>(rig, options_);
+  }
+
+  void on_estimate(const msg::BaselineEstimate& m) {
+    try {
+      const Stamped s{msg::to_ns(m.header().stamp()), core::from_pose_msg(m.pose_c1_c2().pose())};
+      if (!estimates_.empty() && s.t_ns <= estimates_.back().t_ns) return;  // stale or duplicate
+      estimates_.push_back(s);
+      while (estimates_.size() > 2 && estimates_.back().t_ns - estimates_.front().t_ns > int64_t(history_s_ * 1e9)) {
+        estimates_.pop_front();
+      }
+    } catch (const std::exception& e) {
+      diag_.set(core::DiagLevel::kError, std::string("bad baseline estimate: ") + e.what());
+      return;
+    }
+    process_pending(false);
+  }
+
+  void on_pair(const msg::StereoImagePair& m) {
+    try {
+      rig_source_->observe_pair(m);
+    } catch (const std::exception& e) {
+      diag_.set(core::DiagLevel::kError, std::string("bad camera_info: ") + e.what());
+      return;
+    }
+    pending_.push_back({core::Context::now_ns(), m});
+    while (pending_.size() > max_pending_) {
+      ++dropped_;
+      pending_.pop_front();
+    }
+    process_pending(false);
+  }
+
+  /// The estimate at t: interpolated between the bracketing estimates; nullopt if not yet known
+  /// (`wait` true) or unavailable for good.
+  std::optional<Pose> estimate_at(int64_t t, bool& wait) const {
+    wait = false;
+    if (estimates_.empty() || estimates_.back().t_ns < t) {
+      wait = true;
+      return std::nullopt;
+    }
+    for (size_t i = 1; i < estimates_.size(); ++i) {
+      const Stamped& a = estimates_[i - 1];
+      const Stamped& b = estimates_[i];
+      if (b.t_ns < t) continue;
+      if (a.t_ns > t) break;
+      if (double(b.t_ns - a.t_ns) * 1e-9 > max_gap_s_) return std::nullopt;
+      const double s = b.t_ns == a.t_ns ? 0.0 : double(t - a.t_ns) / double(b.t_ns - a.t_ns);
+      return interpolate(a.T_c1_c2, b.T_c1_c2, s);
+    }
+    if (estimates_.front().t_ns == t) return estimates_.front().T_c1_c2;
+    return std::nullopt;  // older than the history
+  }
+
+  void process_pending(bool) {
+    while (!pending_.empty() && depth_) {
+      auto& [arrived_ns, pair] = pending_.front();
+      const int64_t t = msg::to_ns(pair.header().stamp());
+      bool wait = false;
+      std::optional<Pose> T = estimate_at(t, wait);
+      if (!T && wait && double(core::Context::now_ns() - arrived_ns) * 1e-9 < max_wait_s_) return;
+      if (!T && use_prior_fallback_) T = rig_source_->rig().T_c1_c2(rig_source_->prior().T_mu);
+      if (!T) {
+        ++no_estimate_;
+        diag_.set(core::DiagLevel::kWarn, "no baseline estimate at the pair stamp: frame skipped");
+      } else {
+        compute(pair, *T);
+      }
+      pending_.pop_front();
+    }
+  }
+
+  void compute(const msg::StereoImagePair& m, const Pose& T_c1_c2) {
+    const auto t0 = std::chrono::steady_clock::now();
+    cv::Mat left, right;
+    try {
+      left = core::view_image_msg(m.left());
+      right = core::view_image_msg(m.right());
+    } catch (const std::exception& e) {
+      ++bad_input_;
+      diag_.set(core::DiagLevel::kError, std::string("pair rejected: ") + e.what());
+      return;
+    }
+    depth_->process(left, right, T_c1_c2, frame_);
+    if (!frame_.ok()) {
+      ++bad_input_;
+      diag_.set(core::DiagLevel::kError, std::string(to_string(frame_.status)) + ": " + frame_.message);
+      return;
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    publish(m, ms);
+    ++frames_;
+    diag_.value("last_processing_ms", ms);
+    diag_.count("frames", frames_);
+    diag_.count("frames_without_estimate", no_estimate_);
+    diag_.count("frames_bad_input", bad_input_);
+    diag_.count("frames_dropped_backlog", dropped_);
+    diag_.count("map_rebuilds", static_cast<uint64_t>(depth_->map_rebuilds()));
+  }
+
+  void publish(const msg::StereoImagePair& m, double ms) {
+    const int64_t t = msg::to_ns(m.header().stamp());
+    depth_pub_->publish(core::to_image_msg(frame_.depth_m, t, core::kFrameCam1));
+    msg::DisparityImage d;
+    d.header().stamp(msg::to_time(t));
+    d.header().frame_id("c1_rect");
+    d.image(core::to_image_msg(frame_.disparity_px, t, "c1_rect"));
+    d.f(frame_.disparity_info.f);
+    d.t(frame_.disparity_info.t);
+    d.min_disparity(frame_.disparity_info.min_disparity);
+    d.max_disparity(frame_.disparity_info.max_disparity);
+    d.delta_d(frame_.disparity_info.delta_d);
+    d.valid_window().x_offset(frame_.disparity_info.valid_window.x);
+    d.valid_window().y_offset(frame_.disparity_info.valid_window.y);
+    d.valid_window().width(frame_.disparity_info.valid_window.width);
+    d.valid_window().height(frame_.disparity_info.valid_window.height);
+    disp_pub_->publish(d);
+    if (cloud_pub_ && !frame_.points_c1.empty()) cloud_pub_->publish(to_cloud(frame_.points_c1, t));
+    if (preview_pub_ && !frame_.preview_bgr.empty()) {
+      msg::CompressedImage c;
+      c.header().stamp(msg::to_time(t));
+      c.header().frame_id(core::kFrameCam1);
+      c.format("jpeg");
+      std::vector<uint8_t> buf;
+      cv::imencode(".jpg", frame_.preview_bgr, buf, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_});
+      c.data(std::move(buf));
+      preview_pub_->publish(c);
+    }
+    const ObstacleSummary& o = frame_.obstacle;
+    msg::DepthSummary s;
+    s.header().stamp(msg::to_time(t));
+    s.header().frame_id(core::kFrameCam1);
+    s.valid(o.valid);
+    s.nearest_depth_m(static_cast<float>(o.nearest_depth_m));
+    s.nearest_bearing_azimuth_rad(static_cast<float>(o.azimuth_rad));
+    s.nearest_bearing_elevation_rad(static_cast<float>(o.elevation_rad));
+    s.median_depth_m(static_cast<float>(o.median_depth_m));
+    s.valid_fraction(static_cast<float>(o.valid_fraction_image));
+    s.roi_valid_fraction(static_cast<float>(o.valid_fraction_roi));
+    s.roi().x_offset(o.roi.x);
+    s.roi().y_offset(o.roi.y);
+    s.roi().width(o.roi.width);
+    s.roi().height(o.roi.height);
+    s.frame_seq(static_cast<uint32_t>(frames_));
+    s.processing_ms(static_cast<float>(ms));
+    summary_pub_->publish(s);
+  }
+
+  static msg::PointCloud2 to_cloud(const cv::Mat& xyz, int64_t t) {
+    msg::PointCloud2 c;
+    c.header().stamp(msg::to_time(t));
+    c.header().frame_id(core::kFrameCam1);
+    c.height(xyz.rows);
+    c.width(xyz.cols);
+    const char* names[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+      sensor_msgs::msg::dds_::PointField_ f;
+      f.name(names[i]);
+      f.offset(4 * i);
+      f.datatype(7);  // FLOAT32
+      f.count(1);
+      c.fields().push_back(f);
+    }
+    c.is_bigendian(false);
+    c.point_step(12);
+    c.row_step(12 * xyz.cols);
+    c.is_dense(false);  // NaN where invalid
+    c.data().resize(size_t(12) * xyz.cols * xyz.rows);
+    for (int r = 0; r < xyz.rows; ++r) std::memcpy(c.data().data() + size_t(r) * 12 * xyz.cols, xyz.ptr(r), 12 * xyz.cols);
+    return c;
+  }
+
+  DepthOptions options_;
+  core::Diagnostics diag_;
+  std::unique_ptr<core::RigSource> rig_source_;
+  std::unique_ptr<StereoDepth> depth_;
+  DepthFrame frame_;
+  std::deque<Stamped> estimates_;
+  std::deque<std::pair<int64_t, msg::StereoImagePair>> pending_;
+  size_t max_pending_ = 4;
+  double max_wait_s_ = 0.5, max_gap_s_ = 0.1, history_s_ = 3.0;
+  int jpeg_quality_ = 80;
+  bool use_prior_fallback_ = false;
+  uint64_t frames_ = 0, no_estimate_ = 0, bad_input_ = 0, dropped_ = 0;
+  std::unique_ptr<core::Publisher<msg::Image>> depth_pub_;
+  std::unique_ptr<core::Publisher<msg::DisparityImage>> disp_pub_;
+  std::unique_ptr<core::Publisher<msg::PointCloud2>> cloud_pub_;
+  std::unique_ptr<core::Publisher<msg::CompressedImage>> preview_pub_;
+  std::unique_ptr<core::Publisher<msg::DepthSummary>> summary_pub_;
+  std::unique_ptr<core::Subscription<msg::BaselineEstimate>> est_sub_;
+  std::unique_ptr<core::Subscription<msg::StereoImagePair>> pair_sub_;
+};
+
+}  // namespace
+
+void register_depth_components() {
+  core::ComponentRegistry::instance().add(
+      "stereo_depth", "depth maps from stereo pairs rectified with the baseline estimate at their stamp",
+      [](core::Context& c) { return std::make_unique<DepthComponent>(c); });
+}
+
+}  // namespace flexstereo::depth

@@ -1,0 +1,2 @@
+add_library(flexstereo_eval_components STATIC estimate_recorder.cpp)
+target_link_libraries(flexstereo_eval_components PUBLIC flexstereo_core flexstereo_dataset)

@@ -1,0 +1,83 @@
+// `flexstereo eval`: the paper's evaluation end to end, progress on stderr, report path at the end.
+#include "flexstereo/eval/cli.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "flexstereo/eval/runner.hpp"
+
+namespace flexstereo::eval {
+namespace {
+
+struct EvalArgs {
+  RunnerOptions runner;
+  bool simulate = false;
+  std::string eval_params, configs;
+  int frames_step = 0, max_depth_frames = -1;
+  bool no_plots = false;
+};
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+void run(EvalArgs a) {
+  if (a.simulate && !a.runner.dataset_dir.empty()) throw std::runtime_error("eval: give --dataset DIR or --simulate, not both");
+  if (!a.configs.empty()) a.runner.configs = split_list(a.configs);
+  for (const std::string& c : a.runner.configs) {
+    if (std::find(all_configs().begin(), all_configs().end(), c) == all_configs().end()) {
+      throw std::runtime_error("eval: unknown configuration '" + c + "' in --configs (fixed|visual_prior|imu_prior|full)");
+    }
+  }
+  EvalOptions eo = load_eval_options(a.eval_params);
+  if (a.frames_step > 0) eo.frames_step = a.frames_step;
+  if (a.max_depth_frames >= 0) eo.max_depth_frames = a.max_depth_frames;
+  if (a.no_plots) eo.make_plots = false;
+  std::fprintf(stderr, "%s\n", eo.summary().c_str());
+  const EvalResult r = run_offline_evaluation(a.runner, eo);
+  std::printf("scene depth mean %.1f m\n", r.scene_depth_mean_m);
+  for (const auto& [c, m] : r.configs) {
+    std::printf("%-12s nrmse median %.3f  rmse roll %.3f deg  z %.1f mm", c.c_str(), m.nrmse_median, m.rmse_rot_deg.x(),
+                m.rmse_pos_mm.z());
+    if (m.depth.present) {
+      std::printf("  dz mean %.2f m  incomplete mean %.1f %%", m.depth.dz_mean_m, 100 * m.depth.incomplete_mean);
+    }
+    std::printf("\n");
+  }
+  std::printf("report: %s\nmetrics: %s\n", r.report_path.c_str(), r.metrics_path.c_str());
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "The paper's evaluation: fixed / visual_prior / imu_prior / full on a dataset (default: a freshly "
+              "simulated flight); writes metrics.json, report.md, plots, estimates and depth maps");
+  cmd->add_option("--dataset", a->runner.dataset_dir, "evaluate this dataset instead of simulating one");
+  cmd->add_flag("--simulate", a->simulate, "simulate a fresh flight into OUT/dataset (the default)");
+  cmd->add_option("--out", a->runner.out_dir, "output folder")->required();
+  cmd->add_option("--frames-step", a->frames_step, "depth maps on every Nth frame (default from eval.yaml: 10)");
+  cmd->add_option("--max-depth-frames", a->max_depth_frames, "cap on depth-evaluated frames (0 = all)");
+  cmd->add_option("--configs", a->configs, "comma list of fixed,visual_prior,imu_prior,full (default all)");
+  cmd->add_flag("--noise-sweep", a->runner.noise_sweep, "also the IMU-noise sweep x1..x32 (IMU re-simulated)");
+  cmd->add_option("--duration", a->runner.sim_duration_s, "simulated duration [s] (default: sim.yaml)");
+  cmd->add_option("--sim-params", a->runner.sim_params, "sim.yaml");
+  cmd->add_option("--vision-params", a->runner.vision_params, "vision.yaml");
+  cmd->add_option("--filter-params", a->runner.filter_params, "filter.yaml");
+  cmd->add_option("--calib-params", a->runner.calib_params, "calib.yaml");
+  cmd->add_option("--eval-params", a->eval_params, "eval.yaml (names the depth.yaml it uses)");
+  cmd->add_option("--threads", a->runner.threads, "rendering / vision worker threads")->capture_default_str();
+  cmd->add_flag("--no-plots", a->no_plots, "skip tools/plot_eval.py");
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace flexstereo::eval

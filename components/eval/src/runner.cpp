@@ -1,0 +1,218 @@
+// run_offline_evaluation: simulate (optional) -> prior -> vision per frame -> EKF per mode -> metrics.
+#include "flexstereo/eval/runner.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <thread>
+
+#include "flexstereo/calib/wing_model.hpp"
+#include "flexstereo/filter/run.hpp"
+#include "flexstereo/sim/run.hpp"
+#include "flexstereo/vision/vision.hpp"
+
+namespace flexstereo::eval {
+namespace fs = std::filesystem;
+
+std::string default_params_file(const std::string& stage) {
+  const std::string p = std::string(FLEXSTEREO_EVAL_SOURCE_DIR) + "/bringup/params/" + stage + ".yaml";
+  return fs::exists(p) ? p : "";
+}
+
+namespace {
+
+std::string params_or_default(const std::string& given, const std::string& stage) {
+  const std::string p = given.empty() ? default_params_file(stage) : given;
+  if (!given.empty() && !fs::exists(given)) throw std::runtime_error("eval: parameter file not found: " + given);
+  std::fprintf(stderr, "eval: %s parameters: %s\n", stage.c_str(), p.empty() ? "built-in defaults" : p.c_str());
+  return p;
+}
+
+template <typename T>
+T load_or_default(const std::string& path) {
+  return path.empty() ? T{} : T::load(path);
+}
+
+calib::CalibOptions load_calib(const std::string& path) {
+  return path.empty() ? calib::CalibOptions{} : calib::CalibOptions::load(path);
+}
+
+std::vector<StampedPose> to_series(const std::vector<filter::Estimate>& est) {
+  std::vector<StampedPose> out;
+  out.reserve(est.size());
+  for (const filter::Estimate& e : est) {
+    if (!out.empty() && e.t_ns <= out.back().t_ns) {
+      if (e.t_ns == out.back().t_ns) out.back().T = e.T_i1_i2;  // same stamp: keep the newest
+      continue;
+    }
+    out.push_back({e.t_ns, e.T_i1_i2});
+  }
+  return out;
+}
+
+double imu_rate_of(const std::vector<ImuSample>& imu) {
+  if (imu.size() < 3) throw std::runtime_error("eval: dataset has fewer than 3 IMU samples of rig 1");
+  std::vector<double> dt;
+  for (size_t i = 1; i < imu.size(); ++i) dt.push_back(double(imu[i].t_ns - imu[i - 1].t_ns));
+  return 1e9 / median(dt);
+}
+
+/// Vision once per frame, `threads` independent instances (one instance is not thread-safe).
+std::vector<RelativePoseMeasurement> run_vision(const dataset::Dataset& ds, const vision::VisionOptions& vo,
+                                                const BaselinePrior& prior, int threads) {
+  const size_t n = ds.frames().size();
+  std::vector<RelativePoseMeasurement> out(n);
+  std::atomic<size_t> next{0}, done{0};
+  std::atomic<int> accepted{0};
+  auto worker = [&] {
+    const vision::VisionRelativePose stage(vo, ds.rig(), prior);
+    for (size_t i = next++; i < n; i = next++) {
+      const vision::VisionResult r = stage.process(ds.load_left(i), ds.load_right(i), ds.frames()[i].t_ns);
+      out[i] = r.measurement;
+      out[i].t_ns = ds.frames()[i].t_ns;
+      accepted += r.status == VisionStatus::kAccepted;
+      const size_t d = ++done;
+      if (d % std::max<size_t>(1, n / 20) == 0 || d == n) std::fprintf(stderr, "eval: vision %zu/%zu frames\n", d, n);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < std::max(1, threads); ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  std::fprintf(stderr, "eval: vision accepted %d of %zu pairs\n", accepted.load(), n);
+  return out;
+}
+
+std::map<std::string, std::vector<StampedPose>> run_filters(const dataset::Dataset& ds, const BaselinePrior& prior,
+                                                            const std::vector<RelativePoseMeasurement>& meas,
+                                                            const filter::RelativeEkfOptions& fo,
+                                                            const std::vector<std::string>& configs) {
+  std::map<std::string, std::vector<StampedPose>> est;
+  const std::vector<ImuSample> imu = ds.imu_merged();
+  for (const std::string& c : configs) {
+    const filter::Mode mode = filter::mode_from_string(c);
+    const bool uses_vision = mode == filter::Mode::kVisualPrior || mode == filter::Mode::kFull;
+    // fixed: one estimate per input stamp; give it the frame stamps as measurements so the series
+    // covers every image even without IMU input.
+    filter::Diagnostics diag;
+    const auto e = filter::run_filter_on(prior, imu, uses_vision || mode == filter::Mode::kFixed ? meas
+                                                                                                   : std::vector<RelativePoseMeasurement>{},
+                                         mode, fo, &diag);
+    est[c] = to_series(e);
+    std::fprintf(stderr, "eval: filter %-12s %zu estimates, %llu resets, %llu vision applied\n", c.c_str(), est[c].size(),
+                 (unsigned long long)diag.resets(), (unsigned long long)diag.vision_applied);
+    if (est[c].empty()) throw std::runtime_error("eval: filter mode '" + c + "' produced no estimate");
+  }
+  return est;
+}
+
+}  // namespace
+
+EvalOptions load_eval_options(const std::string& path_in) {
+  const std::string path = params_or_default(path_in, "eval");
+  if (path.empty()) return EvalOptions{};
+  const ConfigNode c = ConfigNode::load_file(path);
+  EvalOptions o = EvalOptions::from_config(c);
+  c.check_all_used();
+  return o;
+}
+
+EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo) {
+  if (ro.out_dir.empty()) throw std::runtime_error("eval: --out DIR is required");
+  for (const std::string& c : ro.configs) filter::mode_from_string(c);  // names checked before hours of work
+  fs::create_directories(ro.out_dir);
+
+  // ---- Dataset: given or simulated. ----
+  std::string data_dir = ro.dataset_dir;
+  sim::SimOptions so;
+  const std::string sim_path = params_or_default(ro.sim_params, "sim");
+  if (data_dir.empty()) {
+    so = load_or_default<sim::SimOptions>(sim_path);
+    if (ro.sim_duration_s > 0) so.duration_s = ro.sim_duration_s;
+    data_dir = ro.out_dir + "/dataset";
+    if (fs::exists(data_dir + "/sensor.yaml")) {
+      std::fprintf(stderr, "eval: reusing the simulated dataset in %s (delete it to re-simulate)\n", data_dir.c_str());
+    } else {
+      std::fprintf(stderr, "eval: simulating %.0f s into %s\n", so.duration_s, data_dir.c_str());
+      sim::run_to_dataset(so, data_dir, ro.threads, [](int done, int total) {
+        if (total > 0 && (done % std::max(1, total / 20) == 0 || done == total)) {
+          std::fprintf(stderr, "eval: rendering %d/%d frames\n", done, total);
+        }
+      });
+    }
+  }
+  const dataset::Dataset ds = dataset::Dataset::open(data_dir);
+  if (ds.gt_T_i1_i2().size() < 2) throw std::runtime_error("eval: dataset " + data_dir + " has no relative ground truth");
+  if (ds.frames().empty()) throw std::runtime_error("eval: dataset " + data_dir + " has no stereo frames");
+
+  // ---- Prior from the ground truth (the paper identifies its wing model the same way). ----
+  std::vector<Pose> samples;
+  for (const StampedPose& s : ds.gt_T_i1_i2()) samples.push_back(s.T);
+  const BaselinePrior prior = calib::identify_prior(samples, load_calib(params_or_default(ro.calib_params, "calib")));
+  std::fprintf(stderr, "%s\n", calib::format_prior_table(prior).c_str());
+
+  // ---- Vision once (shared by visual_prior and full); the prior substitute otherwise. ----
+  const auto needs = [&](const char* c) { return std::find(ro.configs.begin(), ro.configs.end(), c) != ro.configs.end(); };
+  const vision::VisionOptions vo = load_or_default<vision::VisionOptions>(params_or_default(ro.vision_params, "vision"));
+  std::vector<RelativePoseMeasurement> meas;
+  if (needs("visual_prior") || needs("full")) {
+    meas = run_vision(ds, vo, prior, ro.threads);
+  } else {
+    for (const dataset::FrameRecord& f : ds.frames()) {
+      RelativePoseMeasurement m;
+      m.t_ns = f.t_ns;
+      m.T_i1_i2 = prior.T_mu;
+      m.covariance = prior.covariance();
+      meas.push_back(m);
+    }
+  }
+
+  // ---- EKF per configuration. ----
+  filter::RelativeEkfOptions fo = load_or_default<filter::RelativeEkfOptions>(params_or_default(ro.filter_params, "filter"));
+  if (!ds.imu1().empty()) {
+    const double rate = imu_rate_of(ds.imu1());
+    if (std::abs(rate - fo.imu_rate_hz) > 0.01 * fo.imu_rate_hz) {
+      std::fprintf(stderr, "eval: filter imu_rate_hz %.1f -> %.1f (measured in the dataset)\n", fo.imu_rate_hz, rate);
+      fo.imu_rate_hz = rate;
+    }
+  }
+  const auto est = run_filters(ds, prior, meas, fo, ro.configs);
+
+  EvalResult r = evaluate_estimates(ds, est, eo, ro.out_dir);
+
+  // ---- IMU-noise sweep: re-simulate IMU + ground truth only (no images), same seed and flight. ----
+  if (ro.noise_sweep) {
+    sim::SimOptions base = so;
+    if (!ro.dataset_dir.empty()) {
+      if (ds.sim_config_text().empty()) throw std::runtime_error("eval: --noise-sweep needs DIR/sim_config.yaml in " + data_dir);
+      base = sim::SimOptions::from_config(ConfigNode::from_node(YAML::Load(ds.sim_config_text()), data_dir + "/sim_config.yaml"));
+    }
+    const Vec6 sigma = r.true_sigma.cwiseMax(
+        (Vec6() << Vec3::Constant(eo.min_true_sigma_rot_rad), Vec3::Constant(eo.min_true_sigma_pos_m)).finished());
+    for (double m : ro.noise_multipliers) {
+      sim::SimOptions s = base;
+      s.imu.noise_scale = base.imu.noise_scale * m;
+      s.camera.enabled = false;
+      const std::string dir = ro.out_dir + "/noise_sweep/x" + std::to_string(int(std::lround(m)));
+      if (!fs::exists(dir + "/sensor.yaml")) sim::run_to_dataset(s, dir, ro.threads);
+      const dataset::Dataset dm = dataset::Dataset::open(dir);
+      filter::RelativeEkfOptions fm = fo;  // the filter is told the true (scaled) noise
+      fm.gyro_noise_density *= m;
+      fm.accel_noise_density *= m;
+      std::vector<std::string> cs;
+      for (const std::string& c : ro.sweep_configs) if (needs(c.c_str())) cs.push_back(c);
+      EvalResult::SweepPoint p;
+      p.multiplier = m;
+      for (const auto& [c, series] : run_filters(dm, prior, meas, fm, cs)) p.configs[c] = evaluate_pose(dm.gt_T_i1_i2(), series, sigma);
+      for (const auto& [c, cm] : p.configs) std::fprintf(stderr, "eval: noise x%g %s nrmse median %.3f\n", m, c.c_str(), cm.nrmse_median);
+      r.noise_sweep.push_back(p);
+    }
+    write_outputs(r, eo);
+  }
+  return r;
+}
+
+}  // namespace flexstereo::eval

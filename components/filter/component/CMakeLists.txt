@@ -1,0 +1,2 @@
+add_library(flexstereo_filter_components STATIC baseline_filter.cpp)
+target_link_libraries(flexstereo_filter_components PUBLIC flexstereo_core flexstereo_filter)

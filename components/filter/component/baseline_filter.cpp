@@ -1,0 +1,190 @@
+// baseline_filter: the relative EKF (flexstereo::filter) over DDS.
+//   in:  imu1, imu2 [sensor], vision/relative_pose [state], prior [latched] (or `prior`+`sensor` files)
+//   out: baseline [state] (flexstereo_msgs/BaselineEstimate at IMU rate, or publish_rate_hz),
+//        /tf [state] (i1->i2 and c1->c2 at tf_rate_hz), /diagnostics
+// Several instances with different `mode`s can run side by side (remap `baseline`), as the
+// evaluation does for the paper's four configurations.
+#include "flexstereo/core/convert.hpp"
+#include "flexstereo/core/diagnostics.hpp"
+#include "flexstereo/core/rig_source.hpp"
+#include "flexstereo/filter/relative_ekf.hpp"
+
+namespace flexstereo::filter {
+namespace {
+
+RelativeEkfOptions load_options(const ConfigNode& p) {
+  RelativeEkfOptions o = p.has("ekf_file") ? RelativeEkfOptions::load(p.resolve_path(p.require<std::string>("ekf_file")))
+                                           : RelativeEkfOptions::from_config(p.child("ekf"));
+  if (p.has("mode")) o.mode = mode_from_string(p.require<std::string>("mode"));
+  return o;
+}
+
+uint8_t health_code(HealthStatus s) {
+  // flexstereo_msgs/BaselineEstimate: UNINITIALIZED=0, OK=1, DEGRADED=2, RESET=3.
+  switch (s) {
+    case HealthStatus::kOk: return 1;
+    case HealthStatus::kDegraded: return 2;
+    case HealthStatus::kReset: return 3;
+    case HealthStatus::kUninitialized: return 0;
+  }
+  return 0;
+}
+
+class BaselineFilterComponent : public core::Component {
+ public:
+  explicit BaselineFilterComponent(core::Context& ctx) : Component(ctx), options_(load_options(ctx.params())), diag_(ctx) {
+    const ConfigNode& p = ctx.params();
+    publish_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("publish_rate_hz", 1000.0, 0.1, 10000.0));
+    tf_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("tf_rate_hz", 50.0, 0.0, 10000.0));
+    pub_ = ctx.create_publisher<msg::BaselineEstimate>("baseline", "state");
+    tf_ = p.get<bool>("publish_tf", true) ? ctx.create_publisher<msg::TFMessage>("/tf", "state") : nullptr;
+    rig_source_ = std::make_unique<core::RigSource>(
+        ctx, [this](const BaselinePrior& pr, const StereoRig& r) { init(pr, r); }, false);
+    if (rig_source_->ready()) init(rig_source_->prior(), rig_source_->rig());
+    imu1_ = ctx.create_subscription<msg::Imu>("imu1", "sensor", [this](const msg::Imu& m, const core::MessageInfo& i) {
+      on_imu(m, RigId::kRig1, i);
+    });
+    imu2_ = ctx.create_subscription<msg::Imu>("imu2", "sensor", [this](const msg::Imu& m, const core::MessageInfo& i) {
+      on_imu(m, RigId::kRig2, i);
+    });
+    vision_ = ctx.create_subscription<msg::VisualRelativePose>(
+        "vision/relative_pose", "state", [this](const msg::VisualRelativePose& m, const core::MessageInfo&) { on_vision(m); });
+    ctx.log().info("mode {}", to_string(options_.mode));
+  }
+
+ private:
+  void init(const BaselinePrior& prior, const StereoRig& rig) {
+    rig_ = rig;
+    if (ekf_) {
+      ctx_.log().warn("new prior received: filter restarts from it");
+    }
+    ekf_ = std::make_unique<RelativeEkf>(prior, options_);
+    ekf_->set_output([this](const Estimate& e) { on_estimate(e); });
+  }
+
+  void on_imu(const msg::Imu& m, RigId rig, const core::MessageInfo& info) {
+    if (info.lost_before) lost_imu_ += info.lost_before;
+    if (!ekf_) return;
+    ekf_->add_imu(core::from_imu_msg(m, rig));  // plausibility checks and counting are the filter's
+    update_diagnostics();
+  }
+
+  void on_vision(const msg::VisualRelativePose& m) {
+    if (!ekf_) return;
+    RelativePoseMeasurement meas;
+    try {
+      meas.t_ns = msg::to_ns(m.stamp_pair());
+      meas.T_i1_i2 = core::from_pose_msg(m.pose_i1_i2());
+      meas.covariance = core::from_ros_covariance(m.pose_i1_i2_covariance());
+    } catch (const std::exception& e) {
+      diag_.set(core::DiagLevel::kError, std::string("bad vision message: ") + e.what());
+      ++bad_vision_;
+      return;
+    }
+    meas.status = static_cast<VisionStatus>(m.status());
+    meas.from_vision = meas.status == VisionStatus::kAccepted;
+    meas.num_matches = static_cast<int>(m.num_matches());
+    meas.num_inliers = static_cast<int>(m.num_inliers());
+    ekf_->add_measurement(meas);
+  }
+
+  void on_estimate(const Estimate& e) {
+    if (e.t_ns - last_pub_ns_ >= publish_period_ns_ || e.health.status == HealthStatus::kReset) {
+      last_pub_ns_ = e.t_ns;
+      pub_->publish(to_msg(e));
+    }
+    if (tf_ && e.t_ns - last_tf_ns_ >= tf_period_ns_) {
+      last_tf_ns_ = e.t_ns;
+      msg::TFMessage tf;
+      msg::TransformStamped t;
+      t.header().stamp(msg::to_time(e.t_ns));
+      t.header().frame_id(core::kFrameRig1);
+      t.child_frame_id(core::kFrameRig2);
+      t.transform(core::to_transform_msg(e.T_i1_i2));
+      tf.transforms().push_back(t);
+      t.header().frame_id(core::kFrameCam1);
+      t.child_frame_id(core::kFrameCam2);
+      t.transform(core::to_transform_msg(rig_.T_c1_c2(e.T_i1_i2)));
+      tf.transforms().push_back(t);
+      tf_->publish(tf);
+    }
+  }
+
+  msg::BaselineEstimate to_msg(const Estimate& e) const {
+    msg::BaselineEstimate m;
+    m.header().stamp(msg::to_time(e.t_ns));
+    m.header().frame_id(core::kFrameCam1);
+    m.pose_i1_i2().pose(core::to_pose_msg(e.T_i1_i2));
+    m.pose_i1_i2().covariance(core::to_ros_covariance(e.covariance));
+    // Covariance of T_c1_c2 = A T B (A = T_c1_i1, B = T_i2_c2) from the local error of T: rotation
+    // error dtheta_c = R_B^T dtheta, position error dp_c = R_A (dp - R [p_B]x dtheta).
+    const Pose T_c1_c2 = rig_.T_c1_c2(e.T_i1_i2);
+    const Mat3 R_A = rig_.T_i1_c1.q.conjugate().toRotationMatrix();
+    Mat6 J = Mat6::Zero();
+    J.block<3, 3>(0, 0) = rig_.T_i2_c2.q.conjugate().toRotationMatrix();
+    J.block<3, 3>(3, 3) = R_A;
+    J.block<3, 3>(3, 0) = -R_A * e.T_i1_i2.q.toRotationMatrix() * skew(rig_.T_i2_c2.p);
+    m.pose_c1_c2().pose(core::to_pose_msg(T_c1_c2));
+    m.pose_c1_c2().covariance(core::to_ros_covariance(J * e.covariance * J.transpose()));
+    m.v().x(e.v_i1.x());
+    m.v().y(e.v_i1.y());
+    m.v().z(e.v_i1.z());
+    m.omega_i1().x(e.omega_i1.x());
+    m.omega_i1().y(e.omega_i1.y());
+    m.omega_i1().z(e.omega_i1.z());
+    m.omega_i2().x(e.omega_i2.x());
+    m.omega_i2().y(e.omega_i2.y());
+    m.omega_i2().z(e.omega_i2.z());
+    m.sources(e.sources);
+    m.status(health_code(e.health.status));
+    m.nis_vision(e.health.nis);
+    m.max_sigma_rot_rad(e.health.max_sigma_rot_rad);
+    m.max_sigma_pos_m(e.health.max_sigma_pos_m);
+    m.imu_rejected(static_cast<uint32_t>(e.health.rejected_imu));
+    m.vision_rejected(static_cast<uint32_t>(e.health.rejected_measurements));
+    m.resets(static_cast<uint32_t>(e.health.resets));
+    m.mode(to_string(options_.mode));
+    return m;
+  }
+
+  void update_diagnostics() {
+    if (++diag_tick_ % 100 != 0) return;  // counters change at IMU rate; 2 Hz refresh is plenty
+    const Diagnostics& d = ekf_->diagnostics();
+    const Estimate e = ekf_->latest();
+    diag_.set(e.health.status == HealthStatus::kOk ? core::DiagLevel::kOk : core::DiagLevel::kWarn,
+              std::string(to_string(e.health.status)) + (d.last_message.empty() ? "" : ": " + d.last_message));
+    diag_.count("imu_accepted", d.imu_accepted);
+    diag_.count("imu_rejected", d.imu_rejected());
+    diag_.count("imu_lost_on_network", lost_imu_);
+    diag_.count("vision_applied", d.vision_applied);
+    diag_.count("prior_applied", d.prior_applied);
+    diag_.count("measurements_rejected", d.meas_rejected());
+    diag_.count("vision_messages_invalid", bad_vision_);
+    diag_.count("resets", d.resets());
+    diag_.value("nis_vision", e.health.nis);
+    diag_.value("max_sigma_rot_deg", e.health.max_sigma_rot_rad * 180.0 / M_PI);
+    diag_.value("max_sigma_pos_mm", e.health.max_sigma_pos_m * 1e3);
+  }
+
+  RelativeEkfOptions options_;
+  core::Diagnostics diag_;
+  StereoRig rig_;
+  std::unique_ptr<core::RigSource> rig_source_;
+  std::unique_ptr<RelativeEkf> ekf_;
+  std::unique_ptr<core::Publisher<msg::BaselineEstimate>> pub_;
+  std::unique_ptr<core::Publisher<msg::TFMessage>> tf_;
+  std::unique_ptr<core::Subscription<msg::Imu>> imu1_, imu2_;
+  std::unique_ptr<core::Subscription<msg::VisualRelativePose>> vision_;
+  int64_t publish_period_ns_ = 0, tf_period_ns_ = 0, last_pub_ns_ = INT64_MIN / 2, last_tf_ns_ = INT64_MIN / 2;
+  uint64_t lost_imu_ = 0, bad_vision_ = 0, diag_tick_ = 0;
+};
+
+}  // namespace
+
+void register_filter_components() {
+  core::ComponentRegistry::instance().add(
+      "baseline_filter", "relative EKF of the two rigs (modes fixed, visual_prior, imu_prior, full)",
+      [](core::Context& c) { return std::make_unique<BaselineFilterComponent>(c); });
+}
+
+}  // namespace flexstereo::filter

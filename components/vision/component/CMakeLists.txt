@@ -1,0 +1,2 @@
+add_library(flexstereo_vision_components STATIC vision_pose.cpp)
+target_link_libraries(flexstereo_vision_components PUBLIC flexstereo_core flexstereo_vision)

@@ -1,0 +1,80 @@
+// The evaluation metrics on hand-computable inputs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flexstereo/eval/metrics.hpp"
+
+namespace flexstereo::eval {
+namespace {
+
+TEST(Metrics, RmsePerAxis) {
+  std::vector<Vec6> d(2, Vec6::Zero());
+  d[0] << 1, 0, 0, 3, 0, 0;
+  d[1] << -1, 2, 0, 4, 0, 0;
+  const Vec6 r = rmse_per_axis(d);
+  EXPECT_DOUBLE_EQ(r[0], 1.0);
+  EXPECT_DOUBLE_EQ(r[1], std::sqrt(2.0));
+  EXPECT_DOUBLE_EQ(r[3], std::sqrt(12.5));
+  EXPECT_THROW(rmse_per_axis({}), std::invalid_argument);
+}
+
+TEST(Metrics, PoseErrorsInterpolateTheTruthAtEstimateStamps) {
+  const std::vector<StampedPose> truth = {{0, Pose(Quat::Identity(), Vec3(0, -3, 0))},
+                                          {100, Pose(exp_so3(Vec3(0.02, 0, 0)), Vec3(0, -3, 0.1))}};
+  const std::vector<StampedPose> est = {{-5, Pose()}, {50, Pose(exp_so3(Vec3(0.01, 0, 0)), Vec3(0, -3, 0.05))},
+                                        {200, Pose()}};
+  const PoseErrorSeries e = pose_errors(truth, est);
+  ASSERT_EQ(e.delta.size(), 1u);  // outside the truth range: skipped
+  EXPECT_EQ(e.t_ns[0], 50);
+  EXPECT_LT(e.delta[0].norm(), 1e-9);
+}
+
+TEST(Metrics, FixedBaselineHasUnitMeanSquaredNormalisedError) {
+  std::vector<StampedPose> truth;
+  for (int i = 0; i < 2000; ++i) {
+    const double t = i * 0.01;
+    truth.push_back({int64_t(t * 1e9), Pose(exp_so3(Vec3(0.03 * std::sin(9.4 * t), 1e-4 * std::cos(3 * t), 2e-4 * std::sin(7 * t))),
+                                            Vec3(3e-4 * std::sin(5 * t), -3 + 3e-3 * std::cos(2 * t), 0.05 * std::sin(9.4 * t)))});
+  }
+  const Pose T_mu = mean_pose(truth);
+  const Vec6 sigma = deviation_sigma(truth, T_mu);
+  EXPECT_NEAR(sigma[0], 0.03 / std::sqrt(2.0), 1e-3);
+  EXPECT_NEAR(sigma[5], 0.05 / std::sqrt(2.0), 1e-3);
+  std::vector<StampedPose> fixed;
+  for (const auto& s : truth) fixed.push_back({s.t_ns, T_mu});
+  const std::vector<double> e = normalised_errors(pose_errors(truth, fixed).delta, sigma);
+  double ms = 0;
+  for (double x : e) ms += x * x;
+  EXPECT_NEAR(ms / e.size(), 1.0, 0.01);
+  // Perfect estimates: zero error.
+  EXPECT_NEAR(median(normalised_errors(pose_errors(truth, truth).delta, sigma)), 0.0, 1e-9);
+  EXPECT_THROW(normalised_errors(e.empty() ? std::vector<Vec6>{} : std::vector<Vec6>{Vec6::Zero()}, Vec6::Zero()),
+               std::invalid_argument);
+}
+
+TEST(Metrics, MedianMeanPercentileSkipNaN) {
+  EXPECT_DOUBLE_EQ(median({3, 1, NAN, 2}), 2.0);
+  EXPECT_DOUBLE_EQ(mean({1, NAN, 3}), 2.0);
+  EXPECT_DOUBLE_EQ(percentile({0, 10}, 0.25), 2.5);
+  EXPECT_TRUE(std::isnan(median({})));
+}
+
+TEST(Metrics, DepthAccuracyAndCompletenessByDefinition) {
+  const float n = NAN;
+  // D valid at 4 pixels; D̂ misses one of them, has one extra (ignored), errors 1 and 3 and 0.
+  const cv::Mat D = (cv::Mat_<float>(1, 6) << 10, 20, 30, 40, n, n);
+  const cv::Mat Dh = (cv::Mat_<float>(1, 6) << 11, 23, 30, n, 50, n);
+  const DepthComparison c = compare_depth(D, Dh);
+  EXPECT_EQ(c.n_ref_valid, 4u);
+  EXPECT_EQ(c.n_both_valid, 3u);
+  EXPECT_DOUBLE_EQ(c.incomplete, 0.25);
+  EXPECT_DOUBLE_EQ(c.dz_rms_m, std::sqrt((1.0 + 9.0) / 3.0));
+  EXPECT_DOUBLE_EQ(mean_valid_depth(D), 25.0);
+  const DepthComparison none = compare_depth(Dh * 0 + n, Dh);
+  EXPECT_TRUE(std::isnan(none.incomplete));
+  EXPECT_THROW(compare_depth(D, cv::Mat(1, 5, CV_32FC1)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace flexstereo::eval

@@ -1,0 +1,262 @@
+// RelativeEkf on the analytic synthetic flight: consistency (NEES), accuracy against the fixed
+// baseline, convergence from a perturbed prior, time handling and robustness to bad inputs.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "flexstereo/calib/wing_model.hpp"
+#include "flexstereo/filter/relative_ekf.hpp"
+#include "flexstereo/filter/run.hpp"
+#include "synthetic_wing.hpp"
+
+namespace flexstereo::filter {
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+
+BaselinePrior make_prior(const testing::WingFlight& f) {
+  std::vector<Pose> gt;
+  for (int k = 0; k < 6000; ++k) gt.push_back(f.T_i1_i2(1.0 + k * 0.01));
+  return calib::identify_prior(gt, 1.1);
+}
+
+struct Errors {
+  double roll_rmse = 0, z_rmse = 0, nees = 0;
+  size_t n = 0;
+};
+
+// Errors of estimates after t_skip_s against the analytic truth.
+Errors evaluate(const testing::WingFlight& f, const std::vector<Estimate>& est, double t_skip_s) {
+  Errors e;
+  for (const auto& x : est) {
+    const double t = x.t_ns * 1e-9;
+    if (t < 1.0 + t_skip_s) continue;
+    const Pose T = f.T_i1_i2(t);
+    const Vec6 d = pose_error(x.T_i1_i2, T);
+    const double droll = rpy_from_quat(T.q).x() - rpy_from_quat(x.T_i1_i2.q).x();
+    e.roll_rmse += droll * droll;
+    e.z_rmse += d(5) * d(5);
+    e.nees += d.dot(x.covariance.ldlt().solve(d));
+    ++e.n;
+  }
+  e.roll_rmse = std::sqrt(e.roll_rmse / e.n);
+  e.z_rmse = std::sqrt(e.z_rmse / e.n);
+  e.nees /= e.n;
+  return e;
+}
+
+struct Fixture : ::testing::Test {
+  testing::WingFlight flight;
+  BaselinePrior prior = make_prior(flight);
+  RelativeEkfOptions opt;
+  testing::SynthConfig cfg;
+};
+
+TEST_F(Fixture, ImuPriorAndFullBeatFixedBaseline) {
+  const auto data = testing::make_data(flight, cfg);
+  const Errors fixed = evaluate(flight, run_filter_on(prior, data.imu, data.vision, Mode::kFixed, opt), 2.0);
+  const Errors imu = evaluate(flight, run_filter_on(prior, data.imu, data.vision, Mode::kImuPrior, opt), 2.0);
+  const Errors full = evaluate(flight, run_filter_on(prior, data.imu, data.vision, Mode::kFull, opt), 2.0);
+  std::printf("roll RMSE [deg] fixed %.4f imu_prior %.4f full %.4f | z RMSE [mm] fixed %.2f imu_prior %.2f full %.2f\n",
+              fixed.roll_rmse * kDeg, imu.roll_rmse * kDeg, full.roll_rmse * kDeg, fixed.z_rmse * 1e3,
+              imu.z_rmse * 1e3, full.z_rmse * 1e3);
+  std::printf("NEES (6 dof) imu_prior %.2f full %.2f\n", imu.nees, full.nees);
+  for (const Errors* e : {&imu, &full}) {
+    EXPECT_LT(e->roll_rmse, fixed.roll_rmse / 10.0);
+    EXPECT_LT(e->roll_rmse * kDeg, 0.1);
+    EXPECT_LT(e->z_rmse, fixed.z_rmse / 2.0);
+  }
+}
+
+TEST_F(Fixture, FullFilterIsConsistent) {
+  // Mean NEES over 5 independent runs (6 dof: expected 6). The errors are time-correlated, so the
+  // bound is loose, but an over- or under-confident filter misses it by far.
+  // imu_prior is less consistent in roll: the zeroth-order prediction lags by half a sample (at 400 Hz
+  // the roll e^2/sigma^2 is ~1), an error the model does not describe.
+  for (Mode mode : {Mode::kFull, Mode::kImuPrior}) {
+    double nees = 0;
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      cfg.seed = seed;
+      const auto data = testing::make_data(flight, cfg);
+      nees += evaluate(flight, run_filter_on(prior, data.imu, data.vision, mode, opt), 3.0).nees / 5.0;
+    }
+    std::printf("%s mean NEES %.2f (6 dof)\n", to_string(mode), nees);
+    EXPECT_GT(nees, 6.0 / 3.0);
+    EXPECT_LT(nees, 6.0 * 3.0);
+  }
+}
+
+TEST_F(Fixture, ConvergesFromPerturbedPrior) {
+  BaselinePrior bad = prior;
+  bad.T_mu = pose_perturb(prior.T_mu, (Vec6() << 2.0 * prior.sigma(0), 0, 0, 0, 0, 2.0 * prior.sigma(5)).finished());
+  const auto data = testing::make_data(flight, cfg);
+  const auto est = run_filter_on(bad, data.imu, data.vision, Mode::kFull, opt);
+  const Errors late = evaluate(flight, est, 5.0);
+  std::printf("perturbed prior: roll RMSE after 5 s %.4f deg, z RMSE %.2f mm\n", late.roll_rmse * kDeg, late.z_rmse * 1e3);
+  EXPECT_LT(late.roll_rmse * kDeg, 0.1);
+  EXPECT_LT(late.z_rmse, prior.sigma(5) / 2.0);
+}
+
+TEST_F(Fixture, MergesOffsetImuStreamsAndLateMeasurementsExactly) {
+  cfg.rig2_offset_ns = 4000000;  // rig-2 samples 4 ms after rig 1
+  cfg.duration_s = 6.0;
+  const auto data = testing::make_data(flight, cfg);
+  opt.mode = Mode::kFull;
+  // On time: each measurement right after the IMU samples up to its stamp. Late: 80 ms later.
+  auto run = [&](int64_t latency_ns, RelativeEkf& ekf) {
+    size_t j = 0;
+    for (const auto& s : data.imu) {
+      while (j < data.vision.size() && data.vision[j].t_ns + latency_ns < s.t_ns) ekf.add_measurement(data.vision[j++]);
+      ekf.add_imu(s);
+    }
+    ekf.flush();
+    while (j < data.vision.size()) ekf.add_measurement(data.vision[j++]);
+  };
+  RelativeEkf a(prior, opt), b(prior, opt);
+  run(0, a);
+  run(80000000, b);
+  EXPECT_GT(b.diagnostics().replays, 50u);
+  EXPECT_EQ(a.diagnostics().vision_applied, b.diagnostics().vision_applied);
+  EXPECT_LT(a.state().boxminus(b.state()).norm(), 1e-9);
+  const int64_t t_img = data.vision.back().t_ns;
+  const auto ea = a.estimate_at(t_img), eb = b.estimate_at(t_img);
+  ASSERT_TRUE(ea && eb);
+  EXPECT_LT(pose_error(ea->T_i1_i2, eb->T_i1_i2).norm(), 1e-9);
+  EXPECT_LT(pose_error(ea->T_i1_i2, flight.T_i1_i2(t_img * 1e-9)).head<3>().norm(), 5e-3);
+  EXPECT_EQ(a.diagnostics().imu_rejected(), 0u);
+}
+
+TEST_F(Fixture, RejectsBadImuSamplesWithoutPoisoningTheState) {
+  cfg.duration_s = 10.0;
+  auto data = testing::make_data(flight, cfg);
+  std::vector<ImuSample> imu;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int n_nan = 0, n_sat = 0, n_dup = 0, n_ooo = 0, n_jump = 0;
+  for (size_t k = 0; k < data.imu.size(); ++k) {
+    const ImuSample& s = data.imu[k];
+    const double t = s.t_ns * 1e-9;
+    if (s.rig == RigId::kRig2 && t > 5.0 && t < 6.0) continue;  // IMU 2 silent for 1 s
+    imu.push_back(s);
+    if (k % 97 == 0) { ImuSample b = s; b.t_ns += 1000; b.omega.x() = nan; imu.push_back(b); ++n_nan; }
+    if (k % 89 == 0) { ImuSample b = s; b.t_ns += 2000; b.specific_force.z() = 1e4; imu.push_back(b); ++n_sat; }
+    if (k % 83 == 0) { imu.push_back(s); ++n_dup; }
+    if (k % 79 == 0 && k > 4) { ImuSample b = s; b.t_ns -= 15000000; imu.push_back(b); ++n_ooo; }
+    if (k == 700) { ImuSample b = s; b.t_ns += 5000000000LL; imu.push_back(b); ++n_jump; }
+  }
+  opt.mode = Mode::kImuPrior;
+  RelativeEkf ekf(prior, opt);
+  std::vector<Estimate> est;
+  ekf.set_output([&est](const Estimate& e) { est.push_back(e); });
+  for (const auto& s : imu) ekf.add_imu(s);  // in the given (corrupted) arrival order
+  ekf.flush();
+  const Diagnostics d = ekf.diagnostics();
+  EXPECT_EQ(d.imu_rejected_nonfinite, static_cast<uint64_t>(n_nan));
+  EXPECT_EQ(d.imu_rejected_saturated, static_cast<uint64_t>(n_sat));
+  EXPECT_EQ(d.imu_rejected_duplicate, static_cast<uint64_t>(n_dup));
+  EXPECT_EQ(d.imu_rejected_out_of_order + d.imu_rejected_late, static_cast<uint64_t>(n_ooo));
+  EXPECT_EQ(d.imu_rejected_time_jump, static_cast<uint64_t>(n_jump));
+  EXPECT_EQ(d.imu2_silent_events, 1u);
+  EXPECT_EQ(d.resets(), 0u);
+  bool degraded_seen = false;
+  for (const auto& e : est) {
+    ASSERT_TRUE(e.T_i1_i2.p.allFinite() && e.covariance.allFinite());
+    const double t = e.t_ns * 1e-9;
+    if (t > 5.3 && t < 5.9) {
+      EXPECT_FALSE(e.sources & kSourceImu2 && t > 5.6);
+      degraded_seen |= e.health.status == HealthStatus::kDegraded;
+    }
+  }
+  EXPECT_TRUE(degraded_seen);
+  // Outside the IMU-2 outage (where roll rests on one gyro and the prior) accuracy is unaffected.
+  std::vector<Estimate> outside;
+  for (const auto& e : est) if (e.t_ns < 5000000000LL || e.t_ns > 7000000000LL) outside.push_back(e);
+  const Errors err = evaluate(flight, outside, 2.0);
+  EXPECT_LT(err.roll_rmse * kDeg, 0.15);
+  EXPECT_FALSE(d.last_message.empty());
+}
+
+TEST_F(Fixture, GatesOutlierVisionMeasurements) {
+  cfg.duration_s = 8.0;
+  auto data = testing::make_data(flight, cfg);
+  int outliers = 0;
+  for (size_t k = 10; k < data.vision.size(); k += 7) {
+    auto& m = data.vision[k];
+    m.T_i1_i2 = pose_perturb(m.T_i1_i2, (Vec6() << 0.15, 0, 0.05, 0, 0, 0.3).finished());
+    ++outliers;
+  }
+  RelativePoseMeasurement broken = data.vision[3];
+  broken.covariance(0, 0) = -1.0;
+  data.vision.push_back(broken);
+  Diagnostics d;
+  const auto est = run_filter_on(prior, data.imu, data.vision, Mode::kFull, opt, &d);
+  EXPECT_GE(d.vision_rejected_nis, static_cast<uint64_t>(outliers));
+  EXPECT_LE(d.vision_rejected_nis, static_cast<uint64_t>(outliers) + 2);  // chi^2 99.9 % gate: rare true rejects
+  EXPECT_EQ(d.meas_rejected_invalid, 1u);
+  EXPECT_EQ(d.resets(), 0u);
+  EXPECT_LT(evaluate(flight, est, 2.0).roll_rmse * kDeg, 0.1);
+}
+
+TEST_F(Fixture, PersistentOutliersResetToThePrior) {
+  cfg.duration_s = 4.0;
+  auto data = testing::make_data(flight, cfg);
+  for (size_t k = 20; k < 30; ++k) data.vision[k].T_i1_i2 = pose_perturb(data.vision[k].T_i1_i2, Vec6::Constant(0.2));
+  opt.max_consecutive_nis_rejects = 5;
+  Diagnostics d;
+  const auto est = run_filter_on(prior, data.imu, data.vision, Mode::kFull, opt, &d);
+  EXPECT_GE(d.resets_divergence, 1u);
+  bool reset_seen = false;
+  for (const auto& e : est) reset_seen |= e.health.status == HealthStatus::kReset && e.health.resets >= 1;
+  EXPECT_TRUE(reset_seen);
+}
+
+TEST_F(Fixture, ClockJumpOfBothStreamsResynchronises) {
+  cfg.duration_s = 6.0;
+  auto data = testing::make_data(flight, cfg);
+  for (auto& s : data.imu) if (s.t_ns > 3500000000LL) s.t_ns += 10000000000LL;  // +10 s from t = 3.5 s
+  Diagnostics d;
+  const auto est = run_filter_on(prior, data.imu, {}, Mode::kImuPrior, opt, &d);
+  EXPECT_EQ(d.imu_resyncs, 1u);
+  EXPECT_EQ(d.resets_resync, 1u);
+  EXPECT_EQ(d.imu_rejected_time_jump, static_cast<uint64_t>(opt.resync_samples - 1));
+  ASSERT_FALSE(est.empty());
+  EXPECT_GT(est.back().t_ns, 13000000000LL);
+  EXPECT_TRUE(est.back().T_i1_i2.p.allFinite());
+}
+
+TEST_F(Fixture, ModesFixedAndVisualPrior) {
+  cfg.duration_s = 2.0;
+  const auto data = testing::make_data(flight, cfg);
+  const auto fixed = run_filter_on(prior, data.imu, data.vision, Mode::kFixed, opt);
+  ASSERT_FALSE(fixed.empty());
+  for (const auto& e : fixed) {
+    EXPECT_LT(pose_error(prior.T_mu, e.T_i1_i2).norm(), 1e-12);
+    EXPECT_EQ(e.sources, kSourcePrior);
+  }
+  Diagnostics d;
+  const auto vis = run_filter_on(prior, data.imu, data.vision, Mode::kVisualPrior, opt, &d);
+  ASSERT_EQ(vis.size(), data.vision.size());
+  EXPECT_LT(pose_error(vis.back().T_i1_i2, data.vision.back().T_i1_i2).norm(), 1e-12);
+  EXPECT_EQ(vis.back().sources, kSourcePrior | kSourceVision);
+  Diagnostics di;
+  run_filter_on(prior, data.imu, data.vision, Mode::kImuPrior, opt, &di);
+  EXPECT_EQ(di.meas_ignored_mode, data.vision.size());
+  EXPECT_GT(di.prior_applied, 30u);
+}
+
+TEST(RelativeEkfOptions, LoadsTheBringupDefaultsAndRejectsTypos) {
+  const std::string path = std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/filter.yaml";
+  const RelativeEkfOptions o = RelativeEkfOptions::load(path);
+  const RelativeEkfOptions d;
+  EXPECT_EQ(o.mode, d.mode);
+  EXPECT_DOUBLE_EQ(o.omega_random_walk, d.omega_random_walk);
+  EXPECT_DOUBLE_EQ(o.prior_rate_hz, d.prior_rate_hz);
+  const std::string bad = ::testing::TempDir() + "/filter_bad.yaml";
+  std::ofstream(bad) << "mode: full\nprocess_noise: {omega_randomwalk: 1.0}\n";
+  EXPECT_THROW(RelativeEkfOptions::load(bad), ConfigError);
+  std::ofstream(bad) << "mode: imu\n";
+  EXPECT_THROW(RelativeEkfOptions::load(bad), ConfigError);
+}
+
+}  // namespace
+}  // namespace flexstereo::filter

@@ -1,0 +1,60 @@
+// The compiled-in ros2msg schemas: every type has one, it starts with the type's own .msg text and
+// carries each dependency exactly once (what Foxglove / MCAP readers need to decode CDR).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "flexstereo_msgs/msg_dir.hpp"
+#include "flexstereo_msgs/ros2msg_schemas.hpp"
+#include "msgs_types.hpp"
+
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++n;
+  return n;
+}
+
+TEST(Ros2MsgSchemas, EveryTypeHasItsOwnTextFirst) {
+  std::vector<std::string> names;
+#define MSGS_NAME(T, PST, NAME) names.push_back(NAME);
+  MSGS_FOR_EACH_TYPE(MSGS_NAME)
+#undef MSGS_NAME
+  EXPECT_EQ(flexstereo_msgs::ros2msg_types().size(), names.size());
+  for (const std::string& n : names) {
+    const char* schema = flexstereo_msgs::ros2msg_schema(n);
+    ASSERT_NE(schema, nullptr) << n;
+    const auto slash = n.find('/');
+    const std::string pkg = n.substr(0, slash), name = n.substr(slash + 1);
+    std::string path = std::string(flexstereo_msgs::kMsgDir) + "/" + pkg + "/msg/" + name + ".msg";
+    if (pkg == "rmw_dds_common" && std::string(flexstereo_msgs::kRosDistroGid) == "humble")
+      path = std::string(flexstereo_msgs::kMsgDir) + "/humble/" + pkg + "/msg/" + name + ".msg";
+    const std::string own = read(path);
+    ASSERT_FALSE(own.empty()) << path;
+    EXPECT_EQ(std::string(schema).substr(0, own.size()), own) << n;
+    EXPECT_EQ(flexstereo_msgs::ros2msg_schema(pkg + "/msg/" + name), schema) << "both spellings resolve";
+  }
+}
+
+TEST(Ros2MsgSchemas, DependenciesAppearOnceWithDelimiter) {
+  const std::string s = flexstereo_msgs::ros2msg_schema("flexstereo_msgs/msg/StereoImagePair");
+  const std::string delim = std::string(80, '=') + "\nMSG: ";
+  for (const char* dep : {"std_msgs/msg/Header", "builtin_interfaces/msg/Time", "sensor_msgs/msg/Image",
+                          "sensor_msgs/msg/CameraInfo", "sensor_msgs/msg/RegionOfInterest"})
+    EXPECT_EQ(count(s, delim + dep + "\n"), 1u) << dep;
+  EXPECT_EQ(count(s, delim), 5u);
+  EXPECT_EQ(flexstereo_msgs::ros2msg_schema("no_such_msgs/msg/Nope"), nullptr);
+  // A type without dependencies is just its .msg text.
+  EXPECT_EQ(count(flexstereo_msgs::ros2msg_schema("builtin_interfaces/Time"), delim), 0u);
+}
+
+}  // namespace

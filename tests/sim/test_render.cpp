@@ -1,0 +1,169 @@
+// Rendering agrees with the true geometry: depth vs known scene points, exact surface back-projection,
+// left/right consistency with the true relative pose (epipolar geometry and photometric agreement).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "flexstereo/sim/renderer.hpp"
+#include "flexstereo/sim/scene.hpp"
+#include "flexstereo/sim/simulator.hpp"
+
+using namespace flexstereo;
+using namespace flexstereo::sim;
+
+namespace {
+
+struct Fixture {
+  SimOptions o;
+  std::unique_ptr<FlightSimulator> sim;
+  Truth truth;
+  Fixture(double t_s) {
+    o.duration_s = t_s + 0.1;
+    sim = std::make_unique<FlightSimulator>(o);
+    SimEvent e;
+    while (sim->next(e)) {
+      if (e.has_frame && std::abs(1e-9 * double(e.t_ns) - t_s) < 1e-6) truth = e.truth;
+    }
+  }
+};
+
+}  // namespace
+
+TEST(Render, DepthAgreesWithProjectedTerrainPoints) {
+  Fixture f(3.0);
+  const Scene& scene = f.sim->scene();
+  Renderer r(scene, f.o.camera);
+  const PinholeCamera& cam = f.sim->rig().cam1;
+  cv::Mat img, depth, ids;
+  r.render(cam, f.truth.T_w_c1, 1, img, &depth, &ids);
+  ASSERT_EQ(depth.type(), CV_32FC1);
+  const Pose T_c_w = f.truth.T_w_c1.inverse();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-400.0, 400.0);
+  int visible = 0, agree = 0, behind = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const Vec3 c = f.truth.T_w_c1.p;
+    const double x = c.x() + U(rng), y = c.y() + U(rng);
+    const Vec3 X_w(x, y, scene.terrain_mesh_height(x, y));
+    const Vec3 X_c = T_c_w.transform(X_w);
+    Eigen::Vector2d uv;
+    if (!cam.project(X_c, uv)) continue;
+    const int u = int(std::floor(uv.x())), v = int(std::floor(uv.y()));
+    if (u < 1 || v < 1 || u >= cam.width - 2 || v >= cam.height - 2) continue;
+    // Points hidden behind objects are not comparable: keep those whose pixels show terrain.
+    bool terrain = true;
+    for (int dv = 0; dv < 2; ++dv) {
+      for (int du = 0; du < 2; ++du) {
+        const int id = ids.at<int>(v + dv, u + du);
+        terrain &= id >= 0 && scene.triangles()[id].material == Material::kTerrain;
+      }
+    }
+    if (!terrain) continue;
+    ++visible;
+    // 1/z is affine in the image on a plane: interpolate it bilinearly at the projected point.
+    const double fu = uv.x() - u, fv = uv.y() - v;
+    const double iz = (1 - fv) * ((1 - fu) / depth.at<float>(v, u) + fu / depth.at<float>(v, u + 1)) +
+                      fv * ((1 - fu) / depth.at<float>(v + 1, u) + fu / depth.at<float>(v + 1, u + 1));
+    const double z = 1.0 / iz;
+    ASSERT_TRUE(std::isfinite(z)) << "terrain point rendered as sky at " << u << "," << v;
+    // Never see through a surface; where unoccluded, the depths agree (sub-pixel slope only).
+    if (z > X_c.z() * 1.01 + 0.05) ++behind;
+    if (std::abs(z - X_c.z()) < 0.002 * X_c.z()) ++agree;
+  }
+  EXPECT_GT(visible, 300);
+  EXPECT_EQ(behind, 0);
+  EXPECT_GT(agree, 0.95 * visible);  // the rest: terrain hidden behind a hill, cell-diagonal edges
+}
+
+TEST(Render, EveryDepthPixelBackProjectsOntoItsTriangle) {
+  Fixture f(2.0);
+  Renderer r(f.sim->scene(), f.o.camera);
+  const PinholeCamera& cam = f.sim->rig().cam1;
+  cv::Mat img, depth, ids;
+  r.render(cam, f.truth.T_w_c1, 1, img, &depth, &ids);
+  const auto& tris = f.sim->scene().triangles();
+  double worst = 0;
+  int n = 0;
+  for (int v = 0; v < cam.height; v += 7) {
+    for (int u = 0; u < cam.width; u += 7) {
+      const int id = ids.at<int>(v, u);
+      if (id < 0) {
+        EXPECT_TRUE(std::isnan(depth.at<float>(v, u)));
+        continue;
+      }
+      const double z = depth.at<float>(v, u);
+      const Vec3 X_w = f.truth.T_w_c1.transform(z * Vec3((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0));
+      const Triangle& t = tris[id];
+      const Vec3 a = t.v[0].cast<double>(), b = t.v[1].cast<double>(), c = t.v[2].cast<double>();
+      const Vec3 nrm = (b - a).cross(c - a).normalized();
+      worst = std::max(worst, std::abs(nrm.dot(X_w - a)) / z);
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 3000);
+  EXPECT_LT(worst, 1e-4);  // float depth storage
+}
+
+TEST(Render, LeftRightSatisfyTrueEpipolarGeometry) {
+  Fixture f(4.0);
+  const StereoFrame fr = f.sim->render(f.truth);
+  ASSERT_EQ(fr.left.type(), CV_8UC1);
+  ASSERT_EQ(fr.left.size(), cv::Size(720, 480));
+  auto orb = cv::ORB::create(2000);
+  std::vector<cv::KeyPoint> k1, k2;
+  cv::Mat d1, d2;
+  orb->detectAndCompute(fr.left, cv::noArray(), k1, d1);
+  orb->detectAndCompute(fr.right, cv::noArray(), k2, d2);
+  EXPECT_GT(k1.size(), 1000u) << "texture too poor for ORB";
+  cv::BFMatcher bf(cv::NORM_HAMMING, true);
+  std::vector<cv::DMatch> m;
+  bf.match(d1, d2, m);
+  // Fundamental matrix of the true relative pose: x2 = R x1 + t with T_c2_c1.
+  const Pose T_c2_c1 = fr.truth.T_c1_c2.inverse();
+  const Mat3 E = skew(T_c2_c1.p) * T_c2_c1.q.toRotationMatrix();
+  const Mat3 K = f.sim->rig().cam1.K();
+  const Mat3 F = K.inverse().transpose() * E * K.inverse();
+  std::vector<double> dist;
+  for (const auto& mm : m) {
+    const Vec3 x1(k1[mm.queryIdx].pt.x, k1[mm.queryIdx].pt.y, 1.0), x2(k2[mm.trainIdx].pt.x, k2[mm.trainIdx].pt.y, 1.0);
+    const Vec3 l = F * x1;
+    dist.push_back(std::abs(x2.dot(l)) / std::hypot(l.x(), l.y()));
+  }
+  ASSERT_GT(dist.size(), 300u);
+  std::sort(dist.begin(), dist.end());
+  const double median = dist[dist.size() / 2];
+  const double inlier_frac = double(std::lower_bound(dist.begin(), dist.end(), 1.0) - dist.begin()) / dist.size();
+  EXPECT_LT(median, 0.7);
+  EXPECT_GT(inlier_frac, 0.6);
+}
+
+TEST(Render, LeftDepthPredictsRightImage) {
+  Fixture f(5.0);
+  const StereoFrame fr = f.sim->render(f.truth);
+  const PinholeCamera& cam = f.sim->rig().cam2;
+  const Pose T_c2_c1 = fr.truth.T_c1_c2.inverse();
+  int tested = 0, good = 0;
+  const int r = 5;
+  for (int v = 20; v < 460; v += 23) {
+    for (int u = 20; u < 700; u += 23) {
+      const float z = fr.depth.at<float>(v, u);
+      if (!std::isfinite(z)) continue;
+      const Vec3 X1 = double(z) * Vec3((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+      Eigen::Vector2d uv;
+      if (!cam.project(T_c2_c1.transform(X1), uv)) continue;
+      const int u2 = int(std::lround(uv.x())), v2 = int(std::lround(uv.y()));
+      if (u2 < r || v2 < r || u2 >= cam.width - r || v2 >= cam.height - r) continue;
+      const cv::Mat a = fr.left(cv::Rect(u - r, v - r, 2 * r + 1, 2 * r + 1));
+      const cv::Mat b = fr.right(cv::Rect(u2 - r, v2 - r, 2 * r + 1, 2 * r + 1));
+      cv::Mat ncc;
+      cv::matchTemplate(a, b, ncc, cv::TM_CCOEFF_NORMED);
+      ++tested;
+      if (ncc.at<float>(0, 0) > 0.6) ++good;
+    }
+  }
+  EXPECT_GT(tested, 200);
+  EXPECT_GT(good, 0.7 * tested);  // the rest: occlusions, depth edges, weak texture
+}

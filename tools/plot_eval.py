@@ -1,0 +1,165 @@
+#!/usr/bin/python3
+"""Plots of a `flexstereo eval` output folder (called by the runner; also usable by hand):
+    /usr/bin/python3 tools/plot_eval.py OUT_DIR
+Reads metrics.json, errors/<config>.csv, depth_errors.csv and depth/<name>/<t_ns>.tiff; writes
+OUT_DIR/plots/{pose_errors,nrmse_box,depth_box,noise_sweep,triptych_<t_ns>}.png."""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib import colors  # noqa: E402
+from PIL import Image  # noqa: E402
+
+ORDER = ["fixed", "visual_prior", "imu_prior", "full"]
+LABEL = {"fixed": "Fixed", "visual_prior": "Visual + Prior", "imu_prior": "IMU + Prior", "full": "Full"}
+
+
+def load_errors(out):
+    errs = {}
+    for c in ORDER:
+        p = os.path.join(out, "errors", c + ".csv")
+        if os.path.exists(p):
+            a = np.loadtxt(p, delimiter=",", comments="#", ndmin=2)
+            if a.size:
+                errs[c] = a
+    return errs
+
+
+def plot_pose_errors(out, errs):
+    fig, axes = plt.subplots(6, 1, figsize=(10, 12), sharex=True)
+    names = ["δθx [deg]", "δθy [deg]", "δθz [deg]", "Δpx [mm]", "Δpy [mm]", "Δpz [mm]"]
+    t0 = min(a[0, 0] for a in errs.values())
+    for c, a in errs.items():
+        step = max(1, len(a) // 4000)  # enough points for the eye, small files
+        t = (a[::step, 0] - t0) * 1e-9
+        for k in range(6):
+            axes[k].plot(t, a[::step, 1 + k], lw=0.7, label=LABEL.get(c, c))
+    for k in range(6):
+        axes[k].set_ylabel(names[k])
+        axes[k].grid(alpha=0.3)
+    axes[0].legend(loc="upper right", ncol=4, fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Relative pose error δ = pose_error(T_true, T_est) per axis")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", "pose_errors.png"), dpi=110)
+    plt.close(fig)
+
+
+def plot_nrmse_box(out, errs, metrics):
+    cs = [c for c in ORDER if c in errs]
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    ax.boxplot([errs[c][:, 7] for c in cs], vert=False, showmeans=True, meanline=True, showfliers=False,
+               labels=[LABEL[c] for c in cs])
+    paper = {"full": 0.124, "imu_prior": 0.128, "visual_prior": 0.578, "fixed": 0.667}
+    for i, c in enumerate(cs):
+        ax.plot(paper[c], i + 1, "r|", ms=18, mew=2, label="paper median" if i == 0 else None)
+    ax.set_xscale("log")
+    ax.set_xlabel("normalised error ‖δ/σ‖/√6 per estimate (dashed: mean)")
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", "nrmse_box.png"), dpi=110)
+    plt.close(fig)
+
+
+def plot_depth_box(out):
+    p = os.path.join(out, "depth_errors.csv")
+    if not os.path.exists(p):
+        return
+    dz, inc = {}, {}
+    with open(p) as f:
+        for row in csv.reader(line for line in f if not line.startswith("#")):
+            c = row[1].strip()
+            if c == "true":
+                continue
+            dz.setdefault(c, []).append(float(row[2]))
+            inc.setdefault(c, []).append(float(row[3]))
+    cs = [c for c in ORDER if c in dz]
+    if not cs:
+        return
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5))
+    for ax, data, title in ((axes[0], dz, "Accuracy Δz(D, D̂) [m]"), (axes[1], inc, "Completeness Δ#(D, D̂)")):
+        vals = [np.array([v for v in data[c] if np.isfinite(v)]) for c in cs]
+        ax.boxplot(vals, vert=False, showmeans=True, meanline=True, showfliers=False, labels=[LABEL[c] for c in cs])
+        ax.set_title(title, fontsize=10)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", "depth_box.png"), dpi=110)
+    plt.close(fig)
+
+
+def read_tiff(path):
+    return np.array(Image.open(path), dtype=np.float32) if os.path.exists(path) else None
+
+
+def plot_triptychs(out, metrics):
+    lo, hi = metrics.get("preview_depth_range_m", [10.0, 400.0])
+    norm = colors.LogNorm(vmin=lo, vmax=hi)
+    cmap = plt.get_cmap("jet_r").copy()
+    cmap.set_bad("black")
+    for t in metrics.get("triptych_t_ns", []):
+        panels = [("true", "D(T)  true pose"), ("full", "D(T̂)  estimate (full)"), ("fixed", "D(T_μ)  fixed baseline")]
+        maps = [(read_tiff(os.path.join(out, "depth", n, "%d.tiff" % t)), title) for n, title in panels]
+        maps = [(m, title) for m, title in maps if m is not None]
+        if not maps:
+            continue
+        fig, axes = plt.subplots(1, len(maps), figsize=(5 * len(maps), 3.6))
+        axes = np.atleast_1d(axes)
+        for ax, (m, title) in zip(axes, maps):
+            valid = np.isfinite(m)
+            im = ax.imshow(np.ma.masked_invalid(m), cmap=cmap, norm=norm)
+            ax.set_title("%s, %.0f %% valid" % (title, 100.0 * valid.mean()), fontsize=9)
+            ax.axis("off")
+        fig.colorbar(im, ax=list(axes), fraction=0.02, pad=0.01, label="depth [m] (black: invalid)")
+        fig.suptitle("t = %.2f s" % (t * 1e-9), fontsize=10)
+        fig.savefig(os.path.join(out, "plots", "triptych_%d.png" % t), dpi=100, bbox_inches="tight")
+        plt.close(fig)
+
+
+def plot_noise_sweep(out, metrics):
+    sweep = metrics.get("noise_sweep")
+    if not sweep:
+        return
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for c in ORDER:
+        pts = [(p["multiplier"], p["configs"][c]["nrmse_median"]) for p in sweep
+               if c in p["configs"] and p["configs"][c]["nrmse_median"] is not None]
+        if pts:
+            x, y = zip(*pts)
+            ax.plot(x, y, "o-", label=LABEL[c])
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xlabel("IMU noise multiplier")
+    ax.set_ylabel("NRMSE median")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", "noise_sweep.png"), dpi=110)
+    plt.close(fig)
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    out = sys.argv[1]
+    with open(os.path.join(out, "metrics.json")) as f:
+        metrics = json.load(f)
+    os.makedirs(os.path.join(out, "plots"), exist_ok=True)
+    errs = load_errors(out)
+    if errs:
+        plot_pose_errors(out, errs)
+        plot_nrmse_box(out, errs, metrics)
+    plot_depth_box(out)
+    plot_triptychs(out, metrics)
+    plot_noise_sweep(out, metrics)
+    print("plots written to " + os.path.join(out, "plots"), file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
