@@ -7,7 +7,7 @@ triptych_frames: 3            # worst / median / best fixed-baseline completenes
 make_plots: true              # tools/plot_eval.py with /usr/bin/python3 + matplotlib
 python: /usr/bin/python3
 min_true_sigma_rot_rad: 1.0e-4  # NRMSE: floors of the normalising sigma (docs/evaluation.md)
-min_true_sigma_pos_m: 1.0e-3
+min_true_sigma_pos_m: 1.0e-4
 preview:                      # colour range of the triptych (log depth)
   min_depth_m: 10.0
   max_depth_m: 400.0

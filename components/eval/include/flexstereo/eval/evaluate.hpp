@@ -32,10 +32,10 @@ struct EvalOptions {
   std::string python = "/usr/bin/python3";
   std::string plot_script;       // "" = <source tree>/tools/plot_eval.py
   // Floors of the true deviation's σ used for normalising: deviations below them do not change the
-  // images measurably (1e-4 rad ≈ 0.05 px at f = 500 px; 1 mm of a 3 m baseline), and an axis the wing
+  // images measurably (1e-4 rad ≈ 0.05 px at f = 500 px; 0.1 mm of a 3 m baseline), and an axis the wing
   // barely moves (simulated pitch σ ~1e-8 rad) would otherwise turn estimator noise into huge NRMSE.
   // nrmse_median_raw in metrics.json is the unfloored value.
-  double min_true_sigma_rot_rad = 1e-4, min_true_sigma_pos_m = 1e-3;
+  double min_true_sigma_rot_rad = 1e-4, min_true_sigma_pos_m = 1e-4;
   double preview_min_depth_m = 10.0, preview_max_depth_m = 400.0;  // colour range of the triptych
   depth::DepthOptions depth;     // the depth stage used for every map (outputs other than depth off)
 

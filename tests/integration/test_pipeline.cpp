@@ -1,0 +1,148 @@
+// The whole product on a short simulated flight: `flexstereo sim`, `calib`, then the eval pipeline
+// launched as separate processes over DDS while this test listens on the depth topics like a ground
+// station would. Asserts what reached the wire and the accuracy of the recorded estimates.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <thread>
+
+#include "flexstereo/core/component.hpp"
+#include "flexstereo/core/convert.hpp"
+#include "flexstereo/core/messages.hpp"
+#include "flexstereo/dataset/dataset.hpp"
+
+namespace fs = std::filesystem;
+using namespace flexstereo;
+
+namespace {
+
+const std::string kBin = FLEXSTEREO_BIN;
+const std::string kSrc = FLEXSTEREO_SOURCE_DIR;
+
+int run(const std::string& cmd, std::string* output = nullptr) {
+  const std::string log = ::testing::TempDir() + "cmd_" + std::to_string(::getpid()) + ".log";
+  const int rc = std::system((cmd + " >" + log + " 2>&1").c_str());
+  std::ifstream f(log);
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (output) *output = text;
+  if (rc != 0) std::cerr << "command failed: " << cmd << "\n" << text << std::endl;
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+double roll_rmse_deg(const std::vector<dataset::StampedPose>& est, const dataset::Dataset& ds) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& e : est) {
+    const auto gt = ds.gt_T_i1_i2_at(e.t_ns);
+    if (!gt) continue;
+    const double d = log_so3(gt->q.conjugate() * e.T.q).x() * 180.0 / M_PI;
+    sum += d * d;
+    ++n;
+  }
+  return n ? std::sqrt(sum / n) : NAN;
+}
+
+class Pipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = ::testing::TempDir() + "flexstereo_it_" + std::to_string(::getpid());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    ASSERT_EQ(run(kBin + " sim --out " + dir_ + "/dataset --duration 4 --seed 3"), 0);
+    ASSERT_EQ(run(kBin + " sim --out " + dir_ + "/calibration --duration 60 --seed 11 --no-images"), 0);
+    ASSERT_EQ(run(kBin + " calib --dataset " + dir_ + "/calibration --out " + dir_ + "/prior.yaml"), 0);
+  }
+  static std::string dir_;
+};
+std::string Pipeline::dir_;
+
+}  // namespace
+
+TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
+  const int domain = 150 + ::getpid() % 50;  // apart from other test runs on this machine
+  setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+
+  // A ground-station-like listener in this process.
+  auto qos = std::make_shared<core::QosLibrary>();
+  qos->load(kSrc + "/bringup/qos/flexstereo_qos.xml");
+  core::ParticipantOptions po;
+  po.domain_id = domain;
+  po.name = "integration_listener";
+  auto participant = std::make_shared<core::Participant>(po, qos);
+  core::Context ctx("listener", "/flexstereo", participant, ConfigNode());
+  std::atomic<int> depth_images{0}, summaries{0}, valid_summaries{0}, estimates{0};
+  std::atomic<bool> depth_has_nan_not_zero{true};
+  auto depth_sub = ctx.create_subscription<msg::Image>("depth/image", "image", [&](const msg::Image& m, const core::MessageInfo&) {
+    const cv::Mat d = core::view_image_msg(m);
+    int zeros = 0;
+    for (int r = 0; r < d.rows; ++r)
+      for (int c = 0; c < d.cols; ++c) zeros += d.at<float>(r, c) == 0.0f;
+    if (zeros > 0 || m.encoding() != "32FC1") depth_has_nan_not_zero = false;
+    ++depth_images;
+  });
+  auto sum_sub = ctx.create_subscription<msg::DepthSummary>("depth/summary", "state", [&](const msg::DepthSummary& s, const core::MessageInfo&) {
+    ++summaries;
+    if (s.valid() && s.nearest_depth_m() > 1.0f) ++valid_summaries;
+  });
+  auto est_sub = ctx.create_subscription<msg::BaselineEstimate>("baseline", "state", [&](const msg::BaselineEstimate& e, const core::MessageInfo&) {
+    if (e.mode() == "full") ++estimates;
+  });
+
+  std::string out;
+  const int rc = run(kBin + " launch " + kSrc + "/bringup/eval_pipeline.yaml --arg dataset=" + dir_ + "/dataset --arg prior=" +
+                         dir_ + "/prior.yaml --arg out=" + dir_ + "/estimates",
+                     &out);
+  ctx.stop();
+  ASSERT_EQ(rc, 0) << out;
+
+  const auto ds = dataset::Dataset::open(dir_ + "/dataset");
+  const size_t frames = ds.frames().size();
+  // Depth for most pairs reached the listener (best effort: a few may be lost, none should be garbage).
+  EXPECT_GE(depth_images.load(), static_cast<int>(frames / 2)) << out;
+  EXPECT_TRUE(depth_has_nan_not_zero.load()) << "invalid depth must be NaN, never 0";
+  EXPECT_GE(summaries.load(), static_cast<int>(frames / 2));
+  EXPECT_GE(valid_summaries.load(), summaries.load() / 2);
+  EXPECT_GT(estimates.load(), 100);
+
+  std::map<std::string, std::vector<dataset::StampedPose>> est;
+  for (const char* config : {"fixed", "visual_prior", "imu_prior", "full"}) {
+    const std::string path = dir_ + "/estimates/" + config + "_T_i1_i2.csv";
+    ASSERT_TRUE(fs::exists(path)) << path;
+    est[config] = dataset::read_pose_csv(path);
+    EXPECT_FALSE(est[config].empty()) << config;
+  }
+  const double fixed = roll_rmse_deg(est["fixed"], ds);
+  const double imu_prior = roll_rmse_deg(est["imu_prior"], ds);
+  const double full = roll_rmse_deg(est["full"], ds);
+  std::cout << "roll RMSE [deg]: fixed " << fixed << ", imu_prior " << imu_prior << ", full " << full << std::endl;
+  // A 4 s flight includes the filter's initial transient; the floors of issue 4 are for the whole flight.
+  EXPECT_LT(imu_prior, 0.5 * fixed);
+  EXPECT_LT(full, 0.5 * fixed);
+}
+
+TEST_F(Pipeline, BadLaunchFileFailsNamingTheKey) {
+  const std::string path = dir_ + "/bad.yaml";
+  std::ofstream(path) << "qos: " << kSrc << "/bringup/qos/flexstereo_qos.xml\nprocesses:\n"
+                      << "  - name: p\n    components:\n      - type: baseline_filter\n"
+                      << "        parameters: {mode: full, prior: " << dir_ << "/prior.yaml, sensor: " << dir_
+                      << "/dataset/sensor.yaml, publish_rate_hz: -5}\n";
+  std::string out;
+  EXPECT_NE(run(kBin + " launch " + path, &out), 0);
+  EXPECT_NE(out.find("publish_rate_hz"), std::string::npos) << out;
+  EXPECT_NE(out.find("bad.yaml"), std::string::npos) << out;
+}
+
+TEST_F(Pipeline, CliErrorsNameTheInput) {
+  std::string out;
+  EXPECT_NE(run(kBin + " calib --dataset /nonexistent/dir --out " + dir_ + "/x.yaml", &out), 0);
+  EXPECT_NE(out.find("/nonexistent/dir"), std::string::npos) << out;
+  EXPECT_NE(run(kBin + " launch " + dir_ + "/nonexistent.yaml", &out), 0);
+  EXPECT_EQ(run(kBin + " --help", &out), 0);
+  EXPECT_NE(out.find("launch"), std::string::npos);
+}
