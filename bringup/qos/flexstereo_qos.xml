@@ -39,6 +39,16 @@
       </rtps>
     </participant>
 
+    <!-- UDP only (no SHM): what a link between two hosts uses; also for measuring the UDP path locally. -->
+    <participant profile_name="flexstereo_participant_udp">
+      <rtps>
+        <userTransports>
+          <transport_id>flexstereo_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
     <!-- sensor: IMU and other high-rate streams. ROS sensor_data: KEEP_LAST 5, BEST_EFFORT, VOLATILE.
          Our own readers keep a deeper queue so a busy executor never loses IMU samples locally. -->
     <data_writer profile_name="sensor">

@@ -2,3 +2,4 @@ flexstereo_add_gtest(core_tests
   SOURCES test_topic_names.cpp test_executor.cpp test_runtime.cpp test_launch.cpp
   DEPS flexstereo_core
   LABELS core)
+flexstereo_add_benchmark(bench_transport SOURCES bench_transport.cpp DEPS flexstereo_core CLI11::CLI11)

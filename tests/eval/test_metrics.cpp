@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "flexstereo/eval/metrics.hpp"
+#include "flexstereo/eval/runner.hpp"
 
 namespace flexstereo::eval {
 namespace {
@@ -74,6 +75,15 @@ TEST(Metrics, DepthAccuracyAndCompletenessByDefinition) {
   const DepthComparison none = compare_depth(Dh * 0 + n, Dh);
   EXPECT_TRUE(std::isnan(none.incomplete));
   EXPECT_THROW(compare_depth(D, cv::Mat(1, 5, CV_32FC1)), std::invalid_argument);
+}
+
+TEST(EvalOptions, ShippedYamlLoadsWithItsDepthParameters) {
+  const EvalOptions o = load_eval_options(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/eval.yaml");
+  EXPECT_EQ(o.frames_step, 10);
+  EXPECT_EQ(o.depth.matcher.num_disparities, 128);
+  EXPECT_EQ(o.depth_configs.size(), 4u);
+  const ConfigNode bad = ConfigNode::from_node(YAML::Load("{depth_configs: [fixed, magic]}"), "inline.yaml");
+  EXPECT_THROW(EvalOptions::from_config(bad), ConfigError);
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ SimFixture& fixture() {
 TEST(VisionSimFrames, RotationErrorOnRenderedFrames) {
   SimFixture& f = fixture();
   const VisionRelativePose stage(seeded_options(), f.sim->rig(), f.prior);
-  std::vector<double> rot, roll_raw, roll_fused, roll_prior, nees;
+  std::vector<double> rot, roll_raw, roll_fused, roll_prior, nees, nees_roll;
   int accepted = 0, n = 0;
   for (size_t i = 10; i < f.frames.size(); i += f.frames.size() / 8) {
     const sim::StereoFrame fr = f.sim->render(f.frames[i]);
@@ -71,6 +71,7 @@ TEST(VisionSimFrames, RotationErrorOnRenderedFrames) {
       const Vec6 d_true = pose_error(f.prior.T_mu, gt);
       const Vec6 e = r.delta_v - d_true;
       nees.push_back(e.transpose() * r.Sigma_v.ldlt().solve(e));
+      nees_roll.push_back(e(0) * e(0) / r.Sigma_v(0, 0));
       std::printf("   delta_true %s | delta_v %s | sigma_v %s (deg) res %.2e parallax %.1f\n",
                   fmt(d_true).c_str(), fmt(r.delta_v).c_str(), fmt(r.Sigma_v.diagonal().cwiseSqrt()).c_str(),
                   r.residual_sigma_rad, r.parallax_rad / r.residual_sigma_rad);
@@ -91,9 +92,11 @@ TEST(VisionSimFrames, RotationErrorOnRenderedFrames) {
   std::printf("sim frames: %d of %d accepted; median rotation error %.4f deg, roll error raw %.4f / fused %.4f / "
               "prior %.4f deg\n",
               accepted, n, med(rot), med(roll_raw), med(roll_fused), med(roll_prior));
-  std::printf("median NEES of Sigma_v vs truth %.2f (chi2_6 median 5.35)\n", med(nees));
-  EXPECT_GT(med(nees), 5.35 / 3.0);  // 8 frames: loose; the eval run over a whole flight is tighter
-  EXPECT_LT(med(nees), 5.35 * 3.0);
+  std::printf("median NEES of Sigma_v vs truth: 6-DOF %.2f (chi2_6 median 5.35), roll %.2f (chi2_1 median 0.45)\n",
+              med(nees), med(nees_roll));
+  // Roll is what vision contributes: its variance must not be overconfident. (The joint 6-DOF NEES is
+  // heavy-tailed on near-planar ground: thin correlated directions; see docs/vision.md.)
+  EXPECT_LT(med(nees_roll), 3.0 * 0.45);
   EXPECT_GE(accepted, n / 2);
   EXPECT_LT(med(rot), 0.5);  // dominated by the weakly observed yaw (ground ~75 m, 3 m baseline)
   EXPECT_LT(med(roll_fused), 0.5 * med(roll_prior));

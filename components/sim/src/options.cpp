@@ -106,7 +106,7 @@ void visit(V& v, SimOptions& o) {
   });
   v.section("imu", [&](V& s) {
     auto& i = o.imu;
-    s.num("rate_hz", i.rate_hz, 1.0, 10000.0);
+    s.num("rate_hz", i.rate_hz, 100.0, 10000.0);  // the filter needs >= 100 Hz
     s.num("gyro_noise_density", i.gyro_noise_density, 0.0, 1.0);
     s.num("accel_noise_density", i.accel_noise_density, 0.0, 10.0);
     s.flag("bias_random_walk", i.bias_random_walk);

@@ -82,7 +82,7 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts, const BaselinePrio
             "rot_err_raw_deg,rot_err_fused_deg,rot_err_prior_deg,gate_max_ratio,gate_axis,message\n";
   }
   const size_t n = a.max_frames > 0 ? std::min<size_t>(a.max_frames, ds.frames().size()) : ds.frames().size();
-  std::vector<double> err_raw, err_fused, err_prior, total_ms, nees;
+  std::vector<double> err_raw, err_fused, err_prior, total_ms, nees, nees_roll;
   int accepted = 0;
   for (size_t i = 0; i < n; ++i) {
     const int64_t t = ds.frames()[i].t_ns;
@@ -100,6 +100,7 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts, const BaselinePrio
         // Consistency of Sigma_v against the truth (6 DOF; the scale direction contributes ~0).
         const Vec6 e = r.delta_v - pose_error(prior.T_mu, *gt);
         nees.push_back(e.transpose() * r.Sigma_v.ldlt().solve(e));
+        nees_roll.push_back(e(0) * e(0) / r.Sigma_v(0, 0));
       }
       err_fused.push_back(e_fused);
       err_prior.push_back(e_prior);
@@ -124,6 +125,7 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts, const BaselinePrio
   s["median_rotation_error_prior_deg"] = median(err_prior);
   s["median_total_ms"] = median(total_ms);
   s["median_nees_sigma_v"] = median(nees);  // chi^2_6 median: 5.35
+  s["median_nees_roll"] = median(nees_roll);  // chi^2_1 median: 0.45
   s["nees_frames"] = nees.size();
   std::cout << s.dump(2) << std::endl;
 }
