@@ -103,6 +103,10 @@ def plot_triptychs(out, metrics):
     norm = colors.LogNorm(vmin=lo, vmax=hi)
     cmap = plt.get_cmap("jet_r").copy()
     cmap.set_bad("black")
+    wanted = {"triptych_%d.png" % t for t in metrics.get("triptych_t_ns", [])}
+    for old in os.listdir(os.path.join(out, "plots")):  # stale frames of an earlier run in the same OUT
+        if old.startswith("triptych_") and old not in wanted:
+            os.remove(os.path.join(out, "plots", old))
     for t in metrics.get("triptych_t_ns", []):
         panels = [("true", "D(T)  true pose"), ("full", "D(T̂)  estimate (full)"), ("fixed", "D(T_μ)  fixed baseline")]
         maps = [(read_tiff(os.path.join(out, "depth", n, "%d.tiff" % t)), title) for n, title in panels]

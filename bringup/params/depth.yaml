@@ -6,10 +6,10 @@ prefilter_cap: 31             # 1..63
 correlation_window_size: 15   # block size, odd (bm 5..255)
 min_disparity: 0              # px
 disparity_range: 128          # px, multiple of 16 (paper overlap disparities 12..140)
-texture_threshold: 10         # bm only
-uniqueness_ratio: 15          # percent
-speckle_size: 100             # px, 0 disables
-speckle_range: 4              # px
+texture_threshold: 80         # bm only (stereo_image_proc: 10; stricter: see docs/depth.md)
+uniqueness_ratio: 50          # percent (stereo_image_proc: 15)
+speckle_size: 200             # px, 0 disables (stereo_image_proc: 100)
+speckle_range: 2              # px (stereo_image_proc: 4)
 disp12_max_diff: 1            # px, -1 disables the left-right check
 P1: 200                       # sgbm only
 P2: 400                       # sgbm only

@@ -18,8 +18,8 @@ TEST(Middlebury, DepthStageMatchesBareOpenCvAndGroundTruth) {
     std::printf("%s: ours bad %.2f %% dense %.2f %% | bare bad %.2f %% dense %.2f %%\n", scene,
                 100 * r.ours.bad_rate, 100 * r.ours.density, 100 * r.bare.bad_rate, 100 * r.bare.density);
     EXPECT_GT(r.ours.n_gt, 100000u);
-    EXPECT_GT(r.ours.density, 0.6);
-    EXPECT_LT(r.ours.bad_rate, 0.15);
+    EXPECT_GT(r.ours.density, 0.5);
+    EXPECT_LT(r.ours.bad_rate, 0.1);
     // Identity rectification: our pipeline must not lose anything against the bare matcher.
     EXPECT_NEAR(r.ours.bad_rate, r.bare.bad_rate, 0.005);
     EXPECT_NEAR(r.ours.density, r.bare.density, 0.005);

@@ -24,6 +24,8 @@ DepthOptions test_options() {
   DepthOptions o;
   o.matcher.num_disparities = 64;
   o.matcher.block_size = 11;
+  o.matcher.texture_threshold = 10;  // stereo_image_proc's values: the small synthetic scenes need density
+  o.matcher.uniqueness_ratio = 15;
   o.output_point_cloud = true;
   o.output_preview = true;
   return o;

@@ -242,6 +242,13 @@ TEST_F(Fixture, ModesFixedAndVisualPrior) {
   run_filter_on(prior, data.imu, data.vision, Mode::kImuPrior, opt, &di);
   EXPECT_EQ(di.meas_ignored_mode, data.vision.size());
   EXPECT_GT(di.prior_applied, 30u);
+  // Full mode: prior substitutes from the vision stage are not applied on top of the filter's prior.
+  auto subst = data.vision;
+  for (auto& m : subst) { m.from_vision = false; m.T_i1_i2 = prior.T_mu; m.covariance = prior.covariance(); }
+  Diagnostics df;
+  run_filter_on(prior, data.imu, subst, Mode::kFull, opt, &df);
+  EXPECT_EQ(df.meas_ignored_mode, subst.size());
+  EXPECT_EQ(df.prior_applied, di.prior_applied);
 }
 
 TEST(RelativeEkfOptions, LoadsTheBringupDefaultsAndRejectsTypos) {

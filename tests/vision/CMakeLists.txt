@@ -18,7 +18,3 @@ if(TARGET flexstereo_sim)
     DEPS flexstereo_vision flexstereo_sim
     TIMEOUT 300 LABELS vision)
 endif()
-
-# Stand-alone `vision` subcommand (evaluation on datasets without the product CLI).
-add_executable(vision_cli_driver vision_cli_driver.cpp)
-target_link_libraries(vision_cli_driver PRIVATE flexstereo_vision)

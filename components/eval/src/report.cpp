@@ -114,7 +114,8 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
     }
   }
   s << "\nNRMSE: per estimate ‖δ ⊘ σ̃‖/√6 with σ̃ the true deviation's σ floored at (" << f(r.sigma_floor_rot_rad)
-    << " rad, " << f(r.sigma_floor_pos_m) << " m) per axis; \"unfloored\" uses σ itself (docs/evaluation.md).\n"
+    << " rad, " << f(r.sigma_floor_pos_m) << " m) per axis; \"unfloored\" uses σ itself (docs/evaluation.md). The paper does not define its "
+       "normalisation, so compare the per-axis RMSE above (Table \"est\") first.\n"
     << "\n![error over time](plots/pose_errors.png)\n\n![normalised RMSE](plots/nrmse_box.png)\n\n";
 
   s << "## Depth maps\n\nMean scene depth over the valid pixels of D(T): **" << f(r.scene_depth_mean_m, "%.1f")

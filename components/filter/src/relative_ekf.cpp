@@ -184,7 +184,14 @@ void RelativeEkf::add_measurement(const RelativePoseMeasurement& m_in) {
       emit(measurement_estimate(m));
       return;
     }
-    case Mode::kFull: break;
+    case Mode::kFull:
+      // The filter runs its own prior pseudo-measurement at prior_rate_hz; a substituted prior from
+      // the vision stage would count the prior twice.
+      if (!m.from_vision) {
+        ++diag_.meas_ignored_mode;
+        return;
+      }
+      break;
   }
   const int64_t newest_any = std::max(newest_[0], newest_[1]);
   if (newest_any != INT64_MIN && m.t_ns > newest_any + to_ns(opt_.max_time_jump_s)) {
@@ -250,7 +257,7 @@ void RelativeEkf::initialize(int64_t t_ns, const ImuSample* s1, const ImuSample*
   P_.block<3, 3>(kAcc1, kAcc1).diagonal().setConstant(sa1 * sa1);
   P_.block<3, 3>(kAcc2, kAcc2).diagonal().setConstant(sa2 * sa2);
   t_ns_ = t_ns;
-  last_prior_ns_ = last_update_ns_ = t_ns;
+  last_prior_ns_ = t_ns;
   last_sample_ns_[0] = last_sample_ns_[1] = t_ns;  // silence is judged from here on
   consecutive_nis_rejects_ = 0;
   ring_size_ = 0;
@@ -311,28 +318,18 @@ bool RelativeEkf::apply_prior(int64_t t_ns) {
 }
 
 bool RelativeEkf::apply_vision(const RelativePoseMeasurement& m) {
-  double nis;
-  if (m.from_vision) {
-    Eigen::Matrix<double, 5, 1> r;
-    Eigen::Matrix<double, 5, kErrorDim> H;
-    Eigen::Matrix<double, 5, 5> R;
-    rotation_direction_residual(x_, m.T_i1_i2, m.covariance, r, H, R);
-    nis = update_joseph<5>(x_, P_, r, H, R, opt_.vision_nis_gate);
-  } else {
-    // The vision stage substituted the prior: a 6-D pseudo-measurement with its (T_mu, Sigma_c).
-    Eigen::Matrix<double, 6, 1> r;
-    Eigen::Matrix<double, 6, kErrorDim> H;
-    Eigen::Matrix<double, 6, 6> R;
-    pose_residual(x_, m.T_i1_i2, m.covariance * opt_.prior_covariance_scale, r, H, R);
-    nis = update_joseph<6>(x_, P_, r, H, R, 0.0);
-  }
+  Eigen::Matrix<double, 5, 1> r;
+  Eigen::Matrix<double, 5, kErrorDim> H;
+  Eigen::Matrix<double, 5, 5> R;
+  rotation_direction_residual(x_, m.T_i1_i2, m.covariance, r, H, R);
+  const double nis = update_joseph<5>(x_, P_, r, H, R, opt_.vision_nis_gate);
   if (nis < 0.0) {
     if (!replaying_) { ++diag_.meas_numerical_failures; note(m.t_ns, "measurement update failed numerically"); }
     return false;
   }
-  const bool rejected = m.from_vision && nis > opt_.vision_nis_gate;
+  const bool rejected = nis > opt_.vision_nis_gate;
   if (replaying_) return !rejected;
-  if (m.from_vision) last_nis_ = nis;
+  last_nis_ = nis;
   if (rejected) {
     ++diag_.vision_rejected_nis;
     ++consecutive_nis_rejects_;
@@ -342,9 +339,8 @@ bool RelativeEkf::apply_vision(const RelativePoseMeasurement& m) {
     return false;
   }
   consecutive_nis_rejects_ = 0;
-  last_update_ns_ = std::max(last_update_ns_, m.t_ns);
-  if (m.from_vision) { ++diag_.vision_applied; last_vision_ns_ = std::max(last_vision_ns_, m.t_ns); }
-  else ++diag_.prior_applied;
+  ++diag_.vision_applied;
+  last_vision_ns_ = std::max(last_vision_ns_, m.t_ns);
   return true;
 }
 

@@ -19,7 +19,9 @@ namespace flexstereo::depth {
 
 enum class MatcherType { kBM, kSGBM };
 
-/// Block-matching parameters, named and defaulted like stereo_image_proc's disparity node.
+/// Block-matching parameters, named like stereo_image_proc's disparity node. Texture, uniqueness and
+/// speckle defaults are stricter than stereo_image_proc's (10, 15, 100/4): at 100+ m a false match costs
+/// tens of metres, so fewer but reliable matches win (measured on the default flight, docs/depth.md).
 struct MatcherOptions {
   MatcherType type = MatcherType::kBM;  // paper: StereoBM
   int prefilter_type = cv::StereoBM::PREFILTER_XSOBEL;  // BM only (0 normalized response, 1 x-Sobel)
@@ -28,10 +30,10 @@ struct MatcherOptions {
   int block_size = 15;         // correlation window, odd (BM 5..255, SGBM 1..)
   int min_disparity = 0;       // px
   int num_disparities = 128;   // px, multiple of 16 (paper overlap disparities 12..140)
-  int texture_threshold = 10;  // BM only
-  int uniqueness_ratio = 15;   // percent
-  int speckle_size = 100;      // px, 0 disables speckle filtering
-  int speckle_range = 4;       // px
+  int texture_threshold = 80;  // BM only
+  int uniqueness_ratio = 50;   // percent
+  int speckle_size = 200;      // px, 0 disables speckle filtering
+  int speckle_range = 2;       // px
   int disp12_max_diff = 1;     // px, <0 disables the left-right check
   int sgbm_p1 = 200;           // SGBM smoothness penalties (stereo_image_proc defaults)
   int sgbm_p2 = 400;

@@ -134,7 +134,7 @@ class RelativeEkf {
   EkfState x_;
   ErrMat P_ = ErrMat::Identity();
   int64_t t_ns_ = 0;                 // filter time
-  int64_t last_prior_ns_ = 0, last_update_ns_ = 0;
+  int64_t last_prior_ns_ = 0;
   int64_t last_vision_ns_ = INT64_MIN / 2, last_sample_ns_[2] = {INT64_MIN / 2, INT64_MIN / 2};
   bool silent_[2] = {false, false};
   bool reset_pending_output_ = false;
