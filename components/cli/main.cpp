@@ -1,7 +1,7 @@
 // `flexstereo`: the one command line. Subcommands run stages offline (sim, calib, eval, ...) or start
 // DDS components (launch, run). Every error ends in a message naming the input and a non-zero exit.
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <filesystem>
 #include <iostream>

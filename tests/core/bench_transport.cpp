@@ -13,7 +13,6 @@
 #include <fstream>
 #include <thread>
 
-
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/core/messages.hpp"

@@ -59,7 +59,8 @@ processes:
 }
 
 TEST(Launch, UnknownKeyIsNamed) {
-  const auto err = load_error(write_launch("typo.yaml", "procesess: []\nprocesses: [{name: p, components: [{type: dummy}]}]\n"));
+  const auto err =
+      load_error(write_launch("typo.yaml", "procesess: []\nprocesses: [{name: p, components: [{type: dummy}]}]\n"));
   EXPECT_NE(err.find("procesess"), std::string::npos) << err;
   EXPECT_NE(err.find("typo.yaml"), std::string::npos) << err;
 }

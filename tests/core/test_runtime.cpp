@@ -4,8 +4,8 @@
 #include <unistd.h>
 
 #include <condition_variable>
-#include <future>
 #include <fstream>
+#include <future>
 #include <mutex>
 
 #include "flexstereo/core/component.hpp"
@@ -96,7 +96,8 @@ TEST(Runtime, LatchedTopicReachesLateJoiner) {
   std::promise<uint32_t> got;
   core::Context b("b", "/flexstereo_test", participant, ConfigNode());
   auto sub = b.create_subscription<msg::BaselinePrior>(
-      "prior", "latched", [&](const msg::BaselinePrior& p, const core::MessageInfo&) { got.set_value(p.num_samples()); });
+      "prior", "latched",
+      [&](const msg::BaselinePrior& p, const core::MessageInfo&) { got.set_value(p.num_samples()); });
   auto f = got.get_future();
   ASSERT_EQ(f.wait_for(5s), std::future_status::ready);
   EXPECT_EQ(f.get(), 42u);

@@ -78,25 +78,29 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
   core::Context ctx("listener", "/flexstereo", participant, ConfigNode());
   std::atomic<int> depth_images{0}, summaries{0}, valid_summaries{0}, estimates{0};
   std::atomic<bool> depth_has_nan_not_zero{true};
-  auto depth_sub = ctx.create_subscription<msg::Image>("depth/image", "image", [&](const msg::Image& m, const core::MessageInfo&) {
-    const cv::Mat d = core::view_image_msg(m);
-    int zeros = 0;
-    for (int r = 0; r < d.rows; ++r)
-      for (int c = 0; c < d.cols; ++c) zeros += d.at<float>(r, c) == 0.0f;
-    if (zeros > 0 || m.encoding() != "32FC1") depth_has_nan_not_zero = false;
-    ++depth_images;
-  });
-  auto sum_sub = ctx.create_subscription<msg::DepthSummary>("depth/summary", "state", [&](const msg::DepthSummary& s, const core::MessageInfo&) {
-    ++summaries;
-    if (s.valid() && s.nearest_depth_m() > 1.0f) ++valid_summaries;
-  });
-  auto est_sub = ctx.create_subscription<msg::BaselineEstimate>("baseline", "state", [&](const msg::BaselineEstimate& e, const core::MessageInfo&) {
-    if (e.mode() == "full") ++estimates;
-  });
+  auto depth_sub =
+      ctx.create_subscription<msg::Image>("depth/image", "image", [&](const msg::Image& m, const core::MessageInfo&) {
+        const cv::Mat d = core::view_image_msg(m);
+        int zeros = 0;
+        for (int r = 0; r < d.rows; ++r)
+          for (int c = 0; c < d.cols; ++c) zeros += d.at<float>(r, c) == 0.0f;
+        if (zeros > 0 || m.encoding() != "32FC1") depth_has_nan_not_zero = false;
+        ++depth_images;
+      });
+  auto sum_sub = ctx.create_subscription<msg::DepthSummary>("depth/summary", "state",
+                                                            [&](const msg::DepthSummary& s, const core::MessageInfo&) {
+                                                              ++summaries;
+                                                              if (s.valid() && s.nearest_depth_m() > 1.0f)
+                                                                ++valid_summaries;
+                                                            });
+  auto est_sub = ctx.create_subscription<msg::BaselineEstimate>(
+      "baseline", "state", [&](const msg::BaselineEstimate& e, const core::MessageInfo&) {
+        if (e.mode() == "full") ++estimates;
+      });
 
   std::string out;
-  const int rc = run(kBin + " launch " + kSrc + "/bringup/eval_pipeline.yaml --arg dataset=" + dir_ + "/dataset --arg prior=" +
-                         dir_ + "/prior.yaml --arg out=" + dir_ + "/estimates",
+  const int rc = run(kBin + " launch " + kSrc + "/bringup/eval_pipeline.yaml --arg dataset=" + dir_ +
+                         "/dataset --arg prior=" + dir_ + "/prior.yaml --arg out=" + dir_ + "/estimates",
                      &out);
   ctx.stop();
   ASSERT_EQ(rc, 0) << out;

@@ -25,8 +25,7 @@ class PriorPublisher : public core::Component {
 }  // namespace
 
 void register_calib_components() {
-  core::ComponentRegistry::instance().add("prior_publisher", "publishes the wing prior (latched) from a calib YAML",
-                                          [](core::Context& c) { return std::make_unique<PriorPublisher>(c); });
+  core::register_component<PriorPublisher>("prior_publisher", "publishes the wing prior (latched) from a calib YAML");
 }
 
 }  // namespace flexstereo::calib

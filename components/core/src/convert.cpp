@@ -73,11 +73,20 @@ msg::Image to_image_msg(const cv::Mat& img, int64_t t_ns, const std::string& fra
   m.header().stamp(msg::to_time(t_ns));
   m.header().frame_id(frame_id);
   switch (img.type()) {
-    case CV_8UC1: m.encoding("mono8"); break;
-    case CV_8UC3: m.encoding("bgr8"); break;
-    case CV_32FC1: m.encoding("32FC1"); break;
-    case CV_16UC1: m.encoding("16UC1"); break;
-    default: throw std::invalid_argument("to_image_msg: unsupported cv::Mat type " + std::to_string(img.type()));
+    case CV_8UC1:
+      m.encoding("mono8");
+      break;
+    case CV_8UC3:
+      m.encoding("bgr8");
+      break;
+    case CV_32FC1:
+      m.encoding("32FC1");
+      break;
+    case CV_16UC1:
+      m.encoding("16UC1");
+      break;
+    default:
+      throw std::invalid_argument("to_image_msg: unsupported cv::Mat type " + std::to_string(img.type()));
   }
   m.height(static_cast<uint32_t>(img.rows));
   m.width(static_cast<uint32_t>(img.cols));
@@ -97,22 +106,33 @@ cv::Mat view_image_msg(const msg::Image& m) {
   int type = -1;
   size_t elem = 0;
   const std::string& e = m.encoding();
-  if (e == "mono8" || e == "8UC1") { type = CV_8UC1; elem = 1; }
-  else if (e == "bgr8" || e == "rgb8" || e == "8UC3") { type = CV_8UC3; elem = 3; }
-  else if (e == "32FC1") { type = CV_32FC1; elem = 4; }
-  else if (e == "16UC1" || e == "mono16") { type = CV_16UC1; elem = 2; }
-  else throw std::invalid_argument("image encoding '" + e + "' not supported (mono8, bgr8, rgb8, 16UC1, 32FC1)");
+  if (e == "mono8" || e == "8UC1") {
+    type = CV_8UC1;
+    elem = 1;
+  } else if (e == "bgr8" || e == "rgb8" || e == "8UC3") {
+    type = CV_8UC3;
+    elem = 3;
+  } else if (e == "32FC1") {
+    type = CV_32FC1;
+    elem = 4;
+  } else if (e == "16UC1" || e == "mono16") {
+    type = CV_16UC1;
+    elem = 2;
+  } else
+    throw std::invalid_argument("image encoding '" + e + "' not supported (mono8, bgr8, rgb8, 16UC1, 32FC1)");
   if (m.width() == 0 || m.height() == 0 || m.width() > 16384 || m.height() > 16384) {
-    throw std::invalid_argument("image size " + std::to_string(m.width()) + "x" + std::to_string(m.height()) + " is not sane");
+    throw std::invalid_argument("image size " + std::to_string(m.width()) + "x" + std::to_string(m.height()) +
+                                " is not sane");
   }
-  if (m.step() < m.width() * elem) throw std::invalid_argument("image step " + std::to_string(m.step()) + " shorter than a row");
+  if (m.step() < m.width() * elem)
+    throw std::invalid_argument("image step " + std::to_string(m.step()) + " shorter than a row");
   if (m.data().size() < size_t(m.step()) * m.height()) {
     throw std::invalid_argument("image data truncated: " + std::to_string(m.data().size()) + " bytes < step*height " +
                                 std::to_string(size_t(m.step()) * m.height()));
   }
   if (m.is_bigendian() && elem > 1 && type != CV_8UC3) throw std::invalid_argument("big-endian images not supported");
-  return cv::Mat(static_cast<int>(m.height()), static_cast<int>(m.width()), type,
-                 const_cast<uint8_t*>(m.data().data()), m.step());
+  return cv::Mat(static_cast<int>(m.height()), static_cast<int>(m.width()), type, const_cast<uint8_t*>(m.data().data()),
+                 m.step());
 }
 
 msg::CameraInfo to_camera_info_msg(const PinholeCamera& cam, int64_t t_ns, const std::string& frame_id) {

@@ -8,10 +8,10 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <cstring>
 #include <thread>
 
 #include "flexstereo/core/component.hpp"
@@ -23,7 +23,8 @@ namespace flexstereo::core {
 namespace {
 
 // ${name} -> args[name], else the environment; anything else is an error naming the line.
-std::string substitute(const std::string& path, const std::string& text, const std::map<std::string, std::string>& args) {
+std::string substitute(const std::string& path, const std::string& text,
+                       const std::map<std::string, std::string>& args) {
   std::string out;
   size_t line = 1;
   for (size_t i = 0; i < text.size(); ++i) {
@@ -34,9 +35,13 @@ std::string substitute(const std::string& path, const std::string& text, const s
       const std::string name = text.substr(i + 2, end - i - 2);
       const auto it = args.find(name);
       const char* env = std::getenv(name.c_str());
-      if (it != args.end()) out += it->second;
-      else if (env) out += env;
-      else throw ConfigError(path + ":" + std::to_string(line) + ": ${" + name + "} is not set (give --arg " + name + "=...)");
+      if (it != args.end())
+        out += it->second;
+      else if (env)
+        out += env;
+      else
+        throw ConfigError(path + ":" + std::to_string(line) + ": ${" + name + "} is not set (give --arg " + name +
+                          "=...)");
       i = end;
       continue;
     }
@@ -196,9 +201,8 @@ int launch(const LaunchSpec& spec, bool single_process, const std::string& self_
       running.erase(pid);
       const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      spdlog::log(clean ? spdlog::level::info : spdlog::level::warn, "launch: process '{}' ended ({}{})",
-                  p->name, WIFEXITED(status) ? "exit " : "signal ",
-                  WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
+      spdlog::log(clean ? spdlog::level::info : spdlog::level::warn, "launch: process '{}' ended ({}{})", p->name,
+                  WIFEXITED(status) ? "exit " : "signal ", WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
       if (!stopping && p->respawn && !clean) {
         std::this_thread::sleep_for(std::chrono::duration<double>(p->respawn_delay_s));
         running[spawn_process(self_exe, spec, *p)] = p;

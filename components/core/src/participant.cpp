@@ -26,7 +26,8 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
     : options_(options), qos_(std::move(qos)) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos pqos;
-  const std::string profile = options_.participant_profile.empty() ? qos_->participant_profile() : options_.participant_profile;
+  const std::string profile =
+      options_.participant_profile.empty() ? qos_->participant_profile() : options_.participant_profile;
   if (!profile.empty() && !options_.fastdds_defaults) {
     if (!qos_->has_participant_profile(profile)) {
       throw QosError(qos_->file() + ": no <participant profile_name=\"" + profile + "\">");

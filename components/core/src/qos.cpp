@@ -1,7 +1,7 @@
 #include "flexstereo/core/qos.hpp"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <tinyxml2.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <filesystem>
 
@@ -13,8 +13,7 @@ void QosLibrary::load(const std::string& xml_path) {
   if (!std::filesystem::exists(xml_path)) throw QosError(xml_path + ": QoS profile file not found");
   tinyxml2::XMLDocument doc;
   if (doc.LoadFile(xml_path.c_str()) != tinyxml2::XML_SUCCESS) {
-    throw QosError(xml_path + ": malformed XML at line " + std::to_string(doc.ErrorLineNum()) + ": " +
-                   doc.ErrorStr());
+    throw QosError(xml_path + ": malformed XML at line " + std::to_string(doc.ErrorLineNum()) + ": " + doc.ErrorStr());
   }
   const tinyxml2::XMLElement* root = doc.RootElement();
   const tinyxml2::XMLElement* profiles = root ? root->FirstChildElement("profiles") : nullptr;
@@ -25,7 +24,8 @@ void QosLibrary::load(const std::string& xml_path) {
     const std::string tag = e->Name();
     const char* name = e->Attribute("profile_name");
     if (tag == "transport_descriptors" || tag == "topic" || tag == "types") continue;
-    if (!name) throw QosError(xml_path + ":" + std::to_string(e->GetLineNum()) + ": <" + tag + "> without profile_name");
+    if (!name)
+      throw QosError(xml_path + ":" + std::to_string(e->GetLineNum()) + ": <" + tag + "> without profile_name");
     if (tag == "data_writer") writer_profiles_.insert(name);
     if (tag == "data_reader") reader_profiles_.insert(name);
     if (tag == "participant") {
@@ -35,8 +35,9 @@ void QosLibrary::load(const std::string& xml_path) {
   }
   if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(xml_path) !=
       eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-    throw QosError(xml_path + ": Fast DDS rejected the profiles (an element or value it does not know; "
-                              "its log above names it)");
+    throw QosError(xml_path +
+                   ": Fast DDS rejected the profiles (an element or value it does not know; "
+                   "its log above names it)");
   }
   file_ = xml_path;
 }

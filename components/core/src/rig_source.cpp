@@ -4,8 +4,7 @@
 
 namespace flexstereo::core {
 
-RigSource::RigSource(Context& ctx, ReadyFn on_ready, bool needs_cameras)
-    : ctx_(ctx), on_ready_(std::move(on_ready)) {
+RigSource::RigSource(Context& ctx, ReadyFn on_ready, bool needs_cameras) : ctx_(ctx), on_ready_(std::move(on_ready)) {
   needs_cameras_ = needs_cameras;
   const ConfigNode& p = ctx.params();
   if (p.has("sensor")) {

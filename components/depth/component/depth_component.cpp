@@ -49,7 +49,8 @@ class DepthComponent : public core::Component {
     depth_pub_ = ctx.create_publisher<msg::Image>("depth/image", "image");
     disp_pub_ = ctx.create_publisher<msg::DisparityImage>("depth/disparity", "image");
     if (options_.output_point_cloud) cloud_pub_ = ctx.create_publisher<msg::PointCloud2>("depth/points", "image");
-    if (options_.output_preview) preview_pub_ = ctx.create_publisher<msg::CompressedImage>("depth/preview/compressed", "image");
+    if (options_.output_preview)
+      preview_pub_ = ctx.create_publisher<msg::CompressedImage>("depth/preview/compressed", "image");
     summary_pub_ = ctx.create_publisher<msg::DepthSummary>("depth/summary", "state");
     est_sub_ = ctx.create_subscription<msg::BaselineEstimate>(
         "baseline", "state", [this](const msg::BaselineEstimate& m, const core::MessageInfo&) { on_estimate(m); });
@@ -232,7 +233,8 @@ class DepthComponent : public core::Component {
     c.row_step(12 * xyz.cols);
     c.is_dense(false);  // NaN where invalid
     c.data().resize(size_t(12) * xyz.cols * xyz.rows);
-    for (int r = 0; r < xyz.rows; ++r) std::memcpy(c.data().data() + size_t(r) * 12 * xyz.cols, xyz.ptr(r), 12 * xyz.cols);
+    for (int r = 0; r < xyz.rows; ++r)
+      std::memcpy(c.data().data() + size_t(r) * 12 * xyz.cols, xyz.ptr(r), 12 * xyz.cols);
     return c;
   }
 
@@ -260,9 +262,8 @@ class DepthComponent : public core::Component {
 }  // namespace
 
 void register_depth_components() {
-  core::ComponentRegistry::instance().add(
-      "stereo_depth", "depth maps from stereo pairs rectified with the baseline estimate at their stamp",
-      [](core::Context& c) { return std::make_unique<DepthComponent>(c); });
+  core::register_component<DepthComponent>(
+      "stereo_depth", "depth maps from stereo pairs rectified with the baseline estimate at their stamp");
 }
 
 }  // namespace flexstereo::depth

@@ -56,8 +56,7 @@ class EstimateRecorder : public core::Component {
 }  // namespace
 
 void register_eval_components() {
-  core::ComponentRegistry::instance().add("estimate_recorder", "records baseline estimates to pose CSVs for eval",
-                                          [](core::Context& c) { return std::make_unique<EstimateRecorder>(c); });
+  core::register_component<EstimateRecorder>("estimate_recorder", "records baseline estimates to pose CSVs for eval");
 }
 
 }  // namespace flexstereo::eval

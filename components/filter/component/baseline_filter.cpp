@@ -13,8 +13,9 @@ namespace flexstereo::filter {
 namespace {
 
 RelativeEkfOptions load_options(const ConfigNode& p) {
-  RelativeEkfOptions o = p.has("ekf_file") ? RelativeEkfOptions::load(p.resolve_path(p.require<std::string>("ekf_file")))
-                                           : RelativeEkfOptions::from_config(p.child("ekf"));
+  RelativeEkfOptions o = p.has("ekf_file")
+                             ? RelativeEkfOptions::load(p.resolve_path(p.require<std::string>("ekf_file")))
+                             : RelativeEkfOptions::from_config(p.child("ekf"));
   if (p.has("mode")) o.mode = mode_from_string(p.require<std::string>("mode"));
   return o;
 }
@@ -22,17 +23,22 @@ RelativeEkfOptions load_options(const ConfigNode& p) {
 uint8_t health_code(HealthStatus s) {
   // flexstereo_msgs/BaselineEstimate: UNINITIALIZED=0, OK=1, DEGRADED=2, RESET=3.
   switch (s) {
-    case HealthStatus::kOk: return 1;
-    case HealthStatus::kDegraded: return 2;
-    case HealthStatus::kReset: return 3;
-    case HealthStatus::kUninitialized: return 0;
+    case HealthStatus::kOk:
+      return 1;
+    case HealthStatus::kDegraded:
+      return 2;
+    case HealthStatus::kReset:
+      return 3;
+    case HealthStatus::kUninitialized:
+      return 0;
   }
   return 0;
 }
 
 class BaselineFilterComponent : public core::Component {
  public:
-  explicit BaselineFilterComponent(core::Context& ctx) : Component(ctx), options_(load_options(ctx.params())), diag_(ctx) {
+  explicit BaselineFilterComponent(core::Context& ctx)
+      : Component(ctx), options_(load_options(ctx.params())), diag_(ctx) {
     const ConfigNode& p = ctx.params();
     publish_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("publish_rate_hz", 1000.0, 0.1, 10000.0));
     tf_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("tf_rate_hz", 50.0, 0.0, 10000.0));
@@ -41,14 +47,13 @@ class BaselineFilterComponent : public core::Component {
     rig_source_ = std::make_unique<core::RigSource>(
         ctx, [this](const BaselinePrior& pr, const StereoRig& r) { init(pr, r); }, false);
     if (rig_source_->ready()) init(rig_source_->prior(), rig_source_->rig());
-    imu1_ = ctx.create_subscription<msg::Imu>("imu1", "sensor", [this](const msg::Imu& m, const core::MessageInfo& i) {
-      on_imu(m, RigId::kRig1, i);
-    });
-    imu2_ = ctx.create_subscription<msg::Imu>("imu2", "sensor", [this](const msg::Imu& m, const core::MessageInfo& i) {
-      on_imu(m, RigId::kRig2, i);
-    });
+    imu1_ = ctx.create_subscription<msg::Imu>(
+        "imu1", "sensor", [this](const msg::Imu& m, const core::MessageInfo& i) { on_imu(m, RigId::kRig1, i); });
+    imu2_ = ctx.create_subscription<msg::Imu>(
+        "imu2", "sensor", [this](const msg::Imu& m, const core::MessageInfo& i) { on_imu(m, RigId::kRig2, i); });
     vision_ = ctx.create_subscription<msg::VisualRelativePose>(
-        "vision/relative_pose", "state", [this](const msg::VisualRelativePose& m, const core::MessageInfo&) { on_vision(m); });
+        "vision/relative_pose", "state",
+        [this](const msg::VisualRelativePose& m, const core::MessageInfo&) { on_vision(m); });
     ctx.log().info("mode {}", to_string(options_.mode));
   }
 
@@ -182,9 +187,8 @@ class BaselineFilterComponent : public core::Component {
 }  // namespace
 
 void register_filter_components() {
-  core::ComponentRegistry::instance().add(
-      "baseline_filter", "relative EKF of the two rigs (modes fixed, visual_prior, imu_prior, full)",
-      [](core::Context& c) { return std::make_unique<BaselineFilterComponent>(c); });
+  core::register_component<BaselineFilterComponent>(
+      "baseline_filter", "relative EKF of the two rigs (modes fixed, visual_prior, imu_prior, full)");
 }
 
 }  // namespace flexstereo::filter

@@ -15,10 +15,10 @@ namespace {
 
 struct PlayerOptions {
   std::string dataset;
-  double rate = 1.0;               // playback speed factor; 0 = as fast as the pair readers acknowledge
-  int min_subscribers = 0;         // wait for this many stereo-pair readers before playing
-  double wait_timeout_s = 20.0;    // ... for at most this long (then play anyway, with a warning)
-  double start_delay_s = 0.5;      // after matching: lets the remaining endpoints of the graph match
+  double rate = 1.0;             // playback speed factor; 0 = as fast as the pair readers acknowledge
+  int min_subscribers = 0;       // wait for this many stereo-pair readers before playing
+  double wait_timeout_s = 20.0;  // ... for at most this long (then play anyway, with a warning)
+  double start_delay_s = 0.5;    // after matching: lets the remaining endpoints of the graph match
   double ground_truth_rate_hz = 50.0;
   bool ground_truth = true;
   bool shutdown_when_done = true;  // request process shutdown once everything was published
@@ -109,9 +109,15 @@ class DatasetPlayer : public core::Component {
           return;
         }
         switch (e.kind) {
-          case kImu1: pubs_->imu(data_->imu1()[e.index]); break;
-          case kImu2: pubs_->imu(data_->imu2()[e.index]); break;
-          case kTruth: pubs_->ground_truth(e.t_ns, data_->gt_T_i1_i2()[e.index].T); break;
+          case kImu1:
+            pubs_->imu(data_->imu1()[e.index]);
+            break;
+          case kImu2:
+            pubs_->imu(data_->imu2()[e.index]);
+            break;
+          case kTruth:
+            pubs_->ground_truth(e.t_ns, data_->gt_T_i1_i2()[e.index].T);
+            break;
           case kFrame:
             pubs_->pair(e.t_ns, left, right);
             if (o_.rate == 0.0) pubs_->wait_pair_acknowledged(std::chrono::seconds(5));
@@ -120,8 +126,8 @@ class DatasetPlayer : public core::Component {
         }
       }
       ctx_.log().info("done: {} frames played", frames);
-      sleep_until(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                                          std::chrono::duration<double>(o_.drain_s)));
+      sleep_until(std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o_.drain_s)));
       if (o_.shutdown_when_done) core::request_shutdown(0);
     } catch (const std::exception& e) {
       ctx_.log().error("playback failed: {}", e.what());
@@ -140,8 +146,8 @@ class DatasetPlayer : public core::Component {
       }
       if (!sleep_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(50))) return;
     }
-    sleep_until(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                                       std::chrono::duration<double>(o_.start_delay_s)));
+    sleep_until(std::chrono::steady_clock::now() +
+                std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o_.start_delay_s)));
   }
 
   bool stopped() {
@@ -161,9 +167,8 @@ class DatasetPlayer : public core::Component {
 }  // namespace
 
 void register_player_component() {
-  core::ComponentRegistry::instance().add(
-      "dataset_player", "replays a dataset (flexstereo or EuRoC) as IMU, stereo-pair and ground-truth topics",
-      [](core::Context& c) { return std::make_unique<DatasetPlayer>(c); });
+  core::register_component<DatasetPlayer>(
+      "dataset_player", "replays a dataset (flexstereo or EuRoC) as IMU, stereo-pair and ground-truth topics");
 }
 
 }  // namespace flexstereo::sim

@@ -43,7 +43,8 @@ class LiveSim : public core::Component {
   void run() {
     try {
       const auto wait_end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-      while (static_cast<int>(pubs_->pair_subscribers()) < min_subscribers_ && std::chrono::steady_clock::now() < wait_end) {
+      while (static_cast<int>(pubs_->pair_subscribers()) < min_subscribers_ &&
+             std::chrono::steady_clock::now() < wait_end) {
         if (!sleep_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(50))) return;
       }
       SimEvent ev;
@@ -85,8 +86,7 @@ class LiveSim : public core::Component {
 }  // namespace
 
 void register_live_sim_component() {
-  core::ComponentRegistry::instance().add("live_sim", "runs the flight simulator live (same topics as dataset_player)",
-                                          [](core::Context& c) { return std::make_unique<LiveSim>(c); });
+  core::register_component<LiveSim>("live_sim", "runs the flight simulator live (same topics as dataset_player)");
 }
 
 }  // namespace flexstereo::sim

@@ -20,10 +20,10 @@ VisionOptions load_options(const ConfigNode& p) {
 
 class VisionPoseComponent : public core::Component {
  public:
-  explicit VisionPoseComponent(core::Context& ctx)
-      : Component(ctx), options_(load_options(ctx.params())), diag_(ctx) {
+  explicit VisionPoseComponent(core::Context& ctx) : Component(ctx), options_(load_options(ctx.params())), diag_(ctx) {
     max_stamp_skew_s_ = ctx.params().get_in_range("max_stamp_skew_s", max_stamp_skew_s_, 0.0, 1.0);
-    rig_source_ = std::make_unique<core::RigSource>(ctx, [this](const BaselinePrior& p, const StereoRig& r) { init(p, r); });
+    rig_source_ =
+        std::make_unique<core::RigSource>(ctx, [this](const BaselinePrior& p, const StereoRig& r) { init(p, r); });
     if (rig_source_->ready()) init(rig_source_->prior(), rig_source_->rig());
     pub_ = ctx.create_publisher<msg::VisualRelativePose>("vision/relative_pose", "state");
     sub_ = ctx.create_subscription<msg::StereoImagePair>(
@@ -138,9 +138,8 @@ class VisionPoseComponent : public core::Component {
 }  // namespace
 
 void register_vision_components() {
-  core::ComponentRegistry::instance().add(
-      "vision_pose", "vision relative pose per stereo pair, fused with and gated by the wing prior",
-      [](core::Context& c) { return std::make_unique<VisionPoseComponent>(c); });
+  core::register_component<VisionPoseComponent>(
+      "vision_pose", "vision relative pose per stereo pair, fused with and gated by the wing prior");
 }
 
 }  // namespace flexstereo::vision

@@ -101,4 +101,10 @@ class ComponentRegistry {
   std::map<std::string, Entry> factories_;
 };
 
+/// Registers component class T (constructible from a Context&) under `type`.
+template <class T>
+void register_component(const std::string& type, const std::string& description) {
+  ComponentRegistry::instance().add(type, description, [](Context& c) { return std::make_unique<T>(c); });
+}
+
 }  // namespace flexstereo::core

@@ -18,7 +18,7 @@ struct ComponentSpec {
 
 struct ProcessSpec {
   std::string name;
-  bool respawn = false;        // restart the process when it dies (not when it exits cleanly)
+  bool respawn = false;  // restart the process when it dies (not when it exits cleanly)
   double respawn_delay_s = 0.5;
   std::vector<ComponentSpec> components;
 };

@@ -22,10 +22,10 @@
 #include "stereo_msgs/msg/dds_/DisparityImage_PubSubTypes.h"
 #include "tf2_msgs/msg/dds_/TFMessage_PubSubTypes.h"
 
-#define FLEXSTEREO_TYPE_SUPPORT(NS, NAME)                  \
-  template <>                                              \
-  struct flexstereo::core::TypeSupportOf<NS::NAME> {       \
-    using type = NS::NAME##PubSubType;                     \
+#define FLEXSTEREO_TYPE_SUPPORT(NS, NAME)            \
+  template <>                                        \
+  struct flexstereo::core::TypeSupportOf<NS::NAME> { \
+    using type = NS::NAME##PubSubType;               \
   };
 
 FLEXSTEREO_TYPE_SUPPORT(builtin_interfaces::msg::dds_, Time_)

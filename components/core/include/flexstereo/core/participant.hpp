@@ -22,10 +22,10 @@ template <class MsgT>
 struct TypeSupportOf;
 
 struct ParticipantOptions {
-  int domain_id = 0;               // ROS_DOMAIN_ID when set
-  std::string name = "flexstereo"; // participant name (the process name in a launch)
-  std::string participant_profile; // empty: the QoS file's default participant profile
-  bool fastdds_defaults = false;   // ignore the profiles: Fast DDS's built-in participant QoS (benchmarks)
+  int domain_id = 0;                // ROS_DOMAIN_ID when set
+  std::string name = "flexstereo";  // participant name (the process name in a launch)
+  std::string participant_profile;  // empty: the QoS file's default participant profile
+  bool fastdds_defaults = false;    // ignore the profiles: Fast DDS's built-in participant QoS (benchmarks)
 };
 
 class Participant {

@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <string>
 
-
 namespace flexstereo::core {
 
 class QosError : public std::runtime_error {
