@@ -32,7 +32,7 @@ fastdds shm clean >/dev/null 2>&1 || true
   --arg out="$OUT/estimates"
 
 step "4/5 evaluating the recorded estimates"
-"$FS" eval --dataset "$OUT/dataset" --estimates "$OUT/estimates" --prior "$OUT/prior.yaml" --out "$OUT/eval"
+"$FS" eval --dataset "$OUT/dataset" --estimates "$OUT/estimates" --out "$OUT/eval"
 
 step "5/5 done"
 echo "report:  $OUT/eval/report.md"

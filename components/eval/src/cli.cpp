@@ -2,6 +2,7 @@
 #include "flexstereo/eval/cli.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -15,7 +16,7 @@ namespace {
 struct EvalArgs {
   RunnerOptions runner;
   bool simulate = false;
-  std::string eval_params, configs;
+  std::string eval_params, configs, estimates_dir;
   int frames_step = 0, max_depth_frames = -1;
   bool no_plots = false;
 };
@@ -27,6 +28,24 @@ std::vector<std::string> split_list(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+/// Estimates recorded from the live components (estimate_recorder): DIR/<config>_T_i1_i2.csv.
+EvalResult evaluate_recorded(const EvalArgs& a, const EvalOptions& eo) {
+  if (a.runner.dataset_dir.empty()) throw std::runtime_error("eval: --estimates needs --dataset (the replayed flight)");
+  const dataset::Dataset ds = dataset::Dataset::open(a.runner.dataset_dir);
+  std::map<std::string, std::vector<StampedPose>> estimates;
+  for (const std::string& c : a.runner.configs) {
+    const std::string path = a.estimates_dir + "/" + c + "_T_i1_i2.csv";
+    if (!std::filesystem::exists(path)) throw std::runtime_error("eval: no estimates for '" + c + "': " + path + " missing");
+    estimates[c] = dataset::read_pose_csv(path);
+    std::fprintf(stderr, "eval: %zu recorded estimates for %s\n", estimates[c].size(), c.c_str());
+  }
+  EvalOptions o = eo;
+  o.depth_configs.erase(std::remove_if(o.depth_configs.begin(), o.depth_configs.end(),
+                                       [&](const std::string& c) { return !estimates.count(c); }),
+                        o.depth_configs.end());
+  return evaluate_estimates(ds, estimates, o, a.runner.out_dir);
 }
 
 void run(EvalArgs a) {
@@ -42,7 +61,7 @@ void run(EvalArgs a) {
   if (a.max_depth_frames >= 0) eo.max_depth_frames = a.max_depth_frames;
   if (a.no_plots) eo.make_plots = false;
   std::fprintf(stderr, "%s\n", eo.summary().c_str());
-  const EvalResult r = run_offline_evaluation(a.runner, eo);
+  const EvalResult r = a.estimates_dir.empty() ? run_offline_evaluation(a.runner, eo) : evaluate_recorded(a, eo);
   std::printf("scene depth mean %.1f m\n", r.scene_depth_mean_m);
   for (const auto& [c, m] : r.configs) {
     std::printf("%-12s nrmse median %.3f  rmse roll %.3f deg  z %.1f mm", c.c_str(), m.nrmse_median, m.rmse_rot_deg.x(),
@@ -63,6 +82,8 @@ void add_eval_command(CLI::App& app) {
       "eval", "The paper's evaluation: fixed / visual_prior / imu_prior / full on a dataset (default: a freshly "
               "simulated flight); writes metrics.json, report.md, plots, estimates and depth maps");
   cmd->add_option("--dataset", a->runner.dataset_dir, "evaluate this dataset instead of simulating one");
+  cmd->add_option("--estimates", a->estimates_dir,
+                  "evaluate estimates recorded from the DDS components (DIR/<config>_T_i1_i2.csv) on --dataset");
   cmd->add_flag("--simulate", a->simulate, "simulate a fresh flight into OUT/dataset (the default)");
   cmd->add_option("--out", a->runner.out_dir, "output folder")->required();
   cmd->add_option("--frames-step", a->frames_step, "depth maps on every Nth frame (default from eval.yaml: 10)");
