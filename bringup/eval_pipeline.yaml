@@ -12,7 +12,7 @@ processes:
         name: player
         parameters:
           dataset: "${dataset}"
-          rate: 1.0              # real time
+          rate: ${rate:-1.0}     # 1 = real time; slower gives a loaded machine headroom
           min_subscribers: 2     # vision and depth read the pairs
           start_delay_s: 3.0     # lets the filters and the recorder match as well
       - type: prior_publisher

@@ -28,6 +28,8 @@ timing:
   max_pending_measurements: 32
 health:
   vision_nis_gate: 20.5       # chi^2(5) 99.9 %
+  vision_rotation_nis_gate: 16.3  # chi^2(3) 99.9 %, rotation-only vision updates
+  vision_use_direction: false # full mode: vision's 5-pt direction is biased beyond its covariance (docs/filter.md)
   max_consecutive_nis_rejects: 20
   divergence_prior_nis: 200.0
   max_sigma_rot_rad: 0.2      # covariance bounds: beyond = diverged, reset to the prior

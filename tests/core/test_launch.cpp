@@ -88,3 +88,19 @@ TEST(Launch, MalformedYamlNamesLine) {
   EXPECT_NE(err.find("syntax.yaml"), std::string::npos) << err;
   EXPECT_NE(err.find("line"), std::string::npos) << err;
 }
+
+TEST(Launch, SubstitutesArgsDefaultsAndFailsOnUnset) {
+  const auto path = write_launch("args.yaml", "processes: [{name: p, components: [{type: dummy, name: '${who}', "
+                                              "parameters: {rate_hz: '${rate:-2.5}'}}]}]\n");
+  const auto spec = core::LaunchSpec::load(path, {{"who", "alice"}});
+  EXPECT_EQ(spec.processes[0].components[0].name, "alice");
+  EXPECT_EQ(spec.processes[0].components[0].params.get<double>("rate_hz", 0), 2.5);
+  const auto spec2 = core::LaunchSpec::load(path, {{"who", "bob"}, {"rate", "7"}});
+  EXPECT_EQ(spec2.processes[0].components[0].params.get<double>("rate_hz", 0), 7.0);
+  try {
+    core::LaunchSpec::load(path);
+    FAIL() << "expected an error for the unset ${who}";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("${who}"), std::string::npos) << e.what();
+  }
+}

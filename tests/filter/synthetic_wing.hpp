@@ -133,8 +133,9 @@ inline SyntheticData make_data(const WingFlight& f, const SynthConfig& c) {
     for (int i = 0; i < 6; ++i) delta(i) = sig(i) * n01(rng);
     Pose T = pose_perturb(f.T_i1_i2(meas.t_ns * 1e-9), delta);
     T.p *= c.prior_scale / T.p.norm();
-    meas.T_i1_i2 = T;
-    meas.covariance = sig.cwiseAbs2().asDiagonal();
+    // A raw (unfused) vision solution; the same in both fields (the fused one is what visual_prior shows).
+    meas.T_i1_i2 = meas.T_i1_i2_vision = T;
+    meas.covariance = meas.covariance_vision = sig.cwiseAbs2().asDiagonal();
     meas.from_vision = true;
     meas.status = VisionStatus::kAccepted;
     d.vision.push_back(meas);

@@ -87,11 +87,14 @@ TEST_F(Fixture, FullFilterIsConsistent) {
   }
 }
 
-TEST_F(Fixture, ConvergesFromPerturbedPrior) {
+TEST_F(Fixture, ConvergesFromPerturbedPriorWithVisionDirection) {
   BaselinePrior bad = prior;
   bad.T_mu = pose_perturb(prior.T_mu, (Vec6() << 2.0 * prior.sigma(0), 0, 0, 0, 0, 2.0 * prior.sigma(5)).finished());
   const auto data = testing::make_data(flight, cfg);
-  const auto est = run_filter_on(bad, data.imu, data.vision, Mode::kFull, opt);
+  // z is corrected by vision's translation direction here (unbiased synthetic vision), so use it.
+  RelativeEkfOptions with_direction = opt;
+  with_direction.vision_use_direction = true;
+  const auto est = run_filter_on(bad, data.imu, data.vision, Mode::kFull, with_direction);
   const Errors late = evaluate(flight, est, 5.0);
   std::printf("perturbed prior: roll RMSE after 5 s %.4f deg, z RMSE %.2f mm\n", late.roll_rmse * kDeg, late.z_rmse * 1e3);
   EXPECT_LT(late.roll_rmse * kDeg, 0.1);
@@ -182,7 +185,7 @@ TEST_F(Fixture, GatesOutlierVisionMeasurements) {
   int outliers = 0;
   for (size_t k = 10; k < data.vision.size(); k += 7) {
     auto& m = data.vision[k];
-    m.T_i1_i2 = pose_perturb(m.T_i1_i2, (Vec6() << 0.15, 0, 0.05, 0, 0, 0.3).finished());
+    m.T_i1_i2 = m.T_i1_i2_vision = pose_perturb(m.T_i1_i2, (Vec6() << 0.15, 0, 0.05, 0, 0, 0.3).finished());
     ++outliers;
   }
   RelativePoseMeasurement broken = data.vision[3];
@@ -200,7 +203,10 @@ TEST_F(Fixture, GatesOutlierVisionMeasurements) {
 TEST_F(Fixture, PersistentOutliersResetToThePrior) {
   cfg.duration_s = 4.0;
   auto data = testing::make_data(flight, cfg);
-  for (size_t k = 20; k < 30; ++k) data.vision[k].T_i1_i2 = pose_perturb(data.vision[k].T_i1_i2, Vec6::Constant(0.2));
+  for (size_t k = 20; k < 30; ++k) {
+    auto& m = data.vision[k];
+    m.T_i1_i2 = m.T_i1_i2_vision = pose_perturb(m.T_i1_i2, Vec6::Constant(0.2));
+  }
   opt.max_consecutive_nis_rejects = 5;
   Diagnostics d;
   const auto est = run_filter_on(prior, data.imu, data.vision, Mode::kFull, opt, &d);

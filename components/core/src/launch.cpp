@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -22,7 +23,8 @@ namespace flexstereo::core {
 
 namespace {
 
-// ${name} -> args[name], else the environment; anything else is an error naming the line.
+// ${name} -> args[name], else the environment, else the default of ${name:-default}; anything else is an
+// error naming the line.
 std::string substitute(const std::string& path, const std::string& text,
                        const std::map<std::string, std::string>& args) {
   std::string out;
@@ -32,16 +34,25 @@ std::string substitute(const std::string& path, const std::string& text,
     if (text[i] == '$' && i + 1 < text.size() && text[i + 1] == '{') {
       const size_t end = text.find('}', i);
       if (end == std::string::npos) throw ConfigError(path + ":" + std::to_string(line) + ": unterminated ${");
-      const std::string name = text.substr(i + 2, end - i - 2);
+      // ${name:-default} as in the shell.
+      std::string name = text.substr(i + 2, end - i - 2);
+      std::optional<std::string> fallback;
+      if (const auto dash = name.find(":-"); dash != std::string::npos) {
+        fallback = name.substr(dash + 2);
+        name = name.substr(0, dash);
+      }
       const auto it = args.find(name);
       const char* env = std::getenv(name.c_str());
-      if (it != args.end())
+      if (it != args.end()) {
         out += it->second;
-      else if (env)
+      } else if (env) {
         out += env;
-      else
+      } else if (fallback) {
+        out += *fallback;
+      } else {
         throw ConfigError(path + ":" + std::to_string(line) + ": ${" + name + "} is not set (give --arg " + name +
                           "=...)");
+      }
       i = end;
       continue;
     }

@@ -81,6 +81,10 @@ class BaselineFilterComponent : public core::Component {
       meas.t_ns = msg::to_ns(m.stamp_pair());
       meas.T_i1_i2 = core::from_pose_msg(m.pose_i1_i2());
       meas.covariance = core::from_ros_covariance(m.pose_i1_i2_covariance());
+      if (m.status() == static_cast<uint8_t>(VisionStatus::kAccepted)) {
+        meas.T_i1_i2_vision = core::from_pose_msg(m.pose_i1_i2_vision());
+        meas.covariance_vision = core::from_ros_covariance(m.pose_i1_i2_vision_covariance());
+      }
     } catch (const std::exception& e) {
       diag_.set(core::DiagLevel::kError, std::string("bad vision message: ") + e.what());
       ++bad_vision_;

@@ -214,6 +214,9 @@ double innovation_nis(const ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
 template double innovation_nis<6>(const ErrMat&, const Eigen::Matrix<double, 6, 1>&,
                                   const Eigen::Matrix<double, 6, kErrorDim>&, const Eigen::Matrix<double, 6, 6>&);
 
+template double update_joseph<3>(EkfState&, ErrMat&, const Eigen::Matrix<double, 3, 1>&,
+                                 const Eigen::Matrix<double, 3, kErrorDim>&, const Eigen::Matrix<double, 3, 3>&,
+                                 double);
 template double update_joseph<5>(EkfState&, ErrMat&, const Eigen::Matrix<double, 5, 1>&,
                                  const Eigen::Matrix<double, 5, kErrorDim>&, const Eigen::Matrix<double, 5, 5>&,
                                  double);

@@ -59,6 +59,8 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   o.max_pending_measurements = tm.get_int_in_range("max_pending_measurements", o.max_pending_measurements, 1, 100000);
   const ConfigNode h = c.child("health");
   o.vision_nis_gate = h.get_in_range("vision_nis_gate", o.vision_nis_gate, 0.0, 1e9);
+  o.vision_rotation_nis_gate = h.get_in_range("vision_rotation_nis_gate", o.vision_rotation_nis_gate, 0.0, 1e9);
+  o.vision_use_direction = h.get<bool>("vision_use_direction", o.vision_use_direction);
   o.max_consecutive_nis_rejects = h.get_int_in_range("max_consecutive_nis_rejects", o.max_consecutive_nis_rejects, 0, 1000000);
   o.divergence_prior_nis = h.get_in_range("divergence_prior_nis", o.divergence_prior_nis, 1.0, 1e12);
   o.max_sigma_rot_rad = h.get_in_range("max_sigma_rot_rad", o.max_sigma_rot_rad, 1e-9, 10.0);
@@ -106,7 +108,8 @@ std::string RelativeEkfOptions::to_string() const {
      << " max_time_jump_s=" << max_time_jump_s << " resync_samples=" << resync_samples
      << " max_imu_gap_s=" << max_imu_gap_s << " max_propagation_step_s=" << max_propagation_step_s
      << " history_s=" << history_s << " max_pending_measurements=" << max_pending_measurements
-     << "} health{vision_nis_gate=" << vision_nis_gate << " max_consecutive_nis_rejects="
+     << "} health{vision_nis_gate=" << vision_nis_gate << " vision_rotation_nis_gate=" << vision_rotation_nis_gate
+     << " vision_use_direction=" << vision_use_direction << " max_consecutive_nis_rejects="
      << max_consecutive_nis_rejects << " divergence_prior_nis=" << divergence_prior_nis
      << " max_sigma_rot_rad=" << max_sigma_rot_rad << " max_sigma_pos_m=" << max_sigma_pos_m
      << " degraded_sigma_rot_rad=" << degraded_sigma_rot_rad << " degraded_sigma_pos_m=" << degraded_sigma_pos_m

@@ -126,15 +126,27 @@ bool RelativeEkf::check_imu(const ImuSample& s) {
   return true;
 }
 
-bool RelativeEkf::validate_measurement(const RelativePoseMeasurement& m, std::string& why) const {
-  if (!m.T_i1_i2.p.allFinite() || !m.T_i1_i2.q.coeffs().allFinite()) return why = "non-finite pose", false;
-  if (std::abs(m.T_i1_i2.q.norm() - 1.0) > 1e-3) return why = "quaternion not unit", false;
-  if (m.T_i1_i2.p.norm() < 1e-6) return why = "zero translation (no direction)", false;
-  if (!m.covariance.allFinite()) return why = "non-finite covariance", false;
-  if ((m.covariance - m.covariance.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + m.covariance.cwiseAbs().maxCoeff()))
+namespace {
+bool valid_pose_covariance(const Pose& T, const Mat6& C, std::string& why) {
+  if (!T.p.allFinite() || !T.q.coeffs().allFinite()) return why = "non-finite pose", false;
+  if (std::abs(T.q.norm() - 1.0) > 1e-3) return why = "quaternion not unit", false;
+  if (T.p.norm() < 1e-6) return why = "zero translation (no direction)", false;
+  if (!C.allFinite()) return why = "non-finite covariance", false;
+  if ((C - C.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + C.cwiseAbs().maxCoeff()))
     return why = "covariance not symmetric", false;
-  Eigen::LLT<Mat6> llt(m.covariance);
+  Eigen::LLT<Mat6> llt(C);
   if (llt.info() != Eigen::Success) return why = "covariance not positive definite", false;
+  return true;
+}
+}  // namespace
+
+bool RelativeEkf::validate_measurement(const RelativePoseMeasurement& m, std::string& why) const {
+  if (!valid_pose_covariance(m.T_i1_i2, m.covariance, why)) return false;
+  if (opt_.mode == Mode::kFull && m.from_vision &&
+      !valid_pose_covariance(m.T_i1_i2_vision, m.covariance_vision, why)) {
+    why = "unfused vision solution: " + why;
+    return false;
+  }
   return true;
 }
 
@@ -321,20 +333,30 @@ bool RelativeEkf::apply_vision(const RelativePoseMeasurement& m) {
   Eigen::Matrix<double, 5, 1> r;
   Eigen::Matrix<double, 5, kErrorDim> H;
   Eigen::Matrix<double, 5, 5> R;
-  rotation_direction_residual(x_, m.T_i1_i2, m.covariance, r, H, R);
-  const double nis = update_joseph<5>(x_, P_, r, H, R, opt_.vision_nis_gate);
+  // Full mode applies the prior itself (prior_rate_hz), so it takes the unfused vision solution; the
+  // MAP-fused pose already holds the prior and would count it twice (over-confident z, p. docs/filter.md).
+  const bool raw = opt_.mode == Mode::kFull && m.from_vision;
+  rotation_direction_residual(x_, raw ? m.T_i1_i2_vision : m.T_i1_i2, raw ? m.covariance_vision : m.covariance, r, H,
+                              R);
+  // Rotation-only variant: the top 3 rows of the same residual (see RelativeEkfOptions).
+  const bool use_dir = opt_.vision_use_direction || opt_.mode != Mode::kFull;
+  const double gate = use_dir ? opt_.vision_nis_gate : opt_.vision_rotation_nis_gate;
+  const double nis = use_dir ? update_joseph<5>(x_, P_, r, H, R, gate)
+                             : update_joseph<3>(x_, P_, Eigen::Matrix<double, 3, 1>(r.head<3>()),
+                                                Eigen::Matrix<double, 3, kErrorDim>(H.topRows<3>()),
+                                                Eigen::Matrix3d(R.topLeftCorner<3, 3>()), gate);
   if (nis < 0.0) {
     if (!replaying_) { ++diag_.meas_numerical_failures; note(m.t_ns, "measurement update failed numerically"); }
     return false;
   }
-  const bool rejected = nis > opt_.vision_nis_gate;
+  const bool rejected = nis > gate;
   if (replaying_) return !rejected;
   last_nis_ = nis;
   if (rejected) {
     ++diag_.vision_rejected_nis;
     ++consecutive_nis_rejects_;
     std::ostringstream os;
-    os << "vision measurement rejected: NIS " << nis << " > " << opt_.vision_nis_gate;
+    os << "vision measurement rejected: NIS " << nis << " > " << gate;
     note(m.t_ns, os.str());
     return false;
   }

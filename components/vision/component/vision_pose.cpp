@@ -120,6 +120,8 @@ class VisionPoseComponent : public core::Component {
     out.gate_ratio(gate);
     out.pose_i1_i2(core::to_pose_msg(r.measurement.T_i1_i2));
     out.pose_i1_i2_covariance(core::to_ros_covariance(r.measurement.covariance));
+    out.pose_i1_i2_vision(core::to_pose_msg(r.measurement.T_i1_i2_vision));
+    out.pose_i1_i2_vision_covariance(core::to_ros_covariance(r.measurement.covariance_vision));
     (void)t_ns;
     pub_->publish(out);
   }

@@ -238,6 +238,8 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
   r.status = VisionStatus::kAccepted;
   r.measurement.T_i1_i2 = pose_perturb(prior_.T_mu, fused.delta_f);
   r.measurement.covariance = fused.Sigma_f;
+  r.measurement.T_i1_i2_vision = rig_est.T_i1_i2;
+  r.measurement.covariance_vision = rig_est.Sigma_v;
   r.measurement.from_vision = true;
   r.measurement.status = VisionStatus::kAccepted;
   r.measurement.num_matches = r.num_matches;

@@ -18,5 +18,7 @@ uint32 num_matches
 uint32 num_inliers
 uint8 status                               # ACCEPTED, REJECTED_GATE, FEATURE_POOR, DEGENERATE, INVALID_INPUT
 float64[6] gate_ratio                      # per-axis |innovation| / gate threshold [x y z rx ry rz]; > 1 fails
-geometry_msgs/Pose pose_i1_i2              # the measurement mapped to the rig frames, fused with the scale
+geometry_msgs/Pose pose_i1_i2              # MAP fusion of the vision solution with the prior, in rig frames
 float64[36] pose_i1_i2_covariance          # row-major 6x6 over [x y z rx ry rz]
+geometry_msgs/Pose pose_i1_i2_vision       # the vision solution alone in rig frames (|p| = prior's |p_mu|)
+float64[36] pose_i1_i2_vision_covariance   # its covariance (huge along the baseline: no scale from vision)

@@ -34,6 +34,9 @@ enum class VisionStatus : uint8_t {
 /// Vision gives rotation and translation *direction*; `T_i1_i2.p` carries the prior's scale
 /// (|p| = |p_mu|), and `covariance` is over the local error [delta_theta (rad), delta_p (m)] of that
 /// pose. When `from_vision` is false this is the prior pseudo-measurement (T_mu, Sigma_c).
+/// `T_i1_i2`/`covariance` are the paper's MAP fusion with the prior (what visual_prior reports); a filter
+/// that applies the prior itself must use the unfused `T_i1_i2_vision`/`covariance_vision` instead, or it
+/// counts the prior twice (valid when from_vision).
 struct RelativePoseMeasurement {
   int64_t t_ns = 0;
   Pose T_i1_i2;
@@ -43,6 +46,8 @@ struct RelativePoseMeasurement {
   int num_matches = 0;
   int num_inliers = 0;
   Vec6 gate_ratio = Vec6::Zero();  // per-axis (delta/sigma)^2 used by the k-sigma gate
+  Pose T_i1_i2_vision;             // the vision solution alone (scale |p| = |p_mu|), before fusion
+  Mat6 covariance_vision = Mat6::Identity();  // Sigma_v over [delta_theta, delta_p] of T_i1_i2_vision
 };
 
 inline const char* to_string(VisionStatus s) {

@@ -49,6 +49,11 @@ struct RelativeEkfOptions {
 
   // Gates and health.
   double vision_nis_gate = 20.5;        // chi^2(5) 99.9 %: rotation + 2-D direction residual
+  double vision_rotation_nis_gate = 16.3;  // chi^2(3) 99.9 %: when only the rotation is used
+  /// Full mode: also update on vision's translation direction. Measured on the simulator, the 5-point
+  /// direction over ~150 m scenes is biased (near-planar ground) beyond its covariance and worsens z
+  /// (docs/filter.md), so the default uses vision's rotation only; the scale/z come from IMUs + prior.
+  bool vision_use_direction = false;
   int max_consecutive_nis_rejects = 20; // then the filter is assumed wrong: reset (0 = never)
   double divergence_prior_nis = 200.0;  // prior pseudo-measurement NIS above this: diverged, reset
   double max_sigma_rot_rad = 0.2;       // covariance bound: above = diverged, reset
