@@ -151,3 +151,39 @@ TEST_F(Pipeline, CliErrorsNameTheInput) {
   EXPECT_EQ(run(kBin + " --help", &out), 0);
   EXPECT_NE(out.find("launch"), std::string::npos);
 }
+
+TEST(LiveSim, PublishesImuPairsAndGroundTruthOverDds) {
+  const int domain = 100 + ::getpid() % 50;
+  setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+  auto qos = std::make_shared<core::QosLibrary>();
+  qos->load(kSrc + "/bringup/qos/flexstereo_qos.xml");
+  core::ParticipantOptions po;
+  po.domain_id = domain;
+  auto participant = std::make_shared<core::Participant>(po, qos);
+  core::Context ctx("listener", "/flexstereo", participant, ConfigNode());
+  std::atomic<int> imu1{0}, imu2{0}, pairs{0}, truth{0};
+  std::atomic<bool> gravity_up{true};
+  auto s1 = ctx.create_subscription<msg::Imu>("imu1", "sensor", [&](const msg::Imu& m, const core::MessageInfo&) {
+    ++imu1;
+    if (m.linear_acceleration().z() < 5.0) gravity_up = false;  // specific force, gravity included, z up
+  });
+  auto s2 = ctx.create_subscription<msg::Imu>("imu2", "sensor", [&](const msg::Imu&, const core::MessageInfo&) { ++imu2; });
+  auto sp = ctx.create_subscription<msg::StereoImagePair>(
+      "stereo/pair", "image_pair", [&](const msg::StereoImagePair& m, const core::MessageInfo&) {
+        if (m.left().width() == 720 && m.right().height() == 480 && m.left_info().k()[0] > 0) ++pairs;
+      });
+  auto st = ctx.create_subscription<msg::PoseWithCovarianceStamped>(
+      "ground_truth/pose_i1_i2", "state", [&](const msg::PoseWithCovarianceStamped&, const core::MessageInfo&) { ++truth; });
+  const std::string path = ::testing::TempDir() + "live_sim_" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << "qos: " << kSrc << "/bringup/qos/flexstereo_qos.xml\nprocesses:\n  - name: sim\n"
+                      << "    components:\n      - type: live_sim\n        parameters: {duration_s: 1.0, rate: 0.25, "
+                      << "min_subscribers: 1}\n";
+  std::string out;
+  ASSERT_EQ(run(kBin + " launch " + path, &out), 0) << out;
+  ctx.stop();
+  EXPECT_GE(imu1.load(), 150) << out;  // 200 Hz for 1 s, best effort on loopback
+  EXPECT_GE(imu2.load(), 150);
+  EXPECT_GE(pairs.load(), 15);         // 20 Hz for 1 s
+  EXPECT_GE(truth.load(), 25);         // 50 Hz
+  EXPECT_TRUE(gravity_up.load());
+}
