@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <fstream>
 #include <future>
+#include <thread>
 #include <mutex>
 
 #include "flexstereo/core/component.hpp"
@@ -119,4 +120,49 @@ TEST(Stamps, TimeConversionRoundTrips) {
     EXPECT_EQ(msg::to_ns(msg::to_time(t)), t);
     EXPECT_LT(msg::to_time(t).nanosec(), 1000000000u);
   }
+}
+
+TEST(Runtime, RosDiscoveryInfoListsNodesAndEndpoints) {
+  namespace dds = eprosima::fastdds::dds;
+  core::ParticipantOptions po;
+  po.domain_id = test_domain();
+  po.name = "graph_test";
+  auto participant = std::make_shared<core::Participant>(po, bringup_qos());
+  auto ctx = std::make_unique<core::Context>("talker", "/flexstereo_test", participant, ConfigNode());
+  auto pub = ctx->create_publisher<msg::Imu>("imu", "state");
+  auto sub = ctx->create_subscription<msg::Imu>("other", "state", [](const msg::Imu&, const core::MessageInfo&) {});
+
+  // A plain DDS reader, as rmw (or `ros2 node list`) would read it: reliable + transient local.
+  core::ParticipantOptions po2 = po;
+  po2.name = "graph_reader";
+  auto reader_side = std::make_shared<core::Participant>(po2, bringup_qos());
+  dds::DataReaderQos rq = dds::DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  rq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  rq.history().depth = 10;
+  dds::DataReader* reader = reader_side->dds_subscriber()->create_datareader(
+      reader_side->topic<msg::ParticipantEntitiesInfo>("ros_discovery_info"), rq);
+  ASSERT_NE(reader, nullptr);
+  EXPECT_EQ(reader->get_topicdescription()->get_type_name(), "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
+
+  bool found = false;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (!found && std::chrono::steady_clock::now() < deadline) {
+    msg::ParticipantEntitiesInfo info;
+    dds::SampleInfo si;
+    while (reader->take_next_sample(&info, &si) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!si.valid_data) continue;
+      for (const auto& n : info.node_entities_info_seq()) {
+        if (std::string(n.node_name().c_str()) == "talker" && std::string(n.node_namespace().c_str()) == "/flexstereo_test" &&
+            n.writer_gid_seq().size() == 1 && n.reader_gid_seq().size() == 1) {
+          found = true;
+          // The writer's GID is its GUID: same 12-byte prefix as the participant's.
+          for (size_t i = 0; i < 12; ++i) EXPECT_EQ(n.writer_gid_seq()[0].data()[i], info.gid().data()[i]);
+        }
+      }
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_TRUE(found) << "talker with one reader and one writer not seen on ros_discovery_info";
+  reader_side->dds_subscriber()->delete_datareader(reader);
 }

@@ -19,9 +19,13 @@ Context::Context(std::string name, std::string ns, std::shared_ptr<Participant> 
     const std::string from = kv.first.as<std::string>();
     remaps_[from] = remap.require<std::string>(from);
   }
+  participant_->graph_add_node(fq_name(), ns_.empty() ? "/" : ns_, name_);
 }
 
-Context::~Context() { executor_->stop(); }
+Context::~Context() {
+  executor_->stop();
+  participant_->graph_remove_node(fq_name());
+}
 
 std::string Context::fq_name() const { return resolve_topic(ns_, name_); }
 

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "flexstereo/core/messages.hpp"
+
 namespace flexstereo::core {
 
 namespace dds = eprosima::fastdds::dds;
@@ -48,10 +50,77 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
+  // rmw's QoS for ros_discovery_info, a protocol constant rather than tuning: reliable, transient local,
+  // keep last 1 (design notes §4).
+  dds::DataWriterQos gq = dds::DATAWRITER_QOS_DEFAULT;
+  gq.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  gq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  gq.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  gq.history().depth = 1;
+  gq.data_sharing().off();
+  graph_writer_ = publisher_->create_datawriter(topic<msg::ParticipantEntitiesInfo>("ros_discovery_info"), gq);
+  if (!graph_writer_) throw std::runtime_error("cannot create the ros_discovery_info writer");
+  std::lock_guard<std::mutex> lock(graph_mutex_);
+  publish_graph();
+}
+
+namespace {
+// rmw_dds_common Gid: the 16-byte GUID (12-byte prefix + 4-byte entity id), zero-padded to 24 bytes on
+// Humble; the array type differs by distro (uint8[16] / char[24]), hence the template.
+template <class Array>
+void fill_gid(Array& data, const eprosima::fastrtps::rtps::GUID_t& guid) {
+  data.fill(0);
+  for (size_t i = 0; i < 12 && i < data.size(); ++i) data[i] = static_cast<typename Array::value_type>(guid.guidPrefix.value[i]);
+  for (size_t i = 0; i < 4 && 12 + i < data.size(); ++i) data[12 + i] = static_cast<typename Array::value_type>(guid.entityId.value[i]);
+}
+}  // namespace
+
+void Participant::graph_add_node(const std::string& fq_name, const std::string& ns, const std::string& name) {
+  std::lock_guard<std::mutex> lock(graph_mutex_);
+  graph_[fq_name] = GraphNode{ns, name, {}, {}};
+  publish_graph();
+}
+
+void Participant::graph_remove_node(const std::string& fq_name) {
+  std::lock_guard<std::mutex> lock(graph_mutex_);
+  if (graph_.erase(fq_name)) publish_graph();
+}
+
+void Participant::graph_add_endpoint(const std::string& fq_name, const eprosima::fastrtps::rtps::GUID_t& guid,
+                                     bool writer) {
+  std::lock_guard<std::mutex> lock(graph_mutex_);
+  const auto it = graph_.find(fq_name);
+  if (it == graph_.end()) return;
+  (writer ? it->second.writers : it->second.readers).push_back(guid);
+  publish_graph();
+}
+
+void Participant::publish_graph() {
+  if (!graph_writer_) return;
+  msg::ParticipantEntitiesInfo info;
+  fill_gid(info.gid().data(), participant_->guid());
+  for (const auto& [fq, node] : graph_) {
+    rmw_dds_common::msg::dds_::NodeEntitiesInfo_ n;
+    n.node_namespace(node.ns.c_str());
+    n.node_name(node.name.c_str());
+    for (const auto& g : node.readers) {
+      rmw_dds_common::msg::dds_::Gid_ gid;
+      fill_gid(gid.data(), g);
+      n.reader_gid_seq().push_back(gid);
+    }
+    for (const auto& g : node.writers) {
+      rmw_dds_common::msg::dds_::Gid_ gid;
+      fill_gid(gid.data(), g);
+      n.writer_gid_seq().push_back(gid);
+    }
+    info.node_entities_info_seq().push_back(n);
+  }
+  graph_writer_->write(&info);
 }
 
 Participant::~Participant() {
   if (!participant_) return;
+  graph_writer_ = nullptr;  // deleted with the contained entities below
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }

@@ -45,6 +45,7 @@ class Context {
   template <class MsgT>
   std::unique_ptr<Publisher<MsgT>> create_publisher(const std::string& name, const std::string& role) {
     auto p = std::make_unique<Publisher<MsgT>>(*participant_, topic(name), role);
+    participant_->graph_add_endpoint(fq_name(), p->guid(), true);
     log().debug("publishes {} [{}]", p->ros_topic(), p->role());
     return p;
   }
@@ -52,6 +53,7 @@ class Context {
   std::unique_ptr<Subscription<MsgT>> create_subscription(const std::string& name, const std::string& role,
                                                           typename Subscription<MsgT>::Callback cb) {
     auto s = std::make_unique<Subscription<MsgT>>(*participant_, *executor_, topic(name), role, std::move(cb));
+    participant_->graph_add_endpoint(fq_name(), s->guid(), false);
     log().debug("subscribes {} [{}]", s->ros_topic(), s->role());
     return s;
   }

@@ -8,10 +8,14 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/rtps/common/Guid.h>
+
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "flexstereo/core/qos.hpp"
 
@@ -45,6 +49,12 @@ class Participant {
   eprosima::fastdds::dds::DataWriterQos writer_qos(const std::string& role) const;
   eprosima::fastdds::dds::DataReaderQos reader_qos(const std::string& role) const;
 
+  /// The ROS 2 graph (`ros_discovery_info`, what `ros2 node list` / `ros2 topic info -v` read): every
+  /// node of this process with the GIDs of its readers and writers. Republished on every change.
+  void graph_add_node(const std::string& fq_name, const std::string& ns, const std::string& name);
+  void graph_remove_node(const std::string& fq_name);
+  void graph_add_endpoint(const std::string& fq_name, const eprosima::fastrtps::rtps::GUID_t& guid, bool writer);
+
   eprosima::fastdds::dds::DomainParticipant* dds() { return participant_; }
   eprosima::fastdds::dds::Publisher* dds_publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* dds_subscriber() { return subscriber_; }
@@ -61,6 +71,15 @@ class Participant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::mutex mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+
+  struct GraphNode {
+    std::string ns, name;
+    std::vector<eprosima::fastrtps::rtps::GUID_t> readers, writers;
+  };
+  void publish_graph();  // with graph_mutex_ held
+  std::mutex graph_mutex_;
+  std::map<std::string, GraphNode> graph_;
+  eprosima::fastdds::dds::DataWriter* graph_writer_ = nullptr;
 };
 
 /// ROS_DOMAIN_ID from the environment (0 when unset); throws on garbage.

@@ -20,6 +20,7 @@ class PublisherBase {
   const std::string& role() const { return role_; }
   uint64_t published() const { return published_; }
   uint64_t failed() const { return failed_; }
+  const eprosima::fastrtps::rtps::GUID_t& guid() const { return writer_->guid(); }
   /// Number of matched readers right now.
   size_t matched() const;
   /// Waits (without spinning) until at least `n` readers matched; false on timeout.

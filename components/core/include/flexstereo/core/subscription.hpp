@@ -32,6 +32,7 @@ class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
   uint64_t received() const { return received_; }
   uint64_t lost() const { return lost_; }
   size_t matched() const;
+  const eprosima::fastrtps::rtps::GUID_t& guid() const { return reader_->guid(); }
 
  protected:
   void on_data_available(eprosima::fastdds::dds::DataReader*) override;
