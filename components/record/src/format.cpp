@@ -1,0 +1,118 @@
+#include "format.hpp"
+
+#include <lz4frame.h>
+#include <zlib.h>
+#include <zstd.h>
+
+#include <algorithm>
+
+namespace flexstereo::record {
+
+Compression parse_compression(const std::string& name) {
+  if (name == "none" || name.empty()) return Compression::none;
+  if (name == "lz4") return Compression::lz4;
+  if (name == "zstd") return Compression::zstd;
+  throw std::runtime_error("mcap: unknown compression '" + name + "' (expected none, lz4 or zstd)");
+}
+
+std::string to_string(Compression c) {
+  return c == Compression::lz4 ? "lz4" : c == Compression::zstd ? "zstd" : "";
+}
+
+namespace detail {
+
+uint32_t crc32(const uint8_t* data, std::size_t size, uint32_t crc) {
+  // zlib's CRC-32 is the IEEE polynomial MCAP specifies; feed it in pieces below uInt's range.
+  uLong c = crc;
+  while (size > 0) {
+    const auto k = static_cast<uInt>(std::min<std::size_t>(size, 1u << 30));
+    c = ::crc32(c, data, k);
+    data += k;
+    size -= k;
+  }
+  return static_cast<uint32_t>(c);
+}
+
+void Out::map(const std::map<std::string, std::string>& m) {
+  Out body;
+  for (const auto& [k, v] : m) { body.str(k); body.str(v); }
+  u<uint32_t>(uint32_t(body.b.size()));
+  raw(body.b.data(), body.b.size());
+}
+
+std::map<std::string, std::string> In::map() {
+  const auto len = u<uint32_t>();
+  need(len);
+  In body{p + pos, len};
+  pos += len;
+  std::map<std::string, std::string> m;
+  while (body.left() > 0) { auto k = body.str(); m[k] = body.str(); }
+  return m;
+}
+
+std::vector<uint8_t> record(uint8_t op, const std::vector<uint8_t>& content) {
+  Out o;
+  o.u<uint8_t>(op);
+  o.u<uint64_t>(content.size());
+  o.raw(content.data(), content.size());
+  return o.b;
+}
+
+std::vector<uint8_t> compress(Compression c, const std::vector<uint8_t>& in, int zstd_level) {
+  if (c == Compression::none) return in;
+  std::vector<uint8_t> out;
+  if (c == Compression::zstd) {
+    out.resize(ZSTD_compressBound(in.size()));
+    const size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), zstd_level);
+    if (ZSTD_isError(n)) throw std::runtime_error(std::string("mcap: zstd compress: ") + ZSTD_getErrorName(n));
+    out.resize(n);
+    return out;
+  }
+  LZ4F_preferences_t prefs{};
+  prefs.frameInfo.contentSize = in.size();
+  out.resize(LZ4F_compressFrameBound(in.size(), &prefs));
+  const size_t n = LZ4F_compressFrame(out.data(), out.size(), in.data(), in.size(), &prefs);
+  if (LZ4F_isError(n)) throw std::runtime_error(std::string("mcap: lz4 compress: ") + LZ4F_getErrorName(n));
+  out.resize(n);
+  return out;
+}
+
+std::vector<uint8_t> decompress(const std::string& compression, const uint8_t* in, std::size_t size,
+                                uint64_t uncompressed_size) {
+  if (compression.empty()) {
+    if (size != uncompressed_size) throw std::runtime_error("uncompressed chunk size mismatch");
+    return {in, in + size};
+  }
+  std::vector<uint8_t> out(uncompressed_size);
+  if (compression == "zstd") {
+    const size_t n = ZSTD_decompress(out.data(), out.size(), in, size);
+    if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
+    if (n != uncompressed_size) throw std::runtime_error("zstd chunk decompressed to a different size");
+    return out;
+  }
+  if (compression == "lz4") {
+    LZ4F_dctx* ctx = nullptr;
+    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION)))
+      throw std::runtime_error("lz4: cannot create context");
+    std::size_t in_pos = 0, out_pos = 0;
+    size_t ret = 1;
+    while (ret != 0 && in_pos < size) {
+      size_t src = size - in_pos, dst = out.size() - out_pos;
+      ret = LZ4F_decompress(ctx, out.data() + out_pos, &dst, in + in_pos, &src, nullptr);
+      if (LZ4F_isError(ret)) {
+        LZ4F_freeDecompressionContext(ctx);
+        throw std::runtime_error(std::string("lz4: ") + LZ4F_getErrorName(ret));
+      }
+      in_pos += src;
+      out_pos += dst;
+      if (src == 0 && dst == 0) break;
+    }
+    LZ4F_freeDecompressionContext(ctx);
+    if (out_pos != uncompressed_size) throw std::runtime_error("lz4 chunk decompressed to a different size");
+    return out;
+  }
+  throw std::runtime_error("unsupported chunk compression '" + compression + "'");
+}
+
+}  // namespace detail
+}  // namespace flexstereo::record

@@ -1,0 +1,61 @@
+#pragma once
+// MCAP wire primitives (little-endian, uint32-length strings/maps), opcodes, CRC32 and chunk codecs.
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "flexstereo/record/mcap.hpp"
+
+namespace flexstereo::record::detail {
+
+inline constexpr uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+enum Op : uint8_t {
+  kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
+  kMessageIndex = 0x07, kChunkIndex = 0x08, kDataEnd = 0x0B, kStatistics = 0x0E, kSummaryOffset = 0x0F
+};
+inline constexpr std::size_t kRecordPrefix = 9;   // opcode + uint64 length
+inline constexpr std::size_t kFooterRecord = 29;  // prefix + 8 + 8 + 4
+
+uint32_t crc32(const uint8_t* data, std::size_t size, uint32_t crc = 0);
+
+/// Appends MCAP primitives to a byte vector.
+struct Out {
+  std::vector<uint8_t> b;
+  template <typename T> void u(T v) {
+    for (std::size_t i = 0; i < sizeof(T); ++i) b.push_back(static_cast<uint8_t>(uint64_t(v) >> (8 * i)));
+  }
+  void raw(const void* p, std::size_t n) { auto c = static_cast<const uint8_t*>(p); b.insert(b.end(), c, c + n); }
+  void str(const std::string& s) { u<uint32_t>(uint32_t(s.size())); raw(s.data(), s.size()); }
+  void map(const std::map<std::string, std::string>& m);
+};
+
+/// Bounds-checked cursor over a record's content; throws Truncated when it runs out.
+struct Truncated : std::runtime_error { using std::runtime_error::runtime_error; };
+struct In {
+  const uint8_t* p;
+  std::size_t n, pos = 0;
+  void need(std::size_t k) const { if (n - pos < k) throw Truncated("record shorter than its fields"); }
+  template <typename T> T u() {
+    need(sizeof(T));
+    uint64_t v = 0;
+    for (std::size_t i = 0; i < sizeof(T); ++i) v |= uint64_t(p[pos + i]) << (8 * i);
+    pos += sizeof(T);
+    return static_cast<T>(v);
+  }
+  std::string str() { auto k = u<uint32_t>(); need(k); std::string s(reinterpret_cast<const char*>(p + pos), k); pos += k; return s; }
+  std::map<std::string, std::string> map();
+  std::size_t left() const { return n - pos; }
+};
+
+/// Record with the 9-byte prefix.
+std::vector<uint8_t> record(uint8_t op, const std::vector<uint8_t>& content);
+
+std::vector<uint8_t> compress(Compression c, const std::vector<uint8_t>& in, int zstd_level);
+/// Throws (message without file name; callers add it) on codec error or size mismatch.
+std::vector<uint8_t> decompress(const std::string& compression, const uint8_t* in, std::size_t size,
+                                uint64_t uncompressed_size);
+
+}  // namespace flexstereo::record::detail
