@@ -80,7 +80,7 @@ class DepthComponent : public core::Component {
       diag_.set(core::DiagLevel::kError, std::string("bad baseline estimate: ") + e.what());
       return;
     }
-    process_pending(false);
+    process_pending();
   }
 
   void on_pair(const msg::StereoImagePair& m) {
@@ -95,7 +95,7 @@ class DepthComponent : public core::Component {
       ++dropped_;
       pending_.pop_front();
     }
-    process_pending(false);
+    process_pending();
   }
 
   /// The estimate at t: interpolated between the bracketing estimates; nullopt if not yet known
@@ -119,7 +119,7 @@ class DepthComponent : public core::Component {
     return std::nullopt;  // older than the history
   }
 
-  void process_pending(bool) {
+  void process_pending() {
     while (!pending_.empty() && depth_) {
       auto& [arrived_ns, pair] = pending_.front();
       const int64_t t = msg::to_ns(pair.header().stamp());
