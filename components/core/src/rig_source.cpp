@@ -57,6 +57,16 @@ void RigSource::observe_pair(const msg::StereoImagePair& pair) {
   maybe_ready();
 }
 
+bool RigSource::accept_pair(const msg::StereoImagePair& pair, Diagnostics& diag) {
+  try {
+    observe_pair(pair);
+    return true;
+  } catch (const std::exception& e) {
+    diag.set(DiagLevel::kError, std::string("bad camera_info: ") + e.what());
+    return false;
+  }
+}
+
 void RigSource::maybe_ready() {
   if (ready()) on_ready_(*prior_, *rig_);
 }

@@ -84,12 +84,7 @@ class DepthComponent : public core::Component {
   }
 
   void on_pair(const msg::StereoImagePair& m) {
-    try {
-      rig_source_->observe_pair(m);
-    } catch (const std::exception& e) {
-      diag_.set(core::DiagLevel::kError, std::string("bad camera_info: ") + e.what());
-      return;
-    }
+    if (!rig_source_->accept_pair(m, diag_)) return;
     pending_.push_back({core::Context::now_ns(), m});
     while (pending_.size() > max_pending_) {
       ++dropped_;

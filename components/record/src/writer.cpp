@@ -166,6 +166,10 @@ void Writer::write(uint16_t channel_id, uint64_t log_time, uint64_t publish_time
   if (d.chunk.b.size() >= d.opt.chunk_size) d.flush_chunk();
 }
 
+void Writer::flush_chunk() {
+  if (!impl_->closed) impl_->flush_chunk();
+}
+
 void Writer::close() {
   auto& d = *impl_;
   if (d.closed) return;

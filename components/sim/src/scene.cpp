@@ -7,17 +7,6 @@
 
 namespace flexstereo::sim {
 
-uint32_t hash_u32(uint32_t a, uint32_t b, uint32_t c) {
-  // Multiply-xorshift finaliser over a mixed word: cheap and well distributed.
-  uint32_t h = a * 0x8da6b343u ^ b * 0xd8163841u ^ c * 0xcb1ab31fu;
-  h ^= h >> 15;
-  h *= 0x2c1b3c6du;
-  h ^= h >> 12;
-  h *= 0x297a2d39u;
-  h ^= h >> 15;
-  return h;
-}
-
 namespace {
 inline int64_t fast_floor(double x) {
   // std::floor is a libm call on the x86-64 baseline ISA (no SSE4.1 round): do it by conversion.
@@ -33,6 +22,11 @@ inline uint32_t finish(uint32_t h) {
   return h;
 }
 }  // namespace
+
+uint32_t hash_u32(uint32_t a, uint32_t b, uint32_t c) {
+  // Multiply-xorshift finaliser over a mixed word: cheap and well distributed.
+  return finish(a * 0x8da6b343u ^ b * 0xd8163841u ^ c * 0xcb1ab31fu);
+}
 
 double value_noise(double x, double y, uint32_t layer) {
   const int64_t ix = fast_floor(x), iy = fast_floor(y);

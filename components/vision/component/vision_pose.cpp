@@ -49,12 +49,7 @@ class VisionPoseComponent : public core::Component {
   }
 
   void on_pair(const msg::StereoImagePair& m) {
-    try {
-      rig_source_->observe_pair(m);
-    } catch (const std::exception& e) {
-      diag_.set(core::DiagLevel::kError, std::string("bad camera_info: ") + e.what());
-      return;
-    }
+    if (!rig_source_->accept_pair(m, diag_)) return;
     if (!vp_) {
       diag_.set(core::DiagLevel::kWarn, "waiting for the prior");
       ++skipped_;

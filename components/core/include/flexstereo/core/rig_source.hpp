@@ -11,6 +11,7 @@
 #include "flexstereo/common/baseline_prior.hpp"
 #include "flexstereo/common/camera.hpp"
 #include "flexstereo/core/component.hpp"
+#include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/messages.hpp"
 
 namespace flexstereo::core {
@@ -22,6 +23,8 @@ class RigSource {
   RigSource(Context& ctx, ReadyFn on_ready, bool needs_cameras = true);
   /// Feed the camera infos of a received pair (used only when no `sensor` file was given).
   void observe_pair(const msg::StereoImagePair& pair);
+  /// observe_pair() that reports a bad CameraInfo to `diag` and returns false instead of throwing.
+  bool accept_pair(const msg::StereoImagePair& pair, Diagnostics& diag);
   bool ready() const { return prior_.has_value() && rig_.has_value(); }
   const BaselinePrior& prior() const { return *prior_; }
   const StereoRig& rig() const { return *rig_; }

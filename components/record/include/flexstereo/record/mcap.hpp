@@ -62,6 +62,8 @@ class Writer {
                        const std::map<std::string, std::string>& metadata = {});
   void write(uint16_t channel_id, uint64_t log_time, uint64_t publish_time, const uint8_t* data,
              std::size_t size, uint32_t sequence = 0);
+  /// Write the open chunk now (bounds what a power loss can take on slow topics).
+  void flush_chunk();
   /// Flush the open chunk, write data end, summary and footer. Idempotent.
   void close();
   const std::string& path() const { return path_; }

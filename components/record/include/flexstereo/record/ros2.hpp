@@ -29,6 +29,7 @@ class Ros2Writer {
   /// `cdr` is the serialized sample as on the wire, incl. the 4-byte encapsulation header.
   void write(uint16_t channel_id, uint64_t log_time_ns, const uint8_t* cdr, std::size_t size,
              uint64_t publish_time_ns = 0);
+  void flush_chunk() { writer_.flush_chunk(); }
   void close() { writer_.close(); }
   Writer& writer() { return writer_; }
 
