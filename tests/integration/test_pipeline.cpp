@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <mutex>
 #include <thread>
 
 #include "flexstereo/core/component.hpp"
@@ -186,4 +187,65 @@ TEST(LiveSim, PublishesImuPairsAndGroundTruthOverDds) {
   EXPECT_GE(pairs.load(), 15);         // 20 Hz for 1 s
   EXPECT_GE(truth.load(), 25);         // 50 Hz
   EXPECT_TRUE(gravity_up.load());
+}
+
+TEST_F(Pipeline, BadPairsGiveDiagnosticsNotCrashes) {
+  const int domain = 150 + (::getpid() + 25) % 50;
+  setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+  auto qos = std::make_shared<core::QosLibrary>();
+  qos->load(kSrc + "/bringup/qos/flexstereo_qos.xml");
+  core::ParticipantOptions po;
+  po.domain_id = domain;
+  auto participant = std::make_shared<core::Participant>(po, qos);
+  core::Context ctx("bad_input_source", "/flexstereo", participant, ConfigNode());
+  std::mutex m;
+  std::vector<std::string> errors;
+  auto diag = ctx.create_subscription<msg::DiagnosticArray>(
+      "/diagnostics", "state", [&](const msg::DiagnosticArray& a, const core::MessageInfo&) {
+        std::lock_guard<std::mutex> lock(m);
+        for (const auto& s : a.status())
+          if (s.level() == 2) errors.push_back(s.name() + ": " + s.message());
+      });
+  auto pub = ctx.create_publisher<msg::StereoImagePair>("stereo/pair", "image_pair");
+
+  const std::string path = dir_ + "/bad_input.yaml";
+  std::ofstream(path) << "qos: " << kSrc << "/bringup/qos/flexstereo_qos.xml\nprocesses:\n  - name: p\n    components:\n"
+                      << "      - {type: vision_pose, name: vision, parameters: {vision_file: " << kSrc
+                      << "/bringup/params/vision.yaml, prior: " << dir_ << "/prior.yaml, sensor: " << dir_
+                      << "/dataset/sensor.yaml}}\n"
+                      << "      - {type: stereo_depth, name: depth, parameters: {depth_file: " << kSrc
+                      << "/bringup/params/depth.yaml, prior: " << dir_ << "/prior.yaml, sensor: " << dir_
+                      << "/dataset/sensor.yaml, fallback_to_prior: true, max_estimate_wait_s: 0.0}}\n";
+  std::string out;
+  int rc = -1;
+  std::thread launcher([&] { rc = run("timeout --preserve-status -s TERM 12 " + kBin + " launch " + path, &out); });
+  ASSERT_TRUE(pub->wait_for_matched(2, std::chrono::seconds(10)));
+
+  const auto ds = dataset::Dataset::open(dir_ + "/dataset");
+  const cv::Mat left = ds.load_left(0), right = ds.load_right(0);
+  msg::StereoImagePair good;
+  good.header().stamp(msg::to_time(ds.frames()[0].t_ns));
+  good.left(core::to_image_msg(left, 0, "c1"));
+  good.right(core::to_image_msg(right, 0, "c2"));
+  good.left_info(core::to_camera_info_msg(ds.rig().cam1, 0, "c1"));
+  good.right_info(core::to_camera_info_msg(ds.rig().cam2, 0, "c2"));
+  msg::StereoImagePair truncated = good;
+  truncated.right().data().resize(1000);
+  msg::StereoImagePair wrong_encoding = good;
+  wrong_encoding.left().encoding("yuv422");
+  msg::StereoImagePair wrong_size = good;
+  wrong_size.left(core::to_image_msg(cv::Mat(100, 100, CV_8UC1, cv::Scalar(7)), 0, "c1"));
+  for (const auto* p : {&truncated, &wrong_encoding, &wrong_size, &good}) {
+    pub->publish(*p);
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // diagnostics publish at 1 Hz
+  launcher.join();
+  ctx.stop();
+  EXPECT_EQ(rc, 0) << "components must survive bad input and stop cleanly on SIGTERM\n" << out;
+  std::lock_guard<std::mutex> lock(m);
+  std::string all;
+  for (const auto& e : errors) all += e + "\n";
+  EXPECT_NE(all.find("/flexstereo/depth"), std::string::npos) << all;
+  EXPECT_NE(all.find("/flexstereo/vision"), std::string::npos) << all;
 }
