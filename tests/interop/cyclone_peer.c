@@ -2,6 +2,8 @@
  * Writes one pattern sample (seed 1) per type on rt/<prefix>/from_cyclone/<type> (reliable,
  * transient-local, so a late Fast DDS reader still gets it), then checks every sample arriving on
  * rt/<prefix>/to_cyclone/<type> against seed 2 and prints "ok <type>" or "FAIL <type>: <field>".
+ * It also reads ros_discovery_info (as rmw_cyclonedds does for `ros2 node list`) and prints
+ * "graph <namespace> <name> readers=<n> writers=<n>" for every node announced there.
  * Runs until SIGTERM/SIGINT, its parent's death or --lifetime seconds.
  *   interop_cyclone_peer --domain D --prefix P [--lifetime S]
  * Discovery is unicast on loopback (lo usually has no MULTICAST flag; Cyclone would then wait ~7 s). */
@@ -14,6 +16,7 @@
 
 #include "cyclone_pattern.h"
 #include "dds/dds.h"
+#include "rmw_dds_common/msg/dds_/ParticipantEntitiesInfo_.h"
 
 static volatile sig_atomic_t stop_requested = 0;
 static void on_signal(int sig) { (void)sig; stop_requested = 1; }
@@ -101,15 +104,41 @@ int main(int argc, char** argv) {
     dds_entity_t rc = must(dds_create_readcondition(t->reader, DDS_ANY_STATE), "dds_create_readcondition");
     must(dds_waitset_attach(ws, rc, (dds_attach_t)i), "dds_waitset_attach");
   }
+  /* ros_discovery_info: reliable, transient local, keep last 1 per writer (rmw's QoS). */
+  dds_entity_t graph = must(dds_create_reader(pp, must(dds_create_topic(pp, &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc,
+                                                                        "ros_discovery_info", NULL, NULL),
+                                                       "dds_create_topic"),
+                                              qos, NULL),
+                            "dds_create_reader");
+  dds_entity_t graph_rc = must(dds_create_readcondition(graph, DDS_ANY_STATE), "dds_create_readcondition");
+  must(dds_waitset_attach(ws, graph_rc, (dds_attach_t)n), "dds_waitset_attach");
   dds_delete_qos(qos);
   printf("ready\n");
   fflush(stdout);
 
   const dds_time_t deadline = dds_time() + DDS_SECS(lifetime_s);
   while (!stop_requested && dds_time() < deadline) {
-    dds_attach_t fired[3];
-    const dds_return_t k = dds_waitset_wait(ws, fired, 3, DDS_MSECS(200));
+    dds_attach_t fired[4];
+    const dds_return_t k = dds_waitset_wait(ws, fired, 4, DDS_MSECS(200));
     for (dds_return_t j = 0; j < k; ++j) {
+      if (fired[j] == (dds_attach_t)n) {
+        void* samples[1] = {NULL};
+        dds_sample_info_t info;
+        while (dds_take(graph, samples, &info, 1, 1) == 1) {
+          const rmw_dds_common_msg_dds__ParticipantEntitiesInfo_* pi = samples[0];
+          if (info.valid_data) {
+            for (uint32_t q = 0; q < pi->node_entities_info_seq._length; ++q) {
+              const rmw_dds_common_msg_dds__NodeEntitiesInfo_* node = &pi->node_entities_info_seq._buffer[q];
+              printf("graph %s %s readers=%u writers=%u\n", node->node_namespace, node->node_name,
+                     node->reader_gid_seq._length, node->writer_gid_seq._length);
+            }
+            fflush(stdout);
+          }
+          dds_return_loan(graph, samples, 1);
+          samples[0] = NULL;
+        }
+        continue;
+      }
       type_case* t = &cases[fired[j]];
       void* samples[1] = {NULL};
       dds_sample_info_t info;
