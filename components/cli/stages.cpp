@@ -3,6 +3,7 @@
 #include "flexstereo/cli/commands.hpp"
 #include "flexstereo/depth/cli.hpp"
 #include "flexstereo/eval/cli.hpp"
+#include "flexstereo/record/cli.hpp"
 #include "flexstereo/sim/cli.hpp"
 #include "flexstereo/vision/cli.hpp"
 
@@ -26,6 +27,9 @@ void register_calib_components();
 namespace eval {
 void register_eval_components();
 }
+namespace record {
+void register_record_components();
+}
 
 namespace cli {
 
@@ -37,6 +41,7 @@ void register_all_components() {
   depth::register_depth_components();
   calib::register_calib_components();
   eval::register_eval_components();
+  record::register_record_components();
 }
 
 void add_stage_commands(CLI::App& app) {
@@ -45,6 +50,7 @@ void add_stage_commands(CLI::App& app) {
   vision::add_vision_command(app);
   depth::add_depth_middlebury_command(app);
   eval::add_eval_command(app);
+  record::add_mcap_command(app);
 }
 
 }  // namespace cli

@@ -7,3 +7,13 @@ flexstereo_add_gtest(test_record
 target_compile_definitions(test_record PRIVATE
   FLEXSTEREO_RECORD_JS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/js"
   FLEXSTEREO_RECORD_JS_WORK="${CMAKE_CURRENT_BINARY_DIR}/js")
+
+# The DDS adapter (components/record/component), only when that folder is part of the build.
+if(TARGET flexstereo_record_components)
+  flexstereo_add_gtest(test_record_component
+    SOURCES test_mcap_recorder.cpp
+    DEPS flexstereo_record_components
+    TIMEOUT 60)
+  target_compile_definitions(test_record_component PRIVATE
+    FLEXSTEREO_RECORD_QOS_XML="${CMAKE_CURRENT_SOURCE_DIR}/../../bringup/qos/flexstereo_qos.xml")
+endif()

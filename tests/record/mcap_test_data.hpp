@@ -46,7 +46,7 @@ inline Written write_sample(const std::string& path, WriterOptions opt, int n, b
     m.log_time = 1'000'000'000ull + uint64_t(i) * 1000 + (shuffle_times && jitter(rng) == 0 ? 2500 : 0);
     m.publish_time = m.log_time;
     m.sequence = seq[m.channel_id - 1]++;
-    m.data = {0x00, 0x01, 0x00, 0x00};
+    m.data = std::vector<uint8_t>{0x00, 0x01, 0x00, 0x00};  // CDR_LE encapsulation, options 0
     for (int k = size(rng); k > 0; --k) m.data.push_back(uint8_t(byte(rng)));
     rec.write(m.channel_id, m.log_time, m.data.data(), m.data.size());
     w.messages.push_back(std::move(m));

@@ -84,7 +84,8 @@ TEST_P(RoundTrip, ManyMessagesOnSeveralChannels) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Compressions, RoundTrip,
-                         ::testing::Values(Compression::none, Compression::lz4, Compression::zstd));
+                         ::testing::Values(Compression::none, Compression::lz4, Compression::zstd),
+                         [](const auto& i) { return i.param == Compression::none ? std::string("none") : to_string(i.param); });
 
 TEST(Truncation, ReadsEveryCompleteChunkAtRandomCutPoints) {
   const std::string path = test::temp_path("full");
@@ -188,4 +189,38 @@ TEST(Ros2, QosYamlAndBadInput) {
   fs::remove(path);
 }
 
+}  // namespace
+
+#include <sstream>
+
+#include "flexstereo/record/cli.hpp"
+
+namespace {
+TEST(Cli, InfoSummarisesCompleteAndCutShortFiles) {
+  const std::string path = test::temp_path("cli");
+  test::write_sample(path, {}, 100, false);
+  auto run_info = [&] {
+    CLI::App app("t");
+    add_mcap_command(app);
+    std::stringstream out;
+    auto* old = std::cout.rdbuf(out.rdbuf());
+    try {
+      app.parse(std::vector<std::string>{path, "info", "mcap"});  // CLI11 takes reversed argv
+    } catch (...) {
+      std::cout.rdbuf(old);
+      throw;
+    }
+    std::cout.rdbuf(old);
+    return out.str();
+  };
+  const std::string full = run_info();
+  EXPECT_NE(full.find("complete"), std::string::npos) << full;
+  EXPECT_NE(full.find("100 messages"), std::string::npos) << full;
+  EXPECT_NE(full.find("/flexstereo/imu1  sensor_msgs/msg/Imu  [cdr]  25 msgs"), std::string::npos) << full;
+  fs::resize_file(path, fs::file_size(path) - 100);  // into the summary: data section still complete
+  EXPECT_NE(run_info().find("summary missing"), std::string::npos);
+  fs::resize_file(path, fs::file_size(path) * 3 / 5);
+  EXPECT_NE(run_info().find("cut short"), std::string::npos);
+  fs::remove(path);
+}
 }  // namespace

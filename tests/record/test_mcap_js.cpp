@@ -34,7 +34,8 @@ class McapJs : public ::testing::TestWithParam<Compression> {
     for (const char* f : {"package.json", "read_mcap.mjs"})
       fs::copy_file(fs::path(FLEXSTEREO_RECORD_JS_DIR) / f, work / f, fs::copy_options::overwrite_existing);
     int rc = 0;
-    log_ = run("cd '" + work.string() + "' && npm install --no-audit --no-fund 2>&1", &rc);
+    // ctest runs each test in its own process, possibly in parallel: serialise the installs (flock).
+    log_ = run("cd '" + work.string() + "' && flock .npm-lock npm install --no-audit --no-fund 2>&1", &rc);
     installed_ = rc == 0 && fs::exists(work / "node_modules" / "@mcap" / "core");
   }
   static inline bool installed_ = false;
@@ -83,7 +84,33 @@ TEST_P(McapJs, IndexedAndStreamReadersSeeOurChannelsAndMessages) {
   fs::remove(path);
 }
 
+TEST_F(McapJs, StreamReaderAgreesOnAFileCutShort) {
+  if (!installed_) GTEST_SKIP() << "npm install of @mcap/core failed (offline?); npm said:\n" << log_;
+  const std::string path = test::temp_path("js_cut");
+  WriterOptions opt;
+  opt.chunk_size = 8 * 1024;
+  test::write_sample(path, opt, 600, false);
+  const auto size = fs::file_size(path);
+  fs::resize_file(path, size * 3 / 5);  // mid-way through some chunk
+  Reader ours(path);
+  ASSERT_TRUE(ours.truncated());
+  std::map<uint16_t, uint64_t> counts;
+  for (const auto& m : ours.read_messages()) ++counts[m.channel_id];
+  ASSERT_FALSE(counts.empty());
+
+  int rc = 0;
+  const std::string out = run("node '" + std::string(FLEXSTEREO_RECORD_JS_WORK) + "/read_mcap.mjs' '" + path +
+                              "' --stream-only 2>&1", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const auto s = nlohmann::json::parse(out).at("stream");
+  EXPECT_FALSE(s.at("done").get<bool>()) << "the reference reader must see the file as incomplete";
+  EXPECT_FALSE(s.at("footer").get<bool>());
+  for (const auto& c : s.at("channels")) EXPECT_EQ(c.at("messages").get<uint64_t>(), counts[uint16_t(c.at("id").get<int>())]);
+  fs::remove(path);
+}
+
 INSTANTIATE_TEST_SUITE_P(Compressions, McapJs,
-                         ::testing::Values(Compression::none, Compression::lz4, Compression::zstd));
+                         ::testing::Values(Compression::none, Compression::lz4, Compression::zstd),
+                         [](const auto& i) { return i.param == Compression::none ? std::string("none") : to_string(i.param); });
 
 }  // namespace

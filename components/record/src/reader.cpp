@@ -65,7 +65,11 @@ Reader::Reader(const std::string& path) : path_(path) {
   file_.assign(std::istreambuf_iterator<char>(f), {});
   if (file_.size() < 8 || std::memcmp(file_.data(), kMagic, 8) != 0)
     throw std::runtime_error("mcap: " + path + " is not an MCAP file (bad magic)");
-  if (!read_summary()) scan();
+  try {
+    if (!read_summary()) scan();
+  } catch (const Truncated& e) {
+    throw std::runtime_error("mcap: " + path + ": malformed header or summary record (" + e.what() + ")");
+  }
 }
 
 bool Reader::read_summary() {
@@ -94,6 +98,14 @@ bool Reader::read_summary() {
     else if (op == kChunkIndex) chunks_.push_back(parse_chunk_index(in));
     else if (op == kStatistics) stats_ = parse_statistics(in);
     pos += kRecordPrefix + len;
+  }
+  if (chunks_.empty() && stats_.message_count > 0) {  // summary without chunk indexes: find them by scanning
+    schemas_.clear();
+    channels_.clear();
+    scan();
+    truncated_ = false;
+    has_summary_ = true;
+    return true;
   }
   // Header profile (the first record after the magic).
   In h{file_.data() + 8 + kRecordPrefix, file_.size() - 8 - kRecordPrefix};

@@ -1,12 +1,33 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <cstring>
 
 #include "format.hpp"
 
 namespace flexstereo::record {
 using namespace detail;
+
+namespace {
+std::vector<uint8_t> channel_record(const Channel& c) {
+  Out o;
+  o.u<uint16_t>(c.id);
+  o.u<uint16_t>(c.schema_id);
+  o.str(c.topic);
+  o.str(c.message_encoding);
+  o.map(c.metadata);
+  return record(kChannel, o.b);
+}
+std::vector<uint8_t> schema_record(const Schema& s) {
+  Out o;
+  o.u<uint16_t>(s.id);
+  o.str(s.name);
+  o.str(s.encoding);
+  o.str(s.data);
+  return record(kSchema, o.b);
+}
+}  // namespace
 
 struct Writer::Impl {
   std::string path;
@@ -22,7 +43,7 @@ struct Writer::Impl {
   // Open chunk.
   Out chunk;
   uint64_t chunk_start = 0, chunk_end = 0;
-  std::map<uint16_t, Out> chunk_msg_index;  // channel -> (log_time, offset) tuples
+  std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_msg_index;  // channel -> (log_time, offset)
 
   void put(const std::vector<uint8_t>& bytes, bool data_section = true) {
     if (std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size())
@@ -51,10 +72,12 @@ struct Writer::Impl {
     for (auto& [ch, tuples] : chunk_msg_index) {
       offsets.u<uint16_t>(ch);
       offsets.u<uint64_t>(offset);
+      // Sorted by log time so index readers can merge without re-sorting (ties keep write order).
+      std::stable_sort(tuples.begin(), tuples.end(), [](auto& a, auto& b) { return a.first < b.first; });
       Out mi;
       mi.u<uint16_t>(ch);
-      mi.u<uint32_t>(uint32_t(tuples.b.size()));
-      mi.raw(tuples.b.data(), tuples.b.size());
+      mi.u<uint32_t>(uint32_t(tuples.size() * 16));
+      for (const auto& [t, off] : tuples) { mi.u<uint64_t>(t); mi.u<uint64_t>(off); }
       put(record(kMessageIndex, mi.b));
     }
     Out ci;
@@ -96,35 +119,11 @@ Writer::~Writer() {
 
 uint16_t Writer::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
   Schema s{uint16_t(impl_->schemas.size() + 1), name, encoding, data};
-  Out o;
-  o.u<uint16_t>(s.id);
-  o.str(name);
-  o.str(encoding);
-  o.str(data);
-  impl_->put(record(kSchema, o.b));
+  impl_->put(schema_record(s));
   impl_->schemas.push_back(s);
   return s.id;
 }
 
-namespace {
-std::vector<uint8_t> channel_record(const Channel& c) {
-  Out o;
-  o.u<uint16_t>(c.id);
-  o.u<uint16_t>(c.schema_id);
-  o.str(c.topic);
-  o.str(c.message_encoding);
-  o.map(c.metadata);
-  return record(kChannel, o.b);
-}
-std::vector<uint8_t> schema_record(const Schema& s) {
-  Out o;
-  o.u<uint16_t>(s.id);
-  o.str(s.name);
-  o.str(s.encoding);
-  o.str(s.data);
-  return record(kSchema, o.b);
-}
-}  // namespace
 
 uint16_t Writer::add_channel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
                              const std::map<std::string, std::string>& metadata) {
@@ -147,9 +146,7 @@ void Writer::write(uint16_t channel_id, uint64_t log_time, uint64_t publish_time
   if (d.chunk.b.empty()) d.chunk_start = d.chunk_end = log_time;
   d.chunk_start = std::min(d.chunk_start, log_time);
   d.chunk_end = std::max(d.chunk_end, log_time);
-  auto& idx = d.chunk_msg_index[channel_id];
-  idx.u<uint64_t>(log_time);
-  idx.u<uint64_t>(d.chunk.b.size());
+  d.chunk_msg_index[channel_id].emplace_back(log_time, d.chunk.b.size());
   d.chunk.u<uint8_t>(kMessage);
   d.chunk.u<uint64_t>(2 + 4 + 8 + 8 + size);
   d.chunk.u<uint16_t>(channel_id);

@@ -1,4 +1,4 @@
-// Usage: node read_mcap.mjs FILE.mcap
+// Usage: node read_mcap.mjs FILE.mcap [--stream-only]   (--stream-only: for files cut short, no footer)
 // Reads FILE with @mcap/core's McapIndexedReader and McapStreamReader; prints per-reader channel topics,
 // schema names, encodings and message counts as JSON on stdout.
 import { readFile } from "node:fs/promises";
@@ -65,4 +65,5 @@ function stream() {
   return { profile, footer, done: reader.done(), channels: describe(channels, schemas, counts) };
 }
 
-console.log(JSON.stringify({ indexed: await indexed(), stream: stream() }));
+if (process.argv[3] === "--stream-only") console.log(JSON.stringify({ stream: stream() }));
+else console.log(JSON.stringify({ indexed: await indexed(), stream: stream() }));
