@@ -63,19 +63,22 @@ class Pipeline : public ::testing::Test {
 };
 std::string Pipeline::dir_;
 
-}  // namespace
-
-TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
-  const int domain = 150 + ::getpid() % 50;  // apart from other test runs on this machine
+/// A participant in this process on `domain` (bringup QoS), like a ground station's; child processes
+/// started afterwards join the same domain through ROS_DOMAIN_ID.
+std::shared_ptr<core::Participant> listener_on(int domain) {
   setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-
-  // A ground-station-like listener in this process.
   auto qos = std::make_shared<core::QosLibrary>();
   qos->load(kSrc + "/bringup/qos/flexstereo_qos.xml");
   core::ParticipantOptions po;
   po.domain_id = domain;
   po.name = "integration_listener";
-  auto participant = std::make_shared<core::Participant>(po, qos);
+  return std::make_shared<core::Participant>(po, qos);
+}
+
+}  // namespace
+
+TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
+  auto participant = listener_on(150 + ::getpid() % 50);  // apart from other test runs on this machine
   core::Context ctx("listener", "/flexstereo", participant, ConfigNode());
   std::atomic<int> depth_images{0}, summaries{0}, valid_summaries{0}, estimates{0};
   std::atomic<bool> depth_has_nan_not_zero{true};
@@ -154,13 +157,7 @@ TEST_F(Pipeline, CliErrorsNameTheInput) {
 }
 
 TEST(LiveSim, PublishesImuPairsAndGroundTruthOverDds) {
-  const int domain = 100 + ::getpid() % 50;
-  setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-  auto qos = std::make_shared<core::QosLibrary>();
-  qos->load(kSrc + "/bringup/qos/flexstereo_qos.xml");
-  core::ParticipantOptions po;
-  po.domain_id = domain;
-  auto participant = std::make_shared<core::Participant>(po, qos);
+  auto participant = listener_on(100 + ::getpid() % 50);
   core::Context ctx("listener", "/flexstereo", participant, ConfigNode());
   std::atomic<int> imu1{0}, imu2{0}, pairs{0}, truth{0};
   std::atomic<bool> gravity_up{true};
@@ -190,13 +187,7 @@ TEST(LiveSim, PublishesImuPairsAndGroundTruthOverDds) {
 }
 
 TEST_F(Pipeline, BadPairsGiveDiagnosticsNotCrashes) {
-  const int domain = 150 + (::getpid() + 25) % 50;
-  setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-  auto qos = std::make_shared<core::QosLibrary>();
-  qos->load(kSrc + "/bringup/qos/flexstereo_qos.xml");
-  core::ParticipantOptions po;
-  po.domain_id = domain;
-  auto participant = std::make_shared<core::Participant>(po, qos);
+  auto participant = listener_on(150 + (::getpid() + 25) % 50);
   core::Context ctx("bad_input_source", "/flexstereo", participant, ConfigNode());
   std::mutex m;
   std::vector<std::string> errors;

@@ -70,7 +70,7 @@ class VisionPoseComponent : public core::Component {
       ++invalid_;
       return;  // nothing published: the filter keeps its state (no confident garbage)
     }
-    publish(m, r, t_ns);
+    publish(m, r);
     ++counts_[r.status];
     diag_.set(r.status == VisionStatus::kAccepted ? core::DiagLevel::kOk : core::DiagLevel::kWarn,
               std::string(to_string(r.status)) + (r.message.empty() ? "" : ": " + r.message));
@@ -81,7 +81,7 @@ class VisionPoseComponent : public core::Component {
     diag_.count("pairs_waiting_for_prior", skipped_);
   }
 
-  void publish(const msg::StereoImagePair& m, const VisionResult& r, int64_t t_ns) {
+  void publish(const msg::StereoImagePair& m, const VisionResult& r) {
     msg::VisualRelativePose out;
     out.header().stamp(msg::to_time(core::Context::now_ns()));
     out.header().frame_id(core::kFrameCam1);
@@ -117,7 +117,6 @@ class VisionPoseComponent : public core::Component {
     out.pose_i1_i2_covariance(core::to_ros_covariance(r.measurement.covariance));
     out.pose_i1_i2_vision(core::to_pose_msg(r.measurement.T_i1_i2_vision));
     out.pose_i1_i2_vision_covariance(core::to_ros_covariance(r.measurement.covariance_vision));
-    (void)t_ns;
     pub_->publish(out);
   }
 
