@@ -11,6 +11,7 @@
 
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/messages.hpp"
+#include "flexstereo/core/raw_topic.hpp"
 
 using namespace flexstereo;
 using namespace std::chrono_literals;
@@ -165,4 +166,64 @@ TEST(Runtime, RosDiscoveryInfoListsNodesAndEndpoints) {
   }
   EXPECT_TRUE(found) << "talker with one reader and one writer not seen on ros_discovery_info";
   reader_side->dds_subscriber()->delete_datareader(reader);
+}
+
+TEST(RawTopic, TypeNamesMapBothWays) {
+  EXPECT_EQ(core::ros_type_from_dds("sensor_msgs::msg::dds_::Imu_"), "sensor_msgs/msg/Imu");
+  EXPECT_EQ(core::ros_type_from_dds("example_interfaces::srv::dds_::AddTwoInts_Request_"),
+            "example_interfaces/srv/AddTwoInts_Request");
+  EXPECT_EQ(core::ros_type_from_dds("Imu"), "");
+  EXPECT_EQ(core::ros_type_from_dds("a::b::c::dds_::X_"), "");
+  EXPECT_TRUE(core::has_raw_type_support("flexstereo_msgs/msg/BaselineEstimate"));
+  EXPECT_FALSE(core::has_raw_type_support("std_msgs/msg/Nope"));
+}
+
+// A raw publisher of CDR bytes and a raw subscription see the same payload; bad bytes are refused; the
+// topic graph lists both local endpoints and, from a second participant, the remote writer.
+TEST(RawTopic, CdrRoundTripAndTopicGraph) {
+  core::ParticipantOptions po;
+  po.domain_id = test_domain();
+  po.name = "raw_a";
+  auto pa = std::make_shared<core::Participant>(po, bringup_qos());
+  po.name = "raw_b";
+  auto pb = std::make_shared<core::Participant>(po, bringup_qos());
+  core::Context a("a", "/raw_test", pa, ConfigNode());
+  core::Context b("b", "/raw_test", pb, ConfigNode());
+
+  std::promise<std::vector<uint8_t>> got;
+  auto sub = core::create_raw_subscription(b, "sensor_msgs/msg/Imu", "imu", "state",
+                                           [&](const uint8_t* d, std::size_t n, const core::MessageInfo&) {
+                                             static bool once = false;
+                                             if (!once) got.set_value(std::vector<uint8_t>(d, d + n));
+                                             once = true;
+                                           });
+  auto pub = core::create_raw_publisher(a, "sensor_msgs/msg/Imu", "imu", "state");
+  ASSERT_TRUE(pub->base().wait_for_matched(1, 5s));
+
+  msg::Imu imu;
+  imu.header().frame_id("imu1");
+  imu.angular_velocity().z(0.25);
+  core::TypeSupportOf<msg::Imu>::type ts;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(ts.getSerializedSizeProvider(&imu)());
+  ASSERT_TRUE(ts.serialize(&imu, &payload));
+  const std::vector<uint8_t> sent(payload.data, payload.data + payload.length);
+
+  const std::vector<uint8_t> garbage = {0, 1, 0, 0, 0xff, 0xff, 0xff, 0x7f};
+  EXPECT_THROW(pub->publish(garbage.data(), garbage.size()), std::invalid_argument);
+  ASSERT_TRUE(pub->publish(sent.data(), sent.size()));
+  auto f = got.get_future();
+  ASSERT_EQ(f.wait_for(5s), std::future_status::ready);
+  EXPECT_EQ(f.get(), sent);
+
+  // b sees a's writer (remote) and its own reader (local), with ROS names.
+  bool remote_writer = false, local_reader = false;
+  for (int i = 0; i < 50 && !(remote_writer && local_reader); ++i, std::this_thread::sleep_for(100ms)) {
+    for (const auto& e : pb->topic_graph().endpoints()) {
+      if (e.ros_topic != "/raw_test/imu" || e.ros_type != "sensor_msgs/msg/Imu") continue;
+      remote_writer |= e.writer && !e.local;
+      local_reader |= !e.writer && e.local;
+    }
+  }
+  EXPECT_TRUE(remote_writer);
+  EXPECT_TRUE(local_reader);
 }

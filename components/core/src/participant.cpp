@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "flexstereo/core/messages.hpp"
+#include "flexstereo/core/raw_topic.hpp"
+#include "flexstereo/core/topic_names.hpp"
 
 namespace flexstereo::core {
 
@@ -42,7 +44,8 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
   // ROS 2 tools look for the security enclave in USER_DATA (design notes §4).
   const std::string enclave = "enclave=/;";
   pqos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(enclave.begin(), enclave.end()));
-  participant_ = factory->create_participant(options_.domain_id, pqos);
+  // Discovery callbacks only (StatusMask::none): data statuses stay with the readers' own listeners.
+  participant_ = factory->create_participant(options_.domain_id, pqos, &topic_graph_, dds::StatusMask::none());
   if (!participant_) {
     throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(options_.domain_id) +
                              " (profile '" + profile + "' of " + qos_->file() + "; see the Fast DDS log)");
@@ -121,6 +124,7 @@ void Participant::publish_graph() {
 Participant::~Participant() {
   if (!participant_) return;
   graph_writer_ = nullptr;  // deleted with the contained entities below
+  participant_->set_listener(nullptr);
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
@@ -140,6 +144,20 @@ dds::Topic* Participant::topic_for(const std::string& dds_name, dds::TypeSupport
   if (!t) throw std::runtime_error("cannot create topic '" + dds_name + "'");
   topics_[dds_name] = t;
   return t;
+}
+
+void Participant::note_local_endpoint(const eprosima::fastrtps::rtps::GUID_t& guid, bool writer,
+                                      const dds::Topic& topic, bool reliable, bool transient_local) {
+  EndpointInfo e;
+  e.guid = guid;
+  e.writer = writer;
+  e.dds_topic = topic.get_name();
+  e.ros_topic = to_ros_topic(e.dds_topic);
+  e.dds_type = topic.get_type_name();
+  e.ros_type = ros_type_from_dds(e.dds_type);
+  e.reliable = reliable;
+  e.transient_local = transient_local;
+  topic_graph_.add_local(e);
 }
 
 dds::DataWriterQos Participant::writer_qos(const std::string& role) const {

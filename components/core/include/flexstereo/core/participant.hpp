@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "flexstereo/core/qos.hpp"
+#include "flexstereo/core/topic_graph.hpp"
 
 namespace flexstereo::core {
 
@@ -55,6 +56,13 @@ class Participant {
   void graph_remove_node(const std::string& fq_name);
   void graph_add_endpoint(const std::string& fq_name, const eprosima::fastrtps::rtps::GUID_t& guid, bool writer);
 
+  /// Endpoints on the domain as discovery reports them, plus this process's own.
+  const TopicGraph& topic_graph() const { return topic_graph_; }
+  /// Called by the typed endpoints so the topic graph includes local endpoints.
+  void note_local_endpoint(const eprosima::fastrtps::rtps::GUID_t& guid, bool writer,
+                           const eprosima::fastdds::dds::Topic& topic, bool reliable, bool transient_local);
+  void forget_local_endpoint(const eprosima::fastrtps::rtps::GUID_t& guid) { topic_graph_.remove(guid); }
+
   eprosima::fastdds::dds::DomainParticipant* dds() { return participant_; }
   eprosima::fastdds::dds::Publisher* dds_publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* dds_subscriber() { return subscriber_; }
@@ -66,6 +74,7 @@ class Participant {
 
   ParticipantOptions options_;
   std::shared_ptr<QosLibrary> qos_;
+  TopicGraph topic_graph_;  // the participant's listener: outlives it
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -44,8 +44,15 @@ class Publisher : public PublisherBase {
     auto* topic = participant.topic<MsgT>(to_dds_topic(ros_topic));
     writer_ = participant.dds_publisher()->create_datawriter(topic, participant.writer_qos(role_));
     if (!writer_) throw std::runtime_error("cannot create writer for " + ros_topic + " (role " + role_ + ")");
+    const auto q = writer_->get_qos();
+    participant.note_local_endpoint(writer_->guid(), true, *topic,
+                                    q.reliability().kind == eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS,
+                                    q.durability().kind != eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS);
   }
-  ~Publisher() override { participant_.dds_publisher()->delete_datawriter(writer_); }
+  ~Publisher() override {
+    participant_.forget_local_endpoint(writer_->guid());
+    participant_.dds_publisher()->delete_datawriter(writer_);
+  }
   Publisher(const Publisher&) = delete;
   Publisher& operator=(const Publisher&) = delete;
 

@@ -66,9 +66,14 @@ class Subscription : public SubscriptionBase {
     mask << eprosima::fastdds::dds::StatusMask::sample_lost();
     reader_ = participant.dds_subscriber()->create_datareader(topic, participant.reader_qos(role_), this, mask);
     if (!reader_) throw std::runtime_error("cannot create reader for " + ros_topic + " (role " + role_ + ")");
+    const auto q = reader_->get_qos();
+    participant.note_local_endpoint(reader_->guid(), false, *topic,
+                                    q.reliability().kind == eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS,
+                                    q.durability().kind != eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS);
   }
   ~Subscription() override {
     *alive_ = false;
+    participant_.forget_local_endpoint(reader_->guid());
     reader_->set_listener(nullptr);
     participant_.dds_subscriber()->delete_datareader(reader_);
   }

@@ -1,0 +1,56 @@
+#pragma once
+// What DDS discovery tells about the other endpoints on the domain (remote writers and readers, any
+// vendor), kept current from the participant's discovery callbacks: the Foxglove bridge advertises from
+// it, the monitor lists topics from it. Local endpoints of this process are included too (registered by
+// the typed Publisher/Subscription), so a bridge sharing a process with the pipeline sees its topics.
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/common/Guid.h>
+
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace flexstereo::core {
+
+struct EndpointInfo {
+  eprosima::fastrtps::rtps::GUID_t guid;
+  bool writer = true;
+  bool local = false;        // created by this process
+  std::string dds_topic;     // rt/flexstereo/estimate
+  std::string ros_topic;     // /flexstereo/estimate (empty for non-ROS topics)
+  std::string dds_type;      // flexstereo_msgs::msg::dds_::BaselineEstimate_
+  std::string ros_type;      // flexstereo_msgs/msg/BaselineEstimate (empty if not a ROS type name)
+  bool reliable = false;
+  bool transient_local = false;
+};
+
+class TopicGraph : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  /// Snapshot of every known endpoint.
+  std::vector<EndpointInfo> endpoints() const;
+  /// Incremented on every change, so pollers can skip unchanged graphs.
+  uint64_t version() const;
+  /// Remote participants discovered (by name) and currently alive.
+  std::vector<std::string> participants() const;
+
+  void add_local(const EndpointInfo& e);
+  void remove(const eprosima::fastrtps::rtps::GUID_t& guid);
+
+  void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+  void on_subscriber_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override;
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+
+ private:
+  void put(EndpointInfo e);
+  mutable std::mutex mutex_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, EndpointInfo> endpoints_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> participants_;
+  uint64_t version_ = 0;
+};
+
+}  // namespace flexstereo::core

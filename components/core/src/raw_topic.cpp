@@ -1,0 +1,135 @@
+#include "flexstereo/core/raw_topic.hpp"
+
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+#include "flexstereo/core/messages.hpp"
+
+namespace flexstereo::core {
+namespace {
+
+using eprosima::fastrtps::rtps::SerializedPayload_t;
+
+template <class MsgT>
+std::unique_ptr<SubscriptionBase> subscribe(Context& ctx, const std::string& topic, const std::string& role,
+                                            RawCallback cb) {
+  auto ts = std::make_shared<typename TypeSupportOf<MsgT>::type>();
+  return ctx.create_subscription<MsgT>(topic, role, [ts, cb, topic](const MsgT& m, const MessageInfo& info) {
+    auto* data = const_cast<MsgT*>(&m);  // Fast DDS 2.x serialize() takes void*; it does not modify
+    SerializedPayload_t payload(ts->getSerializedSizeProvider(data)());
+    if (!ts->serialize(data, &payload)) throw std::runtime_error("cannot serialize a sample of " + topic);
+    cb(payload.data, payload.length, info);
+  });
+}
+
+template <class MsgT>
+class TypedRawPublisher : public RawPublisher {
+ public:
+  TypedRawPublisher(Context& ctx, const std::string& topic, const std::string& role)
+      : pub_(ctx.create_publisher<MsgT>(topic, role)) {}
+  bool publish(const uint8_t* cdr, std::size_t size) override {
+    SerializedPayload_t payload(static_cast<uint32_t>(size));
+    std::memcpy(payload.data, cdr, size);
+    payload.length = static_cast<uint32_t>(size);
+    MsgT msg;
+    bool ok = false;
+    try {
+      ok = ts_.deserialize(&payload, &msg);
+    } catch (const std::exception&) {  // fastcdr throws NotEnoughMemoryException on short buffers
+      ok = false;
+    }
+    if (!ok) throw std::invalid_argument("not a valid CDR payload of " + pub_->ros_topic() + "'s type");
+    return pub_->publish(msg);
+  }
+  PublisherBase& base() override { return *pub_; }
+
+ private:
+  typename TypeSupportOf<MsgT>::type ts_;
+  std::unique_ptr<Publisher<MsgT>> pub_;
+};
+
+template <class MsgT>
+std::unique_ptr<RawPublisher> advertise(Context& ctx, const std::string& topic, const std::string& role) {
+  return std::make_unique<TypedRawPublisher<MsgT>>(ctx, topic, role);
+}
+
+struct Support {
+  std::unique_ptr<SubscriptionBase> (*subscribe)(Context&, const std::string&, const std::string&, RawCallback);
+  std::unique_ptr<RawPublisher> (*advertise)(Context&, const std::string&, const std::string&);
+};
+
+template <class MsgT>
+constexpr Support support() {
+  return {&subscribe<MsgT>, &advertise<MsgT>};
+}
+
+const std::map<std::string, Support>& table() {
+  static const std::map<std::string, Support> m = {
+      {"builtin_interfaces/msg/Time", support<msg::Time>()},
+      {"diagnostic_msgs/msg/DiagnosticArray", support<msg::DiagnosticArray>()},
+      {"flexstereo_msgs/msg/BaselineEstimate", support<msg::BaselineEstimate>()},
+      {"flexstereo_msgs/msg/BaselinePrior", support<msg::BaselinePrior>()},
+      {"flexstereo_msgs/msg/DepthSummary", support<msg::DepthSummary>()},
+      {"flexstereo_msgs/msg/StereoImagePair", support<msg::StereoImagePair>()},
+      {"flexstereo_msgs/msg/VisualRelativePose", support<msg::VisualRelativePose>()},
+      {"geometry_msgs/msg/PoseWithCovarianceStamped", support<msg::PoseWithCovarianceStamped>()},
+      {"geometry_msgs/msg/TransformStamped", support<msg::TransformStamped>()},
+      {"rmw_dds_common/msg/ParticipantEntitiesInfo", support<msg::ParticipantEntitiesInfo>()},
+      {"sensor_msgs/msg/CameraInfo", support<msg::CameraInfo>()},
+      {"sensor_msgs/msg/CompressedImage", support<msg::CompressedImage>()},
+      {"sensor_msgs/msg/Image", support<msg::Image>()},
+      {"sensor_msgs/msg/Imu", support<msg::Imu>()},
+      {"sensor_msgs/msg/PointCloud2", support<msg::PointCloud2>()},
+      {"stereo_msgs/msg/DisparityImage", support<msg::DisparityImage>()},
+      {"tf2_msgs/msg/TFMessage", support<msg::TFMessage>()},
+  };
+  return m;
+}
+
+const Support& find(const std::string& ros_type) {
+  const auto it = table().find(ros_type);
+  if (it == table().end()) throw std::invalid_argument("type '" + ros_type + "' has no type support here");
+  return it->second;
+}
+
+}  // namespace
+
+std::unique_ptr<SubscriptionBase> create_raw_subscription(Context& ctx, const std::string& ros_type,
+                                                          const std::string& topic, const std::string& role,
+                                                          RawCallback cb) {
+  return find(ros_type).subscribe(ctx, topic, role, std::move(cb));
+}
+
+std::unique_ptr<RawPublisher> create_raw_publisher(Context& ctx, const std::string& ros_type,
+                                                   const std::string& topic, const std::string& role) {
+  return find(ros_type).advertise(ctx, topic, role);
+}
+
+std::vector<std::string> raw_topic_types() {
+  std::vector<std::string> out;
+  for (const auto& kv : table()) out.push_back(kv.first);
+  return out;
+}
+
+bool has_raw_type_support(const std::string& ros_type) { return table().count(ros_type) > 0; }
+
+std::string ros_type_from_dds(const std::string& dds_type) {
+  // pkg::msg::dds_::Name_  (also srv/action interfaces: pkg::srv::dds_::Name_Request_)
+  const std::string dds = "::dds_::";
+  const auto d = dds_type.find(dds);
+  if (d == std::string::npos || dds_type.size() < d + dds.size() + 2 || dds_type.back() != '_') return "";
+  const auto first = dds_type.find("::");
+  if (first == d) return "";
+  const std::string pkg = dds_type.substr(0, first);
+  const std::string kind = dds_type.substr(first + 2, d - first - 2);
+  const std::string name = dds_type.substr(d + dds.size(), dds_type.size() - d - dds.size() - 1);
+  if (pkg.empty() || kind.empty() || kind.find("::") != std::string::npos || name.find("::") != std::string::npos)
+    return "";
+  return pkg + "/" + kind + "/" + name;
+}
+
+}  // namespace flexstereo::core
