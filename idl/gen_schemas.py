@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Build-time generator (idl/CMakeLists.txt): writes ros2msg_schemas.cpp, the complete ros2msg definition
 of every message (rosbag2's "ros2msg" encoding: the type's .msg text, then each dependency once, each after
-a line of 80 '=' and "MSG: pkg/msg/Name"). Foxglove (schemaEncoding ros2msg) and MCAP (profile ros2) take
-exactly this text, so it is compiled in and needs no source tree at run time.
+a line of 80 '=' and "MSG: pkg/Name"). Foxglove (schemaEncoding ros2msg) and MCAP (profile ros2) take
+exactly this text, so it is compiled in and needs no source tree at run time. The MSG names are written as
+the .msg fields reference them (pkg/Name): @foxglove/rosmsg, Foxglove's parser, resolves a qualified field
+type only by exact name, so "MSG: pkg/msg/Name" leaves `pkg/Name field` unresolved (tests/bridge).
 Usage: gen_schemas.py <jazzy|humble> <out.cpp>
 """
 import pathlib
@@ -33,7 +35,7 @@ def full_text(ros_type):
         stack.extend(reversed(deps(t)))
     text = msgs[ros_type].read_text().rstrip("\n") + "\n"
     for t in order:
-        text += "=" * 80 + "\n" + f"MSG: {t}\n" + msgs[t].read_text().rstrip("\n") + "\n"
+        text += "=" * 80 + "\n" + f"MSG: {t.replace('/msg/', '/')}\n" + msgs[t].read_text().rstrip("\n") + "\n"
     return text
 
 

@@ -12,7 +12,9 @@ PACKAGES=(
   libtinyxml2-dev libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools libcycloneddsidl0 
   python3-numpy python3-matplotlib
-  openssl iproute2
+  openssl iproute2 ccache
+  podman runc iptables tshark
+  clang libclang-rt-14-dev llvm
 )
 
 missing=()

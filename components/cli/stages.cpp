@@ -29,6 +29,14 @@ void register_eval_components();
 }
 namespace record {
 void register_record_components();
+void add_mcap_play_command(CLI::App& app);  // needs the DDS runtime: in flexstereo_record_components
+}
+namespace bridge {
+void register_bridge_components();
+}
+namespace monitor {
+void register_monitor_components();
+void add_monitor_command(CLI::App& app);
 }
 
 namespace cli {
@@ -42,6 +50,8 @@ void register_all_components() {
   calib::register_calib_components();
   eval::register_eval_components();
   record::register_record_components();
+  bridge::register_bridge_components();
+  monitor::register_monitor_components();
 }
 
 void add_stage_commands(CLI::App& app) {
@@ -51,6 +61,8 @@ void add_stage_commands(CLI::App& app) {
   depth::add_depth_middlebury_command(app);
   eval::add_eval_command(app);
   record::add_mcap_command(app);
+  record::add_mcap_play_command(app);
+  monitor::add_monitor_command(app);
 }
 
 }  // namespace cli

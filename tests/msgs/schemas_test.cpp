@@ -48,8 +48,9 @@ TEST(Ros2MsgSchemas, EveryTypeHasItsOwnTextFirst) {
 TEST(Ros2MsgSchemas, DependenciesAppearOnceWithDelimiter) {
   const std::string s = flexstereo_msgs::ros2msg_schema("flexstereo_msgs/msg/StereoImagePair");
   const std::string delim = std::string(80, '=') + "\nMSG: ";
-  for (const char* dep : {"std_msgs/msg/Header", "builtin_interfaces/msg/Time", "sensor_msgs/msg/Image",
-                          "sensor_msgs/msg/CameraInfo", "sensor_msgs/msg/RegionOfInterest"})
+  // Named as the fields reference them (pkg/Name), which is what @foxglove/rosmsg resolves.
+  for (const char* dep : {"std_msgs/Header", "builtin_interfaces/Time", "sensor_msgs/Image",
+                          "sensor_msgs/CameraInfo", "sensor_msgs/RegionOfInterest"})
     EXPECT_EQ(count(s, delim + dep + "\n"), 1u) << dep;
   EXPECT_EQ(count(s, delim), 5u);
   EXPECT_EQ(flexstereo_msgs::ros2msg_schema("no_such_msgs/msg/Nope"), nullptr);

@@ -2,7 +2,6 @@
 // npm install runs at test time in a copy of tests/record/js in the build tree; no network -> skip.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -10,33 +9,22 @@
 
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
 #include "mcap_test_data.hpp"
+#include "node_package.hpp"
 
 namespace fs = std::filesystem;
 using namespace flexstereo::record;
 
 namespace {
 
-std::string run(const std::string& cmd, int* rc) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) { *rc = -1; return out; }
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-  *rc = ::pclose(p);
-  return out;
-}
+using flexstereo::test::run_command;
 
 class McapJs : public ::testing::TestWithParam<Compression> {
  protected:
   static void SetUpTestSuite() {
-    const fs::path work = FLEXSTEREO_RECORD_JS_WORK;
-    fs::create_directories(work);
-    for (const char* f : {"package.json", "read_mcap.mjs"})
-      fs::copy_file(fs::path(FLEXSTEREO_RECORD_JS_DIR) / f, work / f, fs::copy_options::overwrite_existing);
-    int rc = 0;
-    // ctest runs each test in its own process, possibly in parallel: serialise the installs (flock).
-    log_ = run("cd '" + work.string() + "' && flock .npm-lock npm install --no-audit --no-fund 2>&1", &rc);
-    installed_ = rc == 0 && fs::exists(work / "node_modules" / "@mcap" / "core");
+    const auto pkg = flexstereo::test::install_node_package(FLEXSTEREO_RECORD_JS_DIR, FLEXSTEREO_RECORD_JS_WORK,
+                                                            {"package.json", "read_mcap.mjs"}, "@mcap/core");
+    installed_ = pkg.installed;
+    log_ = pkg.log;
   }
   static inline bool installed_ = false;
   static inline std::string log_;
@@ -51,7 +39,7 @@ TEST_P(McapJs, IndexedAndStreamReadersSeeOurChannelsAndMessages) {
   const auto w = test::write_sample(path, opt, 800, true);
 
   int rc = 0;
-  const std::string out = run("node '" + std::string(FLEXSTEREO_RECORD_JS_WORK) + "/read_mcap.mjs' '" + path + "' 2>&1", &rc);
+  const std::string out = run_command("node '" + std::string(FLEXSTEREO_RECORD_JS_WORK) + "/read_mcap.mjs' '" + path + "' 2>&1", &rc);
   ASSERT_EQ(rc, 0) << out;
   const auto j = nlohmann::json::parse(out);
   std::map<uint16_t, uint64_t> counts;
@@ -99,7 +87,7 @@ TEST_F(McapJs, StreamReaderAgreesOnAFileCutShort) {
   ASSERT_FALSE(counts.empty());
 
   int rc = 0;
-  const std::string out = run("node '" + std::string(FLEXSTEREO_RECORD_JS_WORK) + "/read_mcap.mjs' '" + path +
+  const std::string out = run_command("node '" + std::string(FLEXSTEREO_RECORD_JS_WORK) + "/read_mcap.mjs' '" + path +
                               "' --stream-only 2>&1", &rc);
   ASSERT_EQ(rc, 0) << out;
   const auto s = nlohmann::json::parse(out).at("stream");

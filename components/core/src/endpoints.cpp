@@ -34,7 +34,15 @@ size_t SubscriptionBase::matched() const {
   return static_cast<size_t>(s.current_count);
 }
 
+void SubscriptionBase::start() {
+  ready_ = true;
+  on_data_available(reader_);  // samples that arrived during create_datareader (transient local)
+}
+
 void SubscriptionBase::on_data_available(eprosima::fastdds::dds::DataReader*) {
+  // Fast DDS may call this from inside create_datareader (a latched sample delivered intra-process),
+  // before reader_ is assigned: start() drains those once the subscription is complete.
+  if (!ready_) return;
   // One pending drain at a time: a burst of samples costs one executor task, not one per sample.
   if (drain_pending_.exchange(true)) return;
   std::weak_ptr<std::atomic<bool>> alive = alive_;

@@ -74,6 +74,10 @@ LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string,
   spec.root = ConfigNode::load_string(substitute(path, text.str(), args), path);
   const ConfigNode& r = spec.root;
   spec.qos_file = r.resolve_path(r.require<std::string>("qos"));
+  if (r.has("qos_overlays")) {
+    if (!r.yaml()["qos_overlays"].IsSequence()) throw r.error("qos_overlays", "must be a list of files");
+    for (const auto& f : r.get<std::vector<std::string>>("qos_overlays", {})) spec.qos_overlays.push_back(r.resolve_path(f));
+  }
   spec.participant_profile = r.get<std::string>("participant_profile", "");
   spec.ns = r.get<std::string>("namespace", spec.ns);
   spec.domain_id = r.get_int_in_range("domain_id", 0, 0, 232);
@@ -128,6 +132,7 @@ int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>&
                 const std::string& process_name) {
   auto qos = std::make_shared<QosLibrary>();
   qos->load(spec.qos_file);
+  for (const auto& f : spec.qos_overlays) qos->load(f);
   qos->set_topic_roles(spec.topic_roles);
   ParticipantOptions po;
   po.name = process_name;

@@ -94,7 +94,10 @@ class McapRecorder : public core::Component {
 
 }  // namespace
 
+void register_player_component();  // mcap_player.cpp
+
 void register_record_components() {
+  register_player_component();
   core::register_component<McapRecorder>("mcap_recorder", "records topics to an MCAP file (ros2 profile, cdr)");
 }
 

@@ -8,7 +8,7 @@
 namespace flexstereo::record {
 
 void add_mcap_command(CLI::App& app) {
-  auto* mcap = app.add_subcommand("mcap", "Inspect MCAP recordings");
+  auto* mcap = app.add_subcommand("mcap", "Inspect and replay MCAP recordings");
   mcap->require_subcommand(1);
   auto* info = mcap->add_subcommand("info", "Summarise an MCAP file (also one cut short by power loss)");
   auto file = std::make_shared<std::string>();

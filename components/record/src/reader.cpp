@@ -187,17 +187,17 @@ std::vector<uint8_t> Reader::chunk_records(const ChunkInfo& c) const {
   }
 }
 
-std::vector<Message> Reader::read_messages() const {
+std::vector<Message> Reader::chunk_messages(const ChunkInfo& c) const {
   std::vector<Message> out;
-  for (const auto& c : chunks_) {
-    const auto recs = chunk_records(c);
-    std::size_t pos = 0;
+  const auto recs = chunk_records(c);
+  const std::string where = "mcap: " + path_ + ": chunk at offset " + std::to_string(c.offset) + ": ";
+  std::size_t pos = 0;
+  try {
     while (pos < recs.size()) {
       In hdr{recs.data() + pos, recs.size() - pos};
       const auto op = hdr.u<uint8_t>();
       const auto len = hdr.u<uint64_t>();
-      if (len > recs.size() - pos - kRecordPrefix)
-        throw std::runtime_error("mcap: " + path_ + ": record overruns chunk at offset " + std::to_string(c.offset));
+      if (len > recs.size() - pos - kRecordPrefix) throw std::runtime_error(where + "record overruns the chunk");
       if (op == kMessage) {
         In in{recs.data() + pos + kRecordPrefix, std::size_t(len)};
         Message m;
@@ -211,6 +211,17 @@ std::vector<Message> Reader::read_messages() const {
       // Schema/Channel records inside chunks are allowed by the spec; the writer never puts them there.
       pos += kRecordPrefix + len;
     }
+  } catch (const Truncated&) {
+    throw std::runtime_error(where + "malformed record at chunk byte " + std::to_string(pos));
+  }
+  return out;
+}
+
+std::vector<Message> Reader::read_messages() const {
+  std::vector<Message> out;
+  for (const auto& c : chunks_) {
+    auto msgs = chunk_messages(c);
+    out.insert(out.end(), std::make_move_iterator(msgs.begin()), std::make_move_iterator(msgs.end()));
   }
   std::stable_sort(out.begin(), out.end(), [](const Message& a, const Message& b) { return a.log_time < b.log_time; });
   return out;

@@ -8,7 +8,7 @@
 namespace flexstereo_msgs {
 
 /// The .msg text of `ros_type` ("sensor_msgs/msg/Imu" or "sensor_msgs/Imu") followed by each dependency
-/// (a line of 80 '=', "MSG: pkg/msg/Name", its text). nullptr if the type is not compiled in.
+/// (a line of 80 '=', "MSG: pkg/Name" as fields name it, its text). nullptr if the type is not compiled in.
 const char* ros2msg_schema(std::string_view ros_type);
 
 /// Every type ros2msg_schema() knows, as "pkg/msg/Name", sorted.

@@ -26,6 +26,9 @@ struct ProcessSpec {
 struct LaunchSpec {
   std::string file;
   std::string qos_file;
+  // `qos_overlays: [files]`: more profile files loaded after qos_file (extra roles, participant
+  // profiles such as the radio link or DDS-Security identities; names must not repeat).
+  std::vector<std::string> qos_overlays;
   std::string participant_profile;
   std::string ns = "/flexstereo";
   int domain_id = 0;  // ROS_DOMAIN_ID, when set, overrides

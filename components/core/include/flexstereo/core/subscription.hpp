@@ -40,11 +40,13 @@ class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
     lost_ = s.total_count;
   }
   virtual void drain() = 0;
+  /// Called at the end of the derived constructor: from then on data-available notifications drain.
+  void start();
 
   std::string ros_topic_, role_;
   Executor* executor_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
-  std::atomic<bool> drain_pending_{false};
+  std::atomic<bool> ready_{false}, drain_pending_{false};
   std::atomic<uint64_t> received_{0}, lost_{0};
   uint64_t lost_reported_ = 0;
   std::shared_ptr<std::atomic<bool>> alive_ = std::make_shared<std::atomic<bool>>(true);
@@ -70,6 +72,7 @@ class Subscription : public SubscriptionBase {
     participant.note_local_endpoint(reader_->guid(), false, *topic,
                                     q.reliability().kind == eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS,
                                     q.durability().kind != eprosima::fastdds::dds::VOLATILE_DURABILITY_QOS);
+    start();
   }
   ~Subscription() override {
     *alive_ = false;

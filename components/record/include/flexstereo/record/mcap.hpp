@@ -101,6 +101,9 @@ class Reader {
   const Statistics& statistics() const { return stats_; }
   /// All messages, sorted by log_time (ties keep file order). Chunk CRCs are checked.
   std::vector<Message> read_messages() const;
+  /// The messages of one chunk of chunks(), in file order (its CRC checked; throws naming file and offset).
+  std::vector<Message> chunk_messages(const ChunkInfo& c) const;
+  const std::string& path() const { return path_; }
   void for_each(const std::function<void(const MessageView&)>& fn) const;
 
  private:

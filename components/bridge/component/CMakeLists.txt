@@ -1,0 +1,3 @@
+# foxglove_bridge component (DDS adapter over flexstereo_bridge). Added after components/core.
+add_library(flexstereo_bridge_components STATIC foxglove_bridge.cpp)
+target_link_libraries(flexstereo_bridge_components PUBLIC flexstereo_core flexstereo_bridge)

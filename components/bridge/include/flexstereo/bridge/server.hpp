@@ -1,0 +1,93 @@
+#pragma once
+// Server side of the Foxglove WebSocket protocol (docs/bridge.md): channels, per-client subscriptions,
+// binary message frames. No DDS inside. publish() may be called from any thread and only enqueues: the
+// one io thread owned by the Server does all socket work, and a client that stops reading only loses its
+// own frames (counted), never blocks the caller or the other clients.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace flexstereo::bridge {
+
+/// One advertised topic. `schema` is the ros2msg text (with dependencies) for encoding `cdr`.
+struct ChannelInfo {
+  std::string topic;                       // ROS name, /flexstereo/estimate
+  std::string schema_name;                 // flexstereo_msgs/msg/BaselineEstimate
+  std::string schema;                      // ros2msg text
+  std::string encoding = "cdr";
+  std::string schema_encoding = "ros2msg";
+  bool latched = false;  // transient-local source: the last message is replayed to each new subscriber
+};
+
+/// Max frames per second to one client, for topics whose whole name matches `pattern` (ECMAScript regex).
+struct RateLimit {
+  std::string pattern;
+  double max_rate_hz = 0.0;
+};
+
+struct ServerOptions {
+  /// Bind address: all interfaces by default, since the ground station connects over the network.
+  std::string address = "0.0.0.0";
+  uint16_t port = 8765;  // Foxglove's default; 0 picks a free port (see Server::port())
+  std::string name = "flexstereo";
+  /// serverInfo metadata (the component sets ROS_DISTRO, which Foxglove shows and uses for ROS 2 types).
+  std::map<std::string, std::string> metadata;
+  /// First match wins; topics matching none are forwarded at their publish rate.
+  std::vector<RateLimit> rate_limits;
+  /// A client's outgoing backlog above which frames of at least `large_frame_bytes` are dropped for it.
+  std::size_t send_budget_bytes = 8u << 20;
+  /// Frames this big or bigger count as "large" (images, point clouds).
+  std::size_t large_frame_bytes = 64u << 10;
+  /// Backlog above which every frame (also small ones) is dropped: bounds memory per client.
+  std::size_t send_limit_bytes = 32u << 20;
+  /// Diagnostics sink (level 0 info, 1 warning, 2 error); default: silent.
+  std::function<void(int level, const std::string& text)> log;
+  /// Called on the io thread when a channel's subscriber count changes between zero and non-zero.
+  std::function<void(uint32_t channel_id, bool has_subscribers)> on_demand;
+};
+
+struct ClientStats {
+  std::string remote;       // host:port
+  std::string subprotocol;  // foxglove.websocket.v1 or foxglove.sdk.v1
+  uint64_t sent = 0;        // message frames queued for sending
+  uint64_t dropped = 0;     // frames dropped because the client's backlog was over budget
+  uint64_t rate_limited = 0;
+  std::size_t subscriptions = 0;
+};
+
+class Server {
+ public:
+  /// Binds and starts the io thread; throws std::runtime_error naming address:port if it cannot listen.
+  explicit Server(ServerOptions options);
+  /// Closes every connection and joins the io thread.
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  /// The bound port (the actual one when options.port was 0).
+  uint16_t port() const;
+
+  /// Advertises a channel to every client; returns its id (never reused).
+  uint32_t add_channel(const ChannelInfo& info);
+  /// Unadvertises it; clients' subscriptions to it end.
+  void remove_channel(uint32_t channel_id);
+  /// Forwards one payload to every client subscribed to the channel (rate limits and budgets applied).
+  /// Thread-safe, non-blocking. Unknown channel ids are ignored.
+  void publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* data, std::size_t size);
+  /// Sends a status message (0 info, 1 warning, 2 error) to every client.
+  void broadcast_status(int level, const std::string& message);
+
+  /// Number of clients subscribed to the channel.
+  std::size_t subscribers(uint32_t channel_id) const;
+  std::vector<ClientStats> clients() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace flexstereo::bridge

@@ -1,0 +1,114 @@
+#include "protocol.hpp"
+
+#include <limits>
+
+namespace flexstereo::bridge::protocol {
+
+using nlohmann::json;
+
+std::string server_info(const std::string& name, const std::map<std::string, std::string>& metadata,
+                        const std::string& session_id) {
+  // No optional capabilities: we only stream server channels (no clientPublish, parameters, services,
+  // time), so supportedEncodings is omitted as the spec allows.
+  json j = {{"op", "serverInfo"},
+            {"name", name},
+            {"capabilities", json::array()},
+            {"metadata", metadata},
+            {"sessionId", session_id}};
+  return j.dump();
+}
+
+std::string advertise(const std::vector<std::pair<uint32_t, const ChannelInfo*>>& channels) {
+  json list = json::array();
+  for (const auto& [id, c] : channels)
+    list.push_back({{"id", id},
+                    {"topic", c->topic},
+                    {"encoding", c->encoding},
+                    {"schemaName", c->schema_name},
+                    {"schema", c->schema},
+                    {"schemaEncoding", c->schema_encoding}});
+  return json{{"op", "advertise"}, {"channels", list}}.dump();
+}
+
+std::string unadvertise(const std::vector<uint32_t>& channel_ids) {
+  return json{{"op", "unadvertise"}, {"channelIds", channel_ids}}.dump();
+}
+
+std::string status(int level, const std::string& message) {
+  return json{{"op", "status"}, {"level", level}, {"message", message}}.dump();
+}
+
+std::string message_data(uint32_t subscription_id, uint64_t timestamp_ns, const uint8_t* data, std::size_t size) {
+  std::string f(kMessageHeaderBytes + size, '\0');
+  f[0] = char(kOpMessageData);
+  for (int i = 0; i < 4; ++i) f[1 + i] = char((subscription_id >> (8 * i)) & 0xff);
+  for (int i = 0; i < 8; ++i) f[5 + i] = char((timestamp_ns >> (8 * i)) & 0xff);
+  if (size) std::copy(data, data + size, f.begin() + kMessageHeaderBytes);
+  return f;
+}
+
+namespace {
+
+bool get_u32(const json& obj, const char* key, uint32_t& out) {
+  const auto it = obj.find(key);
+  if (it == obj.end() || !it->is_number_integer()) return false;
+  if (it->is_number_unsigned()) {
+    const auto v = it->get<uint64_t>();
+    if (v > std::numeric_limits<uint32_t>::max()) return false;
+    out = uint32_t(v);
+    return true;
+  }
+  const auto v = it->get<int64_t>();
+  if (v < 0 || v > int64_t(std::numeric_limits<uint32_t>::max())) return false;
+  out = uint32_t(v);
+  return true;
+}
+
+}  // namespace
+
+Request parse_request(const std::string& text) {
+  Request r;
+  const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) {
+    r.errors.push_back("malformed JSON message");
+    return r;
+  }
+  if (!j.is_object() || !j.contains("op") || !j["op"].is_string()) {
+    r.errors.push_back("message is not a JSON object with a string 'op'");
+    return r;
+  }
+  const std::string op = j["op"];
+  if (op == "subscribe") {
+    r.op = Request::kSubscribe;
+    const auto it = j.find("subscriptions");
+    if (it == j.end() || !it->is_array()) {
+      r.errors.push_back("subscribe: 'subscriptions' must be an array");
+      return r;
+    }
+    for (const auto& s : *it) {
+      uint32_t id = 0, channel = 0;
+      if (!s.is_object() || !get_u32(s, "id", id) || !get_u32(s, "channelId", channel))
+        r.errors.push_back("subscribe: each subscription needs unsigned 32-bit 'id' and 'channelId', got " + s.dump());
+      else
+        r.subscriptions.emplace_back(id, channel);
+    }
+  } else if (op == "unsubscribe") {
+    r.op = Request::kUnsubscribe;
+    const auto it = j.find("subscriptionIds");
+    if (it == j.end() || !it->is_array()) {
+      r.errors.push_back("unsubscribe: 'subscriptionIds' must be an array");
+      return r;
+    }
+    for (const auto& s : *it) {
+      if (!s.is_number_integer() || s.get<int64_t>() < 0 || s.get<int64_t>() > int64_t(std::numeric_limits<uint32_t>::max()))
+        r.errors.push_back("unsubscribe: subscription ids are unsigned 32-bit integers, got " + s.dump());
+      else
+        r.subscription_ids.push_back(s.get<uint32_t>());
+    }
+  } else {
+    r.errors.push_back("unsupported op '" + op + "' (this server only streams: subscribe, unsubscribe)");
+  }
+  return r;
+}
+
+}  // namespace flexstereo::bridge::protocol

@@ -1,0 +1,40 @@
+#pragma once
+// Foxglove WebSocket protocol v1 messages (the spec: github.com/foxglove/ws-protocol docs/spec.md):
+// server JSON text, the binary message-data frame, and validation of client requests.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "flexstereo/bridge/server.hpp"
+
+namespace flexstereo::bridge::protocol {
+
+inline constexpr const char* kSubprotocolV1 = "foxglove.websocket.v1";
+inline constexpr const char* kSubprotocolSdk = "foxglove.sdk.v1";  // newer clients offer this one
+inline constexpr uint8_t kOpMessageData = 0x01;
+inline constexpr std::size_t kMessageHeaderBytes = 1 + 4 + 8;
+enum StatusLevel { kInfo = 0, kWarning = 1, kError = 2 };
+
+std::string server_info(const std::string& name, const std::map<std::string, std::string>& metadata,
+                        const std::string& session_id);
+std::string advertise(const std::vector<std::pair<uint32_t, const ChannelInfo*>>& channels);
+std::string unadvertise(const std::vector<uint32_t>& channel_ids);
+std::string status(int level, const std::string& message);
+/// 0x01 | u32 subscription id LE | u64 timestamp ns LE | payload.
+std::string message_data(uint32_t subscription_id, uint64_t timestamp_ns, const uint8_t* data, std::size_t size);
+
+/// A client request, validated; `errors` lists what was wrong with it (each becomes a status message).
+struct Request {
+  enum Op { kNone, kSubscribe, kUnsubscribe } op = kNone;
+  std::vector<std::pair<uint32_t, uint32_t>> subscriptions;  // (subscription id, channel id)
+  std::vector<uint32_t> subscription_ids;                    // unsubscribe
+  std::vector<std::string> errors;
+};
+/// Never throws: malformed JSON, a missing or unknown op and bad fields come back as errors.
+Request parse_request(const std::string& text);
+
+}  // namespace flexstereo::bridge::protocol

@@ -1,0 +1,20 @@
+# Foxglove bridge: the protocol library against a websocketpp client (test_bridge), and the component over
+# real DDS against a websocketpp client and the reference Node.js client (test_bridge_component; npm
+# install of js/ in the build tree at test time, skipped when offline).
+flexstereo_add_gtest(test_bridge
+  SOURCES test_server.cpp
+  DEPS flexstereo_bridge
+  TIMEOUT 60)
+
+if(TARGET flexstereo_bridge_components)
+  flexstereo_add_gtest(test_bridge_component
+    SOURCES test_bridge_component.cpp test_bridge_js.cpp
+    DEPS flexstereo_bridge_components flexstereo_test_node nlohmann_json::nlohmann_json
+    TIMEOUT 120)
+  target_compile_definitions(test_bridge_component PRIVATE
+    FLEXSTEREO_BRIDGE_JS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/js"
+    FLEXSTEREO_BRIDGE_JS_WORK="${CMAKE_CURRENT_BINARY_DIR}/js")
+endif()
+
+# publish() cost to reading / stalled clients and loopback latency (docs/performance.md).
+flexstereo_add_benchmark(bench_bridge SOURCES bench_bridge.cpp DEPS flexstereo_bridge nlohmann_json::nlohmann_json)
