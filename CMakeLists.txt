@@ -14,14 +14,25 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(FLEXSTEREO_BUILD_TESTS "Build unit and integration tests" ON)
 option(FLEXSTEREO_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
-option(FLEXSTEREO_SANITIZE "Build with ASan + UBSan" OFF)
+# Sanitizers for every target, e.g. -DFLEXSTEREO_SANITIZE=address,undefined (ON means that pair);
+# FLEXSTEREO_FUZZ adds the libFuzzer targets of tests/fuzz (clang only) and implies ASan + UBSan.
+set(FLEXSTEREO_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (empty: none)")
+option(FLEXSTEREO_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(FLEXSTEREO_SANITIZE STREQUAL "ON" OR (FLEXSTEREO_FUZZ AND NOT FLEXSTEREO_SANITIZE))
+  set(FLEXSTEREO_SANITIZE address,undefined)
+endif()
 
 # No -march=native / AVX anywhere: Debian's OpenGV is built without it and crashes when our Eigen objects
 # use 32-byte alignment (design notes §3). SSE2 (x86-64 baseline) is what every target gets.
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
 if(FLEXSTEREO_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # Any report aborts the process, so a test or a fuzz run fails on it instead of logging and going on.
+  add_compile_options(-fsanitize=${FLEXSTEREO_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${FLEXSTEREO_SANITIZE})
+endif()
+if(FLEXSTEREO_FUZZ)
+  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer's main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)

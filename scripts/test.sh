@@ -1,11 +1,47 @@
 #!/usr/bin/env bash
-# The test command (README, CI): installs what is missing, builds everything, runs every ctest test.
+# The test command (README, CI): installs what is missing, builds, and runs every suite in turn:
+#   release   unit, integration and interop tests of the Release build (ctest; extra arguments go here)
+#   sanitize  the same tests built with ASan + UBSan           (scripts/test-sanitize.sh)
+#   fuzz      every libFuzzer target briefly over its corpus   (scripts/test-fuzz.sh)
+#   deploy    containers, network namespaces, DDS-Security     (scripts/test-deploy.sh)
+# FLEXSTEREO_SUITES=release,fuzz (say) runs a subset. Builds go through ccache (cache kept in
+# /var/cache/flexstereo/ccache), so a second run on the same machine rebuilds only what changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
-BUILD_DIR=${BUILD_DIR:-build}
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
-cmake --build "$BUILD_DIR" -j"$(nproc)"
-# Segments left by killed DDS processes would only waste memory; remove them before the run.
-fastdds shm clean >/dev/null 2>&1 || true
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 --timeout 900 "$@"
+SUITES=${FLEXSTEREO_SUITES:-release,sanitize,fuzz,deploy}
+export CCACHE_DIR=${CCACHE_DIR:-/var/cache/flexstereo/ccache}
+export CCACHE_BASEDIR=$PWD  # hash paths relative to the clone, so every clone shares the cache
+mkdir -p "$CCACHE_DIR" && ccache --max-size=20G >/dev/null
+# CMake >= 3.17 takes these as the default launchers of every build dir the suites configure.
+export CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache
+
+declare -a summary
+run_suite() {
+  local name=$1; shift
+  local t0=$SECONDS
+  echo "=== suite $name ==="
+  "$@"
+  summary+=("$name: passed in $((SECONDS - t0)) s")
+}
+
+release() {
+  local build_dir=${BUILD_DIR:-build}
+  cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  cmake --build "$build_dir" -j"$(nproc)"
+  # Segments left by killed DDS processes would only waste memory; remove them before the run.
+  fastdds shm clean >/dev/null 2>&1 || true
+  ctest --test-dir "$build_dir" --output-on-failure -j2 --timeout 900 "$@"
+}
+
+IFS=, read -r -a selected <<<"$SUITES"
+for s in "${selected[@]}"; do
+  case "$s" in
+    release) run_suite release release "$@" ;;
+    sanitize) run_suite sanitize ./scripts/test-sanitize.sh ;;
+    fuzz) run_suite fuzz ./scripts/test-fuzz.sh ;;
+    deploy) run_suite deploy ./scripts/test-deploy.sh ;;
+    *) echo "test.sh: unknown suite '$s' in FLEXSTEREO_SUITES (release, sanitize, fuzz, deploy)" >&2; exit 2 ;;
+  esac
+done
+printf '%s\n' "${summary[@]}"

@@ -12,6 +12,13 @@ execute_process(
 if(NOT rc EQUAL 0 OR NOT EXISTS ${SCRATCH}/${name_}PubSubTypes.cxx)
   message(FATAL_ERROR "fastddsgen failed on ${IDL_ROOT}/${IDL} (exit ${rc}):\n${out}")
 endif()
+# fastddsgen 2.x's PubSubType::serialize/deserialize catch only NotEnoughMemoryException; a malformed
+# sample off the network (bad encapsulation, sequence over its bound) throws BadParamException through
+# Fast DDS's take(). Catch the base class: the sample is then rejected like a short one (tests/fuzz/fuzz_cdr).
+file(READ ${SCRATCH}/${name_}PubSubTypes.cxx pubsub_)
+string(REPLACE "catch (eprosima::fastcdr::exception::NotEnoughMemoryException& /*exception*/)"
+               "catch (eprosima::fastcdr::exception::Exception& /*exception*/)" pubsub_ "${pubsub_}")
+file(WRITE ${SCRATCH}/${name_}PubSubTypes.cxx "${pubsub_}")
 foreach(suffix .h .cxx PubSubTypes.h PubSubTypes.cxx)
   file(COPY_FILE ${SCRATCH}/${name_}${suffix} ${OUT_DIR}/${name_}${suffix} ONLY_IF_DIFFERENT)
 endforeach()

@@ -176,6 +176,45 @@ TEST(Dataset, CorruptAndMissingImagesNameTheFile) {
   EXPECT_NE(error_of([&] { ds.load_left(7); }).find("out of range"), std::string::npos);
 }
 
+TEST(Dataset, GarbageCsvsAndMalformedImagesNameTheFile) {
+  const std::string dir = make_dataset("garbage", 2);
+  const std::string cam0 = dir + "/mav0/cam0/data.csv", imu = dir + "/mav0/imu0/data.csv";
+  const std::string cam0_orig = [&] {
+    std::ifstream f(cam0);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  }();
+  // Binary junk, a number out of range, a missing image: each names the CSV (and the line) it is in.
+  const char junk[] = "#timestamp [ns],filename\n\x01\x02\xff\xfe,\x00\x7f\n";
+  const std::vector<std::pair<std::string, std::string>> bad_cam_csvs = {
+      {std::string(junk, sizeof(junk) - 1), cam0 + ":2"},
+      {"#timestamp [ns],filename\n99999999999999999999999,x.png\n", cam0 + ":2"},
+      {"#timestamp [ns],filename\n0,missing.png\n", "missing.png"},
+  };
+  for (const auto& [text, expected] : bad_cam_csvs) {
+    write_file(cam0, text);
+    const std::string msg = error_of([&] { Dataset::open(dir).load_left(0); });
+    EXPECT_NE(msg.find(expected), std::string::npos) << msg;
+  }
+  write_file(cam0, cam0_orig);
+  write_file(imu, "#timestamp\n1,2,3,4,5,6,nan_or_what\n");
+  EXPECT_NE(error_of([&] { Dataset::open(dir); }).find(imu + ":2"), std::string::npos);
+  write_file(imu, "");  // empty: no samples is a valid (IMU-less) stream, never a crash
+  EXPECT_NO_THROW(read_imu_csv(imu, RigId::kRig1));
+
+  // Truncated PNG, a 16-bit PNG and a colour PNG where mono8 is expected.
+  const Dataset ds = Dataset::open(make_dataset("garbage_img", 1));
+  const std::string png = ds.frames()[0].cam0_path;
+  std::vector<uint8_t> bytes;
+  cv::Mat img(48, 72, CV_8UC1, cv::Scalar(9));
+  cv::imencode(".png", img, bytes);
+  write_file(png, std::string(bytes.begin(), bytes.begin() + bytes.size() / 2));
+  EXPECT_NE(error_of([&] { ds.load_left(0); }).find(png), std::string::npos);
+  cv::imwrite(png, cv::Mat(48, 72, CV_16UC1, cv::Scalar(900)));
+  EXPECT_NE(error_of([&] { ds.load_left(0); }).find(png), std::string::npos);
+  cv::imwrite(png, cv::Mat(48, 72, CV_8UC3, cv::Scalar(1, 2, 3)));
+  EXPECT_NE(error_of([&] { ds.load_left(0); }).find(png), std::string::npos);
+}
+
 TEST(Dataset, ReadsRealEurocLayout) {
   const std::string dir = fresh_dir("euroc");
   const std::string cam_yaml =

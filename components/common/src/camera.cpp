@@ -39,6 +39,12 @@ PinholeCamera PinholeCamera::from_config(const ConfigNode& c) {
     if (d != 0.0) throw c.error("distortion_coefficients", "must be zero: undistort images before flexstereo");
   }
   const auto res = c.get_vector("resolution", {double(cam.width), double(cam.height)}, 2);
+  // Checked before the cast: a double outside int's range makes the cast undefined (found by fuzz_dataset).
+  constexpr double kMaxSidePx = 65536.0;
+  for (double r : res) {
+    if (!(r >= 1.0 && r <= kMaxSidePx && r == std::floor(r)))
+      throw c.error("resolution", "must be two whole pixel counts in [1, 65536]");
+  }
   cam.width = static_cast<int>(res[0]);
   cam.height = static_cast<int>(res[1]);
   const auto in = c.get_vector("intrinsics", {cam.fx, cam.fy, cam.cx, cam.cy}, 4);

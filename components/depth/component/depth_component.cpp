@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <deque>
 
 #include "flexstereo/core/convert.hpp"
@@ -44,6 +45,7 @@ class DepthComponent : public core::Component {
     history_s_ = p.get_in_range("estimate_history_s", 3.0, 0.1, 60.0);
     jpeg_quality_ = p.get_int_in_range("preview_jpeg_quality", 80, 1, 100);
     use_prior_fallback_ = p.get<bool>("fallback_to_prior", false);
+    max_stamp_skew_s_ = p.get_in_range("max_stamp_skew_s", 1e-3, 0.0, 1.0);  // as vision_pose
     rig_source_ = std::make_unique<core::RigSource>(ctx, [this](const BaselinePrior&, const StereoRig& r) { init(r); });
     if (rig_source_->ready()) init(rig_source_->rig());
     depth_pub_ = ctx.create_publisher<msg::Image>("depth/image", "image");
@@ -138,6 +140,10 @@ class DepthComponent : public core::Component {
     try {
       left = core::view_image_msg(m.left());
       right = core::view_image_msg(m.right());
+      // Left and right from different instants: the rectification with this baseline is wrong.
+      const double skew_s = std::abs(msg::to_ns(m.stamp_left()) - msg::to_ns(m.stamp_right())) * 1e-9;
+      if (skew_s > max_stamp_skew_s_)
+        throw std::invalid_argument("left/right stamps " + std::to_string(skew_s) + " s apart");
     } catch (const std::exception& e) {
       ++bad_input_;
       diag_.set(core::DiagLevel::kError, std::string("pair rejected: ") + e.what());
@@ -152,6 +158,15 @@ class DepthComponent : public core::Component {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     publish(m, ms);
     ++frames_;
+    // An all-black, all-sky or otherwise textureless view has no depth: published as such (NaN, summary
+    // invalid), and said so here, so an empty depth map is never mistaken for a clear sky ahead.
+    if (options_.output_obstacle && !frame_.obstacle.valid) {
+      ++no_depth_;
+      diag_.set(core::DiagLevel::kWarn, "no valid depth in the obstacle ROI (" +
+                                           std::to_string(100.0 * frame_.obstacle.valid_fraction_roi) +
+                                           " % valid): textureless view (all black / all sky?)");
+    }
+    diag_.count("frames_without_valid_depth", no_depth_);
     diag_.value("last_processing_ms", ms);
     diag_.count("frames", frames_);
     diag_.count("frames_without_estimate", no_estimate_);
@@ -241,10 +256,10 @@ class DepthComponent : public core::Component {
   std::deque<Stamped> estimates_;
   std::deque<std::pair<int64_t, msg::StereoImagePair>> pending_;
   size_t max_pending_ = 4;
-  double max_wait_s_ = 0.5, max_gap_s_ = 0.1, history_s_ = 3.0;
+  double max_wait_s_ = 0.5, max_gap_s_ = 0.1, history_s_ = 3.0, max_stamp_skew_s_ = 1e-3;
   int jpeg_quality_ = 80;
   bool use_prior_fallback_ = false;
-  uint64_t frames_ = 0, no_estimate_ = 0, bad_input_ = 0, dropped_ = 0;
+  uint64_t frames_ = 0, no_estimate_ = 0, bad_input_ = 0, dropped_ = 0, no_depth_ = 0;
   std::unique_ptr<core::Publisher<msg::Image>> depth_pub_;
   std::unique_ptr<core::Publisher<msg::DisparityImage>> disp_pub_;
   std::unique_ptr<core::Publisher<msg::PointCloud2>> cloud_pub_;

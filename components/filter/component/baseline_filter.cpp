@@ -1,7 +1,8 @@
 // baseline_filter: the relative EKF (flexstereo::filter) over DDS.
 //   in:  imu1, imu2 [sensor], vision/relative_pose [state], prior [latched] (or `prior`+`sensor` files)
 //   out: baseline [state] (flexstereo_msgs/BaselineEstimate at IMU rate, or publish_rate_hz),
-//        /tf [state] (i1->i2 and c1->c2 at tf_rate_hz), /diagnostics
+//        /tf [state] (i1->i2 and c1->c2 at tf_rate_hz), /diagnostics (every diagnostics_period_s,
+//        default 0.5 s: status, every rejection counter by reason, silent IMUs by arrival time)
 // Several instances with different `mode`s can run side by side (remap `baseline`), as the
 // evaluation does for the paper's four configurations.
 #include "flexstereo/core/convert.hpp"
@@ -38,12 +39,17 @@ uint8_t health_code(HealthStatus s) {
 class BaselineFilterComponent : public core::Component {
  public:
   explicit BaselineFilterComponent(core::Context& ctx)
-      : Component(ctx), options_(load_options(ctx.params())), diag_(ctx) {
+      : Component(ctx),
+        options_(load_options(ctx.params())),
+        diag_period_s_(ctx.params().get_in_range("diagnostics_period_s", 0.5, 0.01, 60.0)),
+        diag_(ctx, diag_period_s_) {
     const ConfigNode& p = ctx.params();
     publish_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("publish_rate_hz", 1000.0, 0.1, 10000.0));
-    tf_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("tf_rate_hz", 50.0, 0.0, 10000.0));
+    const double tf_rate_hz = p.get_in_range("tf_rate_hz", 50.0, 0.0, 10000.0);  // 0: no /tf
+    tf_period_ns_ = tf_rate_hz > 0.0 ? static_cast<int64_t>(1e9 / tf_rate_hz) : INT64_MAX;
     pub_ = ctx.create_publisher<msg::BaselineEstimate>("baseline", "state");
-    tf_ = p.get<bool>("publish_tf", true) ? ctx.create_publisher<msg::TFMessage>("/tf", "state") : nullptr;
+    tf_ = p.get<bool>("publish_tf", true) && tf_rate_hz > 0.0 ? ctx.create_publisher<msg::TFMessage>("/tf", "state")
+                                                                : nullptr;
     rig_source_ = std::make_unique<core::RigSource>(
         ctx, [this](const BaselinePrior& pr, const StereoRig& r) { init(pr, r); }, false);
     if (rig_source_->ready()) init(rig_source_->prior(), rig_source_->rig());
@@ -54,6 +60,9 @@ class BaselineFilterComponent : public core::Component {
     vision_ = ctx.create_subscription<msg::VisualRelativePose>(
         "vision/relative_pose", "state",
         [this](const msg::VisualRelativePose& m, const core::MessageInfo&) { on_vision(m); });
+    // On a timer, not per sample: silent IMUs (no callbacks at all) must show up too.
+    ctx.create_timer(std::chrono::nanoseconds(static_cast<int64_t>(diag_period_s_ * 1e9)),
+                     [this] { update_diagnostics(); });
     ctx.log().info("mode {}", to_string(options_.mode));
   }
 
@@ -69,9 +78,9 @@ class BaselineFilterComponent : public core::Component {
 
   void on_imu(const msg::Imu& m, RigId rig, const core::MessageInfo& info) {
     if (info.lost_before) lost_imu_ += info.lost_before;
+    last_arrival_ns_[rig == RigId::kRig1 ? 0 : 1] = core::Context::now_ns();
     if (!ekf_) return;
     ekf_->add_imu(core::from_imu_msg(m, rig));  // plausibility checks and counting are the filter's
-    update_diagnostics();
   }
 
   void on_vision(const msg::VisualRelativePose& m) {
@@ -157,13 +166,52 @@ class BaselineFilterComponent : public core::Component {
   }
 
   void update_diagnostics() {
-    if (++diag_tick_ % 100 != 0) return;  // counters change at IMU rate; 2 Hz refresh is plenty
+    // An IMU silent on the wire (arrival time): the filter only notices from the stamps it does get.
+    const int64_t now = core::Context::now_ns();
+    std::string silent;
+    for (int k = 0; k < 2; ++k) {
+      const int64_t since = last_arrival_ns_[k] ? now - last_arrival_ns_[k] : now - start_ns_;
+      if (since > static_cast<int64_t>(options_.imu_silent_timeout_s * 1e9)) {
+        silent += (silent.empty() ? "" : ", ") + std::string(k == 0 ? "imu1" : "imu2") + " silent for " +
+                  std::to_string(since / 1000000) + " ms";
+      }
+    }
+    if (!ekf_) {
+      diag_.set(core::DiagLevel::kWarn, "waiting for the prior" + (silent.empty() ? "" : "; " + silent));
+      return;
+    }
     const Diagnostics& d = ekf_->diagnostics();
     const Estimate e = ekf_->latest();
-    diag_.set(e.health.status == HealthStatus::kOk ? core::DiagLevel::kOk : core::DiagLevel::kWarn,
-              std::string(to_string(e.health.status)) + (d.last_message.empty() ? "" : ": " + d.last_message));
+    // Any rejection, reset or silent IMU since the last report is a warning naming the latest one, even
+    // when the filter itself stayed healthy (the good state is kept; the bad input is still worth seeing).
+    const uint64_t rejected = d.imu_rejected() + d.meas_rejected() + bad_vision_;
+    const uint64_t events = rejected + d.resets() + d.imu1_silent_events + d.imu2_silent_events;
+    core::DiagLevel level = e.health.status == HealthStatus::kOk ? core::DiagLevel::kOk : core::DiagLevel::kWarn;
+    std::string text = to_string(e.health.status);
+    if (events > reported_events_) {
+      level = core::DiagLevel::kWarn;
+      text += ": " + (rejected > reported_rejected_
+                          ? std::to_string(rejected - reported_rejected_) + " input(s) rejected, latest: "
+                          : std::string()) + d.last_message;
+    }
+    reported_rejected_ = rejected;
+    reported_events_ = events;
+    if (!silent.empty()) {
+      level = core::DiagLevel::kWarn;
+      text += "; " + silent;
+    }
+    diag_.set(level, text);
     diag_.count("imu_accepted", d.imu_accepted);
     diag_.count("imu_rejected", d.imu_rejected());
+    diag_.count("imu_rejected_nonfinite", d.imu_rejected_nonfinite);
+    diag_.count("imu_rejected_saturated", d.imu_rejected_saturated);
+    diag_.count("imu_rejected_duplicate", d.imu_rejected_duplicate);
+    diag_.count("imu_rejected_out_of_order", d.imu_rejected_out_of_order);
+    diag_.count("imu_rejected_late", d.imu_rejected_late);
+    diag_.count("imu_rejected_time_jump", d.imu_rejected_time_jump);
+    diag_.count("imu_resyncs", d.imu_resyncs);
+    diag_.count("imu1_silent_events", d.imu1_silent_events);
+    diag_.count("imu2_silent_events", d.imu2_silent_events);
     diag_.count("imu_lost_on_network", lost_imu_);
     diag_.count("vision_applied", d.vision_applied);
     diag_.count("prior_applied", d.prior_applied);
@@ -176,6 +224,7 @@ class BaselineFilterComponent : public core::Component {
   }
 
   RelativeEkfOptions options_;
+  double diag_period_s_;
   core::Diagnostics diag_;
   StereoRig rig_;
   std::unique_ptr<core::RigSource> rig_source_;
@@ -185,7 +234,9 @@ class BaselineFilterComponent : public core::Component {
   std::unique_ptr<core::Subscription<msg::Imu>> imu1_, imu2_;
   std::unique_ptr<core::Subscription<msg::VisualRelativePose>> vision_;
   int64_t publish_period_ns_ = 0, tf_period_ns_ = 0, last_pub_ns_ = INT64_MIN / 2, last_tf_ns_ = INT64_MIN / 2;
-  uint64_t lost_imu_ = 0, bad_vision_ = 0, diag_tick_ = 0;
+  uint64_t lost_imu_ = 0, bad_vision_ = 0, reported_rejected_ = 0, reported_events_ = 0;
+  const int64_t start_ns_ = core::Context::now_ns();
+  int64_t last_arrival_ns_[2] = {0, 0};
 };
 
 }  // namespace

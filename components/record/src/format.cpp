@@ -5,6 +5,7 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <memory>
 
 namespace flexstereo::record {
 
@@ -77,40 +78,72 @@ std::vector<uint8_t> compress(Compression c, const std::vector<uint8_t>& in, int
   return out;
 }
 
+namespace {
+// The output grows with what the data really decompresses to, up to the declared size, instead of being
+// allocated at the declared size up front: a chunk header declaring terabytes costs nothing unless the
+// compressed data really holds that much (found by tests/fuzz/fuzz_mcap).
+constexpr std::size_t kFirstOutputBytes = 64 * 1024;
+
+bool grow(std::vector<uint8_t>& out, uint64_t limit) {
+  if (out.size() >= limit) return false;
+  const uint64_t next = std::max<uint64_t>(kFirstOutputBytes, 2 * uint64_t(out.size()));
+  out.resize(static_cast<std::size_t>(std::min(next, limit)));
+  return true;
+}
+
+std::vector<uint8_t> unzstd(const uint8_t* in, std::size_t size, uint64_t uncompressed_size) {
+  std::unique_ptr<ZSTD_DStream, size_t (*)(ZSTD_DStream*)> ds(ZSTD_createDStream(), &ZSTD_freeDStream);
+  if (!ds) throw std::runtime_error("zstd: cannot create a decompression stream");
+  ZSTD_initDStream(ds.get());
+  std::vector<uint8_t> out;
+  ZSTD_inBuffer ib{in, size, 0};
+  std::size_t pos = 0;
+  for (;;) {
+    if (pos == out.size() && !grow(out, uncompressed_size)) break;
+    ZSTD_outBuffer ob{out.data(), out.size(), pos};
+    const size_t ret = ZSTD_decompressStream(ds.get(), &ob, &ib);
+    if (ZSTD_isError(ret)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(ret));
+    pos = ob.pos;
+    if (ret == 0 || (ib.pos == ib.size && ob.pos < ob.size)) break;  // frame done, or input used up
+  }
+  if (pos != uncompressed_size || ib.pos != ib.size)
+    throw std::runtime_error("zstd chunk does not decompress to its declared " + std::to_string(uncompressed_size) +
+                             " bytes");
+  return out;
+}
+
+std::vector<uint8_t> unlz4(const uint8_t* in, std::size_t size, uint64_t uncompressed_size) {
+  LZ4F_dctx* raw = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&raw, LZ4F_VERSION)))
+    throw std::runtime_error("lz4: cannot create context");
+  std::unique_ptr<LZ4F_dctx, LZ4F_errorCode_t (*)(LZ4F_dctx*)> ctx(raw, &LZ4F_freeDecompressionContext);
+  std::vector<uint8_t> out;
+  std::size_t in_pos = 0, out_pos = 0;
+  size_t ret = 1;
+  while (ret != 0 && in_pos < size) {
+    if (out_pos == out.size() && !grow(out, uncompressed_size)) break;
+    size_t src = size - in_pos, dst = out.size() - out_pos;
+    ret = LZ4F_decompress(ctx.get(), out.data() + out_pos, &dst, in + in_pos, &src, nullptr);
+    if (LZ4F_isError(ret)) throw std::runtime_error(std::string("lz4: ") + LZ4F_getErrorName(ret));
+    in_pos += src;
+    out_pos += dst;
+    if (src == 0 && dst == 0) break;
+  }
+  if (out_pos != uncompressed_size || ret != 0)
+    throw std::runtime_error("lz4 chunk does not decompress to its declared " + std::to_string(uncompressed_size) +
+                             " bytes");
+  return out;
+}
+}  // namespace
+
 std::vector<uint8_t> decompress(const std::string& compression, const uint8_t* in, std::size_t size,
                                 uint64_t uncompressed_size) {
   if (compression.empty()) {
     if (size != uncompressed_size) throw std::runtime_error("uncompressed chunk size mismatch");
     return {in, in + size};
   }
-  std::vector<uint8_t> out(uncompressed_size);
-  if (compression == "zstd") {
-    const size_t n = ZSTD_decompress(out.data(), out.size(), in, size);
-    if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
-    if (n != uncompressed_size) throw std::runtime_error("zstd chunk decompressed to a different size");
-    return out;
-  }
-  if (compression == "lz4") {
-    LZ4F_dctx* ctx = nullptr;
-    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION)))
-      throw std::runtime_error("lz4: cannot create context");
-    std::size_t in_pos = 0, out_pos = 0;
-    size_t ret = 1;
-    while (ret != 0 && in_pos < size) {
-      size_t src = size - in_pos, dst = out.size() - out_pos;
-      ret = LZ4F_decompress(ctx, out.data() + out_pos, &dst, in + in_pos, &src, nullptr);
-      if (LZ4F_isError(ret)) {
-        LZ4F_freeDecompressionContext(ctx);
-        throw std::runtime_error(std::string("lz4: ") + LZ4F_getErrorName(ret));
-      }
-      in_pos += src;
-      out_pos += dst;
-      if (src == 0 && dst == 0) break;
-    }
-    LZ4F_freeDecompressionContext(ctx);
-    if (out_pos != uncompressed_size) throw std::runtime_error("lz4 chunk decompressed to a different size");
-    return out;
-  }
+  if (compression == "zstd") return unzstd(in, size, uncompressed_size);
+  if (compression == "lz4") return unlz4(in, size, uncompressed_size);
   throw std::runtime_error("unsupported chunk compression '" + compression + "'");
 }
 

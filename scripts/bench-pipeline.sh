@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# End-to-end benchmark of the full single-host pipeline (player + prior, vision + full filter, depth; one
+# process per stage as bringup/single_host.yaml), traced by pipeline_trace:
+#   1. real time (20 Hz pairs, 200 Hz IMU): latency capture -> published depth map and -> published
+#      estimate, p50/p90/p99/max;
+#   2. as fast as the pair readers acknowledge (player rate 0): real-time factor = flight seconds
+#      turned into depth maps per wall second (and the share of pairs that got one).
+# Usage: scripts/bench-pipeline.sh [OUT_DIR]        (default results/bench-pipeline)
+#   env: BUILD_DIR (build), DATASET / PRIOR (reuse an existing flight and prior; else a DURATION s flight,
+#        default 30, is simulated), SKIP_BUILD=1, ROS_DOMAIN_ID (default 77)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+OUT=$(realpath -m "${1:-results/bench-pipeline}")
+BUILD_DIR=$(realpath -m "${BUILD_DIR:-build}")
+DURATION=${DURATION:-30}
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-77}
+mkdir -p "$OUT"
+if [ "${SKIP_BUILD:-0}" != 1 ]; then
+  ./scripts/install-deps.sh
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$BUILD_DIR" -j"$(nproc)" --target flexstereo pipeline_trace
+fi
+FS="$BUILD_DIR/bin/flexstereo"
+[ -x "$FS" ] || FS="$BUILD_DIR/components/cli/flexstereo"
+TRACE="$BUILD_DIR/tests/integration/pipeline_trace"
+
+if [ -z "${DATASET:-}" ]; then
+  DATASET="$OUT/dataset"
+  rm -rf "$DATASET"
+  "$FS" sim --out "$DATASET" --duration "$DURATION" --seed 1
+fi
+if [ -z "${PRIOR:-}" ]; then
+  PRIOR="$OUT/prior.yaml"
+  rm -rf "$OUT/calibration"
+  "$FS" sim --out "$OUT/calibration" --duration 60 --seed 7 --no-images
+  "$FS" calib --dataset "$OUT/calibration" --out "$PRIOR"
+fi
+
+# single_host.yaml's processes with the playback rate as an argument (bringup files stay untouched).
+LAUNCH="$OUT/bench_pipeline.yaml"
+cat >"$LAUNCH" <<YAML
+qos: $ROOT/bringup/qos/flexstereo_qos.xml
+namespace: /flexstereo
+processes:
+  - name: sensors
+    components:
+      - {type: dataset_player, name: player, parameters: {dataset: "\${dataset}", rate: \${rate}, min_subscribers: 3, start_delay_s: 2.0}}
+      - {type: prior_publisher, name: prior, parameters: {prior: "\${prior}", sensor: "\${dataset}/sensor.yaml"}}
+  - name: estimation
+    components:
+      - {type: vision_pose, name: vision, parameters: {vision_file: $ROOT/bringup/params/vision.yaml}}
+      - {type: baseline_filter, name: filter, parameters: {mode: full, ekf_file: $ROOT/bringup/params/filter.yaml}}
+  - name: depth
+    components:
+      - {type: stereo_depth, name: depth, parameters: {depth_file: $ROOT/bringup/params/depth.yaml, publish_preview: true}}
+YAML
+
+run() {  # run NAME RATE
+  fastdds shm clean >/dev/null 2>&1 || true
+  "$TRACE" --csv "$OUT/latency_$1.csv" --idle 6 >"$OUT/trace_$1.txt" 2>&1 &
+  local tp=$!
+  sleep 1
+  local t0=$(date +%s.%N)
+  "$FS" launch "$LAUNCH" --arg dataset="$DATASET" --arg prior="$PRIOR" --arg rate="$2" >"$OUT/launch_$1.log" 2>&1
+  local t1=$(date +%s.%N)
+  wait $tp || true
+  echo "== $1 (rate $2): launch ran $(python3 -c "print(round($t1 - $t0, 1))") s, load $(cut -d' ' -f1-3 /proc/loadavg)"
+  cat "$OUT/trace_$1.txt"
+}
+
+FRAMES=$(($(wc -l <"$DATASET/mav0/cam0/data.csv") - 1))
+FLIGHT_S=$(python3 -c "print($FRAMES / 20.0)")
+{
+  echo "dataset $DATASET: $FRAMES pairs ($FLIGHT_S s at 20 Hz), machine $(nproc) cores"
+  run realtime 1.0
+  run fastest 0
+  python3 - "$OUT/trace_fastest.txt" "$FRAMES" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+frames = int(sys.argv[2])
+depths = int(re.search(r"depth maps (\d+)", text).group(1))
+wall = float(re.search(r"last depth map: ([\d.]+) s", text).group(1))
+print(f"real-time factor: {depths / 20.0 / wall:.2f} (flight seconds with a depth map per wall second; "
+      f"{depths}/{frames} pairs = {100.0 * depths / frames:.1f} % got one)")
+PY
+} | tee "$OUT/summary.txt"

@@ -1,0 +1,14 @@
+# foxglove_bridge (components/bridge, docs/bridge.md): Foxglove WebSocket server for the ground station.
+# Use in a launch file: {type: foxglove_bridge, name: foxglove_bridge, params_file: params/bridge.yaml}
+address: 0.0.0.0          # all interfaces (the ground station connects over the network); 127.0.0.1: local only
+port: 8765                # Foxglove's default
+ros_distro: jazzy         # serverInfo metadata ROS_DISTRO
+topics: ['/flexstereo/.*', '/tf', '/tf_static', '/diagnostics']   # whitelist: ECMAScript regexes, whole ROS name must match
+max_rate_hz:              # per client, first matching pattern wins; other topics at their publish rate
+  '/flexstereo/stereo/.*': 2.0      # raw stereo pairs (2 x 720x480)
+  '/flexstereo/depth/(image|disparity|points)': 5.0
+  '/flexstereo/depth/preview/.*': 10.0
+send_budget_bytes: 8388608   # per-client backlog above which frames >= large_frame_bytes are dropped
+large_frame_bytes: 65536     # images, point clouds
+send_limit_bytes: 33554432   # backlog above which every frame is dropped (bounds memory per client)
+graph_poll_period_s: 0.5     # how often the discovered topic graph is checked for new / gone topics

@@ -1,0 +1,36 @@
+# flexstereo depth stage (components/depth, docs/depth.md). Matcher keys follow stereo_image_proc.
+stereo_algorithm: bm          # bm (paper: OpenCV StereoBM) | sgbm
+prefilter_type: xsobel        # bm only: xsobel | normalized_response
+prefilter_size: 9             # bm only, odd 5..255
+prefilter_cap: 31             # 1..63
+correlation_window_size: 15   # block size, odd (bm 5..255)
+min_disparity: 0              # px
+disparity_range: 128          # px, multiple of 16 (paper overlap disparities 12..140)
+texture_threshold: 80         # bm only (stereo_image_proc: 10; stricter: see docs/depth.md)
+uniqueness_ratio: 50          # percent (stereo_image_proc: 15)
+speckle_size: 200             # px, 0 disables (stereo_image_proc: 100)
+speckle_range: 2              # px (stereo_image_proc: 4)
+disp12_max_diff: 1            # px, -1 disables the left-right check
+P1: 200                       # sgbm only
+P2: 400                       # sgbm only
+sgbm_mode: sgbm               # sgbm only: sgbm | hh | 3way
+
+rectify_alpha: 0.0            # stereoRectify alpha: 0 = only valid pixels (zoom in), 1 = keep all, -1 = OpenCV
+rebuild_threshold_px: 0.1     # rebuild rectification maps when the pose moved this much (epipolar shift)
+
+outputs:
+  disparity: true             # stereo_msgs/DisparityImage
+  point_cloud: false          # sensor_msgs/PointCloud2 (xyz float32, c1)
+  obstacle: true              # nearest-obstacle summary for the flight controller
+  preview: true               # colour-mapped inverse depth for the ground station
+
+preview:
+  min_depth_m: 5.0
+  max_depth_m: 500.0
+
+obstacle:
+  roi_width_fraction: 0.5     # central ROI of the left image
+  roi_height_fraction: 0.5
+  nearest_percentile: 0.02    # robust nearest depth
+  min_valid_fraction: 0.05    # summary invalid below this ROI coverage
+  sample_stride: 2

@@ -1,0 +1,14 @@
+# flexstereo evaluation (components/eval, docs/evaluation.md): `flexstereo eval`.
+frames_step: 10               # depth maps D(T), D(T^), D(T_mu) on every Nth frame (1 = every frame)
+max_depth_frames: 0           # cap on depth-evaluated frames (0 = no cap)
+depth_configs: [fixed, visual_prior, imu_prior, full]
+write_depth_maps: true        # float TIFFs of every evaluated frame (false: only the triptych frames)
+triptych_frames: 3            # worst / median / best fixed-baseline completeness
+make_plots: true              # tools/plot_eval.py with /usr/bin/python3 + matplotlib
+python: /usr/bin/python3
+min_true_sigma_rot_rad: 1.0e-4  # NRMSE: floors of the normalising sigma (docs/evaluation.md)
+min_true_sigma_pos_m: 1.0e-4
+preview:                      # colour range of the triptych (log depth)
+  min_depth_m: 10.0
+  max_depth_m: 400.0
+depth_params: depth.yaml      # the depth stage used for every map (relative to this file)

@@ -1,0 +1,39 @@
+# RelativeEkf (flexstereo_filter), see docs/filter.md. SI units.
+mode: full                    # fixed | visual_prior | imu_prior | full
+imu:
+  rate_hz: 200.0              # nominal rate (simulator default); R = density^2 / dt with dt tracked from the stamps
+  gyro_noise_density: 3.5e-4  # rad/s/sqrt(Hz)  (paper: ADIS16448 variance 1.225e-7)
+  accel_noise_density: 4.0e-3 # m/s^2/sqrt(Hz)  (paper: variance 1.6e-5)
+  max_angular_rate: 17.0      # rad/s; a larger component is a saturated/absurd sample
+  max_specific_force: 176.0   # m/s^2 (18 g)
+process_noise:                # random walks of omega and a: wing/aircraft dynamics, NOT sensor noise
+  omega_random_walk: 2.0      # rad/s/sqrt(s)
+  accel_random_walk: 20.0     # m/s^2/sqrt(s)
+init:                         # q, p start at T_mu with Sigma_c
+  sigma_omega: 0.05           # rad/s   (omega from the first sample of each IMU)
+  sigma_velocity: 0.5         # m/s     (v = 0; flapping tips reach ~0.5 m/s)
+  sigma_accel: 0.5            # m/s^2   (a from the first sample of each IMU)
+prior:
+  rate_hz: 20.0               # prior pseudo-measurement (T_mu, Sigma_c) rate (imu_prior and full)
+  covariance_scale: 1.0       # R_prior = Sigma_c * scale
+  robust_nis: 5.0             # prior NIS above this (~ chi2(6) median) inflates R by NIS/5 (Huber): gusts are not sensor outliers
+timing:
+  merge_timeout_s: 0.05       # wait at most this long for the other IMU stream
+  imu_silent_timeout_s: 0.1   # an IMU quiet this long is reported silent (DEGRADED)
+  max_time_jump_s: 1.0        # samples this far ahead of the newest are rejected...
+  resync_samples: 10          # ...unless this many consecutive ones agree (clock jump: reset)
+  max_imu_gap_s: 0.5          # processing gap longer than this: reset to the prior
+  max_propagation_step_s: 0.02
+  history_s: 1.0              # state ring buffer: how late a vision measurement may arrive
+  max_pending_measurements: 32
+health:
+  vision_nis_gate: 20.5       # chi^2(5) 99.9 %
+  vision_rotation_nis_gate: 16.3  # chi^2(3) 99.9 %, rotation-only vision updates
+  vision_use_direction: false # full mode: vision's 5-pt direction is biased beyond its covariance (docs/filter.md)
+  max_consecutive_nis_rejects: 20
+  divergence_prior_nis: 200.0
+  max_sigma_rot_rad: 0.2      # covariance bounds: beyond = diverged, reset to the prior
+  max_sigma_pos_m: 0.5
+  degraded_sigma_rot_rad: 0.02
+  degraded_sigma_pos_m: 0.1
+  source_window_s: 0.5

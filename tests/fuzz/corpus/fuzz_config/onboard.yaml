@@ -1,0 +1,42 @@
+# The aircraft: sensors, estimation and depth on the onboard computer (stages talk over SHM), and the
+# radio link to the ground station (bringup/ground.yaml) over UDP with the telemetry profile
+# (qos/telemetry_qos.xml): estimates and depth summaries reliable with 20 ms heartbeats, JPEG previews
+# rate-capped by the `radio_link` flow controller. The ground subscribes to nothing else, so nothing
+# else crosses the link. Sensors here are the live simulator (a camera/IMU driver replaces it).
+#   flexstereo launch bringup/onboard.yaml --arg prior=/abs/prior.yaml --arg sensor=/abs/sensor.yaml
+#     [--arg participant=flexstereo_link_secure]   DDS-Security (qos/secure_qos.xml, docs/deployment.md)
+#     [--arg sim_rate=0.5] [--arg duration=600]
+# Discovery Server instead of multicast: set ROS_DISCOVERY_SERVER=IP:PORT (docs/deployment.md).
+qos: qos/flexstereo_qos.xml
+qos_overlays: [qos/telemetry_qos.xml, qos/secure_qos.xml]
+participant_profile: ${participant:-flexstereo_link}
+namespace: /flexstereo
+topic_roles:
+  /flexstereo/baseline: telemetry_state
+  /flexstereo/depth/summary: telemetry_state
+  /flexstereo/depth/preview/compressed: telemetry_preview
+processes:
+  - name: sensors
+    components:
+      - type: live_sim
+        name: sim
+        parameters:
+          config: params/sim.yaml
+          duration_s: ${duration:-600}
+          rate: ${sim_rate:-0.5}      # simulated seconds per wall second: rendering pairs is costly
+          min_subscribers: 2          # vision and depth
+          shutdown_when_done: true
+      - type: prior_publisher
+        name: prior
+        parameters: {prior: "${prior}", sensor: "${sensor}"}
+  - name: estimation
+    respawn: true
+    respawn_delay_s: 0.2
+    components:
+      - {type: vision_pose, name: vision, parameters: {vision_file: params/vision.yaml}}
+      - {type: baseline_filter, name: filter, parameters: {mode: full, ekf_file: params/filter.yaml}}
+  - name: depth
+    respawn: true
+    respawn_delay_s: 0.2
+    components:
+      - {type: stereo_depth, name: depth, parameters: {depth_file: params/depth.yaml, publish_preview: true}}

@@ -1,0 +1,77 @@
+# flexstereo simulator defaults (identical to the built-in defaults; every key documented in docs/simulator.md
+# and components/sim/include/flexstereo/sim/options.hpp). Units: SI, angles in degrees where the key says _deg.
+seed: 1
+duration_s: 180
+physics_rate_hz: 1000
+trajectory:
+  speed_mps: 15
+  altitude_m: 40
+  altitude_amplitude_m: 4
+  altitude_period_s: 45
+  pitch_trim_deg: 2
+  start_x_m: -225
+  start_y_m: -140
+  start_heading_deg: 0
+  transition_s: 4
+  legs:
+    - {duration_s: 30, turn_rate_deg_s: 0}
+    - {duration_s: 30, turn_rate_deg_s: 6}
+    - {duration_s: 30, turn_rate_deg_s: 0}
+    - {duration_s: 30, turn_rate_deg_s: 6}
+wing:
+  aircraft_mass_kg: 2.7999999999999998
+  wing_mass_kg: 0.40000000000000002
+  root_y_m: 0.10000000000000001
+  mid_y_m: 0.80000000000000004
+  tip_y_m: 1.5
+  chord_m: 0.25
+  roll_stiffness_nm_rad: 16
+  roll_damping_ratio: 0.84999999999999998
+  pitch_stiffness_nm_rad: 12
+  pitch_damping_ratio: 0.29999999999999999
+  force_offset_m: 0.050000000000000003
+disturbance:
+  periodic_amplitude_n: 0.25
+  periodic_frequency_hz: 1.5
+  gust_mean_n: 1
+  gust_sigma_n: 0.10000000000000001
+  gust_period_s: 8
+  gust_duration_s: 0.40000000000000002
+  gust_start_s: 4
+imu:
+  rate_hz: 200
+  gyro_noise_density: 0.00035
+  accel_noise_density: 0.0040000000000000001
+  bias_random_walk: false
+  gyro_bias_random_walk: 3.8785000000000002e-05
+  accel_bias_random_walk: 0.0060000000000000001
+  noise_scale: 1
+  gravity_mps2: 9.8100000000000005
+camera:
+  enabled: true
+  rate_hz: 20
+  width: 720
+  height: 480
+  focal_px: 500
+  baseline_m: 3
+  toe_in_deg: 8
+  tilt_down_deg: 32
+  write_depth: true
+  pixel_noise_sigma: 1
+  footprint_anisotropy: 0.5
+scene:
+  terrain_half_extent_m: 2000
+  terrain_cell_m: 10
+  horizon_extent_m: 30000
+  relief_amplitude_m: 18
+  relief_wavelength_m: 700
+  num_villages: 8
+  buildings_per_village: 25
+  num_towers: 25
+  num_poles: 120
+  num_forests: 14
+  trees_per_forest: 150
+  scatter_radius_m: 900
+  max_object_top_m: 36
+  sun_azimuth_deg: 135
+  sun_elevation_deg: 45

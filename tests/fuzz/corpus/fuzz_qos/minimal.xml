@@ -1,0 +1,1 @@
+<dds><profiles><data_writer profile_name="w"/></profiles></dds>
