@@ -104,3 +104,11 @@ TEST(Launch, SubstitutesArgsDefaultsAndFailsOnUnset) {
     EXPECT_NE(std::string(e.what()).find("${who}"), std::string::npos) << e.what();
   }
 }
+
+TEST(Launch, MissingParamsFileNamesLaunchFileAndKey) {
+  const std::string err = load_error(write_launch(
+      "params.yaml", "processes: [{name: p, components: [{type: t, params_file: nowhere/x.yaml}]}]\n"));
+  EXPECT_NE(err.find("params.yaml"), std::string::npos) << err;
+  EXPECT_NE(err.find("params_file"), std::string::npos) << err;
+  EXPECT_NE(err.find("nowhere/x.yaml"), std::string::npos) << err;
+}

@@ -101,7 +101,8 @@ class Stub : public core::Component {
 };
 
 TEST(LinkProfiles, LaunchFilesLoadTheOverlays) {
-  for (const char* t : {"live_sim", "prior_publisher", "vision_pose", "baseline_filter", "stereo_depth", "mcap_recorder"}) {
+  for (const char* t : {"live_sim", "prior_publisher", "vision_pose", "baseline_filter", "stereo_depth", "mcap_recorder",
+                        "foxglove_bridge"}) {
     if (!core::ComponentRegistry::instance().has(t)) core::register_component<Stub>(t, "stub");
   }
   const std::map<std::string, std::string> args{{"prior", "/p.yaml"}, {"sensor", "/s.yaml"}, {"out", "/o.mcap"}};

@@ -101,7 +101,12 @@ LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string,
         throw c.error("params_file", "give either params_file or parameters, not both");
       }
       if (c.has("params_file")) {
-        cs.params = ConfigNode::load_file(c.resolve_path(c.require<std::string>("params_file")));
+        const std::string file = c.resolve_path(c.require<std::string>("params_file"));
+        try {
+          cs.params = ConfigNode::load_file(file);
+        } catch (const std::exception& e) {
+          throw c.error("params_file", e.what());  // names the launch file too, not only the missing one
+        }
       } else {
         cs.params = c.child("parameters");
         c.delegate("parameters");  // checked against what the component reads, after it is built
