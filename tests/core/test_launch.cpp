@@ -112,3 +112,10 @@ TEST(Launch, MissingParamsFileNamesLaunchFileAndKey) {
   EXPECT_NE(err.find("params_file"), std::string::npos) << err;
   EXPECT_NE(err.find("nowhere/x.yaml"), std::string::npos) << err;
 }
+
+TEST(Launch, ComplexKeysAreErrorsNamingTheFile) {
+  const std::string err = load_error(write_launch(
+      "complex.yaml", "topic_roles: {? {a: b} : state}\nprocesses: [{name: p, components: [{type: dummy}]}]\n"));
+  EXPECT_NE(err.find("complex.yaml"), std::string::npos) << err;
+  EXPECT_NE(err.find("topic_roles"), std::string::npos) << err;
+}

@@ -38,8 +38,7 @@ ServerOptions server_options(const ConfigNode& p, spdlog::logger& log) {
   if (o.send_limit_bytes < o.send_budget_bytes) throw p.error("send_limit_bytes", "must be >= send_budget_bytes");
   if (p.has("max_rate_hz")) {
     const ConfigNode rates = p.child("max_rate_hz");
-    for (const auto& kv : rates.yaml()) {
-      const std::string pattern = kv.first.as<std::string>();
+    for (const std::string& pattern : rates.keys()) {
       o.rate_limits.push_back({pattern, rates.get_in_range(pattern, 0.0, 1e-3, 1e6)});
     }
   }

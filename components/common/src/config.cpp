@@ -117,7 +117,10 @@ void ConfigNode::collect_unused(const YAML::Node& n, const std::string& path,
                                 std::vector<std::string>& out) const {
   if (!n.IsMap()) return;
   for (const auto& kv : n) {
-    const std::string k = kv.first.as<std::string>();
+    // A complex key (`? {a: b}`) is never one we read: report it as unused, by its YAML text.
+    std::ostringstream key_text;
+    if (!kv.first.IsScalar()) key_text << YAML::Dump(kv.first);
+    const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : "<complex key " + key_text.str() + ">";
     const std::string p = path.empty() ? k : path + "." + k;
     if (!state_->used.count(p)) {
       out.push_back(p);
@@ -131,6 +134,17 @@ void ConfigNode::collect_unused(const YAML::Node& n, const std::string& path,
       }
     }
   }
+}
+
+std::vector<std::string> ConfigNode::keys() const {
+  std::vector<std::string> out;
+  if (!node_ || node_.IsNull()) return out;
+  if (!node_.IsMap()) throw ConfigError(state_->source + ": key '" + path_ + "': expected a mapping");
+  for (const auto& kv : node_) {
+    if (!kv.first.IsScalar()) throw ConfigError(state_->source + ": key '" + path_ + "': keys must be plain scalars");
+    out.push_back(kv.first.Scalar());
+  }
+  return out;
 }
 
 void ConfigNode::check_all_used() const {

@@ -15,8 +15,7 @@ Context::Context(std::string name, std::string ns, std::shared_ptr<Participant> 
   executor_ = std::make_unique<Executor>(name_);
   executor_->set_error_handler([this](const std::string& what) { logger_->error("callback failed: {}", what); });
   const ConfigNode remap = params_.child("remap");
-  for (const auto& kv : remap.yaml()) {
-    const std::string from = kv.first.as<std::string>();
+  for (const std::string& from : remap.keys()) {
     remaps_[from] = remap.require<std::string>(from);
   }
   participant_->graph_add_node(fq_name(), ns_.empty() ? "/" : ns_, name_);

@@ -82,8 +82,7 @@ LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string,
   spec.ns = r.get<std::string>("namespace", spec.ns);
   spec.domain_id = r.get_int_in_range("domain_id", 0, 0, 232);
   const ConfigNode roles = r.child("topic_roles");
-  for (const auto& kv : roles.yaml()) {
-    const std::string topic = kv.first.as<std::string>();
+  for (const std::string& topic : roles.keys()) {
     spec.topic_roles[topic] = roles.require<std::string>(topic);
   }
   const auto procs = r.children("processes");

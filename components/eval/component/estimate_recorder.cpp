@@ -18,8 +18,7 @@ class EstimateRecorder : public core::Component {
     out_dir_ = p.resolve_path(p.require<std::string>("out_dir"));
     std::filesystem::create_directories(out_dir_);
     const ConfigNode topics = p.child("topics");
-    for (const auto& kv : topics.yaml()) {
-      const std::string config = kv.first.as<std::string>();
+    for (const std::string& config : topics.keys()) {
       const std::string topic = topics.require<std::string>(config);
       auto& series = series_[config];
       subs_.push_back(ctx.create_subscription<msg::BaselineEstimate>(

@@ -41,8 +41,7 @@ class McapRecorder : public core::Component {
     const std::string default_role = p.get<std::string>("default_role", "state");
     const ConfigNode roles = p.has("roles") ? p.child("roles") : ConfigNode();
     const ConfigNode topics = p.child("topics");
-    for (const auto& kv : topics.yaml()) {
-      const std::string name = kv.first.as<std::string>();
+    for (const std::string& name : topics.keys()) {
       const std::string type = topics.require<std::string>(name);
       if (!core::has_raw_type_support(type)) throw topics.error(name, "type '" + type + "' has no type support here");
       const std::string topic = ctx.topic(name);

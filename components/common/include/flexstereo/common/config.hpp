@@ -59,6 +59,9 @@ class ConfigNode {
   const std::string& source() const { return state_->source; }
   std::string path_of(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   const YAML::Node& yaml() const { return node_; }
+  /// The keys of this mapping (empty when absent); throws naming the source for a non-mapping or a
+  /// complex (non-scalar) key.
+  std::vector<std::string> keys() const;
   /// Directory of the source file, for resolving relative paths inside it.
   std::string base_dir() const;
   std::string resolve_path(const std::string& p) const;
