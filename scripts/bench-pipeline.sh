@@ -16,14 +16,7 @@ BUILD_DIR=$(realpath -m "${BUILD_DIR:-build}")
 DURATION=${DURATION:-30}
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-77}
 mkdir -p "$OUT"
-if [ "${SKIP_BUILD:-0}" != 1 ]; then
-  ./scripts/install-deps.sh
-  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$BUILD_DIR" -j"$(nproc)" --target flexstereo pipeline_trace
-fi
-FS="$BUILD_DIR/bin/flexstereo"
-[ -x "$FS" ] || FS="$BUILD_DIR/components/cli/flexstereo"
-TRACE="$BUILD_DIR/tests/integration/pipeline_trace"
+source scripts/pipeline-tools.sh
 
 if [ -z "${DATASET:-}" ]; then
   DATASET="$OUT/dataset"

@@ -19,14 +19,7 @@ CAMERA_HZ=${CAMERA_HZ:-10}
 SAMPLE_S=${SAMPLE_S:-10}
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-78}
 mkdir -p "$OUT"
-if [ "${SKIP_BUILD:-0}" != 1 ]; then
-  ./scripts/install-deps.sh
-  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$BUILD_DIR" -j"$(nproc)" --target flexstereo pipeline_trace
-fi
-FS="$BUILD_DIR/bin/flexstereo"
-[ -x "$FS" ] || FS="$BUILD_DIR/components/cli/flexstereo"
-TRACE="$BUILD_DIR/tests/integration/pipeline_trace"
+source scripts/pipeline-tools.sh
 
 # The wing prior from a calibration flight; its sensor.yaml is the rig live_sim flies.
 if [ ! -f "$OUT/prior.yaml" ]; then

@@ -16,16 +16,6 @@
 namespace flexstereo::bridge {
 namespace {
 
-/// Reader roles (bringup/qos) matching what the writers offer: a reliable reader never matches a
-/// best-effort writer, a transient-local one never a volatile writer (design notes §4).
-struct Roles {
-  std::string latched = "latched";               // every writer transient-local
-  std::string reliable = "state";                // every writer reliable
-  std::string reliable_large = "image_pair";     // ... of a large type (short history, dynamic memory)
-  std::string best_effort = "sensor";            // some writer best-effort
-  std::string best_effort_large = "image";
-};
-
 ServerOptions server_options(const ConfigNode& p, spdlog::logger& log) {
   ServerOptions o;
   o.address = p.get<std::string>("address", o.address);
@@ -59,11 +49,8 @@ class FoxgloveBridge : public core::Component {
         throw p.error("topics", "'" + pattern + "' is not a valid regex: " + e.what());
       }
     }
-    for (const auto& t : p.get<std::vector<std::string>>("large_types", {"sensor_msgs/msg/Image",
-                                                                          "sensor_msgs/msg/CompressedImage",
-                                                                          "sensor_msgs/msg/PointCloud2",
-                                                                          "stereo_msgs/msg/DisparityImage",
-                                                                          "flexstereo_msgs/msg/StereoImagePair"}))
+    const auto& defaults = core::default_large_types();
+    for (const auto& t : p.get<std::vector<std::string>>("large_types", {defaults.begin(), defaults.end()}))
       large_types_.insert(t);
     const ConfigNode r = p.child("roles");
     roles_.latched = r.get<std::string>("latched", roles_.latched);
@@ -103,10 +90,7 @@ class FoxgloveBridge : public core::Component {
   }
 
   std::string role_for(const std::string& type, bool reliable, bool transient_local) const {
-    const bool large = large_types_.count(type) > 0;
-    if (transient_local) return roles_.latched;
-    if (reliable) return large ? roles_.reliable_large : roles_.reliable;
-    return large ? roles_.best_effort_large : roles_.best_effort;
+    return roles_.for_offered(reliable, transient_local, large_types_.count(type) > 0);
   }
 
   void refresh_graph() {
@@ -185,7 +169,7 @@ class FoxgloveBridge : public core::Component {
 
   std::vector<std::regex> whitelist_;
   std::set<std::string> large_types_, unsupported_;
-  Roles roles_;
+  core::ReaderRoles roles_;
   std::unique_ptr<Server> server_;
   std::map<Key, Entry> channels_;
   uint64_t graph_version_ = ~uint64_t(0);

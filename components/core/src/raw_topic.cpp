@@ -115,6 +115,13 @@ std::vector<std::string> raw_topic_types() {
   return out;
 }
 
+const std::set<std::string>& default_large_types() {
+  static const std::set<std::string> s = {"flexstereo_msgs/msg/StereoImagePair", "sensor_msgs/msg/Image",
+                                          "sensor_msgs/msg/CompressedImage", "sensor_msgs/msg/PointCloud2",
+                                          "stereo_msgs/msg/DisparityImage"};
+  return s;
+}
+
 bool has_raw_type_support(const std::string& ros_type) { return table().count(ros_type) > 0; }
 
 std::string ros_type_from_dds(const std::string& dds_type) {

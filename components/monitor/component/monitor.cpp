@@ -72,9 +72,8 @@ class Monitor : public core::Component {
  private:
   /// Reader role the topic's writers can all match.
   std::string role_for(const TopicState& t) const {
-    if (t.reliable && t.transient_local) return "latched";
-    if (t.reliable) return t.type == "flexstereo_msgs/msg/StereoImagePair" ? "image_pair" : "state";
-    return o_.heavy_types.count(t.type) || t.type == "sensor_msgs/msg/CompressedImage" ? "image" : "sensor";
+    const bool large = o_.heavy_types.count(t.type) || core::default_large_types().count(t.type);
+    return core::ReaderRoles{}.for_offered(t.reliable, t.transient_local, large);
   }
 
   void discover() {

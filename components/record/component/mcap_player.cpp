@@ -30,12 +30,10 @@ struct PlayerOptions {
 
 /// The role whose profile offers what the recording says the original writer offered.
 std::string role_for(const PlaybackChannel& c) {
-  const bool image = c.ros_type == "sensor_msgs/msg/Image" || c.ros_type == "sensor_msgs/msg/CompressedImage" ||
-                     c.ros_type == "stereo_msgs/msg/DisparityImage" || c.ros_type == "sensor_msgs/msg/PointCloud2";
   const OfferedQos q = c.qos.value_or(OfferedQos{true, false, 10});  // missing: reliable volatile matches all readers
-  if (q.reliable && q.transient_local) return "latched";
-  if (q.reliable) return c.ros_type == "flexstereo_msgs/msg/StereoImagePair" ? "image_pair" : "state";
-  return image ? "image" : "sensor";
+  // As a writer the player offers what the original writer offered; the reader roles' writer twins
+  // (same profile names) are exactly those offers.
+  return core::ReaderRoles{}.for_offered(q.reliable, q.transient_local, core::default_large_types().count(c.ros_type));
 }
 
 /// Pause state shared with the stdin thread (which may outlive the component: it blocks in a read).

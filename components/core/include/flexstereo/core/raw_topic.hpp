@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,25 @@ std::unique_ptr<RawPublisher> create_raw_publisher(Context& ctx, const std::stri
 /// The ROS type names with type support in this build, sorted.
 std::vector<std::string> raw_topic_types();
 bool has_raw_type_support(const std::string& ros_type);
+
+/// Image-sized types: readers of these get the short-history roles.
+const std::set<std::string>& default_large_types();
+
+/// Reader roles (profiles of bringup/qos) for topics whose writers are known only from discovery or a
+/// recording: a reliable reader never matches a best-effort writer and a transient-local one never a
+/// volatile writer (design notes §4), so the reader asks for no more than every writer offers.
+struct ReaderRoles {
+  std::string latched = "latched";            // every writer reliable and transient local
+  std::string reliable = "state";             // every writer reliable
+  std::string reliable_large = "image_pair";  // ... of a large type (short history)
+  std::string best_effort = "sensor";         // some writer best effort
+  std::string best_effort_large = "image";
+  const std::string& for_offered(bool offers_reliable, bool offers_transient_local, bool large) const {
+    if (offers_reliable && offers_transient_local) return latched;
+    if (offers_reliable) return large ? reliable_large : reliable;
+    return large ? best_effort_large : best_effort;
+  }
+};
 
 /// `pkg::msg::dds_::Name_` -> `pkg/msg/Name`; empty if the DDS name is not a ROS 2 type name.
 std::string ros_type_from_dds(const std::string& dds_type);
