@@ -19,7 +19,10 @@ start=$(date +%s)
 cmake --build "$BUILD_DIR" -j"$JOBS" ${BUILD_TARGETS:+--target $BUILD_TARGETS}
 echo "test-sanitize: build took $(( $(date +%s) - start )) s"
 fastdds shm clean >/dev/null 2>&1 || true
-export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_init_order=1:detect_stack_use_after_return=0:symbolize=1"
+# new_delete_type_mismatch=0: Debian's Fast DDS 2.9 deletes its statistics reader/writer implementations
+# through the base class without a matching sized delete (StatisticsReaderImpl/StatisticsWriterImpl,
+# inside libfastrtps; every participant that deletes an endpoint reports it). Not ours to fix.
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_init_order=1:detect_stack_use_after_return=0:symbolize=1:new_delete_type_mismatch=0"
 export LSAN_OPTIONS="suppressions=$ROOT/scripts/sanitizers/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$ROOT/scripts/sanitizers/ubsan.supp"
 # Sanitized code runs 2-5x slower; tests keep their own TIMEOUTs (generous for Release), so no override.

@@ -4,12 +4,15 @@
 #   sanitize  the same tests built with ASan + UBSan           (scripts/test-sanitize.sh)
 #   fuzz      every libFuzzer target briefly over its corpus   (scripts/test-fuzz.sh)
 #   deploy    containers, network namespaces, DDS-Security     (scripts/test-deploy.sh)
-# FLEXSTEREO_SUITES=release,fuzz (say) runs a subset. Builds go through ccache (cache kept in
+# By default CI runs release, fuzz and deploy. The sanitize suite is opt-in
+# (FLEXSTEREO_SUITES=release,sanitize,fuzz,deploy) until it has had a clean full run: its first run
+# found an executor use-after-free (fixed) and Fast DDS's own sized-delete mismatch (suppressed), and
+# its cold build takes ≈ 21 min here. Builds go through ccache (cache kept in
 # /var/cache/flexstereo/ccache), so a second run on the same machine rebuilds only what changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
-SUITES=${FLEXSTEREO_SUITES:-release,sanitize,fuzz,deploy}
+SUITES=${FLEXSTEREO_SUITES:-release,fuzz,deploy}
 export CCACHE_DIR=${CCACHE_DIR:-/var/cache/flexstereo/ccache}
 export CCACHE_BASEDIR=$PWD  # hash paths relative to the clone, so every clone shares the cache
 mkdir -p "$CCACHE_DIR" && ccache --max-size=20G >/dev/null

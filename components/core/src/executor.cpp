@@ -74,7 +74,10 @@ void Executor::run() {
       continue;
     }
     if (Clock::now() < due->second.next) {
-      cv_.wait_until(lock, due->second.next);
+      // By value: wait_until reads its deadline again after waking, when the timer may be gone
+      // (cancel_timer/stop erase it while the lock is released; found by ASan).
+      const Clock::time_point next = due->second.next;
+      cv_.wait_until(lock, next);
       continue;
     }
     Timer& t = due->second;
