@@ -1,6 +1,8 @@
 # Everything on one onboard computer: sensors (here: a dataset replayed in real time), estimation and
 # depth, each stage its own process; image pairs travel over shared memory (qos: image_pair).
 #   flexstereo launch bringup/single_host.yaml --arg dataset=/abs/dir --arg prior=/abs/prior.yaml
+# Optional: --arg rate=R (playback speed, default 1; 0 = as fast as the pair readers acknowledge) and
+# --arg min_subscribers=N (readers of the pairs to wait for, default 2: vision and depth).
 qos: qos/flexstereo_qos.xml
 namespace: /flexstereo
 processes:
@@ -8,7 +10,7 @@ processes:
     components:
       - type: dataset_player
         name: player
-        parameters: {dataset: "${dataset}", rate: 1.0, min_subscribers: 2, start_delay_s: 2.0}
+        parameters: {dataset: "${dataset}", rate: ${rate:-1.0}, min_subscribers: ${min_subscribers:-2}, start_delay_s: 2.0}
       - type: prior_publisher
         name: prior
         parameters: {prior: "${prior}", sensor: "${dataset}/sensor.yaml"}

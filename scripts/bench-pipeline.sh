@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end benchmark of the full single-host pipeline (player + prior, vision + full filter, depth; one
-# process per stage as bringup/single_host.yaml), traced by pipeline_trace:
+# End-to-end benchmark of the full single-host pipeline as it ships (bringup/single_host.yaml: player +
+# prior, vision + full filter, depth; one process per stage), traced by pipeline_trace:
 #   1. real time (20 Hz pairs, 200 Hz IMU): latency capture -> published depth map and -> published
 #      estimate, p50/p90/p99/max;
 #   2. as fast as the pair readers acknowledge (player rate 0): real-time factor = flight seconds
@@ -30,24 +30,8 @@ if [ -z "${PRIOR:-}" ]; then
   "$FS" calib --dataset "$OUT/calibration" --out "$PRIOR"
 fi
 
-# single_host.yaml's processes with the playback rate as an argument (bringup files stay untouched).
-LAUNCH="$OUT/bench_pipeline.yaml"
-cat >"$LAUNCH" <<YAML
-qos: $ROOT/bringup/qos/flexstereo_qos.xml
-namespace: /flexstereo
-processes:
-  - name: sensors
-    components:
-      - {type: dataset_player, name: player, parameters: {dataset: "\${dataset}", rate: \${rate}, min_subscribers: 3, start_delay_s: 2.0}}
-      - {type: prior_publisher, name: prior, parameters: {prior: "\${prior}", sensor: "\${dataset}/sensor.yaml"}}
-  - name: estimation
-    components:
-      - {type: vision_pose, name: vision, parameters: {vision_file: $ROOT/bringup/params/vision.yaml}}
-      - {type: baseline_filter, name: filter, parameters: {mode: full, ekf_file: $ROOT/bringup/params/filter.yaml}}
-  - name: depth
-    components:
-      - {type: stereo_depth, name: depth, parameters: {depth_file: $ROOT/bringup/params/depth.yaml, publish_preview: true}}
-YAML
+# The shipped single-host launch file; the tracer is the third reader of the pairs.
+LAUNCH="$ROOT/bringup/single_host.yaml"
 
 run() {  # run NAME RATE
   fastdds shm clean >/dev/null 2>&1 || true
@@ -55,7 +39,7 @@ run() {  # run NAME RATE
   local tp=$!
   sleep 1
   local t0=$(date +%s.%N)
-  "$FS" launch "$LAUNCH" --arg dataset="$DATASET" --arg prior="$PRIOR" --arg rate="$2" >"$OUT/launch_$1.log" 2>&1
+  "$FS" launch "$LAUNCH" --arg dataset="$DATASET" --arg prior="$PRIOR" --arg rate="$2" --arg min_subscribers=3 >"$OUT/launch_$1.log" 2>&1
   local t1=$(date +%s.%N)
   wait $tp || true
   echo "== $1 (rate $2): launch ran $(python3 -c "print(round($t1 - $t0, 1))") s, load $(cut -d' ' -f1-3 /proc/loadavg)"

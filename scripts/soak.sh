@@ -32,6 +32,8 @@ sed -e "s/^duration_s: .*/duration_s: $((SOAK_MIN * 60))/" \
     -e "/^camera:/,/^[a-z]/ s/^  rate_hz: .*/  rate_hz: $CAMERA_HZ/" \
     -e "/^camera:/,/^[a-z]/ s/^  write_depth: .*/  write_depth: false/" \
     bringup/params/sim.yaml >"$OUT/soak_sim.yaml"
+# bringup/single_host.yaml's estimation and depth processes behind a live simulator instead of the
+# dataset player (a launch file has no includes, so this one spells them out; keep the two alike).
 cat >"$OUT/soak_launch.yaml" <<YAML
 qos: $ROOT/bringup/qos/flexstereo_qos.xml
 namespace: /flexstereo

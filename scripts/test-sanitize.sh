@@ -29,4 +29,11 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$ROOT/scri
 # Default selection: everything but the slow evaluation run and the container deployment tests (they
 # test packaging, not memory safety, and would only multiply the CI time).
 [ $# -gt 0 ] || set -- -LE "slow|deploy"
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 "$@"
+JUNIT=$(realpath -m "$BUILD_DIR/sanitize-junit.xml")
+if ! ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 --output-junit "$JUNIT" "$@"; then
+  # LeakSanitizer's own tracer may segfault at exit after a test passed (google/sanitizers#1353): those
+  # tests, and only those, run once more. Any other failure, or a second crash, stays red.
+  retry=$(python3 scripts/sanitizers/tracer_crash_retry.py "$JUNIT") || exit 1
+  echo "test-sanitize: LeakSanitizer's tracer crashed (no leak report) in $retry: rerunning once"
+  ctest --test-dir "$BUILD_DIR" --output-on-failure -R "$retry"
+fi

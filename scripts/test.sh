@@ -4,17 +4,18 @@
 #   sanitize  the same tests built with ASan + UBSan           (scripts/test-sanitize.sh)
 #   fuzz      every libFuzzer target briefly over its corpus   (scripts/test-fuzz.sh)
 #   deploy    containers, network namespaces, DDS-Security     (scripts/test-deploy.sh)
-# By default CI runs release, fuzz and deploy. The sanitize suite is opt-in
-# (FLEXSTEREO_SUITES=release,sanitize,fuzz,deploy) until it has had a clean full run: its first run
-# found an executor use-after-free (fixed) and Fast DDS's own sized-delete mismatch (suppressed), and
-# its cold build takes ≈ 21 min here. Builds go through ccache (cache kept in
-# /var/cache/flexstereo/ccache), so a second run on the same machine rebuilds only what changed.
+# All four by default; FLEXSTEREO_SUITES=release,fuzz picks some. Builds go through ccache (cache kept in
+# /var/cache/flexstereo/ccache), so a second run on the same machine rebuilds only what changed (cold,
+# the release build takes ≈ 9 min here and the sanitized one ≈ 21 min).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
-SUITES=${FLEXSTEREO_SUITES:-release,fuzz,deploy}
+SUITES=${FLEXSTEREO_SUITES:-release,sanitize,fuzz,deploy}
 export CCACHE_DIR=${CCACHE_DIR:-/var/cache/flexstereo/ccache}
 export CCACHE_BASEDIR=$PWD  # hash paths relative to the clone, so every clone shares the cache
+# -g builds (sanitize, fuzz) would otherwise hash the build directory too; debug info then names the
+# directory of the build that filled the cache, which only matters to a debugger.
+export CCACHE_NOHASHDIR=1
 mkdir -p "$CCACHE_DIR" && ccache --max-size=20G >/dev/null
 # CMake >= 3.17 takes these as the default launchers of every build dir the suites configure.
 export CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache

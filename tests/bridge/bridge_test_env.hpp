@@ -1,5 +1,6 @@
 #pragma once
-// Shared setup of the component tests: participants on the test's own domain, a free TCP port.
+// Shared setup of the component tests: a free TCP port and the bridge parameters (participants and
+// domains: tests/common/dds_participant.hpp).
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -8,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "dds_participant.hpp"
 #include "flexstereo/core/component.hpp"
 
 namespace flexstereo::bridge::test {
@@ -23,18 +25,6 @@ inline uint16_t free_port() {
   ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
   ::close(fd);
   return ntohs(a.sin_port);
-}
-
-/// One domain per test process (ctest runs tests in parallel).
-inline int test_domain(int base) { return base + ::getpid() % 40; }
-
-inline std::shared_ptr<core::Participant> participant(int domain, const std::string& name) {
-  auto qos = std::make_shared<core::QosLibrary>();
-  qos->load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/qos/flexstereo_qos.xml");
-  core::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = name;
-  return std::make_shared<core::Participant>(po, qos);
 }
 
 inline ConfigNode bridge_params(uint16_t port, const std::string& extra = "") {

@@ -34,10 +34,10 @@ uint32_t channel_id(WsClient& c, const std::string& topic, std::map<std::string,
 }  // namespace
 
 TEST(FoxgloveBridgeComponent, LazyReadersMatchingQosAndUnadvertise) {
-  const int domain = bridge::test::test_domain(190);
+  const int domain = flexstereo::test::test_domain(190, 40);
   const uint16_t port = bridge::test::free_port();
-  auto bridge_dds = bridge::test::participant(domain, "bridge_test");
-  auto talker_dds = bridge::test::participant(domain, "talker_test");
+  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
+  auto talker_dds = flexstereo::test::test_participant(domain, "talker_test");
   bridge::register_bridge_components();
   core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds, bridge::test::bridge_params(port));
   auto bridge = core::ComponentRegistry::instance().create("foxglove_bridge", bridge_ctx);

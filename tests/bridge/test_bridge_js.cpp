@@ -22,7 +22,6 @@ void register_bridge_components();
 
 using namespace flexstereo;
 using namespace std::chrono_literals;
-using flexstereo::bridge::test::participant;
 
 namespace {
 
@@ -89,10 +88,10 @@ TEST_F(FoxgloveBridgeJs, EveryBridgeableSchemaParsesWithFoxgloveRosmsg) {
 
 TEST_F(FoxgloveBridgeJs, ReferenceClientDecodesEstimateAndImageWithAdvertisedSchemas) {
 
-  const int domain = bridge::test::test_domain(150);
+  const int domain = flexstereo::test::test_domain(150, 40);
   const uint16_t port = bridge::test::free_port();
-  auto bridge_dds = participant(domain, "bridge_test");
-  auto talker_dds = participant(domain, "talker_test");
+  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
+  auto talker_dds = flexstereo::test::test_participant(domain, "talker_test");
   bridge::register_bridge_components();
   core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds,
                            bridge::test::bridge_params(port, "max_rate_hz: {'.*image.*': 5.0}\n"));

@@ -1,3 +1,4 @@
-# Header-only helpers shared by test folders. node_package.hpp: run Node.js reference clients.
-add_library(flexstereo_test_node INTERFACE)
-target_include_directories(flexstereo_test_node INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# Header-only helpers shared by test folders: node_package.hpp runs the Node.js reference clients,
+# dds_participant.hpp gives a test process its participant on a domain of its own.
+add_library(flexstereo_test_support INTERFACE)
+target_include_directories(flexstereo_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -12,20 +12,14 @@
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"
+#include "dds_participant.hpp"
 
 using namespace flexstereo;
 using namespace std::chrono_literals;
 
 namespace {
 
-std::shared_ptr<core::QosLibrary> bringup_qos() {
-  auto q = std::make_shared<core::QosLibrary>();
-  q->load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/qos/flexstereo_qos.xml");
-  return q;
-}
-
-// A per-test domain keeps concurrent ctest runs apart.
-int test_domain() { return 100 + (::getpid() % 100); }
+int test_domain() { return test::test_domain(100, 100); }
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + name;
@@ -36,7 +30,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }  // namespace
 
 TEST(Qos, LoadsBringupProfiles) {
-  auto q = bringup_qos();
+  auto q = test::load_qos();
   for (const char* role : {"sensor", "state", "latched", "image_pair", "image"}) {
     EXPECT_NO_THROW(q->check_role(role, true)) << role;
     EXPECT_NO_THROW(q->check_role(role, false)) << role;
@@ -57,10 +51,7 @@ TEST(Qos, MalformedXmlNamesFileAndLine) {
 }
 
 TEST(Runtime, PublishSubscribeThroughContexts) {
-  core::ParticipantOptions po;
-  po.domain_id = test_domain();
-  po.name = "core_test";
-  auto participant = std::make_shared<core::Participant>(po, bringup_qos());
+  auto participant = test::test_participant(test_domain(), "core_test");
   core::Context talker("talker", "/flexstereo_test", participant, ConfigNode());
   core::Context listener("listener", "/flexstereo_test", participant, ConfigNode());
 
@@ -87,9 +78,7 @@ TEST(Runtime, PublishSubscribeThroughContexts) {
 }
 
 TEST(Runtime, LatchedTopicReachesLateJoiner) {
-  core::ParticipantOptions po;
-  po.domain_id = test_domain();
-  auto participant = std::make_shared<core::Participant>(po, bringup_qos());
+  auto participant = test::test_participant(test_domain(), "flexstereo");
   core::Context a("a", "/flexstereo_test", participant, ConfigNode());
   auto pub = a.create_publisher<msg::BaselinePrior>("prior", "latched");
   msg::BaselinePrior prior;
@@ -106,9 +95,7 @@ TEST(Runtime, LatchedTopicReachesLateJoiner) {
 }
 
 TEST(Runtime, RemapParameterRenamesTopic) {
-  core::ParticipantOptions po;
-  po.domain_id = test_domain();
-  auto participant = std::make_shared<core::Participant>(po, bringup_qos());
+  auto participant = test::test_participant(test_domain(), "flexstereo");
   const ConfigNode params = ConfigNode::from_node(YAML::Load("remap: {imu: /other/imu}"), "inline");
   core::Context c("c", "/flexstereo_test", participant, params);
   EXPECT_EQ(c.topic("imu"), "/other/imu");
@@ -125,18 +112,13 @@ TEST(Stamps, TimeConversionRoundTrips) {
 
 TEST(Runtime, RosDiscoveryInfoListsNodesAndEndpoints) {
   namespace dds = eprosima::fastdds::dds;
-  core::ParticipantOptions po;
-  po.domain_id = test_domain();
-  po.name = "graph_test";
-  auto participant = std::make_shared<core::Participant>(po, bringup_qos());
+  auto participant = test::test_participant(test_domain(), "graph_test");
   auto ctx = std::make_unique<core::Context>("talker", "/flexstereo_test", participant, ConfigNode());
   auto pub = ctx->create_publisher<msg::Imu>("imu", "state");
   auto sub = ctx->create_subscription<msg::Imu>("other", "state", [](const msg::Imu&, const core::MessageInfo&) {});
 
   // A plain DDS reader, as rmw (or `ros2 node list`) would read it: reliable + transient local.
-  core::ParticipantOptions po2 = po;
-  po2.name = "graph_reader";
-  auto reader_side = std::make_shared<core::Participant>(po2, bringup_qos());
+  auto reader_side = test::test_participant(test_domain(), "graph_reader");
   dds::DataReaderQos rq = dds::DATAREADER_QOS_DEFAULT;
   rq.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   rq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
@@ -181,12 +163,8 @@ TEST(RawTopic, TypeNamesMapBothWays) {
 // A raw publisher of CDR bytes and a raw subscription see the same payload; bad bytes are refused; the
 // topic graph lists both local endpoints and, from a second participant, the remote writer.
 TEST(RawTopic, CdrRoundTripAndTopicGraph) {
-  core::ParticipantOptions po;
-  po.domain_id = test_domain();
-  po.name = "raw_a";
-  auto pa = std::make_shared<core::Participant>(po, bringup_qos());
-  po.name = "raw_b";
-  auto pb = std::make_shared<core::Participant>(po, bringup_qos());
+  auto pa = test::test_participant(test_domain(), "raw_a");
+  auto pb = test::test_participant(test_domain(), "raw_b");
   core::Context a("a", "/raw_test", pa, ConfigNode());
   core::Context b("b", "/raw_test", pb, ConfigNode());
 

@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
+#include "flexstereo/depth/stamp_decimator.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
 #include "synthetic_scene.hpp"
 
@@ -234,6 +236,31 @@ TEST(DepthOptions, LoadsTheShippedYamlAndNamesBadKeys) {
   }
   n = YAML::Load("{stereo_algorithm: census}");
   EXPECT_THROW(DepthOptions::from_config(ConfigNode::from_node(n, "inline.yaml")), ConfigError);
+}
+
+TEST(StampDecimator, KeepsTheMeanRateUnderJitterAndRestartsWhenStampsGoBack) {
+  // 20 Hz frames with +-5 ms jitter through a 7 Hz gate: exactly 7 per second, never two in one period.
+  StampDecimator gate(7.0);
+  std::srand(3);
+  int passed = 0;
+  int64_t last = -1;
+  for (int i = 0; i < 20 * 60; ++i) {
+    const int64_t t = 1'000'000'000LL + i * 50'000'000LL + (std::rand() % 10'000'001 - 5'000'000);
+    if (!gate.pass(t)) continue;
+    ++passed;
+    if (last >= 0) {
+      EXPECT_GT(t - last, 1'000'000'000LL / 7 - 60'000'000LL);
+    }
+    last = t;
+  }
+  EXPECT_NEAR(passed, 7 * 60, 1);
+  EXPECT_TRUE(gate.pass(0)) << "a source restarted at an earlier stamp gets a preview at once";
+  EXPECT_FALSE(gate.pass(1));
+  StampDecimator all;
+  for (int64_t t : {5, 5, 3}) {
+    EXPECT_TRUE(all.pass(t));
+  }
+  EXPECT_THROW(StampDecimator(-1.0), std::invalid_argument);
 }
 
 }  // namespace

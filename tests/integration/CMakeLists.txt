@@ -1,7 +1,7 @@
 # End-to-end tests: the real `flexstereo` executable, real DDS between processes, a short simulated flight.
 flexstereo_add_gtest(integration_tests
   SOURCES test_pipeline.cpp
-  DEPS flexstereo_core flexstereo_dataset
+  DEPS flexstereo_core flexstereo_dataset flexstereo_test_support
   TIMEOUT 600
   LABELS integration)
 target_compile_definitions(integration_tests PRIVATE FLEXSTEREO_BIN="$<TARGET_FILE:flexstereo>")

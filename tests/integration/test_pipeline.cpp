@@ -17,6 +17,7 @@
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/dataset/dataset.hpp"
+#include "dds_participant.hpp"
 
 namespace fs = std::filesystem;
 using namespace flexstereo;
@@ -66,13 +67,8 @@ std::string Pipeline::dir_;
 /// A participant in this process on `domain` (bringup QoS), like a ground station's; child processes
 /// started afterwards join the same domain through ROS_DOMAIN_ID.
 std::shared_ptr<core::Participant> listener_on(int domain) {
-  setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-  auto qos = std::make_shared<core::QosLibrary>();
-  qos->load(kSrc + "/bringup/qos/flexstereo_qos.xml");
-  core::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = "integration_listener";
-  return std::make_shared<core::Participant>(po, qos);
+  test::export_domain(domain);
+  return test::test_participant(domain, "integration_listener");
 }
 
 }  // namespace

@@ -29,8 +29,10 @@ set_tests_properties(interop_cyclone PROPERTIES TIMEOUT 120 LABELS "dds;interop"
 
 # ros_discovery_info from our runtime, read by Cyclone (what `ros2 node list` on rmw_cyclonedds needs).
 add_executable(interop_graph_test interop_graph_test.cpp)
-target_link_libraries(interop_graph_test PRIVATE flexstereo_core msgs_test_support GTest::gtest GTest::gtest_main)
+target_link_libraries(interop_graph_test PRIVATE flexstereo_core flexstereo_test_support msgs_test_support GTest::gtest
+                      GTest::gtest_main)
 target_compile_definitions(interop_graph_test PRIVATE CYCLONE_PEER_PATH="$<TARGET_FILE:interop_cyclone_peer>"
+                           FLEXSTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            INTEROP_QOS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/qos_loopback.xml")
 add_dependencies(interop_graph_test interop_cyclone_peer)
 add_test(NAME interop_graph COMMAND interop_graph_test)

@@ -8,6 +8,7 @@
 
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/messages.hpp"
+#include "dds_participant.hpp"
 #include "peer_process.hpp"
 
 using namespace flexstereo;
@@ -20,12 +21,7 @@ TEST(CycloneReadsRosDiscoveryInfo, FindsOurNodeAndItsEndpoints) {
                                "flexstereo_graph_" + std::to_string(getpid()), "--lifetime", "60"});
   ASSERT_TRUE(peer.wait_for_line("ready", milliseconds(20000))) << peer.output();
 
-  auto qos = std::make_shared<core::QosLibrary>();
-  qos->load(INTEROP_QOS_FILE);
-  core::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = "graph_probe_process";
-  auto participant = std::make_shared<core::Participant>(po, qos);
+  auto participant = test::test_participant(domain, "graph_probe_process", INTEROP_QOS_FILE);
   core::Context ctx("graph_probe", "/flexstereo_interop", participant, ConfigNode());
   auto pub = ctx.create_publisher<msg::Imu>("imu", "state");
   auto sub = ctx.create_subscription<msg::Imu>("imu_in", "state", [](const msg::Imu&, const core::MessageInfo&) {});

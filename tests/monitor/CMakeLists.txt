@@ -7,7 +7,7 @@ flexstereo_add_gtest(test_monitor
 if(TARGET flexstereo)
   flexstereo_add_gtest(test_monitor_cli
     SOURCES test_monitor_cli.cpp
-    DEPS flexstereo_core nlohmann_json::nlohmann_json
+    DEPS flexstereo_core flexstereo_test_support nlohmann_json::nlohmann_json
     TIMEOUT 60)
   target_compile_definitions(test_monitor_cli PRIVATE FLEXSTEREO_BIN="$<TARGET_FILE:flexstereo>")
   add_dependencies(test_monitor_cli flexstereo)

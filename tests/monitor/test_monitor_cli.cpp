@@ -16,13 +16,14 @@
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/core/messages.hpp"
+#include "dds_participant.hpp"
 
 using namespace flexstereo;
 using namespace std::chrono_literals;
 
 namespace {
 
-const std::string kQos = std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/qos/flexstereo_qos.xml";
+const std::string kQos = test::bringup_qos_file();
 const std::string kNs = "/flexstereo_mon_test";
 
 std::string run(const std::string& cmd) {
@@ -46,14 +47,9 @@ const nlohmann::json* find_topic(const nlohmann::json& j, const std::string& top
 
 /// Publishes the source in this process and checks the last report of `flexstereo monitor --json`.
 void check_monitor() {
-  const int domain = 100 + (::getpid() % 100);
-  ::setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-  auto qos = std::make_shared<core::QosLibrary>();
-  qos->load(kQos);
-  core::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = "monitor_test_source";
-  auto participant = std::make_shared<core::Participant>(po, qos);
+  const int domain = test::test_domain(100, 100);
+  test::export_domain(domain);
+  auto participant = test::test_participant(domain, "monitor_test_source", kQos);
   core::Context ctx("source", kNs, participant, ConfigNode());
   auto prior_pub = ctx.create_publisher<msg::BaselinePrior>("prior", "latched");
   auto est_pub = ctx.create_publisher<msg::BaselineEstimate>("baseline", "state");
@@ -150,6 +146,8 @@ void check_monitor() {
   ASSERT_NE(pr, nullptr);
   EXPECT_TRUE((*pr)["transient_local"].get<bool>());
   EXPECT_EQ((*pr)["count"], 1);  // the latched sample, received as a late joiner
+  EXPECT_EQ((*pr)["historical"], 1);
+  EXPECT_EQ((*pr)["latency_ms"]["n"], 0) << "a replayed sample's age is not a latency";
 
   const auto* sum = find_topic(j, kNs + "/depth/summary");
   ASSERT_NE(sum, nullptr);

@@ -55,6 +55,18 @@ TEST(TopicStats, LatencyPercentilesAndDrops) {
   EXPECT_EQ(sim.transport_latency().n, 1u);
 }
 
+TEST(TopicStats, ReplayedHistoryIsCountedButIsNoLatency) {
+  // A latched sample written 100 s before the reader existed, then a live one 1 ms in transit.
+  TopicStats s(StatsOptions{}, kT0);
+  s.add(kT0 - 100'000 * kMs, kT0 + kMs, kT0 - 100'000 * kMs);
+  s.add(kT0 + 5 * kMs, kT0 + 6 * kMs, kT0 + 5 * kMs);
+  EXPECT_EQ(s.count(), 2u);
+  EXPECT_EQ(s.historical(), 1u);
+  EXPECT_EQ(s.transport_latency().n, 1u);
+  EXPECT_NEAR(s.transport_latency().p50_ms, 1.0, 1e-9);
+  EXPECT_EQ(s.stamp_age().n, 1u);
+}
+
 TEST(HeaderStamp, ReadsSerializedImu) {
   sensor_msgs::msg::dds_::Imu_ m;
   m.header().stamp().sec(1234);

@@ -2,7 +2,7 @@
 # reading our files. The JS test copies js/ to the build tree and runs npm install there at test time.
 flexstereo_add_gtest(test_record
   SOURCES test_mcap.cpp test_mcap_js.cpp
-  DEPS flexstereo_record flexstereo_test_node nlohmann_json::nlohmann_json
+  DEPS flexstereo_record flexstereo_test_support nlohmann_json::nlohmann_json
   TIMEOUT 240)
 target_compile_definitions(test_record PRIVATE
   FLEXSTEREO_RECORD_JS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/js"
@@ -12,8 +12,6 @@ target_compile_definitions(test_record PRIVATE
 if(TARGET flexstereo_record_components)
   flexstereo_add_gtest(test_record_component
     SOURCES test_mcap_recorder.cpp test_mcap_player.cpp
-    DEPS flexstereo_record_components
+    DEPS flexstereo_record_components flexstereo_test_support
     TIMEOUT 60)
-  target_compile_definitions(test_record_component PRIVATE
-    FLEXSTEREO_RECORD_QOS_XML="${CMAKE_CURRENT_SOURCE_DIR}/../../bringup/qos/flexstereo_qos.xml")
 endif()

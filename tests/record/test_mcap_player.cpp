@@ -16,6 +16,7 @@
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/record/player.hpp"
+#include "dds_participant.hpp"
 
 namespace flexstereo::record {
 void register_record_components();
@@ -53,12 +54,7 @@ class PlayerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     record::register_record_components();
-    auto qos = std::make_shared<core::QosLibrary>();
-    qos->load(FLEXSTEREO_RECORD_QOS_XML);
-    core::ParticipantOptions po;
-    po.domain_id = 100 + (::getpid() % 100);  // per test process, like the other DDS tests
-    po.name = "player_test";
-    participant_ = std::make_shared<core::Participant>(po, qos);
+    participant_ = test::test_participant(test::test_domain(100, 100), "player_test");
   }
   std::string path(const std::string& name) {
     return ::testing::TempDir() + "mcap_player_" + std::to_string(::getpid()) + "_" + name + ".mcap";

@@ -9,6 +9,7 @@
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/record/mcap.hpp"
+#include "dds_participant.hpp"
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 namespace flexstereo::record {
@@ -19,12 +20,7 @@ using namespace flexstereo;
 using namespace std::chrono_literals;
 
 TEST(McapRecorder, RecordsPublishedImuAsCdr) {
-  auto qos = std::make_shared<core::QosLibrary>();
-  qos->load(FLEXSTEREO_RECORD_QOS_XML);
-  core::ParticipantOptions po;
-  po.domain_id = 100 + (::getpid() % 100);
-  po.name = "record_test";
-  auto participant = std::make_shared<core::Participant>(po, qos);
+  auto participant = test::test_participant(test::test_domain(100, 100), "record_test");
   const std::string path = ::testing::TempDir() + "mcap_recorder_" + std::to_string(::getpid()) + ".mcap";
   const auto params = ConfigNode::load_string("out: " + path +
                                                   "\ncompression: lz4\nflush_period_s: 0.05\n"

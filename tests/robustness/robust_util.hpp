@@ -14,6 +14,7 @@
 #include "flexstereo/common/camera.hpp"
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/messages.hpp"
+#include "dds_participant.hpp"
 
 namespace flexstereo::robust {
 
@@ -35,13 +36,8 @@ inline std::string scratch(const std::string& name, BaselinePrior* prior_out = n
 
 /// A participant like a ground station's on `domain` (the launched children join it via ROS_DOMAIN_ID).
 inline std::shared_ptr<core::Participant> participant_on(int domain, const std::string& name) {
-  setenv("ROS_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-  auto qos = std::make_shared<core::QosLibrary>();
-  qos->load(kSrc + "/bringup/qos/flexstereo_qos.xml");
-  core::ParticipantOptions po;
-  po.domain_id = domain;
-  po.name = name;
-  return std::make_shared<core::Participant>(po, qos);
+  test::export_domain(domain);
+  return test::test_participant(domain, name);
 }
 
 /// `flexstereo launch FILE`, SIGTERM after `seconds`; join() before reading rc/out.

@@ -19,7 +19,7 @@ TEST(BadImuOverDds, FilterNamesAndCountsEachFaultAndKeepsItsState) {
                         << "    components:\n      - {type: baseline_filter, name: filter, parameters: {mode: imu_prior, "
                         << "ekf_file: " << kSrc << "/bringup/params/filter.yaml, prior: " << dir << "/prior.yaml, sensor: "
                         << dir << "/sensor.yaml, publish_rate_hz: 50, diagnostics_period_s: 0.1}}\n";
-  auto participant = participant_on(200 + ::getpid() % 15, "bad_imu_source");
+  auto participant = participant_on(test::test_domain(200, 15), "bad_imu_source");
   core::Context ctx("bad_imu_source", "/flexstereo", participant, ConfigNode());
   DiagLog diag(ctx);
   std::mutex m;

@@ -35,7 +35,7 @@ TEST(BadPairsOverDds, BlackSkyAndSkewedPairsAreNamedByVisionAndDepth) {
                         << "/bringup/params/vision.yaml, " << files << "}}\n"
                         << "      - {type: stereo_depth, name: depth, parameters: {depth_file: " << kSrc
                         << "/bringup/params/depth.yaml, " << files << ", fallback_to_prior: true, max_estimate_wait_s: 0.0}}\n";
-  auto participant = participant_on(215 + ::getpid() % 15, "bad_pair_source");  // Fast DDS ports need domain <= 232
+  auto participant = participant_on(test::test_domain(215, 15), "bad_pair_source");
   core::Context ctx("bad_pair_source", "/flexstereo", participant, ConfigNode());
   DiagLog diag(ctx);
   auto pub = ctx.create_publisher<msg::StereoImagePair>("stereo/pair", "image_pair");

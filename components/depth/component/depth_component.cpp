@@ -14,6 +14,7 @@
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/rig_source.hpp"
+#include "flexstereo/depth/stamp_decimator.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
 
 namespace flexstereo::depth {
@@ -29,7 +30,8 @@ DepthOptions load_options(const ConfigNode& p) {
     o = DepthOptions::from_config(p.child("depth"));
   }
   o.output_point_cloud = p.get<bool>("publish_point_cloud", false);
-  o.output_preview = p.get<bool>("publish_preview", true);
+  // The preview is colour-mapped here, only for the frames that get one (preview_rate_hz), not in the library.
+  o.output_preview = false;
   o.output_disparity = true;
   o.output_obstacle = true;
   o.validate();
@@ -43,7 +45,10 @@ class DepthComponent : public core::Component {
     max_wait_s_ = p.get_in_range("max_estimate_wait_s", 0.5, 0.0, 10.0);
     max_gap_s_ = p.get_in_range("max_estimate_gap_s", 0.1, 0.001, 10.0);
     history_s_ = p.get_in_range("estimate_history_s", 3.0, 0.1, 60.0);
+    publish_preview_ = p.get<bool>("publish_preview", true);
     jpeg_quality_ = p.get_int_in_range("preview_jpeg_quality", 80, 1, 100);
+    // 0: a preview per depth map; else at most this rate, chosen by capture stamp (StampDecimator).
+    preview_gate_ = StampDecimator(p.get_in_range("preview_rate_hz", 0.0, 0.0, 1000.0));
     use_prior_fallback_ = p.get<bool>("fallback_to_prior", false);
     max_stamp_skew_s_ = p.get_in_range("max_stamp_skew_s", 1e-3, 0.0, 1.0);  // as vision_pose
     rig_source_ = std::make_unique<core::RigSource>(ctx, [this](const BaselinePrior&, const StereoRig& r) { init(r); });
@@ -51,7 +56,7 @@ class DepthComponent : public core::Component {
     depth_pub_ = ctx.create_publisher<msg::Image>("depth/image", "image");
     disp_pub_ = ctx.create_publisher<msg::DisparityImage>("depth/disparity", "image");
     if (options_.output_point_cloud) cloud_pub_ = ctx.create_publisher<msg::PointCloud2>("depth/points", "image");
-    if (options_.output_preview)
+    if (publish_preview_)
       preview_pub_ = ctx.create_publisher<msg::CompressedImage>("depth/preview/compressed", "image");
     summary_pub_ = ctx.create_publisher<msg::DepthSummary>("depth/summary", "state");
     est_sub_ = ctx.create_subscription<msg::BaselineEstimate>(
@@ -193,13 +198,14 @@ class DepthComponent : public core::Component {
     d.valid_window().height(frame_.disparity_info.valid_window.height);
     disp_pub_->publish(d);
     if (cloud_pub_ && !frame_.points_c1.empty()) cloud_pub_->publish(to_cloud(frame_.points_c1, t));
-    if (preview_pub_ && !frame_.preview_bgr.empty()) {
+    if (preview_pub_ && preview_gate_.pass(t)) {
       msg::CompressedImage c;
       c.header().stamp(msg::to_time(t));
       c.header().frame_id(core::kFrameCam1);
       c.format("jpeg");
       std::vector<uint8_t> buf;
-      cv::imencode(".jpg", frame_.preview_bgr, buf, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_});
+      const cv::Mat bgr = colorize_depth(frame_.depth_m, options_.preview_min_depth_m, options_.preview_max_depth_m);
+      cv::imencode(".jpg", bgr, buf, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_});
       c.data(std::move(buf));
       preview_pub_->publish(c);
     }
@@ -258,6 +264,8 @@ class DepthComponent : public core::Component {
   size_t max_pending_ = 4;
   double max_wait_s_ = 0.5, max_gap_s_ = 0.1, history_s_ = 3.0, max_stamp_skew_s_ = 1e-3;
   int jpeg_quality_ = 80;
+  bool publish_preview_ = true;
+  StampDecimator preview_gate_;
   bool use_prior_fallback_ = false;
   uint64_t frames_ = 0, no_estimate_ = 0, bad_input_ = 0, dropped_ = 0, no_depth_ = 0;
   std::unique_ptr<core::Publisher<msg::Image>> depth_pub_;

@@ -117,7 +117,7 @@ class Monitor : public core::Component {
       return;
     }
     t.skipped.clear();
-    t.stats = std::make_unique<TopicStats>(o_.stats);
+    t.stats = std::make_unique<TopicStats>(o_.stats, core::Context::now_ns());
     TopicStats* st = t.stats.get();
     const std::string role = role_for(t);
     try {

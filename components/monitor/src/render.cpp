@@ -38,6 +38,7 @@ std::string render_json(const Snapshot& s) {
     if (!t.skipped.empty()) r["skipped"] = t.skipped;
     if (t.stats) {
       r["count"] = t.stats->count();
+      r["historical"] = t.stats->historical();
       r["rate_hz"] = t.stats->rate_hz(s.now_ns);
       r["latency_ms"] = percentiles(t.stats->transport_latency());
       r["stamp_age_ms"] = percentiles(t.stats->stamp_age());

@@ -17,8 +17,10 @@ void TopicStats::add(int64_t source_ns, int64_t reception_ns, std::optional<int6
     d.push_back(v);
     while (d.size() > o_.latency_samples) d.pop_front();
   };
-  if (source_ns > 0) keep(transport_ms_, double(reception_ns - source_ns) * 1e-6);
-  if (header_stamp_ns && *header_stamp_ns > 0 &&
+  const bool history = source_ns > 0 && source_ns < subscribed_ns_;
+  historical_ += history;
+  if (source_ns > 0 && !history) keep(transport_ms_, double(reception_ns - source_ns) * 1e-6);
+  if (!history && header_stamp_ns && *header_stamp_ns > 0 &&
       std::abs(double(reception_ns - *header_stamp_ns)) <= o_.max_stamp_age_s * 1e9)
     keep(stamp_ms_, double(reception_ns - *header_stamp_ns) * 1e-6);
   if (sequence) {

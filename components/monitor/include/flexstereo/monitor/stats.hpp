@@ -30,7 +30,11 @@ struct Percentiles {
 /// Rate, latency and drops of one topic.
 class TopicStats {
  public:
-  explicit TopicStats(StatsOptions o = {}) : o_(o) {}
+  /// `subscribed_ns`: when the reader was created. A sample written before it (DDS source timestamp) is
+  /// history a transient-local writer replays on match (the latched prior): counted, but its age is not
+  /// a latency. With writers on another host this relies on synchronised clocks (NTP/PTP), as every
+  /// latency figure here does.
+  explicit TopicStats(StatsOptions o = {}, int64_t subscribed_ns = 0) : o_(o), subscribed_ns_(subscribed_ns) {}
   /// One sample: DDS source and reception timestamps, the header stamp if the type has one, the samples
   /// the reader reported lost before it, and the message's own sequence number where the type has one.
   void add(int64_t source_ns, int64_t reception_ns, std::optional<int64_t> header_stamp_ns = std::nullopt,
@@ -40,6 +44,7 @@ class TopicStats {
   Percentiles transport_latency() const { return summarise(transport_ms_); }  ///< reception − source stamp
   Percentiles stamp_age() const { return summarise(stamp_ms_); }              ///< reception − header stamp
   uint64_t count() const { return count_; }
+  uint64_t historical() const { return historical_; }  ///< written before the reader existed
   uint64_t lost() const { return lost_; }           ///< reported by DDS (sample_lost)
   uint64_t seq_gaps() const { return seq_gaps_; }   ///< missing sequence numbers
   int64_t last_reception_ns() const { return times_.empty() ? 0 : times_.back(); }
@@ -49,9 +54,10 @@ class TopicStats {
   void prune(int64_t now_ns) const;
 
   StatsOptions o_;
+  int64_t subscribed_ns_ = 0;
   mutable std::deque<int64_t> times_;
   std::deque<double> transport_ms_, stamp_ms_;
-  uint64_t count_ = 0, lost_ = 0, seq_gaps_ = 0;
+  uint64_t count_ = 0, historical_ = 0, lost_ = 0, seq_gaps_ = 0;
   std::optional<uint64_t> last_seq_;
 };
 
