@@ -14,9 +14,8 @@
                        radio. The cap must stay above the nominal preview stream (720x480 JPEG ~25 kB at
                        the pair rate): below it every preview is replaced while still in flight and
                        almost none arrive (docs/deployment.md). A best-effort ROS tool still matches.
-  Restarts: participants re-announce every 0.5 s (default 3 s) and the SHM transport checks port
-  health within 50 ms, so a respawned stage is matched and gets the latched prior quickly (measured
-  recovery in docs/deployment.md).
+  Restarts: participants re-announce every 0.5 s (default 3 s), so a respawned stage is matched and
+  gets the latched prior within seconds (measured recovery in docs/deployment.md).
   Link UDP messages are at most 8 KB (default 64 KB): a lost IP packet then costs an 8 KB DDS
   fragment (6 packets), not a whole 64 KB datagram of ~45 packets that must all arrive. Not smaller:
   a participant fragments every sample at its smallest transport limit, SHM included (stereo pairs
@@ -25,16 +24,19 @@
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
-      <!-- flexstereo_shm (flexstereo_qos.xml) with a short port health check: after a stage is killed
-           (kill -9), peers that still send to its dead SHM port otherwise stall up to the 1 s default
-           per check, which delayed a respawned stage's discovery and latched prior by 1-2 s. -->
+      <!-- flexstereo_shm (flexstereo_qos.xml), port health check kept at Fast DDS's 1 s default on
+           purpose. A process that opens a peer's SHM port checks that its listener answers within this
+           time; if not, it deletes the port and makes a new one, and the (alive, only busy) peer never
+           receives over SHM again. At 50 ms that happened under load: 3 of 5 deploy-suite runs had a
+           stage that never got the latched prior. The price of 1 s: a stage respawned after kill -9
+           gets the prior 1-2 s later. -->
       <transport_descriptor>
         <transport_id>flexstereo_link_shm</transport_id>
         <type>SHM</type>
         <segment_size>8388608</segment_size>
         <port_queue_capacity>512</port_queue_capacity>
         <maxMessageSize>4194304</maxMessageSize>
-        <healthy_check_timeout_ms>50</healthy_check_timeout_ms>
+        <healthy_check_timeout_ms>1000</healthy_check_timeout_ms>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>flexstereo_link_udp</transport_id>
