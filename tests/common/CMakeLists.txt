@@ -2,3 +2,6 @@
 # dds_participant.hpp gives a test process its participant on a domain of its own.
 add_library(flexstereo_test_support INTERFACE)
 target_include_directories(flexstereo_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+flexstereo_add_gtest(test_camera_distortion SOURCES test_camera_distortion.cpp DEPS flexstereo_core TIMEOUT 60
+  LABELS common)

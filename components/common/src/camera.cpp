@@ -1,9 +1,62 @@
 #include "flexstereo/common/camera.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
 namespace flexstereo {
+
+const char* to_string(DistortionModel m) {
+  switch (m) {
+    case DistortionModel::kNone: return "none";
+    case DistortionModel::kRadTan: return "radtan";
+    case DistortionModel::kEquidistant: return "equidistant";
+  }
+  return "none";
+}
+
+DistortionModel distortion_model_from_string(const std::string& s) {
+  if (s.empty() || s == "none") return DistortionModel::kNone;
+  if (s == "radtan" || s == "plumb_bob" || s == "radial-tangential") return DistortionModel::kRadTan;
+  if (s == "equidistant" || s == "fisheye") return DistortionModel::kEquidistant;
+  throw ConfigError("unsupported distortion model '" + s +
+                    "' (supported: radtan/plumb_bob [k1 k2 p1 p2 (k3)], equidistant/fisheye [k1 k2 k3 k4], none)");
+}
+
+void validate_distortion(DistortionModel m, const std::vector<double>& d, const std::string& where) {
+  const std::string name = to_string(m);
+  const std::string pre = where.empty() ? "" : where + ": ";
+  for (double v : d) {
+    if (!std::isfinite(v)) throw ConfigError(pre + name + " distortion coefficient is not finite");
+  }
+  const size_t n = d.size();
+  switch (m) {
+    case DistortionModel::kNone:
+      for (double v : d) {
+        if (v != 0.0) throw ConfigError(pre + "distortion model 'none' with non-zero coefficients");
+      }
+      if (n > 5) throw ConfigError(pre + "distortion model 'none' with " + std::to_string(n) + " coefficients");
+      return;
+    case DistortionModel::kRadTan:
+      if (n != 4 && n != 5)
+        throw ConfigError(pre + "radtan (plumb_bob) distortion needs 4 or 5 coefficients [k1 k2 p1 p2 (k3)], got " +
+                          std::to_string(n));
+      return;
+    case DistortionModel::kEquidistant:
+      if (n != 4)
+        throw ConfigError(pre + "equidistant (fisheye) distortion needs 4 coefficients [k1 k2 k3 k4], got " +
+                          std::to_string(n));
+      return;
+  }
+}
+
+bool PinholeCamera::has_distortion() const {
+  if (distortion_model == DistortionModel::kNone) return false;
+  for (double v : distortion) {
+    if (v != 0.0) return true;
+  }
+  return false;
+}
 
 Mat3 PinholeCamera::K() const {
   Mat3 k;
@@ -29,15 +82,25 @@ void PinholeCamera::validate(const std::string& where) const {
     bad("principal point outside the image");
   }
   if (fx / fy > 2.0 || fy / fx > 2.0) bad("fx/fy aspect beyond 2:1");
+  validate_distortion(distortion_model, distortion, where);
 }
 
 PinholeCamera PinholeCamera::from_config(const ConfigNode& c) {
   PinholeCamera cam;
   const std::string model = c.get<std::string>("camera_model", "pinhole");
   if (model != "pinhole") throw c.error("camera_model", "only 'pinhole' is supported, not '" + model + "'");
-  for (double d : c.get<std::vector<double>>("distortion_coefficients", {})) {
-    if (d != 0.0) throw c.error("distortion_coefficients", "must be zero: undistort images before flexstereo");
+  cam.distortion = c.get<std::vector<double>>("distortion_coefficients", {});
+  const bool any_coefficient =
+      std::any_of(cam.distortion.begin(), cam.distortion.end(), [](double d) { return d != 0.0; });
+  // Files written before the key existed carry all-zero radtan coefficients and no model.
+  const std::string model_name = c.get<std::string>("distortion_model", any_coefficient ? "radtan" : "none");
+  try {
+    cam.distortion_model = distortion_model_from_string(model_name);
+    validate_distortion(cam.distortion_model, cam.distortion, "");
+  } catch (const ConfigError& e) {
+    throw c.error("distortion_model", e.what());
   }
+  if (!any_coefficient && cam.distortion_model == DistortionModel::kNone) cam.distortion.clear();
   const auto res = c.get_vector("resolution", {double(cam.width), double(cam.height)}, 2);
   // Checked before the cast: a double outside int's range makes the cast undefined (found by fuzz_dataset).
   constexpr double kMaxSidePx = 65536.0;
@@ -61,7 +124,8 @@ void PinholeCamera::to_yaml(YAML::Emitter& out) const {
   out << YAML::Key << "camera_model" << YAML::Value << "pinhole";
   out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << std::vector<int>{width, height};
   out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << std::vector<double>{fx, fy, cx, cy};
-  out << YAML::Key << "distortion_coefficients" << YAML::Value << YAML::Flow << std::vector<double>{0, 0, 0, 0};
+  out << YAML::Key << "distortion_model" << YAML::Value << to_string(distortion_model);
+  out << YAML::Key << "distortion_coefficients" << YAML::Value << YAML::Flow << distortion;
   out << YAML::EndMap;
 }
 
@@ -105,6 +169,13 @@ StereoRig StereoRig::from_config(const ConfigNode& c) {
   rig.T_i1_c1 = pose_from_config(c.child("T_i1_c1"));
   rig.T_i2_c2 = pose_from_config(c.child("T_i2_c2"));
   rig.T_i1_i2_nominal = pose_from_config(c.child("T_i1_i2_nominal"));
+  const auto shift = c.get_vector("timeshift_cam_imu_s", {0.0, 0.0}, 2);
+  constexpr double kMaxTimeshiftS = 1.0;  // Kalibr's estimates are milliseconds; a second is a unit mistake
+  for (double s : shift) {
+    if (!(std::abs(s) <= kMaxTimeshiftS)) throw c.error("timeshift_cam_imu_s", "must be finite seconds within +-1 s");
+  }
+  rig.timeshift_c1_i1_s = shift[0];
+  rig.timeshift_c2_i2_s = shift[1];
   return rig;
 }
 
@@ -127,6 +198,10 @@ void StereoRig::to_yaml(YAML::Emitter& out) const {
   pose_to_yaml(out, T_i2_c2);
   out << YAML::Key << "T_i1_i2_nominal" << YAML::Value;
   pose_to_yaml(out, T_i1_i2_nominal);
+  if (timeshift_c1_i1_s != 0.0 || timeshift_c2_i2_s != 0.0) {
+    out << YAML::Key << "timeshift_cam_imu_s" << YAML::Value << YAML::Flow
+        << std::vector<double>{timeshift_c1_i1_s, timeshift_c2_i2_s};
+  }
   out << YAML::EndMap;
 }
 

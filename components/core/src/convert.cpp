@@ -1,5 +1,7 @@
 #include "flexstereo/core/convert.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -141,8 +143,16 @@ msg::CameraInfo to_camera_info_msg(const PinholeCamera& cam, int64_t t_ns, const
   m.header().frame_id(frame_id);
   m.width(cam.width);
   m.height(cam.height);
-  m.distortion_model("plumb_bob");
-  m.d(std::vector<double>(5, 0.0));
+  if (cam.distortion_model == DistortionModel::kEquidistant) {
+    m.distortion_model("equidistant");
+    m.d(cam.distortion);
+  } else {
+    // plumb_bob with 5 coefficients (k3 = 0 when the calibration has 4): what ROS tools expect.
+    m.distortion_model("plumb_bob");
+    std::vector<double> d = cam.distortion_model == DistortionModel::kRadTan ? cam.distortion : std::vector<double>{};
+    d.resize(5, 0.0);
+    m.d(d);
+  }
   m.k({cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1});
   m.r({1, 0, 0, 0, 1, 0, 0, 0, 1});
   m.p({cam.fx, 0, cam.cx, 0, 0, cam.fy, cam.cy, 0, 0, 0, 1, 0});
@@ -150,10 +160,19 @@ msg::CameraInfo to_camera_info_msg(const PinholeCamera& cam, int64_t t_ns, const
 }
 
 PinholeCamera from_camera_info_msg(const msg::CameraInfo& m) {
-  for (double d : m.d()) {
-    if (d != 0.0) throw std::invalid_argument("camera_info has distortion: rectify/undistort images upstream");
-  }
   PinholeCamera cam;
+  try {
+    cam.distortion_model = distortion_model_from_string(m.distortion_model());
+  } catch (const ConfigError& e) {
+    throw std::invalid_argument("camera_info " + m.header().frame_id() + ": " + e.what());
+  }
+  cam.distortion = m.d();
+  // ROS drivers publish plumb_bob with five zeros for an undistorted camera: that is no distortion.
+  // Non-zero coefficients (NaN included) are kept and checked against the model by validate() below.
+  if (std::all_of(cam.distortion.begin(), cam.distortion.end(), [](double d) { return d == 0.0; })) {
+    cam.distortion_model = DistortionModel::kNone;
+    cam.distortion.clear();
+  }
   cam.width = static_cast<int>(m.width());
   cam.height = static_cast<int>(m.height());
   cam.fx = m.k()[0];
@@ -192,6 +211,15 @@ ImuSample from_imu_msg(const msg::Imu& m, RigId rig) {
   s.t_ns = msg::to_ns(m.header().stamp());
   s.omega = Vec3(m.angular_velocity().x(), m.angular_velocity().y(), m.angular_velocity().z());
   s.specific_force = Vec3(m.linear_acceleration().x(), m.linear_acceleration().y(), m.linear_acceleration().z());
+  // sensor_msgs/Imu: an all-zero covariance is "unknown", -1 in element 0 "not provided": both leave the
+  // filter's configured densities; otherwise the diagonal's mean is the per-axis variance.
+  auto variance = [](const std::array<double, 9>& c) {
+    if (c[0] == 0.0 && c[4] == 0.0 && c[8] == 0.0) return 0.0;
+    if (c[0] == -1.0) return 0.0;
+    return (c[0] + c[4] + c[8]) / 3.0;  // a negative or NaN one is the filter's to reject
+  };
+  s.omega_variance = variance(m.angular_velocity_covariance());
+  s.specific_force_variance = variance(m.linear_acceleration_covariance());
   return s;  // plausibility (NaN, saturation, stamps) is the filter's to judge and count
 }
 

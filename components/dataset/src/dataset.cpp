@@ -100,6 +100,15 @@ EurocSensor read_euroc_sensor(const std::string& path, bool camera) {
       s.cam.cy = in[3];
       if (n["distortion_coefficients"]) s.distortion = n["distortion_coefficients"].as<std::vector<double>>();
       try {
+        // EuRoC writes "radial-tangential"; a file without the key but with coefficients is radtan too.
+        const std::string model = n["distortion_model"] ? n["distortion_model"].as<std::string>()
+                                                        : (s.distortion.empty() ? "none" : "radtan");
+        s.cam.distortion_model = distortion_model_from_string(model);
+        s.cam.distortion = s.distortion;
+        if (!s.cam.has_distortion()) {
+          s.cam.distortion_model = DistortionModel::kNone;
+          s.cam.distortion.clear();
+        }
         s.cam.validate(path);
       } catch (const ConfigError& e) {
         throw DatasetError(e.what());
@@ -156,17 +165,9 @@ void Dataset::read_frames(bool with_depth) {
 
 void Dataset::open_flexstereo() {
   try {
-    // StereoRig::load rejects the camera_model/distortion keys StereoRig::save writes: read them here.
+    // Cameras carry their lens distortion (distortion_model, distortion_coefficients): stages undistort.
     const ConfigNode c = ConfigNode::load_file(join(dir_, "sensor.yaml"));
     rig_ = StereoRig::from_config(c);
-    for (const char* cam : {"cam0", "cam1"}) {
-      const ConfigNode n = c.child(cam);
-      if (n.get<std::string>("camera_model", "pinhole") != "pinhole")
-        throw n.error("camera_model", "must be 'pinhole'");
-      for (double d : n.get_vector("distortion_coefficients", {0, 0, 0, 0}, 4)) {
-        if (d != 0.0) throw n.error("distortion_coefficients", "simulated cameras have no distortion");
-      }
-    }
     c.check_all_used();
   } catch (const ConfigError& e) {
     throw DatasetError(e.what());
@@ -215,7 +216,8 @@ void Dataset::open_euroc() {
                        "relative ground truth T_i1_i2/T_c1_c2 (rigid rig: use sensor.yaml)", "depth"});
   std::string list;
   for (const auto& u : unavailable_) list += (list.empty() ? "" : "; ") + u;
-  spdlog::warn("{}: real EuRoC sequence: unavailable: {}. Images are not undistorted (radtan ignored).", dir_, list);
+  spdlog::warn("{}: real EuRoC sequence: unavailable: {}. Images are raw: cameras carry their {} distortion.", dir_,
+               list, to_string(rig_.cam1.distortion_model));
 }
 
 std::vector<ImuSample> Dataset::imu_merged() const {

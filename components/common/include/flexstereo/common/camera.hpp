@@ -5,24 +5,46 @@
 // fixed extrinsics T_i1_c1, T_i2_c2; the time-varying part is T_i1_i2 (the filter's state), and
 //   T_c1_c2 = T_c1_i1 · T_i1_i2 · T_i2_c2   (design notes §2).
 #include <string>
+#include <vector>
 
 #include "flexstereo/common/config.hpp"
 #include "flexstereo/common/geometry.hpp"
 
 namespace flexstereo {
 
+/// Lens distortion of a camera. kRadTan is ROS's plumb_bob / Kalibr's radtan / OpenCV's default model;
+/// kEquidistant is Kalibr's equidistant / OpenCV's fisheye model. This library only stores the
+/// coefficients: each stage undistorts with OpenCV itself (docs/real-data.md).
+enum class DistortionModel { kNone, kRadTan, kEquidistant };
+/// "none" | "radtan" | "equidistant".
+const char* to_string(DistortionModel m);
+/// Accepts "none" (and ""), "radtan"/"plumb_bob"/"radial-tangential", "equidistant"/"fisheye";
+/// throws ConfigError naming any other model.
+DistortionModel distortion_model_from_string(const std::string& s);
+/// Number of coefficients a model accepts: radtan 4 or 5, equidistant 4, none 0 (or all-zero of any
+/// length up to 5). Throws ConfigError (prefixed with `where`) naming the model and the count otherwise.
+void validate_distortion(DistortionModel m, const std::vector<double>& d, const std::string& where);
+
 struct PinholeCamera {
   int width = 720;
   int height = 480;
   double fx = 500.0, fy = 500.0, cx = 359.5, cy = 239.5;
+  DistortionModel distortion_model = DistortionModel::kNone;
+  /// OpenCV order. radtan: k1 k2 p1 p2 [k3]; equidistant: k1 k2 k3 k4. Images are raw (distorted);
+  /// project()/bearing() below are the ideal pinhole only.
+  std::vector<double> distortion;
 
+  /// Model is not kNone and some coefficient is non-zero.
+  bool has_distortion() const;
   Mat3 K() const;
-  /// Pixel of a point in the camera frame; false if behind the camera.
+  /// Pixel of a point in the camera frame (ideal pinhole, no distortion); false if behind the camera.
   bool project(const Vec3& x_c, Eigen::Vector2d& uv) const;
-  /// Unit bearing vector of a pixel.
+  /// Unit bearing vector of an undistorted pixel (ideal pinhole).
   Vec3 bearing(const Eigen::Vector2d& uv) const;
-  /// Throws ConfigError (naming `where`) when the intrinsics make no sense.
+  /// Throws ConfigError (naming `where`) when the intrinsics or the distortion make no sense.
   void validate(const std::string& where) const;
+  /// Keys: camera_model (pinhole), resolution, intrinsics, distortion_model (default radtan when
+  /// coefficients are given, else none), distortion_coefficients.
   static PinholeCamera from_config(const ConfigNode& c);
   void to_yaml(YAML::Emitter& out) const;
 };
@@ -31,6 +53,9 @@ struct StereoRig {
   PinholeCamera cam1, cam2;
   Pose T_i1_c1, T_i2_c2;  // fixed camera-IMU extrinsics
   Pose T_i1_i2_nominal;   // design (unflexed) relative pose of the rigs
+  /// Camera-IMU clock offsets as Kalibr's timeshift_cam_imu: t_imu = t_cam + shift [s] (0: same clock).
+  /// sensor.yaml key `timeshift_cam_imu_s: [cam0, cam1]`, written only when non-zero.
+  double timeshift_c1_i1_s = 0.0, timeshift_c2_i2_s = 0.0;
 
   Pose T_c1_c2(const Pose& T_i1_i2) const { return T_i1_c1.inverse() * T_i1_i2 * T_i2_c2; }
   Pose T_i1_i2(const Pose& T_c1_c2) const { return T_i1_c1 * T_c1_c2 * T_i2_c2.inverse(); }

@@ -27,8 +27,12 @@ msg::Image to_image_msg(const cv::Mat& img, int64_t t_ns, const std::string& fra
 /// size and step against the data length.
 cv::Mat view_image_msg(const msg::Image& m);
 
+/// plumb_bob (5 coefficients, k3 = 0 if the camera has 4; zeros without distortion) or equidistant (4).
 msg::CameraInfo to_camera_info_msg(const PinholeCamera& cam, int64_t t_ns, const std::string& frame_id);
-/// Validates and converts a plumb_bob/none CameraInfo with zero distortion into a PinholeCamera.
+/// Validates and converts a CameraInfo into a PinholeCamera with its distortion: `distortion_model`
+/// plumb_bob (d of 4 or 5: k1 k2 p1 p2 [k3]), equidistant (4: k1..k4), or ""/none with all-zero d.
+/// All-zero coefficients of any model give DistortionModel::kNone. Throws std::invalid_argument naming an
+/// unsupported model (rational_polynomial, ...) or a wrong coefficient count.
 PinholeCamera from_camera_info_msg(const msg::CameraInfo& m);
 
 msg::Imu to_imu_msg(const ImuSample& s, const std::string& frame_id);

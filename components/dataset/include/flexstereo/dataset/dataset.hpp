@@ -86,7 +86,8 @@ class Dataset {
 
   /// Text of DIR/sim_config.yaml ("" if absent).
   const std::string& sim_config_text() const { return sim_config_text_; }
-  /// Real EuRoC only: radtan distortion [k1,k2,p1,p2] of cam0/cam1 (images are NOT undistorted).
+  /// Real EuRoC only: distortion coefficients of cam0/cam1 as in the file (images are raw). The same
+  /// values, with their model, are on rig().cam1/cam2.
   const std::vector<double>& distortion(int cam) const { return cam == 0 ? dist0_ : dist1_; }
 
  private:
