@@ -6,9 +6,15 @@ imu:
   accel_noise_density: 4.0e-3 # m/s^2/sqrt(Hz)  (paper: variance 1.6e-5)
   max_angular_rate: 17.0      # rad/s; a larger component is a saturated/absurd sample
   max_specific_force: 176.0   # m/s^2 (18 g)
+  gyro_bias_random_walk: 3.9e-5   # rad/s^2/sqrt(Hz), ONE IMU (Kalibr gyroscope_random_walk; ADIS16448)
+  accel_bias_random_walk: 6.0e-3  # m/s^3/sqrt(Hz), ONE IMU (Kalibr accelerometer_random_walk)
+bias:                         # relative bias states: IMU 2's readings relative to IMU 1's (docs/filter.md)
+  estimate: auto              # auto: on in full mode (vision makes them observable), off otherwise; true | false (false: the paper's 22 states)
+  init_sigma_gyro: 0.01       # rad/s, turn-on bias difference of the two gyros (1 sigma)
+  init_sigma_accel: 0.1       # m/s^2, turn-on bias difference of the two accelerometers
 process_noise:                # random walks of omega and a: wing/aircraft dynamics, NOT sensor noise
-  omega_random_walk: 2.0      # rad/s/sqrt(s)
-  accel_random_walk: 20.0     # m/s^2/sqrt(s)
+  omega_random_walk: 0.3      # rad/s/sqrt(s); chosen on tuning flights 101-103 at 100 and 200 Hz (docs/filter.md)
+  accel_random_walk: 2.0      # m/s^2/sqrt(s)
 init:                         # q, p start at T_mu with Sigma_c
   sigma_omega: 0.05           # rad/s   (omega from the first sample of each IMU)
   sigma_velocity: 0.5         # m/s     (v = 0; flapping tips reach ~0.5 m/s)
@@ -16,7 +22,7 @@ init:                         # q, p start at T_mu with Sigma_c
 prior:
   rate_hz: 20.0               # prior pseudo-measurement (T_mu, Sigma_c) rate (imu_prior and full)
   covariance_scale: 1.0       # R_prior = Sigma_c * scale
-  robust_nis: 5.0             # prior NIS above this (~ chi2(6) median) inflates R by NIS/5 (Huber): gusts are not sensor outliers
+  robust_nis: 4.0             # per principal direction of Sigma_c: 1-dof NIS above this (2 sigma) inflates that direction of R by NIS/4 (Huber): gusts are not sensor outliers
 timing:
   merge_timeout_s: 0.05       # wait at most this long for the other IMU stream
   imu_silent_timeout_s: 0.1   # an IMU quiet this long is reported silent (DEGRADED)

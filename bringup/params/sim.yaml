@@ -43,6 +43,8 @@ imu:
   gyro_noise_density: 0.00035
   accel_noise_density: 0.0040000000000000001
   bias_random_walk: false
+  gyro_turn_on_bias: 0        # rad/s, 1 sigma per axis, drawn once per IMU
+  accel_turn_on_bias: 0       # m/s^2
   gyro_bias_random_walk: 3.8785000000000002e-05
   accel_bias_random_walk: 0.0060000000000000001
   noise_scale: 1

@@ -21,14 +21,14 @@ EkfState bench_state() {
 void BM_ImuStepCore(benchmark::State& st) {
   EkfState x = bench_state();
   ErrMat P = ErrMat::Identity() * 1e-4;
-  const ProcessNoise pn{4.0, 400.0};
+  const ProcessNoise pn{4.0, 400.0, 2.0 * 3.9e-5 * 3.9e-5, 2.0 * 6e-3 * 6e-3};
   const double r_g = 1.225e-5, r_a = 1.6e-3;
   int k = 0;
   for (auto _ : st) {
     const int rig = k++ & 1;
     propagate(x, P, 0.005, pn);
-    update_selected(x, P, rig ? kOmega2 : kOmega1, Vec3(0.01, 0.0, 0.0), r_g);
-    update_selected(x, P, rig ? kAcc2 : kAcc1, Vec3(0.0, 0.0, 9.81), r_a);
+    update_imu(x, P, rig ? kOmega2 : kOmega1, rig ? kBiasGyro : kNoBias, Vec3(0.01, 0.0, 0.0), r_g);
+    update_imu(x, P, rig ? kAcc2 : kAcc1, rig ? kBiasAccel : kNoBias, Vec3(0.0, 0.0, 9.81), r_a);
     benchmark::DoNotOptimize(P.data());
   }
 }

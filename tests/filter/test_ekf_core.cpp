@@ -1,6 +1,6 @@
 // The EKF math: F_c/G_c against finite differences of the nonlinear continuous model, the sparse
-// covariance propagation against the dense formula, the selection update against a dense Joseph
-// update, and noise-free propagation along an exact trajectory.
+// covariance propagation against the exact integral of the process noise, the IMU update against a
+// dense Joseph update, and noise-free propagation along an exact trajectory.
 #include <gtest/gtest.h>
 
 #include "flexstereo/filter/ekf_core.hpp"
@@ -18,12 +18,14 @@ EkfState sample_state() {
   x.v_i1 = Vec3(0.3, -0.1, 0.4);
   x.a_i1 = Vec3(0.5, -0.2, 9.6);
   x.a_i2 = Vec3(-0.3, 0.4, 10.1);
+  x.b_gyro = Vec3(0.004, -0.002, 0.003);
+  x.b_accel = Vec3(-0.05, 0.08, 0.02);
   return x;
 }
 
 // Flow of the nonlinear model over h (RK4, constant noise input n).
 EkfState flow(const EkfState& x0, const NoiseVec& n, double h) {
-  auto add = [](const EkfState& x, const Eigen::Vector4d& qd, const Eigen::Matrix<double, 18, 1>& r, double s) {
+  auto add = [](const EkfState& x, const Eigen::Vector4d& qd, const RestVec& r, double s) {
     EkfState y = x;
     y.q_i1_i2.coeffs() += s * qd;
     y.omega_i1 += s * r.segment<3>(0);
@@ -32,10 +34,12 @@ EkfState flow(const EkfState& x0, const NoiseVec& n, double h) {
     y.v_i1 += s * r.segment<3>(9);
     y.a_i1 += s * r.segment<3>(12);
     y.a_i2 += s * r.segment<3>(15);
+    y.b_gyro += s * r.segment<3>(18);
+    y.b_accel += s * r.segment<3>(21);
     return y;
   };
   Eigen::Vector4d q1, q2, q3, q4;
-  Eigen::Matrix<double, 18, 1> r1, r2, r3, r4;
+  RestVec r1, r2, r3, r4;
   continuous_dynamics(x0, n, q1, r1);
   continuous_dynamics(add(x0, q1, r1, h / 2), n, q2, r2);
   continuous_dynamics(add(x0, q2, r2, h / 2), n, q3, r3);
@@ -78,42 +82,113 @@ TEST(EkfCore, GcMatchesFiniteDifferences) {
   EXPECT_LT((G - G_fd).cwiseAbs().maxCoeff(), 1e-6);
 }
 
-TEST(EkfCore, SparsePropagationEqualsDenseFormula) {
-  const EkfState x = sample_state();
-  Eigen::Matrix<double, kErrorDim, kErrorDim> A = Eigen::Matrix<double, kErrorDim, kErrorDim>::Random();
-  ErrMat P = A * A.transpose() + ErrMat::Identity();
-  const double dt = 0.01;
-  ProcessNoise pn{0.7, 3.0};
-  const ErrMat Fd = ErrMat::Identity() + error_state_jacobian(x) * dt;
-  const NoiseGain G = noise_jacobian();
-  NoiseVec qc;
-  qc << Vec3::Constant(pn.omega_psd), Vec3::Constant(pn.omega_psd), Vec3::Constant(pn.accel_psd),
-      Vec3::Constant(pn.accel_psd);
-  const ErrMat expected = Fd * P * Fd.transpose() + dt * Fd * G * qc.asDiagonal() * G.transpose() * Fd.transpose();
-  EkfState y = x;
-  propagate(y, P, dt, pn);
-  EXPECT_LT((P - expected).cwiseAbs().maxCoeff(), 1e-12 * expected.cwiseAbs().maxCoeff());
+// exp(F s) by its Taylor series (|F s| << 1 here).
+ErrMat expm(const ErrMat& A) {
+  ErrMat out = ErrMat::Identity(), term = ErrMat::Identity();
+  for (int k = 1; k < 12; ++k) {
+    term = term * A / k;
+    out += term;
+  }
+  return out;
 }
 
-TEST(EkfCore, SelectionUpdateEqualsDenseJoseph) {
-  EkfState x = sample_state();
+TEST(EkfCore, ProcessNoiseMatchesExactIntegral) {
+  // Q_d against ∫_0^dt exp(F s) G Q_c G^T exp(F s)^T ds (Simpson, 200 intervals), block by block: the
+  // sparse form keeps, per noise, the path by which it first reaches each state and integrates its
+  // powers of s exactly, so what is left is O(|F| dt) relative.
+  const EkfState x = sample_state();
   Eigen::Matrix<double, kErrorDim, kErrorDim> A = Eigen::Matrix<double, kErrorDim, kErrorDim>::Random();
-  ErrMat P = 0.01 * A * A.transpose() + 0.01 * ErrMat::Identity();
-  const Vec3 z(0.25, -0.35, 0.2);
-  const double r = 1e-3;
-  // Dense Joseph reference.
-  Eigen::Matrix<double, 3, kErrorDim> H = Eigen::Matrix<double, 3, kErrorDim>::Zero();
-  H.block<3, 3>(0, kOmega1).setIdentity();
-  const Mat3 R = r * Mat3::Identity();
-  const Eigen::Matrix<double, kErrorDim, 3> K = P * H.transpose() * (H * P * H.transpose() + R).inverse();
-  const ErrMat IKH = ErrMat::Identity() - K * H;
-  const ErrMat P_ref = IKH * P * IKH.transpose() + K * R * K.transpose();
-  const ErrVec dx = K * (z - x.omega_i1);
-  const EkfState x_ref = x.boxplus(dx);
-  ASSERT_TRUE(update_selected(x, P, kOmega1, z, r));
-  EXPECT_LT((P - P_ref).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_LT(x.boxminus(x_ref).norm(), 1e-12);
-  EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+  const ErrMat P0 = A * A.transpose() + ErrMat::Identity();
+  const ProcessNoise pn{0.7, 3.0, 1e-6, 1e-4};
+  NoiseVec qc;
+  qc << Vec3::Constant(pn.omega_psd), Vec3::Constant(pn.omega_psd), Vec3::Constant(pn.accel_psd),
+      Vec3::Constant(pn.accel_psd), Vec3::Constant(pn.gyro_bias_psd), Vec3::Constant(pn.accel_bias_psd);
+  const ErrMat F = error_state_jacobian(x);
+  const NoiseGain G = noise_jacobian();
+  for (double dt : {0.005, 0.01, 0.02}) {
+    const int n = 200;
+    ErrMat Q_ref = ErrMat::Zero();
+    for (int k = 0; k <= n; ++k) {
+      const double s = dt * k / n, w = (k == 0 || k == n) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+      const NoiseGain PhiG = expm(F * s) * G;
+      Q_ref += w * PhiG * qc.asDiagonal() * PhiG.transpose();
+    }
+    Q_ref *= dt / (3.0 * n);
+    const ErrMat Fd = ErrMat::Identity() + F * dt;
+    ErrMat P = P0;
+    EkfState y = x;
+    propagate(y, P, dt, pn);
+    const ErrMat Q = P - Fd * P0 * Fd.transpose();
+    for (int i = 0; i < kErrorDim; i += 3) {
+      for (int j = 0; j < kErrorDim; j += 3) {
+        const double ref = Q_ref.block<3, 3>(i, j).cwiseAbs().maxCoeff();
+        const double scale = std::sqrt(Q_ref.block<3, 3>(i, i).trace() * Q_ref.block<3, 3>(j, j).trace());
+        if (scale == 0.0) continue;
+        // Relative to the block's own size, or for the small cross terms to the geometric mean of the
+        // diagonal blocks (what a Kalman gain sees) times |F| dt.
+        EXPECT_LT((Q.block<3, 3>(i, j) - Q_ref.block<3, 3>(i, j)).cwiseAbs().maxCoeff(),
+                  std::max(0.03 * ref, 1e-12 * P0.maxCoeff() + 0.05 * dt * scale))
+            << "dt " << dt << " block (" << i << ", " << j << ")\n" << Q.block<3, 3>(i, j) << "\nref\n"
+            << Q_ref.block<3, 3>(i, j);
+      }
+    }
+  }
+}
+
+TEST(EkfCore, ThetaOmegaCrossCovarianceIsTheTrapezoidsHalfStep) {
+  // What the IMU-rate independence rests on: after one step from a state that knows omega2 exactly,
+  // cov(theta, omega2) / var(omega2) = dt / 2, so the next IMU 2 update moves theta by half a step.
+  const EkfState x = sample_state();
+  const double dt = 0.01;
+  ErrMat P = ErrMat::Identity() * 1e-12;
+  EkfState y = x;
+  propagate(y, P, dt, ProcessNoise{4.0, 400.0, 0.0, 0.0});
+  EXPECT_NEAR(P(kTheta, kOmega2) / P(kOmega2, kOmega2), dt / 2, 0.01 * dt);
+  EXPECT_NEAR(P(kVel, kAcc1) / P(kAcc1, kAcc1), -dt / 2, 0.01 * dt);
+}
+
+TEST(EkfCore, BiasStatesFrozenWithoutNoiseOrCovariance) {
+  // Bias estimation off: zero bias covariance and PSD leave the bias states out of every update.
+  EkfState x = sample_state();
+  x.b_gyro.setZero();
+  x.b_accel.setZero();
+  ErrMat P = ErrMat::Identity() * 1e-4;
+  P.block<6, kErrorDim>(kBiasGyro, 0).setZero();
+  P.block<kErrorDim, 6>(0, kBiasGyro).setZero();
+  propagate(x, P, 0.01, ProcessNoise{4.0, 400.0, 0.0, 0.0});
+  ASSERT_TRUE(update_imu(x, P, kOmega2, kBiasGyro, Vec3(0.1, 0.2, 0.3), 1e-5));
+  ASSERT_TRUE(update_imu(x, P, kAcc2, kBiasAccel, Vec3(0.1, 0.2, 9.9), 1e-3));
+  EXPECT_EQ(x.b_gyro.norm(), 0.0);
+  EXPECT_EQ(x.b_accel.norm(), 0.0);
+  const double bias_rows_max = P.block<6, kErrorDim>(kBiasGyro, 0).cwiseAbs().maxCoeff();
+  EXPECT_EQ(bias_rows_max, 0.0);
+}
+
+TEST(EkfCore, ImuUpdateEqualsDenseJoseph) {
+  for (int bias_offset : {kNoBias, kBiasGyro}) {
+    EkfState x = sample_state();
+    Eigen::Matrix<double, kErrorDim, kErrorDim> A = Eigen::Matrix<double, kErrorDim, kErrorDim>::Random();
+    ErrMat P = 0.01 * A * A.transpose() + 0.01 * ErrMat::Identity();
+    const Vec3 z(0.25, -0.35, 0.2);
+    const double r = 1e-3;
+    // Dense Joseph reference with H = [I at omega2 (+ I at the bias)].
+    Eigen::Matrix<double, 3, kErrorDim> H = Eigen::Matrix<double, 3, kErrorDim>::Zero();
+    H.block<3, 3>(0, kOmega2).setIdentity();
+    Vec3 z_hat = x.omega_i2;
+    if (bias_offset != kNoBias) {
+      H.block<3, 3>(0, bias_offset).setIdentity();
+      z_hat += x.b_gyro;
+    }
+    const Mat3 R = r * Mat3::Identity();
+    const Eigen::Matrix<double, kErrorDim, 3> K = P * H.transpose() * (H * P * H.transpose() + R).inverse();
+    const ErrMat IKH = ErrMat::Identity() - K * H;
+    const ErrMat P_ref = IKH * P * IKH.transpose() + K * R * K.transpose();
+    const EkfState x_ref = x.boxplus(K * (z - z_hat));
+    ASSERT_TRUE(update_imu(x, P, kOmega2, bias_offset, z, r));
+    EXPECT_LT((P - P_ref).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(x.boxminus(x_ref).norm(), 1e-12);
+    EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+  }
 }
 
 TEST(EkfCore, BoxplusBoxminusRoundTrip) {
@@ -122,8 +197,8 @@ TEST(EkfCore, BoxplusBoxminusRoundTrip) {
   EXPECT_LT((x.boxplus(d).boxminus(x) - d).norm(), 1e-12);
 }
 
-// Zeroth-order prediction along the exact trajectory, with omega and a set to the truth at each step
-// (a perfect IMU): first-order convergence to the true q, p, v.
+// Prediction along the exact trajectory, with omega and a set to the truth at the start of each step
+// (a perfect IMU, no updates): the inputs held over a step make it first order, to the true q, p, v.
 double propagation_error(double dt) {
   testing::WingFlight f;
   const double t0 = 2.0, T = 1.0;
@@ -133,13 +208,13 @@ double propagation_error(double dt) {
   for (int k = 0; k < n; ++k) {
     const EkfState tr = f.truth(t0 + k * dt);
     x.omega_i1 = tr.omega_i1; x.omega_i2 = tr.omega_i2; x.a_i1 = tr.a_i1; x.a_i2 = tr.a_i2;
-    propagate(x, P, dt, ProcessNoise{1e-4, 1e-4});
+    propagate(x, P, dt, ProcessNoise{1e-4, 1e-4, 0.0, 0.0});
   }
   const ErrVec e = x.boxminus(f.truth(t0 + T));
   return std::max({e.segment<3>(kTheta).norm(), e.segment<3>(kPos).norm(), e.segment<3>(kVel).norm()});
 }
 
-TEST(EkfCore, NoiseFreePropagationConvergesFirstOrder) {
+TEST(EkfCore, NoiseFreePropagationConverges) {
   const double e1 = propagation_error(1e-3), e2 = propagation_error(5e-4);
   EXPECT_LT(e1, 2e-3);
   EXPECT_GT(e1 / e2, 1.7);  // first order: halving dt halves the error

@@ -14,6 +14,8 @@ CalibOptions CalibOptions::from_config(const ConfigNode& c) {
   o.min_sigma_pos_m = c.get_in_range("min_sigma_pos_m", o.min_sigma_pos_m, 1e-12, 0.1);
   o.skip_initial_s = c.get_in_range("skip_initial_s", o.skip_initial_s, 0.0, 1e6);
   o.min_samples = c.get_int_in_range("min_samples", o.min_samples, 2, 100000000);
+  o.correlated = c.get<bool>("correlated", o.correlated);
+  o.correlation_shrinkage = c.get_in_range("correlation_shrinkage", o.correlation_shrinkage, 1e-6, 1.0);
   return o;
 }
 
@@ -28,7 +30,8 @@ std::string CalibOptions::to_string() const {
   std::ostringstream os;
   os << "calib: variance_inflation=" << variance_inflation << " min_sigma_rot_rad=" << min_sigma_rot_rad
      << " min_sigma_pos_m=" << min_sigma_pos_m << " skip_initial_s=" << skip_initial_s
-     << " min_samples=" << min_samples;
+     << " min_samples=" << min_samples << " correlated=" << correlated
+     << " correlation_shrinkage=" << correlation_shrinkage;
   return os.str();
 }
 
@@ -54,14 +57,31 @@ BaselinePrior identify_prior(const std::vector<Pose>& samples, const CalibOption
   BaselinePrior prior;
   prior.T_mu = Pose(mean_quaternion(qs), p_sum / static_cast<double>(samples.size()));
   // Sample variance of delta_T around its own mean (the rotation part is ~0 mean by construction).
-  Vec6 mean = Vec6::Zero(), sq = Vec6::Zero();
+  Vec6 mean = Vec6::Zero();
+  Mat6 sq = Mat6::Zero();
   for (const Pose& T : samples) mean += pose_error(prior.T_mu, T);
   mean /= static_cast<double>(samples.size());
-  for (const Pose& T : samples) sq += (pose_error(prior.T_mu, T) - mean).cwiseAbs2();
-  const Vec6 var = sq / static_cast<double>(samples.size() - 1);
+  for (const Pose& T : samples) {
+    const Vec6 d = pose_error(prior.T_mu, T) - mean;
+    sq += d * d.transpose();
+  }
+  const Mat6 cov = sq / static_cast<double>(samples.size() - 1);
   for (int i = 0; i < 6; ++i) {
     const double floor = i < 3 ? o.min_sigma_rot_rad : o.min_sigma_pos_m;
-    prior.sigma(i) = std::max(std::sqrt(var(i) * o.variance_inflation), floor);
+    prior.sigma(i) = std::max(std::sqrt(cov(i, i) * o.variance_inflation), floor);
+  }
+  if (o.correlated) {
+    // Correlations of the data; an axis at its floor (no motion) stays uncorrelated. Shrunk towards
+    // identity so a near-deterministic relation (|rho| -> 1) stays positive definite.
+    const double keep = 1.0 - o.correlation_shrinkage;
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 6; ++j) {
+        const double si = std::sqrt(cov(i, i)), sj = std::sqrt(cov(j, j));
+        const bool moving = si * std::sqrt(o.variance_inflation) >= prior.sigma(i) * (1 - 1e-12) &&
+                            sj * std::sqrt(o.variance_inflation) >= prior.sigma(j) * (1 - 1e-12);
+        prior.correlation(i, j) = i == j ? 1.0 : (moving && si > 0 && sj > 0 ? keep * cov(i, j) / (si * sj) : 0.0);
+      }
+    }
   }
   prior.variance_inflation = o.variance_inflation;
   prior.num_samples = static_cast<int>(samples.size());

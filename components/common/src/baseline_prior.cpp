@@ -1,5 +1,6 @@
 #include "flexstereo/common/baseline_prior.hpp"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <fstream>
 
@@ -17,6 +18,13 @@ void BaselinePrior::validate(const std::string& where) const {
   if (sigma.tail<3>().maxCoeff() > 10.0) throw ConfigError(where + ": position sigma above 10 m (millimetres given as metres?)");
   if (!T_mu.p.allFinite() || !T_mu.q.coeffs().allFinite()) throw ConfigError(where + ": T_mu is not finite");
   if (T_mu.p.norm() < 1e-3) throw ConfigError(where + ": T_mu has a zero baseline");
+  if (!correlation.allFinite() || (correlation - correlation.transpose()).cwiseAbs().maxCoeff() > 1e-9 ||
+      (correlation.diagonal().array() - 1.0).abs().maxCoeff() > 1e-9 || correlation.cwiseAbs().maxCoeff() > 1.0 + 1e-9) {
+    throw ConfigError(where + ": correlation must be symmetric with a unit diagonal and entries in [-1, 1]");
+  }
+  if (Eigen::LLT<Mat6>(correlation).info() != Eigen::Success) {
+    throw ConfigError(where + ": correlation is not positive definite");
+  }
 }
 
 BaselinePrior BaselinePrior::from_config(const ConfigNode& c) {
@@ -25,6 +33,10 @@ BaselinePrior BaselinePrior::from_config(const ConfigNode& c) {
   const auto sr = c.get_vector("sigma_rot_rad", {}, 3);
   const auto sp = c.get_vector("sigma_pos_m", {}, 3);
   prior.sigma << sr[0], sr[1], sr[2], sp[0], sp[1], sp[2];
+  if (c.has("correlation")) {
+    const auto r = c.get_vector("correlation", {}, 36);
+    for (int i = 0; i < 36; ++i) prior.correlation(i / 6, i % 6) = r[i];
+  }
   prior.variance_inflation = c.get_in_range("variance_inflation", 1.0, 1.0, 100.0);
   prior.num_samples = c.get<int>("num_samples", 0);
   c.get<std::string>("frames", "");
@@ -50,6 +62,12 @@ void BaselinePrior::save(const std::string& path) const {
       << std::vector<double>{sigma(0), sigma(1), sigma(2)};
   out << YAML::Key << "sigma_pos_m" << YAML::Value << YAML::Flow
       << std::vector<double>{sigma(3), sigma(4), sigma(5)};
+  if (correlated()) {
+    std::vector<double> r(36);
+    for (int i = 0; i < 36; ++i) r[i] = correlation(i / 6, i % 6);
+    out << YAML::Key << "correlation" << YAML::Comment("row-major 6x6 over [dtheta, dp]") << YAML::Value
+        << YAML::Flow << r;
+  }
   out << YAML::Key << "variance_inflation" << YAML::Value << variance_inflation;
   out << YAML::Key << "num_samples" << YAML::Value << num_samples;
   out << YAML::EndMap;

@@ -236,6 +236,11 @@ msg::BaselinePrior to_prior_msg(const BaselinePrior& p, const StereoRig& rig, in
   m.num_samples(static_cast<uint32_t>(p.num_samples));
   m.transform_i1_c1(to_transform_msg(rig.T_i1_c1));
   m.transform_i2_c2(to_transform_msg(rig.T_i2_c2));
+  std::array<double, 36> corr{};  // all zero: the diagonal model
+  if (p.correlated()) {
+    for (int i = 0; i < 36; ++i) corr[i] = p.correlation(i / 6, i % 6);
+  }
+  m.correlation(corr);
   return m;
 }
 
@@ -248,6 +253,10 @@ BaselinePrior from_prior_msg(const msg::BaselinePrior& m) {
   }
   p.variance_inflation = m.variance_inflation();
   p.num_samples = static_cast<int>(m.num_samples());
+  const auto& corr = m.correlation();
+  if (std::any_of(corr.begin(), corr.end(), [](double c) { return c != 0.0; })) {
+    for (int i = 0; i < 36; ++i) p.correlation(i / 6, i % 6) = corr[i];
+  }
   try {
     p.validate("baseline prior message");
   } catch (const std::exception& e) {

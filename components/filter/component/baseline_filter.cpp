@@ -1,5 +1,7 @@
 // baseline_filter: the relative EKF (flexstereo::filter) over DDS.
-//   in:  imu1, imu2 [sensor], vision/relative_pose [state], prior [latched] (or `prior`+`sensor` files)
+//   in:  imu1, imu2 [sensor] (sensor_msgs/Imu from any driver: frame_id checked when imuK_frame_id is
+//        set, covariance honoured when set, stamps shifted to camera time by timeshift_cam_imuK_s),
+//        vision/relative_pose [state], prior [latched] (or `prior`+`sensor` files)
 //   out: baseline [state] (flexstereo_msgs/BaselineEstimate at IMU rate, or publish_rate_hz),
 //        /tf [state] (i1->i2 and c1->c2 at tf_rate_hz), /diagnostics (every diagnostics_period_s,
 //        default 0.5 s: status, every rejection counter by reason, silent IMUs by arrival time)
@@ -8,6 +10,7 @@
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/rig_source.hpp"
+#include "flexstereo/filter/frames.hpp"
 #include "flexstereo/filter/relative_ekf.hpp"
 
 namespace flexstereo::filter {
@@ -47,6 +50,12 @@ class BaselineFilterComponent : public core::Component {
     publish_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("publish_rate_hz", 1000.0, 0.1, 10000.0));
     const double tf_rate_hz = p.get_in_range("tf_rate_hz", 50.0, 0.0, 10000.0);  // 0: no /tf
     tf_period_ns_ = tf_rate_hz > 0.0 ? static_cast<int64_t>(1e9 / tf_rate_hz) : INT64_MAX;
+    for (int k = 0; k < 2; ++k) {
+      const std::string n = std::to_string(k + 1);
+      imu_frame_id_[k] = p.get<std::string>("imu" + n + "_frame_id", "");  // "": any frame_id
+      // Kalibr's timeshift_cam_imu: t_imu = t_cam + shift. The filter runs on camera time.
+      imu_shift_ns_[k] = static_cast<int64_t>(std::llround(1e9 * p.get_in_range("timeshift_cam_imu" + n + "_s", 0.0, -1.0, 1.0)));
+    }
     pub_ = ctx.create_publisher<msg::BaselineEstimate>("baseline", "state");
     tf_ = p.get<bool>("publish_tf", true) && tf_rate_hz > 0.0 ? ctx.create_publisher<msg::TFMessage>("/tf", "state")
                                                                 : nullptr;
@@ -80,7 +89,16 @@ class BaselineFilterComponent : public core::Component {
     if (info.lost_before) lost_imu_ += info.lost_before;
     last_arrival_ns_[rig == RigId::kRig1 ? 0 : 1] = core::Context::now_ns();
     if (!ekf_) return;
-    ekf_->add_imu(core::from_imu_msg(m, rig));  // plausibility checks and counting are the filter's
+    const int k = rig == RigId::kRig1 ? 0 : 1;
+    if (!imu_frame_id_[k].empty() && m.header().frame_id() != imu_frame_id_[k]) {
+      ++imu_wrong_frame_[k];
+      last_wrong_frame_ = "imu" + std::to_string(k + 1) + " sample in frame '" + m.header().frame_id() +
+                          "', expected '" + imu_frame_id_[k] + "': rejected";
+      return;
+    }
+    ImuSample s = core::from_imu_msg(m, rig);  // plausibility checks and counting are the filter's
+    s.t_ns -= imu_shift_ns_[k];
+    ekf_->add_imu(s);
   }
 
   void on_vision(const msg::VisualRelativePose& m) {
@@ -134,16 +152,8 @@ class BaselineFilterComponent : public core::Component {
     m.header().frame_id(core::kFrameCam1);
     m.pose_i1_i2().pose(core::to_pose_msg(e.T_i1_i2));
     m.pose_i1_i2().covariance(core::to_ros_covariance(e.covariance));
-    // Covariance of T_c1_c2 = A T B (A = T_c1_i1, B = T_i2_c2) from the local error of T: rotation
-    // error dtheta_c = R_B^T dtheta, position error dp_c = R_A (dp - R [p_B]x dtheta).
-    const Pose T_c1_c2 = rig_.T_c1_c2(e.T_i1_i2);
-    const Mat3 R_A = rig_.T_i1_c1.q.conjugate().toRotationMatrix();
-    Mat6 J = Mat6::Zero();
-    J.block<3, 3>(0, 0) = rig_.T_i2_c2.q.conjugate().toRotationMatrix();
-    J.block<3, 3>(3, 3) = R_A;
-    J.block<3, 3>(3, 0) = -R_A * e.T_i1_i2.q.toRotationMatrix() * skew(rig_.T_i2_c2.p);
-    m.pose_c1_c2().pose(core::to_pose_msg(T_c1_c2));
-    m.pose_c1_c2().covariance(core::to_ros_covariance(J * e.covariance * J.transpose()));
+    m.pose_c1_c2().pose(core::to_pose_msg(rig_.T_c1_c2(e.T_i1_i2)));
+    m.pose_c1_c2().covariance(core::to_ros_covariance(covariance_c1_c2(rig_, e.T_i1_i2, e.covariance)));
     m.v().x(e.v_i1.x());
     m.v().y(e.v_i1.y());
     m.v().z(e.v_i1.z());
@@ -184,7 +194,8 @@ class BaselineFilterComponent : public core::Component {
     const Estimate e = ekf_->latest();
     // Any rejection, reset or silent IMU since the last report is a warning naming the latest one, even
     // when the filter itself stayed healthy (the good state is kept; the bad input is still worth seeing).
-    const uint64_t rejected = d.imu_rejected() + d.meas_rejected() + bad_vision_;
+    const uint64_t wrong_frame = imu_wrong_frame_[0] + imu_wrong_frame_[1];
+    const uint64_t rejected = d.imu_rejected() + d.meas_rejected() + bad_vision_ + wrong_frame;
     const uint64_t events = rejected + d.resets() + d.imu1_silent_events + d.imu2_silent_events;
     core::DiagLevel level = e.health.status == HealthStatus::kOk ? core::DiagLevel::kOk : core::DiagLevel::kWarn;
     std::string text = to_string(e.health.status);
@@ -192,9 +203,11 @@ class BaselineFilterComponent : public core::Component {
       level = core::DiagLevel::kWarn;
       text += ": " + (rejected > reported_rejected_
                           ? std::to_string(rejected - reported_rejected_) + " input(s) rejected, latest: "
-                          : std::string()) + d.last_message;
+                          : std::string()) +
+              (wrong_frame > reported_wrong_frame_ ? last_wrong_frame_ : d.last_message);
     }
     reported_rejected_ = rejected;
+    reported_wrong_frame_ = wrong_frame;
     reported_events_ = events;
     if (!silent.empty()) {
       level = core::DiagLevel::kWarn;
@@ -210,11 +223,15 @@ class BaselineFilterComponent : public core::Component {
     diag_.count("imu_rejected_late", d.imu_rejected_late);
     diag_.count("imu_rejected_time_jump", d.imu_rejected_time_jump);
     diag_.count("imu_resyncs", d.imu_resyncs);
+    diag_.count("imu_rejected_frame_id", wrong_frame);
     diag_.count("imu1_silent_events", d.imu1_silent_events);
     diag_.count("imu2_silent_events", d.imu2_silent_events);
     diag_.count("imu_lost_on_network", lost_imu_);
     diag_.count("vision_applied", d.vision_applied);
     diag_.count("prior_applied", d.prior_applied);
+    // The wing flexed beyond the calm-day model (a gust): the prior is down-weighted, the IMUs carry it.
+    diag_.count("prior_downweighted", d.prior_downweighted);
+    diag_.value("nis_prior", e.health.nis_prior);
     diag_.count("measurements_rejected", d.meas_rejected());
     diag_.count("vision_messages_invalid", bad_vision_);
     diag_.count("resets", d.resets());
@@ -235,6 +252,10 @@ class BaselineFilterComponent : public core::Component {
   std::unique_ptr<core::Subscription<msg::VisualRelativePose>> vision_;
   int64_t publish_period_ns_ = 0, tf_period_ns_ = 0, last_pub_ns_ = INT64_MIN / 2, last_tf_ns_ = INT64_MIN / 2;
   uint64_t lost_imu_ = 0, bad_vision_ = 0, reported_rejected_ = 0, reported_events_ = 0;
+  std::string imu_frame_id_[2];
+  int64_t imu_shift_ns_[2] = {0, 0};
+  uint64_t imu_wrong_frame_[2] = {0, 0}, reported_wrong_frame_ = 0;
+  std::string last_wrong_frame_;
   const int64_t start_ns_ = core::Context::now_ns();
   int64_t last_arrival_ns_[2] = {0, 0};
 };
@@ -243,7 +264,7 @@ class BaselineFilterComponent : public core::Component {
 
 void register_filter_components() {
   core::register_component<BaselineFilterComponent>(
-      "baseline_filter", "relative EKF of the two rigs (modes fixed, visual_prior, imu_prior, full)");
+      "baseline_filter", "relative EKF of the two rigs (modes fixed, visual_prior, imu_prior, full, imu_only)");
 }
 
 }  // namespace flexstereo::filter

@@ -7,7 +7,8 @@ namespace flexstereo::filter {
 
 StateVec EkfState::vector() const {
   StateVec s;
-  s << q_i1_i2.w(), q_i1_i2.x(), q_i1_i2.y(), q_i1_i2.z(), omega_i1, omega_i2, p_i1_i2, v_i1, a_i1, a_i2;
+  s << q_i1_i2.w(), q_i1_i2.x(), q_i1_i2.y(), q_i1_i2.z(), omega_i1, omega_i2, p_i1_i2, v_i1, a_i1, a_i2, b_gyro,
+      b_accel;
   return s;
 }
 
@@ -20,29 +21,32 @@ EkfState EkfState::boxplus(const ErrVec& dx) const {
   o.v_i1 = v_i1 + dx.segment<3>(kVel);
   o.a_i1 = a_i1 + dx.segment<3>(kAcc1);
   o.a_i2 = a_i2 + dx.segment<3>(kAcc2);
+  o.b_gyro = b_gyro + dx.segment<3>(kBiasGyro);
+  o.b_accel = b_accel + dx.segment<3>(kBiasAccel);
   return o;
 }
 
 ErrVec EkfState::boxminus(const EkfState& ref) const {
   ErrVec d;
   d << log_so3(ref.q_i1_i2.conjugate() * q_i1_i2), omega_i1 - ref.omega_i1, omega_i2 - ref.omega_i2,
-      p_i1_i2 - ref.p_i1_i2, v_i1 - ref.v_i1, a_i1 - ref.a_i1, a_i2 - ref.a_i2;
+      p_i1_i2 - ref.p_i1_i2, v_i1 - ref.v_i1, a_i1 - ref.a_i1, a_i2 - ref.a_i2, b_gyro - ref.b_gyro,
+      b_accel - ref.b_accel;
   return d;
 }
 
 bool EkfState::all_finite() const {
   return q_i1_i2.coeffs().allFinite() && omega_i1.allFinite() && omega_i2.allFinite() && p_i1_i2.allFinite() &&
-         v_i1.allFinite() && a_i1.allFinite() && a_i2.allFinite();
+         v_i1.allFinite() && a_i1.allFinite() && a_i2.allFinite() && b_gyro.allFinite() && b_accel.allFinite();
 }
 
-void continuous_dynamics(const EkfState& x, const NoiseVec& n, Eigen::Vector4d& q_dot,
-                         Eigen::Matrix<double, 18, 1>& rest) {
+void continuous_dynamics(const EkfState& x, const NoiseVec& n, Eigen::Vector4d& q_dot, RestVec& rest) {
   const Quat w1(0.0, x.omega_i1.x(), x.omega_i1.y(), x.omega_i1.z());
   const Quat w2(0.0, x.omega_i2.x(), x.omega_i2.y(), x.omega_i2.z());
   q_dot = 0.5 * ((x.q_i1_i2 * w2).coeffs() - (w1 * x.q_i1_i2).coeffs());
   const Mat3 C = x.q_i1_i2.toRotationMatrix();
   rest << n.segment<3>(0), n.segment<3>(3), x.v_i1 - x.omega_i1.cross(x.p_i1_i2),
-      C * x.a_i2 - x.a_i1 - x.omega_i1.cross(x.v_i1), n.segment<3>(6), n.segment<3>(9);
+      C * x.a_i2 - x.a_i1 - x.omega_i1.cross(x.v_i1), n.segment<3>(6), n.segment<3>(9), n.segment<3>(12),
+      n.segment<3>(15);
 }
 
 ErrMat error_state_jacobian(const EkfState& x) {
@@ -69,6 +73,8 @@ NoiseGain noise_jacobian() {
   G.block<3, 3>(kOmega2, 3).setIdentity();
   G.block<3, 3>(kAcc1, 6).setIdentity();
   G.block<3, 3>(kAcc2, 9).setIdentity();
+  G.block<3, 3>(kBiasGyro, 12).setIdentity();
+  G.block<3, 3>(kBiasAccel, 15).setIdentity();
   return G;
 }
 
@@ -77,12 +83,15 @@ namespace {
 using Rows = Eigen::Matrix<double, 3, kErrorDim>;
 using Cols = Eigen::Matrix<double, kErrorDim, 3>;
 
-// Q_d += dt * sum over the noise block's non-zero F_d column entries B_r, B_c: B_r (s I) B_c^T.
+// One noise source of PSD psd reaching error-state block rows[i] as B[i] s^pow[i] after time s:
+// Q_d += ∫_0^dt Σ_ij B_i s^pi (psd I) B_j^T s^pj ds = Σ_ij psd B_i B_j^T dt^(pi+pj+1) / (pi+pj+1).
 template <int N>
-void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], double s_dt) {
+void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], const int (&pow)[N], double psd, double dt) {
+  if (psd == 0.0) return;
   for (int i = 0; i < N; ++i) {
     for (int j = i; j < N; ++j) {
-      const Mat3 Q = s_dt * B[i] * B[j].transpose();
+      const int e = pow[i] + pow[j] + 1;
+      const Mat3 Q = (psd * std::pow(dt, e) / e) * B[i] * B[j].transpose();
       P.block<3, 3>(rows[i], rows[j]) += Q;
       if (i != j) P.block<3, 3>(rows[j], rows[i]) += Q.transpose();
     }
@@ -124,51 +133,60 @@ void propagate(EkfState& x, ErrMat& P, double dt, const ProcessNoise& noise) {
     P.block<kErrorDim, 3>(0, kVel).noalias() +=
         dt * (P0 * A40.transpose() + P1 * A41.transpose() + P4 * A44.transpose() - P5 + P6 * C.transpose());
   }
-  // Q_d = dt F_d G_c Q_c G_c^T F_d^T; F_d G_c selects F_d's columns omega1, omega2, a1, a2.
+  // Q_d (see the header): each noise block with the F_c path by which it reaches theta, p and v.
   {
-    const int r1[4] = {kTheta, kOmega1, kPos, kVel};
-    const Mat3 b1[4] = {dt * A01, I, dt * A31, dt * A41};
-    add_noise(P, r1, b1, noise.omega_psd * dt);
-    const int r2[2] = {kTheta, kOmega2};
-    const Mat3 b2[2] = {dt * I, I};
-    add_noise(P, r2, b2, noise.omega_psd * dt);
-    const int r5[2] = {kVel, kAcc1};
-    const Mat3 b5[2] = {-dt * I, I};
-    add_noise(P, r5, b5, noise.accel_psd * dt);
-    const int r6[2] = {kVel, kAcc2};
-    const Mat3 b6[2] = {dt * C, I};
-    add_noise(P, r6, b6, noise.accel_psd * dt);
+    // omega1 reaches v directly ([v]x, ~s) and through theta (-C[a2]x (-C^T), ~s^2/2): with |a2| ~ g
+    // the second path is the larger one at IMU rates.
+    const int r1[5] = {kOmega1, kTheta, kPos, kVel, kVel}, e1[5] = {0, 1, 1, 1, 2};
+    const Mat3 b1[5] = {I, A01, A31, A41, 0.5 * A40 * A01};
+    add_noise(P, r1, b1, e1, noise.omega_psd, dt);
+    const int r2[3] = {kOmega2, kTheta, kVel}, e2[3] = {0, 1, 2};
+    const Mat3 b2[3] = {I, I, 0.5 * A40};
+    add_noise(P, r2, b2, e2, noise.omega_psd, dt);
+    const int r5[3] = {kAcc1, kVel, kPos}, e5[3] = {0, 1, 2};
+    const Mat3 b5[3] = {I, -I, -0.5 * I};
+    add_noise(P, r5, b5, e5, noise.accel_psd, dt);
+    const int r6[3] = {kAcc2, kVel, kPos}, e6[3] = {0, 1, 2};
+    const Mat3 b6[3] = {I, C, 0.5 * C};
+    add_noise(P, r6, b6, e6, noise.accel_psd, dt);
+    const int rb[1] = {kBiasGyro}, ra[1] = {kBiasAccel}, e0[1] = {0};
+    const Mat3 bi[1] = {I};
+    add_noise(P, rb, bi, e0, noise.gyro_bias_psd, dt);
+    add_noise(P, ra, bi, e0, noise.accel_bias_psd, dt);
   }
   P = 0.5 * (P + P.transpose()).eval();
 
-  // Zeroth-order state prediction (paper: "State Prediction"), quaternion renormalised.
-  const Quat w1(0.0, x.omega_i1.x(), x.omega_i1.y(), x.omega_i1.z());
-  const Quat w2(0.0, x.omega_i2.x(), x.omega_i2.y(), x.omega_i2.z());
-  Quat q = x.q_i1_i2;
-  q.coeffs() += 0.5 * dt * ((x.q_i1_i2 * w2).coeffs() - (w1 * x.q_i1_i2).coeffs());
-  const Vec3 p_dot = x.v_i1 - x.omega_i1.cross(x.p_i1_i2);
-  const Vec3 v_dot = C * x.a_i2 - x.a_i1 - x.omega_i1.cross(x.v_i1);
-  x.q_i1_i2 = q.normalized();
-  x.p_i1_i2 += p_dot * dt;
-  x.v_i1 += v_dot * dt;
+  // State prediction with omega and a held over the step: q exact, p and v to second order.
+  const Vec3 w1 = x.omega_i1, w2 = x.omega_i2;
+  const Vec3 p_dot = x.v_i1 - w1.cross(x.p_i1_i2);
+  const Vec3 v_dot = C * x.a_i2 - x.a_i1 - w1.cross(x.v_i1);
+  const Vec3 p_ddot = v_dot - w1.cross(p_dot);
+  const Vec3 v_ddot = C * w2.cross(x.a_i2) - w1.cross(C * x.a_i2) - w1.cross(v_dot);
+  x.q_i1_i2 = (exp_so3(-w1 * dt) * x.q_i1_i2 * exp_so3(w2 * dt)).normalized();
+  x.p_i1_i2 += p_dot * dt + 0.5 * p_ddot * dt * dt;
+  x.v_i1 += v_dot * dt + 0.5 * v_ddot * dt * dt;
 }
 
-bool update_selected(EkfState& x, ErrMat& P, int offset, const Vec3& z, double r) {
-  const Cols U = P.block<kErrorDim, 3>(0, offset);  // P H^T
-  Mat3 S = P.block<3, 3>(offset, offset);
+bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3& z, double r) {
+  // H = [I at offset, I at bias_offset]: P H^T and H P H^T from those column blocks only.
+  Cols U = P.block<kErrorDim, 3>(0, offset);
+  if (bias_offset != kNoBias) U += P.block<kErrorDim, 3>(0, bias_offset);
+  Mat3 S = U.block<3, 3>(offset, 0);
+  if (bias_offset != kNoBias) S += U.block<3, 3>(bias_offset, 0);
   S.diagonal().array() += r;
   Eigen::LLT<Mat3> llt(S);
   if (llt.info() != Eigen::Success) return false;
-  const Mat3 S_inv = llt.solve(Mat3::Identity());
-  const Cols K = U * S_inv;
-  Vec3 x_sel;
+  const Cols K = U * llt.solve(Mat3::Identity());
+  Vec3 z_hat;
   switch (offset) {
-    case kOmega1: x_sel = x.omega_i1; break;
-    case kOmega2: x_sel = x.omega_i2; break;
-    case kAcc1: x_sel = x.a_i1; break;
-    default: x_sel = x.a_i2; break;
+    case kOmega1: z_hat = x.omega_i1; break;
+    case kOmega2: z_hat = x.omega_i2; break;
+    case kAcc1: z_hat = x.a_i1; break;
+    default: z_hat = x.a_i2; break;
   }
-  const ErrVec dx = K * (z - x_sel);
+  if (bias_offset == kBiasGyro) z_hat += x.b_gyro;
+  if (bias_offset == kBiasAccel) z_hat += x.b_accel;
+  const ErrVec dx = K * (z - z_hat);
   // With the exact gain K = U S^-1 the Joseph form (I-KH)P(I-KH)^T + KRK^T equals P - U S^-1 U^T;
   // written as K U^T and symmetrised it stays symmetric PSD up to round-off.
   P.noalias() -= K * U.transpose();  // symmetrised once per step in propagate()

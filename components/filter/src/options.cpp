@@ -11,6 +11,7 @@ const char* to_string(Mode m) {
     case Mode::kVisualPrior: return "visual_prior";
     case Mode::kImuPrior: return "imu_prior";
     case Mode::kFull: return "full";
+    case Mode::kImuOnly: return "imu_only";
   }
   return "unknown";
 }
@@ -20,7 +21,8 @@ Mode mode_from_string(const std::string& s) {
   if (s == "visual_prior") return Mode::kVisualPrior;
   if (s == "imu_prior") return Mode::kImuPrior;
   if (s == "full") return Mode::kFull;
-  throw std::invalid_argument("filter mode '" + s + "' is not one of fixed, visual_prior, imu_prior, full");
+  if (s == "imu_only") return Mode::kImuOnly;
+  throw std::invalid_argument("filter mode '" + s + "' is not one of fixed, visual_prior, imu_prior, full, imu_only");
 }
 
 RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
@@ -37,6 +39,16 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   o.accel_noise_density = imu.get_in_range("accel_noise_density", o.accel_noise_density, 1e-9, 10.0);
   o.max_angular_rate = imu.get_in_range("max_angular_rate", o.max_angular_rate, 0.1, 1000.0);
   o.max_specific_force = imu.get_in_range("max_specific_force", o.max_specific_force, 1.0, 10000.0);
+  o.gyro_bias_random_walk = imu.get_in_range("gyro_bias_random_walk", o.gyro_bias_random_walk, 0.0, 1.0);
+  o.accel_bias_random_walk = imu.get_in_range("accel_bias_random_walk", o.accel_bias_random_walk, 0.0, 10.0);
+  const ConfigNode bias = c.child("bias");
+  const std::string est = bias.get<std::string>("estimate", "auto");
+  if (est == "auto") o.bias_estimation = BiasEstimation::kAuto;
+  else if (est == "true" || est == "on") o.bias_estimation = BiasEstimation::kOn;
+  else if (est == "false" || est == "off") o.bias_estimation = BiasEstimation::kOff;
+  else throw bias.error("estimate", "'" + est + "' is not one of auto, true, false");
+  o.init_sigma_gyro_bias = bias.get_in_range("init_sigma_gyro", o.init_sigma_gyro_bias, 0.0, 10.0);
+  o.init_sigma_accel_bias = bias.get_in_range("init_sigma_accel", o.init_sigma_accel_bias, 0.0, 100.0);
   const ConfigNode pn = c.child("process_noise");
   o.omega_random_walk = pn.get_in_range("omega_random_walk", o.omega_random_walk, 1e-9, 1e4);
   o.accel_random_walk = pn.get_in_range("accel_random_walk", o.accel_random_walk, 1e-9, 1e5);
@@ -63,6 +75,7 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   o.vision_use_direction = h.get<bool>("vision_use_direction", o.vision_use_direction);
   o.max_consecutive_nis_rejects = h.get_int_in_range("max_consecutive_nis_rejects", o.max_consecutive_nis_rejects, 0, 1000000);
   o.divergence_prior_nis = h.get_in_range("divergence_prior_nis", o.divergence_prior_nis, 1.0, 1e12);
+  o.divergence_prior_hold_s = h.get_in_range("divergence_prior_hold_s", o.divergence_prior_hold_s, 0.0, 1e6);
   o.max_sigma_rot_rad = h.get_in_range("max_sigma_rot_rad", o.max_sigma_rot_rad, 1e-9, 10.0);
   o.max_sigma_pos_m = h.get_in_range("max_sigma_pos_m", o.max_sigma_pos_m, 1e-9, 100.0);
   o.degraded_sigma_rot_rad = h.get_in_range("degraded_sigma_rot_rad", o.degraded_sigma_rot_rad, 1e-9, 10.0);
@@ -99,7 +112,12 @@ std::string RelativeEkfOptions::to_string() const {
   std::ostringstream os;
   os << "filter: mode=" << filter::to_string(mode) << " imu{rate_hz=" << imu_rate_hz
      << " gyro_noise_density=" << gyro_noise_density << " accel_noise_density=" << accel_noise_density
-     << " max_angular_rate=" << max_angular_rate << " max_specific_force=" << max_specific_force << "}"
+     << " max_angular_rate=" << max_angular_rate << " max_specific_force=" << max_specific_force
+     << " gyro_bias_random_walk=" << gyro_bias_random_walk << " accel_bias_random_walk=" << accel_bias_random_walk
+     << "} bias{estimate="
+     << (bias_estimation == BiasEstimation::kAuto ? "auto" : bias_estimation == BiasEstimation::kOn ? "true" : "false")
+     << " (" << (biases_estimated() ? "on" : "off") << ") init_sigma_gyro=" << init_sigma_gyro_bias
+     << " init_sigma_accel=" << init_sigma_accel_bias << "}"
      << " process_noise{omega_random_walk=" << omega_random_walk << " accel_random_walk=" << accel_random_walk
      << "} init{sigma_omega=" << init_sigma_omega << " sigma_velocity=" << init_sigma_velocity
      << " sigma_accel=" << init_sigma_accel << "} prior{rate_hz=" << prior_rate_hz
@@ -111,6 +129,7 @@ std::string RelativeEkfOptions::to_string() const {
      << "} health{vision_nis_gate=" << vision_nis_gate << " vision_rotation_nis_gate=" << vision_rotation_nis_gate
      << " vision_use_direction=" << vision_use_direction << " max_consecutive_nis_rejects="
      << max_consecutive_nis_rejects << " divergence_prior_nis=" << divergence_prior_nis
+     << " divergence_prior_hold_s=" << divergence_prior_hold_s
      << " max_sigma_rot_rad=" << max_sigma_rot_rad << " max_sigma_pos_m=" << max_sigma_pos_m
      << " degraded_sigma_rot_rad=" << degraded_sigma_rot_rad << " degraded_sigma_pos_m=" << degraded_sigma_pos_m
      << " source_window_s=" << source_window_s << "}";

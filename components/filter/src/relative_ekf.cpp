@@ -1,6 +1,7 @@
 #include "flexstereo/filter/relative_ekf.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -14,7 +15,8 @@ int64_t to_ns(double s) { return static_cast<int64_t>(std::llround(s * kNsPerS))
 int rig_index(RigId r) { return r == RigId::kRig1 ? 0 : 1; }
 int omega_offset(int rig) { return rig == 0 ? kOmega1 : kOmega2; }
 int accel_offset(int rig) { return rig == 0 ? kAcc1 : kAcc2; }
-bool imu_mode(Mode m) { return m == Mode::kImuPrior || m == Mode::kFull; }
+bool imu_mode(Mode m) { return m == Mode::kImuPrior || m == Mode::kFull || m == Mode::kImuOnly; }
+bool prior_mode(Mode m) { return m == Mode::kImuPrior || m == Mode::kFull; }
 
 }  // namespace
 
@@ -47,6 +49,10 @@ RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& o
   }
   noise_.omega_psd = opt_.omega_random_walk * opt_.omega_random_walk;
   noise_.accel_psd = opt_.accel_random_walk * opt_.accel_random_walk;
+  if (opt_.biases_estimated()) {  // the difference of two independent walks: twice one IMU's PSD
+    noise_.gyro_bias_psd = 2.0 * opt_.gyro_bias_random_walk * opt_.gyro_bias_random_walk;
+    noise_.accel_bias_psd = 2.0 * opt_.accel_bias_random_walk * opt_.accel_bias_random_walk;
+  }
   dt_imu_s_[0] = dt_imu_s_[1] = 1.0 / opt_.imu_rate_hz;
   const size_t cap = static_cast<size_t>(std::ceil(opt_.history_s * opt_.imu_rate_hz * 2.0 * 1.25)) + 16;
   ring_.resize(imu_mode(opt_.mode) ? cap : 1);
@@ -72,6 +78,12 @@ bool RelativeEkf::check_imu(const ImuSample& s) {
   if (!s.omega.allFinite() || !s.specific_force.allFinite()) {
     ++diag_.imu_rejected_nonfinite;
     note(s.t_ns, std::string(name) + ": NaN/Inf sample rejected");
+    return false;
+  }
+  if (!(std::isfinite(s.omega_variance) && s.omega_variance >= 0.0 && std::isfinite(s.specific_force_variance) &&
+        s.specific_force_variance >= 0.0)) {
+    ++diag_.imu_rejected_nonfinite;
+    note(s.t_ns, std::string(name) + ": sample with a negative or non-finite covariance rejected");
     return false;
   }
   if (s.omega.cwiseAbs().maxCoeff() > opt_.max_angular_rate ||
@@ -182,6 +194,7 @@ void RelativeEkf::add_measurement(const RelativePoseMeasurement& m_in) {
       if (m.t_ns > latest_.t_ns) emit(prior_estimate(m.t_ns));
       return;
     case Mode::kImuPrior:
+    case Mode::kImuOnly:
       ++diag_.meas_ignored_mode;
       return;
     case Mode::kVisualPrior: {
@@ -247,7 +260,12 @@ void RelativeEkf::process_ready(bool flush_all) {
 }
 
 void RelativeEkf::initialize(int64_t t_ns, const ImuSample* s1, const ImuSample* s2) {
+  // The biases belong to the sensors, not to the wing: a reset keeps their estimate and variance.
+  const Vec3 b_gyro = initialized_ ? x_.b_gyro : Vec3::Zero(), b_accel = initialized_ ? x_.b_accel : Vec3::Zero();
+  const Mat3 P_bg = P_.block<3, 3>(kBiasGyro, kBiasGyro), P_ba = P_.block<3, 3>(kBiasAccel, kBiasAccel);
+  const bool keep_bias = initialized_ && opt_.biases_estimated();
   x_ = EkfState{};
+  if (keep_bias) { x_.b_gyro = b_gyro; x_.b_accel = b_accel; }
   x_.q_i1_i2 = prior_.T_mu.q;
   x_.p_i1_i2 = prior_.T_mu.p;
   const Mat3 C = x_.q_i1_i2.toRotationMatrix();
@@ -268,6 +286,14 @@ void RelativeEkf::initialize(int64_t t_ns, const ImuSample* s1, const ImuSample*
   P_.block<3, 3>(kVel, kVel).diagonal().setConstant(opt_.init_sigma_velocity * opt_.init_sigma_velocity);
   P_.block<3, 3>(kAcc1, kAcc1).diagonal().setConstant(sa1 * sa1);
   P_.block<3, 3>(kAcc2, kAcc2).diagonal().setConstant(sa2 * sa2);
+  if (keep_bias) {
+    P_.block<3, 3>(kBiasGyro, kBiasGyro) = P_bg;
+    P_.block<3, 3>(kBiasAccel, kBiasAccel) = P_ba;
+  } else if (opt_.biases_estimated()) {
+    P_.block<3, 3>(kBiasGyro, kBiasGyro).diagonal().setConstant(opt_.init_sigma_gyro_bias * opt_.init_sigma_gyro_bias);
+    P_.block<3, 3>(kBiasAccel, kBiasAccel).diagonal().setConstant(opt_.init_sigma_accel_bias * opt_.init_sigma_accel_bias);
+  }
+  prior_over_since_ns_ = -1;
   t_ns_ = t_ns;
   last_prior_ns_ = t_ns;
   last_sample_ns_[0] = last_sample_ns_[1] = t_ns;  // silence is judged from here on
@@ -293,8 +319,9 @@ void RelativeEkf::propagate_to(int64_t t_ns) {
 
 void RelativeEkf::imu_update(const ImuSample& s, double r_gyro, double r_accel) {
   const int r = rig_index(s.rig);
-  const bool ok = update_selected(x_, P_, omega_offset(r), s.omega, r_gyro) &&
-                  update_selected(x_, P_, accel_offset(r), s.specific_force, r_accel);
+  // IMU 1's biases are absorbed by omega_i1, a_i1; IMU 2's readings carry the relative biases.
+  const bool ok = update_imu(x_, P_, omega_offset(r), r == 0 ? kNoBias : kBiasGyro, s.omega, r_gyro) &&
+                  update_imu(x_, P_, accel_offset(r), r == 0 ? kNoBias : kBiasAccel, s.specific_force, r_accel);
   if (!ok && !replaying_) {
     ++diag_.meas_numerical_failures;
     note(s.t_ns, "IMU update skipped: innovation covariance not positive definite");
@@ -307,10 +334,26 @@ bool RelativeEkf::apply_prior(int64_t t_ns) {
   Eigen::Matrix<double, 6, 6> R;
   pose_residual(x_, prior_.T_mu, prior_.covariance() * opt_.prior_covariance_scale, r, H, R);
   // The prior describes where the wing usually is, not a measurement of where it is now: during a
-  // gust the state is legitimately many sigma away, so a large innovation is down-weighted (Huber)
-  // instead of dragging p and, through the correlations, v toward the mean.
+  // gust the state is legitimately many sigma away along the wing's main flex direction (roll with
+  // z), so a large innovation is down-weighted (Huber) per principal direction of Sigma_c. The other
+  // directions (the tip's geometry: z follows roll) keep their full weight.
   const double nis0 = innovation_nis<6>(P_, r, H, R);
-  if (opt_.prior_robust_nis > 0.0 && nis0 > opt_.prior_robust_nis) R *= nis0 / opt_.prior_robust_nis;
+  bool downweighted = false;
+  if (opt_.prior_robust_nis > 0.0 && nis0 > 0.0) {
+    const Eigen::SelfAdjointEigenSolver<Mat6> es(R);
+    const Mat6& U = es.eigenvectors();
+    Vec6 lambda = es.eigenvalues();
+    const Mat6 S_u = U.transpose() * (H * P_ * H.transpose() + R) * U;
+    const Vec6 r_u = U.transpose() * r;
+    for (int k = 0; k < 6; ++k) {
+      const double nis_k = r_u(k) * r_u(k) / S_u(k, k);
+      if (nis_k > opt_.prior_robust_nis) {
+        lambda(k) *= nis_k / opt_.prior_robust_nis;
+        downweighted = true;
+      }
+    }
+    if (downweighted) R = U * lambda.asDiagonal() * U.transpose();
+  }
   const double nis = update_joseph<6>(x_, P_, r, H, R, 0.0) >= 0.0 ? nis0 : -1.0;
   last_prior_ns_ = t_ns;
   if (replaying_) return nis >= 0.0;
@@ -320,10 +363,19 @@ bool RelativeEkf::apply_prior(int64_t t_ns) {
     note(t_ns, "prior update failed numerically");
     return false;
   }
-  if (nis > opt_.divergence_prior_nis) {
+  last_prior_nis_ = nis;
+  if (downweighted) ++diag_.prior_downweighted;
+  // Only a sustained disagreement is divergence: a gust flexes the wing outside the calm-day model
+  // for a fraction of a second, and the IMUs follow it.
+  if (nis <= opt_.divergence_prior_nis) {
+    prior_over_since_ns_ = -1;
+  } else if (prior_over_since_ns_ < 0) {
+    prior_over_since_ns_ = t_ns;
+  } else if (t_ns - prior_over_since_ns_ > to_ns(opt_.divergence_prior_hold_s)) {
     ++diag_.resets_divergence;
     std::ostringstream os;
-    os << "prior NIS " << nis << " > " << opt_.divergence_prior_nis;
+    os << "prior NIS " << nis << " > " << opt_.divergence_prior_nis << " for more than "
+       << opt_.divergence_prior_hold_s << " s";
     reset_to_prior(t_ns, os.str());
   }
   return true;
@@ -473,6 +525,7 @@ void RelativeEkf::check_divergence(int64_t t_ns) {
   std::string why;
   if (!x_.all_finite() || !P_.allFinite()) why = "non-finite state";
   else if (P_.diagonal().minCoeff() < 0.0) why = "negative variance";
+  else if (opt_.mode == Mode::kImuOnly) return;  // nothing bounds it: its divergence is what it shows
   else if (max_rot > opt_.max_sigma_rot_rad) why = "rotation sigma above bound";
   else if (max_pos > opt_.max_sigma_pos_m) why = "position sigma above bound";
   if (why.empty()) return;
@@ -500,8 +553,12 @@ void RelativeEkf::process_sample(const ImuSample& s, bool emit_now) {
     const double dt = (s.t_ns - last_imu_[r].t_ns) / kNsPerS;
     if (dt > 0.25 * dt_imu_s_[r] && dt < 4.0 * dt_imu_s_[r]) dt_imu_s_[r] += 0.1 * (dt - dt_imu_s_[r]);
   }
-  const double r_gyro = opt_.gyro_noise_density * opt_.gyro_noise_density / dt_imu_s_[r];
-  const double r_accel = opt_.accel_noise_density * opt_.accel_noise_density / dt_imu_s_[r];
+  // A driver's own per-sample covariance, when it sends one, replaces the configured density.
+  const double r_gyro = s.omega_variance > 0.0 ? s.omega_variance
+                                               : opt_.gyro_noise_density * opt_.gyro_noise_density / dt_imu_s_[r];
+  const double r_accel = s.specific_force_variance > 0.0
+                             ? s.specific_force_variance
+                             : opt_.accel_noise_density * opt_.accel_noise_density / dt_imu_s_[r];
   propagate_to(s.t_ns);
   imu_update(s, r_gyro, r_accel);
   ++diag_.imu_processed;
@@ -520,7 +577,7 @@ void RelativeEkf::process_sample(const ImuSample& s, bool emit_now) {
   bool prior_now = false;
   const int64_t period = to_ns(1.0 / opt_.prior_rate_hz);
   // Both IMU modes: vision carries no scale, so the prior keeps |p| (and z) bounded in full mode too.
-  if (imu_mode(opt_.mode)) prior_now = s.t_ns - last_prior_ns_ >= period;
+  if (prior_mode(opt_.mode)) prior_now = s.t_ns - last_prior_ns_ >= period;
   if (prior_now) apply_prior(s.t_ns);
   check_divergence(s.t_ns);
   ring_push(Snapshot{s.t_ns, s, prior_now && !reset_pending_output_, r_gyro, r_accel, x_, P_});
@@ -541,13 +598,16 @@ Estimate RelativeEkf::make_estimate(int64_t t_ns, const EkfState& x, const ErrMa
   e.v_i1 = x.v_i1;
   e.omega_i1 = x.omega_i1;
   e.omega_i2 = x.omega_i2;
+  e.b_gyro = x.b_gyro;
+  e.b_accel = x.b_accel;
   const int64_t window = to_ns(opt_.source_window_s);
-  e.sources = kSourcePrior;
+  e.sources = prior_mode(opt_.mode) ? kSourcePrior : 0;
   if (t_ns - last_sample_ns_[0] <= window) e.sources |= kSourceImu1;
   if (t_ns - last_sample_ns_[1] <= window) e.sources |= kSourceImu2;
   if (opt_.mode == Mode::kFull && t_ns - last_vision_ns_ <= window) e.sources |= kSourceVision;
   Health& h = e.health;
   h.nis = last_nis_;
+  h.nis_prior = last_prior_nis_;
   h.max_sigma_rot_rad = std::sqrt(e.covariance.diagonal().head<3>().maxCoeff());
   h.max_sigma_pos_m = std::sqrt(e.covariance.diagonal().tail<3>().maxCoeff());
   h.rejected_imu = diag_.imu_rejected();

@@ -11,6 +11,7 @@ namespace flexstereo::sim {
 namespace {
 struct SimArgs {
   std::string out, config;
+  std::vector<std::string> scenarios;
   double duration = -1, noise_scale = -1;
   long long seed = -1;
   bool no_images = false;
@@ -24,6 +25,10 @@ void add_sim_command(CLI::App& app) {
       "sim", "Simulate a flexible-wing flight and write a stereo/IMU dataset (EuRoC layout, docs/dataset.md)");
   cmd->add_option("--out", args->out, "output dataset directory (must not hold a dataset yet)")->required();
   cmd->add_option("--config", args->config, "simulator YAML (default: built-in = bringup/params/sim.yaml)");
+  cmd->add_option("--scenario", args->scenarios,
+                  "scenario overlay YAML applied on top of --config, e.g. bringup/scenarios/gusts_x2.yaml "
+                  "(repeatable, applied in order; docs/simulator.md)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--duration", args->duration, "flight duration [s] (overrides duration_s)");
   cmd->add_option("--seed", args->seed, "random seed (overrides seed)");
   cmd->add_option("--imu-noise-scale", args->noise_scale,
@@ -32,6 +37,7 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "rendering threads")->check(CLI::Range(1, 64));
   cmd->callback([args] {
     SimOptions o = args->config.empty() ? SimOptions() : SimOptions::load(args->config);
+    for (const std::string& s : args->scenarios) o = o.overlay(s);
     if (args->duration >= 0) {
       if (!(args->duration >= 0.05 && args->duration <= 36000))
         throw std::runtime_error("--duration out of [0.05, 36000] s");

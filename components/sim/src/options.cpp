@@ -110,6 +110,8 @@ void visit(V& v, SimOptions& o) {
     s.num("gyro_noise_density", i.gyro_noise_density, 0.0, 1.0);
     s.num("accel_noise_density", i.accel_noise_density, 0.0, 10.0);
     s.flag("bias_random_walk", i.bias_random_walk);
+    s.num("gyro_turn_on_bias", i.gyro_turn_on_bias, 0.0, 1.0);
+    s.num("accel_turn_on_bias", i.accel_turn_on_bias, 0.0, 10.0);
     s.num("gyro_bias_random_walk", i.gyro_bias_random_walk, 0.0, 1.0);
     s.num("accel_bias_random_walk", i.accel_bias_random_walk, 0.0, 10.0);
     s.num("noise_scale", i.noise_scale, 0.0, 1000.0);
@@ -151,8 +153,8 @@ void visit(V& v, SimOptions& o) {
 
 }  // namespace
 
-SimOptions SimOptions::from_config(const ConfigNode& c) {
-  SimOptions o;
+SimOptions SimOptions::from_config(const ConfigNode& c, const SimOptions& base) {
+  SimOptions o = base;
   Reader r{c};
   visit(r, o);
   // Cross-checks that no single range can express.
@@ -179,6 +181,13 @@ SimOptions SimOptions::from_config(const ConfigNode& c) {
 SimOptions SimOptions::load(const std::string& path) {
   const ConfigNode c = ConfigNode::load_file(path);
   SimOptions o = from_config(c);
+  c.check_all_used();
+  return o;
+}
+
+SimOptions SimOptions::overlay(const std::string& path) const {
+  const ConfigNode c = ConfigNode::load_file(path);
+  SimOptions o = from_config(c, *this);
   c.check_all_used();
   return o;
 }

@@ -28,7 +28,13 @@ StereoRig make_rig(const CameraOptions& c) {
   return rig;
 }
 
-ImuNoise::ImuNoise(const ImuOptions& o, uint64_t seed) : o_(o), rng_(seed) {}
+ImuNoise::ImuNoise(const ImuOptions& o, uint64_t seed) : o_(o), rng_(seed) {
+  // Drawn from their own stream, so turning them on leaves the white noise of a seed unchanged.
+  std::mt19937_64 turn_on(seed ^ 0x9e3779b97f4a7c15ULL);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int k = 0; k < 3; ++k) bias_g_[k] = o.noise_scale * o.gyro_turn_on_bias * n(turn_on);
+  for (int k = 0; k < 3; ++k) bias_a_[k] = o.noise_scale * o.accel_turn_on_bias * n(turn_on);
+}
 
 ImuSample ImuNoise::apply(const ImuSample& truth) {
   std::normal_distribution<double> n(0.0, 1.0);

@@ -1,5 +1,6 @@
 # The wing model (paper: "Establishing a Wing Model"): mean relative rig pose and per-axis standard
-# deviations of the local deviation, q = q_mu * Exp(delta_theta), p = p_mu + delta_p.
+# deviations of the local deviation, q = q_mu * Exp(delta_theta), p = p_mu + delta_p, optionally with
+# the axes' correlations: Sigma_c = diag(sigma) * correlation * diag(sigma).
 # Published latched (reliable + transient-local), like /tf_static.
 std_msgs/Header header                     # stamp = when the prior was identified; frame_id = parent_frame
 string parent_frame                        # frame of rig 1, e.g. "i1"
@@ -11,3 +12,4 @@ float64 variance_inflation                 # factor already applied to the varia
 uint32 num_samples                         # number of poses the prior was identified from
 geometry_msgs/Transform transform_i1_c1    # camera 1 in rig 1 (fixed extrinsic T_i1_c1)
 geometry_msgs/Transform transform_i2_c2    # camera 2 in rig 2 (fixed extrinsic T_i2_c2)
+float64[36] correlation                  # row-major 6x6 over [delta_theta, delta_p], unit diagonal; all zero = identity (the paper's diagonal model)

@@ -18,6 +18,10 @@ struct ImuSample {
   RigId rig = RigId::kRig1;
   Vec3 omega = Vec3::Zero();
   Vec3 specific_force = Vec3::Zero();
+  // Per-axis variance of this reading when the driver reports one (sensor_msgs/Imu covariance
+  // diagonal) [(rad/s)^2, (m/s^2)^2]; 0: the filter's configured noise densities apply.
+  double omega_variance = 0.0;
+  double specific_force_variance = 0.0;
 };
 
 /// Outcome of the vision relative-pose stage for one stereo pair.

@@ -9,11 +9,13 @@
 
 namespace flexstereo::filter {
 
-constexpr int kStateDim = 22;
-constexpr int kErrorDim = 21;
-constexpr int kNoiseDim = 12;
+constexpr int kStateDim = 28;
+constexpr int kErrorDim = 27;
+constexpr int kNoiseDim = 18;
 // Error-state offsets.
 constexpr int kTheta = 0, kOmega1 = 3, kOmega2 = 6, kPos = 9, kVel = 12, kAcc1 = 15, kAcc2 = 18;
+constexpr int kBiasGyro = 21, kBiasAccel = 24;
+constexpr int kNoBias = -1;  // update_imu: a reading without a bias state (IMU 1)
 
 using ErrVec = Eigen::Matrix<double, kErrorDim, 1>;
 using ErrMat = Eigen::Matrix<double, kErrorDim, kErrorDim>;
@@ -26,8 +28,10 @@ struct EkfState {
   Vec3 omega_i1 = Vec3::Zero(), omega_i2 = Vec3::Zero();
   Vec3 p_i1_i2 = Vec3::Zero(), v_i1 = Vec3::Zero();
   Vec3 a_i1 = Vec3::Zero(), a_i2 = Vec3::Zero();
+  Vec3 b_gyro = Vec3::Zero();   // IMU 2 gyro reading minus its true rate, relative to IMU 1 [rad/s], frame i2
+  Vec3 b_accel = Vec3::Zero();  // IMU 2 accelerometer bias relative to IMU 1 [m/s^2], frame i2
 
-  /// [qw qx qy qz, omega1, omega2, p, v, a1, a2]
+  /// [qw qx qy qz, omega1, omega2, p, v, a1, a2, b_gyro, b_accel]
   StateVec vector() const;
   /// x ⊞ dx: q ⊗ Exp(dtheta), the rest additive; quaternion renormalised.
   EkfState boxplus(const ErrVec& dx) const;
@@ -36,30 +40,38 @@ struct EkfState {
   bool all_finite() const;
 };
 
-/// Nonlinear continuous model (paper eqs. update:q/p/v; omega, a random walks driven by n).
-/// Returns dq/dt (as a quaternion 4-vector in Eigen coeff order x,y,z,w) and the other derivatives
-/// packed as [d_omega1, d_omega2, d_p, d_v, d_a1, d_a2] (18).
-void continuous_dynamics(const EkfState& x, const NoiseVec& n, Eigen::Vector4d& q_dot_coeffs,
-                         Eigen::Matrix<double, 18, 1>& rest_dot);
+using RestVec = Eigen::Matrix<double, 24, 1>;
+/// Nonlinear continuous model (paper eqs. update:q/p/v; omega, a and the biases random walks driven by
+/// n). Returns dq/dt (as a quaternion 4-vector in Eigen coeff order x,y,z,w) and the other derivatives
+/// packed as [d_omega1, d_omega2, d_p, d_v, d_a1, d_a2, d_b_gyro, d_b_accel] (24).
+void continuous_dynamics(const EkfState& x, const NoiseVec& n, Eigen::Vector4d& q_dot_coeffs, RestVec& rest_dot);
 
 /// F_c and G_c of the error-state dynamics at x (dense; for tests and documentation).
 ErrMat error_state_jacobian(const EkfState& x);
 NoiseGain noise_jacobian();
 
-/// Continuous noise PSDs (diagonal of Q_c): [omega1 (3), omega2 (3), a1 (3), a2 (3)].
+/// Continuous noise PSDs (diagonal of Q_c): [omega1, omega2, a1, a2, b_gyro, b_accel] (3 each).
 struct ProcessNoise {
-  double omega_psd = 0.0;  // (rad/s)^2/s
-  double accel_psd = 0.0;  // (m/s^2)^2/s
+  double omega_psd = 0.0;       // (rad/s)^2/s
+  double accel_psd = 0.0;       // (m/s^2)^2/s
+  double gyro_bias_psd = 0.0;   // (rad/s)^2/s, relative gyro bias (0: bias states frozen)
+  double accel_bias_psd = 0.0;  // (m/s^2)^2/s, relative accelerometer bias
 };
 
-/// One zeroth-order prediction step x_{k+1} = x_k + f(x_k) dt, P = F_d P F_d^T + Q_d with
-/// F_d = I + F_c dt and Q_d = dt F_d G_c Q_c G_c^T F_d^T, written on the sparse blocks.
+/// One prediction step over dt with omega and a held (the random-walk model's mean):
+///  - state: q exactly for constant rates, q <- Exp(-omega1 dt) ⊗ q ⊗ Exp(omega2 dt); p, v by their
+///    second-order Taylor expansion;
+///  - covariance: P = F_d P F_d^T + Q_d, F_d = I + F_c dt, and Q_d = ∫_0^dt Φ(s) G_c Q_c G_c^T Φ(s)^T ds
+///    with Φ(s) G_c expanded to the order at which each noise first reaches a state (omega -> theta
+///    ~ s, a -> v ~ s, a -> p ~ s^2/2), integrated exactly. The cross-covariance of theta with a new
+///    rate (dt^2/2) is what makes the next IMU update move theta by the trapezoid's half step, so the
+///    discretisation error is second order and does not depend on the IMU rate.
 void propagate(EkfState& x, ErrMat& P, double dt, const ProcessNoise& noise);
 
-/// IMU reading as a measurement of the 3 states at `offset` (kOmega1, kOmega2, kAcc1, kAcc2) with
-/// isotropic variance r: selection H, so only 3 rows/cols enter. Returns false (nothing changed) if
-/// the innovation covariance is not positive definite.
-bool update_selected(EkfState& x, ErrMat& P, int offset, const Vec3& z, double r);
+/// IMU reading z = x[offset] + x[bias_offset] + n with isotropic variance r: offset is kOmega1,
+/// kOmega2, kAcc1 or kAcc2, bias_offset kBiasGyro, kBiasAccel or kNoBias. Only those 3 (or 6) columns
+/// of P enter. Returns false (nothing changed) if the innovation covariance is not positive definite.
+bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3& z, double r);
 
 /// Generic update with a small residual r = z - h(x), Jacobian H (m x 21), noise R: Joseph form,
 /// symmetric P, covariance reset for the injected rotation. Returns NIS; negative on numerical failure

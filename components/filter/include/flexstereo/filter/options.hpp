@@ -7,8 +7,9 @@
 namespace flexstereo::filter {
 
 /// The paper's comparison: fixed (prior mean only), visual_prior (MAP-fused vision measurement, held),
-/// imu_prior (IMU + prior pseudo-measurement; vision ignored), full (IMU + vision + prior).
-enum class Mode { kFixed, kVisualPrior, kImuPrior, kFull };
+/// imu_prior (IMU + prior pseudo-measurement; vision ignored), full (IMU + vision + prior); and
+/// imu_only (the two IMUs alone, no prior, no vision: the paper's diverging baseline, for comparison).
+enum class Mode { kFixed, kVisualPrior, kImuPrior, kFull, kImuOnly };
 const char* to_string(Mode m);
 Mode mode_from_string(const std::string& s);  // throws std::invalid_argument naming the value
 
@@ -22,10 +23,26 @@ struct RelativeEkfOptions {
   double accel_noise_density = 4.0e-3;  // m/s^2/sqrt(Hz)   (paper: variance 1.6e-5)
   double max_angular_rate = 17.0;       // rad/s, beyond = saturated (ADIS16448 +-1000 deg/s)
   double max_specific_force = 176.0;    // m/s^2, beyond = saturated (ADIS16448 +-18 g)
+  // Bias random walks of ONE IMU (Kalibr's gyroscope_random_walk / accelerometer_random_walk); the
+  // relative bias states walk with the sum of both IMUs' PSDs.
+  double gyro_bias_random_walk = 3.9e-5;   // rad/s^2/sqrt(Hz)
+  double accel_bias_random_walk = 6.0e-3;  // m/s^3/sqrt(Hz)
+
+  // Relative bias states (IMU 2 relative to IMU 1). Off: the paper's 22-state filter exactly. Auto: on
+  // in full mode, where vision makes them observable; off in imu_prior, where only the prior's
+  // sigma_roll (~2 deg) constrains a roll-rate bias, so a bias state would wander with the wing's slow
+  // deviations from its mean (docs/filter.md, "Bias states", has both measured).
+  enum class BiasEstimation { kAuto, kOn, kOff };
+  BiasEstimation bias_estimation = BiasEstimation::kAuto;
+  bool biases_estimated() const {
+    return bias_estimation == BiasEstimation::kOn || (bias_estimation == BiasEstimation::kAuto && mode == Mode::kFull);
+  }
+  double init_sigma_gyro_bias = 0.01;   // rad/s, turn-on bias difference of the two gyros (1 sigma)
+  double init_sigma_accel_bias = 0.1;   // m/s^2, turn-on bias difference of the two accelerometers
 
   // Random walks of omega and a: how fast the wing/aircraft motion changes, NOT sensor noise.
-  double omega_random_walk = 2.0;   // rad/s/sqrt(s)
-  double accel_random_walk = 20.0;  // m/s^2/sqrt(s)
+  double omega_random_walk = 0.3;   // rad/s/sqrt(s)
+  double accel_random_walk = 2.0;   // m/s^2/sqrt(s)
 
   // Initial covariance (q, p from the prior's Sigma_c).
   double init_sigma_omega = 0.05;   // rad/s, omega initialised from the first sample of each IMU
@@ -34,7 +51,8 @@ struct RelativeEkfOptions {
 
   // Prior pseudo-measurement (T_mu, Sigma_c * covariance_scale) at a fixed rate of filter time.
   double prior_rate_hz = 20.0;
-  double prior_robust_nis = 5.0;  // prior NIS above this inflates R by NIS/this (Huber; 0 = off)
+  double prior_robust_nis = 4.0;  // per principal direction of Sigma_c: NIS above this inflates that
+                                  // direction of R by NIS/this (Huber; 0 = off)
   double prior_covariance_scale = 1.0;
 
   // Time handling.
@@ -55,7 +73,10 @@ struct RelativeEkfOptions {
   /// (docs/filter.md), so the default uses vision's rotation only; the scale/z come from IMUs + prior.
   bool vision_use_direction = false;
   int max_consecutive_nis_rejects = 20; // then the filter is assumed wrong: reset (0 = never)
-  double divergence_prior_nis = 200.0;  // prior pseudo-measurement NIS above this: diverged, reset
+  /// A prior NIS above divergence_prior_nis for longer than divergence_prior_hold_s means diverged
+  /// (reset). A short excursion is a gust flexing the wing beyond the calm-day model, not divergence.
+  double divergence_prior_nis = 200.0;
+  double divergence_prior_hold_s = 5.0;
   double max_sigma_rot_rad = 0.2;       // covariance bound: above = diverged, reset
   double max_sigma_pos_m = 0.5;
   double degraded_sigma_rot_rad = 0.02; // above = DEGRADED

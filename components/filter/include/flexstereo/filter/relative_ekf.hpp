@@ -24,7 +24,8 @@ enum SourceBits : uint8_t { kSourceImu1 = 1, kSourceImu2 = 2, kSourceVision = 4,
 
 struct Health {
   HealthStatus status = HealthStatus::kUninitialized;
-  double nis = 0.0;                // NIS of the latest vision (or prior) update
+  double nis = 0.0;                // NIS of the latest vision update
+  double nis_prior = 0.0;          // NIS of the latest prior pseudo-measurement (before down-weighting)
   double max_sigma_rot_rad = 0.0;  // sqrt of the largest eigenvalue-free bound: max diagonal sigma
   double max_sigma_pos_m = 0.0;
   uint64_t rejected_imu = 0;       // all IMU rejections so far
@@ -38,6 +39,7 @@ struct Estimate {
   Mat6 covariance = Mat6::Zero();  // over [delta_theta (rad), delta_p (m)], local error
   Vec3 v_i1 = Vec3::Zero();        // relative velocity in frame i1
   Vec3 omega_i1 = Vec3::Zero(), omega_i2 = Vec3::Zero();
+  Vec3 b_gyro = Vec3::Zero(), b_accel = Vec3::Zero();  // relative IMU 2 biases (ekf_core.hpp)
   uint8_t sources = 0;             // SourceBits
   Health health;
 };
@@ -51,6 +53,7 @@ struct Diagnostics {
   uint64_t imu_rejected_time_jump = 0, imu_resyncs = 0, imu_ignored_mode = 0;
   uint64_t imu1_silent_events = 0, imu2_silent_events = 0;
   uint64_t vision_applied = 0, vision_rejected_nis = 0, prior_applied = 0;
+  uint64_t prior_downweighted = 0;  // prior updates with NIS > robust_nis: the wing outside its model
   uint64_t meas_rejected_invalid = 0, meas_rejected_too_old = 0, meas_rejected_time_jump = 0;
   uint64_t meas_ignored_mode = 0, meas_dropped_overflow = 0, meas_numerical_failures = 0;
   uint64_t replays = 0, replay_steps = 0;
@@ -138,7 +141,8 @@ class RelativeEkf {
   int64_t last_vision_ns_ = INT64_MIN / 2, last_sample_ns_[2] = {INT64_MIN / 2, INT64_MIN / 2};
   bool silent_[2] = {false, false};
   bool reset_pending_output_ = false;
-  double last_nis_ = 0.0;
+  double last_nis_ = 0.0, last_prior_nis_ = 0.0;
+  int64_t prior_over_since_ns_ = -1;  // first prior update of a run above divergence_prior_nis
   int consecutive_nis_rejects_ = 0;
 
   // Input side.

@@ -61,6 +61,10 @@ struct ImuOptions {
   double gyro_noise_density = 3.5e-4;   // rad/s/sqrt(Hz)
   double accel_noise_density = 4.0e-3;  // m/s^2/sqrt(Hz)
   bool bias_random_walk = false;
+  // Turn-on bias: drawn once per IMU and axis, N(0, sigma^2), from the seed (0 = none). Real IMUs start
+  // with one (ADIS16448: about 0.2 deg/s and 0.03 m/s^2 after its factory calibration).
+  double gyro_turn_on_bias = 0.0;   // rad/s, 1 sigma
+  double accel_turn_on_bias = 0.0;  // m/s^2, 1 sigma
   double gyro_bias_random_walk = 3.8785e-5;  // rad/s^2/sqrt(Hz) (RotorS ADIS16448)
   double accel_bias_random_walk = 6.0e-3;    // m/s^3/sqrt(Hz)
   double noise_scale = 1.0;                  // multiplies both densities (paper's sweep x1 ... x32)
@@ -108,10 +112,14 @@ struct SimOptions {
   CameraOptions camera;
   SceneOptions scene;
 
-  /// Reads every key (all optional: missing = default) and checks ranges; ConfigError names the key.
-  static SimOptions from_config(const ConfigNode& c);
+  /// Reads every key (all optional: missing = the value in `base`) and checks ranges; ConfigError
+  /// names the key.
+  static SimOptions from_config(const ConfigNode& c, const SimOptions& base);
+  static SimOptions from_config(const ConfigNode& c) { return from_config(c, SimOptions{}); }
   /// Loads a file and rejects unknown keys.
   static SimOptions load(const std::string& path);
+  /// A scenario: the keys of `path` replace those of *this (an overlay; unknown keys are errors).
+  SimOptions overlay(const std::string& path) const;
   /// The complete configuration as YAML (what sim_config.yaml holds); from_config(to_yaml()) == *this.
   std::string to_yaml() const;
 };

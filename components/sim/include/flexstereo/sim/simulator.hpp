@@ -53,12 +53,15 @@ struct StereoFrame {
 /// intrinsics and the down-tilt added to T_i1_c1 / T_i2_c2 (rig frames stay body-aligned).
 StereoRig make_rig(const CameraOptions& c);
 
-/// ADIS16448-like noise on one IMU: white noise density*sqrt(rate) per sample, optional bias random
-/// walk; noise_scale multiplies all of it.
+/// ADIS16448-like noise on one IMU: white noise density*sqrt(rate) per sample, optional turn-on bias
+/// and bias random walk; noise_scale multiplies all of it.
 class ImuNoise {
  public:
   ImuNoise(const ImuOptions& o, uint64_t seed);
   ImuSample apply(const ImuSample& truth);
+  /// The bias in the last sample apply() returned (reading = truth + bias + white noise).
+  const Vec3& gyro_bias() const { return bias_g_; }
+  const Vec3& accel_bias() const { return bias_a_; }
 
  private:
   ImuOptions o_;
@@ -80,6 +83,8 @@ class FlightSimulator {
   /// Builds the scene on first use. With two_threads, left and right render concurrently.
   StereoFrame render(const Truth& truth, bool two_threads = true) const;
   const Scene& scene() const;
+  /// The IMU noise models of rig 0 / 1 (their current biases are the truth for a bias estimate).
+  const ImuNoise& imu_noise(int rig) const { return rig == 0 ? noise1_ : noise2_; }
 
  private:
   SimOptions o_;

@@ -1,0 +1,2 @@
+# Low flight: near scene, large disparities.
+trajectory: {altitude_m: 20, altitude_amplitude_m: 2}

@@ -1,0 +1,2 @@
+# The paper's IMU rate.
+imu: {rate_hz: 100}
