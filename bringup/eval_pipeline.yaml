@@ -1,5 +1,6 @@
 # The main job's pipeline: a dataset replayed over DDS through every stage, with the filter running the
-# paper's four configurations side by side; the estimates are recorded for `flexstereo eval`.
+# paper's four configurations (and the IMU-only one) side by side; the estimates are recorded for
+# `flexstereo eval`.
 #   flexstereo launch bringup/eval_pipeline.yaml --arg dataset=/abs/dir --arg prior=/abs/prior.yaml \
 #                                              --arg out=/abs/estimates
 # Relative paths below are relative to this file; pass absolute paths as args.
@@ -35,6 +36,10 @@ processes:
         parameters: {mode: visual_prior, ekf_file: params/filter.yaml, publish_tf: false,
                      remap: {baseline: visual_prior/baseline}}
       - type: baseline_filter
+        name: filter_imu_only      # no prior, no vision: the paper's diverging baseline
+        parameters: {mode: imu_only, ekf_file: params/filter.yaml, publish_tf: false,
+                     remap: {baseline: imu_only/baseline}}
+      - type: baseline_filter
         name: filter_fixed
         parameters: {mode: fixed, ekf_file: params/filter.yaml, publish_tf: false,
                      remap: {baseline: fixed/baseline}}
@@ -50,4 +55,4 @@ processes:
         parameters:
           out_dir: "${out}"
           topics: {full: baseline, imu_prior: imu_prior/baseline, visual_prior: visual_prior/baseline,
-                   fixed: fixed/baseline}
+                   fixed: fixed/baseline, imu_only: imu_only/baseline}

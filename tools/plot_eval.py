@@ -16,8 +16,9 @@ import numpy as np  # noqa: E402
 from matplotlib import colors  # noqa: E402
 from PIL import Image  # noqa: E402
 
-ORDER = ["fixed", "visual_prior", "imu_prior", "full"]
-LABEL = {"fixed": "Fixed", "visual_prior": "Visual + Prior", "imu_prior": "IMU + Prior", "full": "Full"}
+ORDER = ["fixed", "visual_prior", "imu_prior", "full", "imu_only"]
+LABEL = {"fixed": "Fixed", "visual_prior": "Visual + Prior", "imu_prior": "IMU + Prior", "full": "Full",
+         "imu_only": "IMU only (no prior)"}
 
 
 def load_errors(out):
@@ -36,6 +37,8 @@ def plot_pose_errors(out, errs):
     names = ["δθx [deg]", "δθy [deg]", "δθz [deg]", "Δpx [mm]", "Δpy [mm]", "Δpz [mm]"]
     t0 = min(a[0, 0] for a in errs.values())
     for c, a in errs.items():
+        if c == "imu_only":  # diverges: its own plot (imu_only_divergence.png)
+            continue
         step = max(1, len(a) // 4000)  # enough points for the eye, small files
         t = (a[::step, 0] - t0) * 1e-9
         for k in range(6):
@@ -58,7 +61,8 @@ def plot_nrmse_box(out, errs, metrics):
                labels=[LABEL[c] for c in cs])
     paper = {"full": 0.124, "imu_prior": 0.128, "visual_prior": 0.578, "fixed": 0.667}
     for i, c in enumerate(cs):
-        ax.plot(paper[c], i + 1, "r|", ms=18, mew=2, label="paper median" if i == 0 else None)
+        if c in paper:
+            ax.plot(paper[c], i + 1, "r|", ms=18, mew=2, label="paper median" if i == 0 else None)
     ax.set_xscale("log")
     ax.set_xlabel("normalised error ‖δ/σ‖/√6 per estimate (dashed: mean)")
     ax.legend(loc="lower right", fontsize=8)
@@ -126,23 +130,51 @@ def plot_triptychs(out, metrics):
         plt.close(fig)
 
 
+def plot_imu_only(out, errs):
+    """The paper's claim that the EKF with IMUs and no prior diverges: |error| over time, log scale."""
+    if "imu_only" not in errs:
+        return
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
+    t0 = min(a[0, 0] for a in errs.values())
+    for c in ("imu_only", "imu_prior", "full"):
+        if c not in errs:
+            continue
+        a = errs[c]
+        step = max(1, len(a) // 4000)
+        t = (a[::step, 0] - t0) * 1e-9
+        axes[0].semilogy(t, np.abs(a[::step, 1]) + 1e-6, lw=0.7, label=LABEL[c])
+        axes[1].semilogy(t, np.abs(a[::step, 6]) + 1e-3, lw=0.7, label=LABEL[c])
+    axes[0].set_ylabel("|δθx| [deg]")
+    axes[1].set_ylabel("|Δpz| [mm]")
+    axes[1].set_xlabel("time [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Without the prior the IMUs alone drift away")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", "imu_only_divergence.png"), dpi=110)
+    plt.close(fig)
+
+
 def plot_noise_sweep(out, metrics):
     sweep = metrics.get("noise_sweep")
     if not sweep:
         return
-    fig, ax = plt.subplots(figsize=(6, 3.5))
-    for c in ORDER:
-        pts = [(p["multiplier"], p["configs"][c]["nrmse_median"]) for p in sweep
-               if c in p["configs"] and p["configs"][c]["nrmse_median"] is not None]
-        if pts:
-            x, y = zip(*pts)
-            ax.plot(x, y, "o-", label=LABEL[c])
-    ax.set_xscale("log", base=2)
-    ax.set_yscale("log")
-    ax.set_xlabel("IMU noise multiplier")
-    ax.set_ylabel("NRMSE median")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
+    for ax, key, name in ((axes[0], "nrmse_median", "NRMSE median"), (axes[1], "rmse_roll_deg", "roll RMSE [deg]")):
+        for c in ORDER:
+            pts = [(p["multiplier"], p["configs"][c]["rmse_rot_deg"][0] if key == "rmse_roll_deg"
+                    else p["configs"][c][key]) for p in sweep
+                   if c in p["configs"] and p["configs"][c].get("nrmse_median") is not None]
+            if pts:
+                x, y = zip(*pts)
+                ax.plot(x, y, "o-", label=LABEL[c])
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_xlabel("IMU noise variance multiple (ADIS16448 = 1)")
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend()
     fig.tight_layout()
     fig.savefig(os.path.join(out, "plots", "noise_sweep.png"), dpi=110)
     plt.close(fig)
@@ -159,6 +191,7 @@ def main():
     if errs:
         plot_pose_errors(out, errs)
         plot_nrmse_box(out, errs, metrics)
+        plot_imu_only(out, errs)
     plot_depth_box(out)
     plot_triptychs(out, metrics)
     plot_noise_sweep(out, metrics)

@@ -28,6 +28,45 @@ std::vector<Pose> samples(int n, unsigned seed) {
   return out;
 }
 
+TEST(IdentifyPrior, CorrelatedPriorRecoversTheRollZRelation) {
+  // A tip that lifts as the wing rolls: dz = -1.5 m * droll (plus a little independent motion). The
+  // correlated prior keeps it (|rho| ~ 0.99, shrunk by correlation_shrinkage), is positive definite and
+  // round-trips through its YAML; the diagonal model has an identity correlation.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Pose> s;
+  for (int k = 0; k < 20000; ++k) {
+    Vec6 d;
+    for (int i = 0; i < 6; ++i) d(i) = kSigma(i) * g(rng);
+    d(5) = -1.5 * d(0) + 0.005 * g(rng);
+    s.push_back(pose_perturb(kMean, d));
+  }
+  CalibOptions o;
+  o.correlated = true;
+  const BaselinePrior p = identify_prior(s, o);
+  const double rho = -1.5 * kSigma(0) / std::hypot(1.5 * kSigma(0), 0.005);
+  EXPECT_NEAR(p.correlation(0, 5), (1.0 - o.correlation_shrinkage) * rho, 0.01);
+  EXPECT_NEAR(p.correlation(5, 0), p.correlation(0, 5), 1e-15);
+  EXPECT_LT(std::abs(p.correlation(1, 2)), 0.05);
+  EXPECT_NO_THROW(p.validate("test"));
+  const std::string path = ::testing::TempDir() + "/correlated_prior.yaml";
+  p.save(path);
+  const BaselinePrior back = BaselinePrior::load(path);
+  EXPECT_LT((back.correlation - p.correlation).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((back.covariance() - p.covariance()).cwiseAbs().maxCoeff(), 1e-12);
+  o.correlated = false;
+  EXPECT_TRUE(identify_prior(s, o).correlation.isIdentity(0.0));
+}
+
+TEST(IdentifyPrior, RejectsAnInvalidCorrelation) {
+  BaselinePrior p;
+  p.T_mu = kMean;
+  p.correlation(0, 5) = p.correlation(5, 0) = 1.5;
+  EXPECT_THROW(p.validate("test"), ConfigError);
+  p.correlation(0, 5) = 0.5;  // not symmetric
+  EXPECT_THROW(p.validate("test"), ConfigError);
+}
+
 TEST(IdentifyPrior, RecoversKnownMeanAndSigma) {
   const int n = 20000;
   const BaselinePrior p = identify_prior(samples(n, 3), 1.1);

@@ -1,6 +1,7 @@
-// The filter on a short flight of the real simulator (flexstereo_sim, no rendering): IMU+prior must
-// beat the fixed baseline by far in roll and halve the z error (issue 4 floors are measured by the
-// eval tool on the default flight; this is the quick check).
+// The filter on flights of the real simulator (flexstereo_sim, no rendering): IMU+prior must beat the
+// fixed baseline by far in roll and halve the z error, and on held-out flights it holds in strong gusts,
+// at 100 Hz and with biased IMUs (the pipeline's figures come from `flexstereo eval`; these are the
+// filter's own checks).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include "flexstereo/calib/wing_model.hpp"
 #include "flexstereo/filter/run.hpp"
 #include "flexstereo/sim/simulator.hpp"
+#include "sim_study.hpp"
 
 namespace flexstereo::filter {
 namespace {
@@ -59,6 +61,76 @@ TEST(FilterOnSimulator, ImuPriorBeatsFixedOnShortFlight) {
               roll_fixed, roll_imu, z_fixed, z_imu);
   EXPECT_LT(roll_imu, roll_fixed / 10.0);
   EXPECT_LT(z_imu, z_fixed / 2.0);
+}
+
+// Held-out flights (seed 11; the parameters were chosen on seeds 101-103), the prior from a separate
+// calm calibration flight (seed 7), 40 s, synthetic vision rotations (sigma 0.1 deg, 20 Hz): the
+// filter's side of the goals; the DDS path with the real vision stage is measured by `flexstereo eval`.
+struct HeldOut : ::testing::Test {
+  static BaselinePrior prior() {
+    static const BaselinePrior p = [] {
+      sim::SimOptions c;
+      c.seed = 7;
+      c.duration_s = 60.0;
+      return study::calibration_prior(c, true);
+    }();
+    return p;
+  }
+  static study::Result run(const std::vector<std::string>& scenarios, Mode mode, const std::string& tag) {
+    sim::SimOptions so;
+    for (const auto& s : scenarios) so = so.overlay(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/scenarios/" + s + ".yaml");
+    so.seed = 11;
+    so.duration_s = 40.0;
+    const study::Flight f = study::simulate(so);
+    RelativeEkfOptions o = RelativeEkfOptions::load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/filter.yaml");
+    o.imu_rate_hz = so.imu.rate_hz;
+    o.gyro_noise_density = so.imu.gyro_noise_density * so.imu.noise_scale;
+    o.accel_noise_density = so.imu.accel_noise_density * so.imu.noise_scale;
+    const auto meas = study::synthetic_vision(f, prior(), {0.1 * M_PI / 180.0, 20.0, 0.02, 3});
+    Diagnostics d;
+    const auto est = run_filter_on(prior(), f.imu, meas, mode, o, &d);
+    study::Result r = study::evaluate(f, est, 5.0);
+    r.diag = d;
+    std::printf("%-28s %-9s roll %.4f deg  pitch %.5f deg  z %.2f mm  NEES %.2f  bias err %.3f mrad/s %.1f mm/s^2  resets %lu\n",
+                tag.c_str(), to_string(mode), r.rmse(0) * 180 / M_PI, r.rmse(1) * 180 / M_PI, r.rmse(5) * 1e3, r.nees_mean,
+                r.bias_gyro_rmse * 1e3, r.bias_accel_rmse * 1e3, (unsigned long)d.resets());
+    return r;
+  }
+};
+
+TEST_F(HeldOut, StrongGustsWithTheCalmDayPrior) {
+  const study::Result fixed = run({"gusts_x2"}, Mode::kFixed, "gusts x2");
+  const study::Result full = run({"gusts_x2"}, Mode::kFull, "gusts x2");
+  EXPECT_LT(full.rmse(0) * 180 / M_PI, 0.1);
+  EXPECT_LT(full.rmse(5), 0.025);
+  EXPECT_EQ(full.diag.resets(), 0u) << "a gust is not divergence";
+  EXPECT_GT(full.diag.prior_downweighted, 0u) << "the prior is down-weighted in gusts";
+  EXPECT_LT(full.rmse(0), fixed.rmse(0) / 20);
+}
+
+TEST_F(HeldOut, PaperImuRate) {
+  const study::Result full = run({"imu_100hz"}, Mode::kFull, "100 Hz");
+  EXPECT_LT(full.rmse(0) * 180 / M_PI, 0.05);
+  EXPECT_LT(full.rmse(5), 0.010);
+  EXPECT_GT(full.nees_mean, 6.0 * 0.5);
+  EXPECT_LT(full.nees_mean, 6.0 * 2.0);
+}
+
+TEST_F(HeldOut, BiasedImusAreEstimated) {
+  const study::Result clean = run({}, Mode::kFull, "no bias");
+  const study::Result biased = run({"imu_bias"}, Mode::kFull, "turn-on bias + walk");
+  EXPECT_LT(biased.rmse(0), 1.2 * clean.rmse(0) + 0.002 * M_PI / 180);
+  EXPECT_LT(biased.rmse(5), 1.2 * clean.rmse(5) + 0.5e-3);
+  // Turn-on biases of 0.0035 rad/s and 0.03 m/s^2 per IMU and axis: the estimate converges to a
+  // fraction of them over the flight's second half.
+  EXPECT_LT(biased.bias_gyro_rmse, 0.3 * 0.0035 * std::sqrt(2.0 * 3.0));
+  EXPECT_LT(biased.bias_accel_rmse, 0.5 * 0.03 * std::sqrt(2.0 * 3.0));
+}
+
+TEST_F(HeldOut, WithoutThePriorTheImusDiverge) {
+  const study::Result fixed = run({}, Mode::kFixed, "default");
+  const study::Result imu_only = run({}, Mode::kImuOnly, "default");
+  EXPECT_GT(imu_only.rmse(5), fixed.rmse(5)) << "IMU only should drift beyond the fixed baseline in z";
 }
 
 TEST(FilterOnSimulator, NoiselessImuSatisfiesRelativeKinematics) {

@@ -53,7 +53,7 @@ void run(EvalArgs a) {
   if (!a.configs.empty()) a.runner.configs = split_list(a.configs);
   for (const std::string& c : a.runner.configs) {
     if (std::find(all_configs().begin(), all_configs().end(), c) == all_configs().end()) {
-      throw std::runtime_error("eval: unknown configuration '" + c + "' in --configs (fixed|visual_prior|imu_prior|full)");
+      throw std::runtime_error("eval: unknown configuration '" + c + "' in --configs (fixed|visual_prior|imu_prior|full|imu_only)");
     }
   }
   EvalOptions eo = load_eval_options(a.eval_params);
@@ -88,8 +88,15 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--out", a->runner.out_dir, "output folder")->required();
   cmd->add_option("--frames-step", a->frames_step, "depth maps on every Nth frame (default from eval.yaml: 10)");
   cmd->add_option("--max-depth-frames", a->max_depth_frames, "cap on depth-evaluated frames (0 = all)");
-  cmd->add_option("--configs", a->configs, "comma list of fixed,visual_prior,imu_prior,full (default all)");
-  cmd->add_flag("--noise-sweep", a->runner.noise_sweep, "also the IMU-noise sweep x1..x32 (IMU re-simulated)");
+  cmd->add_option("--configs", a->configs, "comma list of fixed,visual_prior,imu_prior,full,imu_only (default all)");
+  cmd->add_flag("--noise-sweep", a->runner.noise_sweep,
+                "also the IMU-noise sweep: variances x1..x32 (IMU re-simulated, the filter told the densities)");
+  cmd->add_option("--scenario", a->runner.scenarios,
+                  "scenario overlay of the simulated flight: NAME (bringup/scenarios/NAME.yaml) or FILE; repeatable");
+  cmd->add_option("--seed", a->runner.sim_seed, "seed of the simulated flight (overrides sim.yaml)");
+  cmd->add_option("--prior", a->runner.prior_file, "wing prior YAML (default: identified from a calibration flight)");
+  cmd->add_option("--calib-seed", a->runner.calib_seed, "seed of the calibration flight the prior comes from")
+      ->capture_default_str();
   cmd->add_option("--duration", a->runner.sim_duration_s, "simulated duration [s] (default: sim.yaml)");
   cmd->add_option("--sim-params", a->runner.sim_params, "sim.yaml");
   cmd->add_option("--vision-params", a->runner.vision_params, "vision.yaml");

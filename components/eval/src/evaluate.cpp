@@ -15,7 +15,8 @@ namespace flexstereo::eval {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& all_configs() {
-  static const std::vector<std::string> c = {"fixed", "visual_prior", "imu_prior", "full"};
+  // The paper's four, then the IMUs alone (no prior, no vision): the mode the paper reports as diverging.
+  static const std::vector<std::string> c = {"fixed", "visual_prior", "imu_prior", "full", "imu_only"};
   return c;
 }
 
@@ -44,7 +45,7 @@ EvalOptions EvalOptions::from_config(const ConfigNode& c) {
   }
   for (const std::string& name : o.depth_configs) {
     if (std::find(all_configs().begin(), all_configs().end(), name) == all_configs().end()) {
-      throw c.error("depth_configs", "unknown configuration '" + name + "' (fixed|visual_prior|imu_prior|full)");
+      throw c.error("depth_configs", "unknown configuration '" + name + "' (fixed|visual_prior|imu_prior|full|imu_only)");
     }
   }
   return o;

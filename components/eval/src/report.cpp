@@ -138,7 +138,7 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
   for (int64_t t : r.triptych_t_ns) s << "![triptych " << t << "](plots/triptych_" << t << ".png)\n\n";
 
   if (!r.noise_sweep.empty()) {
-    s << "## IMU noise sweep (paper Fig. \"noise\")\n\n| noise × | configuration | NRMSE median | NRMSE mean | δθx RMSE [deg] | Δpz RMSE [mm] |\n|---|---|---|---|---|---|\n";
+    s << "## IMU noise sweep (paper Fig. \"noise\")\n\n| noise variance × | configuration | NRMSE median | NRMSE mean | δθx RMSE [deg] | Δpz RMSE [mm] |\n|---|---|---|---|---|---|\n";
     for (const auto& p : r.noise_sweep) {
       for (const auto& [c, m] : p.configs) {
         s << "| " << p.multiplier << " | " << c << " | " << f(m.nrmse_median) << " | " << f(m.nrmse_mean) << " | "

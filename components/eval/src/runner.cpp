@@ -22,6 +22,13 @@ std::string default_params_file(const std::string& stage) {
   return fs::exists(p) ? p : "";
 }
 
+std::string scenario_file(const std::string& s) {
+  if (fs::exists(s)) return s;
+  const std::string p = std::string(FLEXSTEREO_EVAL_SOURCE_DIR) + "/bringup/scenarios/" + s + ".yaml";
+  if (fs::exists(p)) return p;
+  throw std::runtime_error("eval: scenario '" + s + "' is neither a file nor a name in bringup/scenarios/");
+}
+
 namespace {
 
 std::string params_or_default(const std::string& given, const std::string& stage) {
@@ -131,7 +138,9 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   const std::string sim_path = params_or_default(ro.sim_params, "sim");
   if (data_dir.empty()) {
     so = load_or_default<sim::SimOptions>(sim_path);
+    for (const std::string& s : ro.scenarios) so = so.overlay(scenario_file(s));
     if (ro.sim_duration_s > 0) so.duration_s = ro.sim_duration_s;
+    if (ro.sim_seed >= 0) so.seed = static_cast<uint64_t>(ro.sim_seed);
     data_dir = ro.out_dir + "/dataset";
     if (fs::exists(data_dir + "/sensor.yaml")) {
       std::fprintf(stderr, "eval: reusing the simulated dataset in %s (delete it to re-simulate)\n", data_dir.c_str());
@@ -148,10 +157,25 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   if (ds.gt_T_i1_i2().size() < 2) throw std::runtime_error("eval: dataset " + data_dir + " has no relative ground truth");
   if (ds.frames().empty()) throw std::runtime_error("eval: dataset " + data_dir + " has no stereo frames");
 
-  // ---- Prior from the ground truth (the paper identifies its wing model the same way). ----
-  std::vector<Pose> samples;
-  for (const StampedPose& s : ds.gt_T_i1_i2()) samples.push_back(s.T);
-  const BaselinePrior prior = calib::identify_prior(samples, load_calib(params_or_default(ro.calib_params, "calib")));
+  // ---- Prior: given, or from a separate calm calibration flight (as a user calibrates on the ground
+  // or on a calm day); the evaluated flight's ground truth never enters the estimate. ----
+  BaselinePrior prior;
+  if (!ro.prior_file.empty()) {
+    prior = BaselinePrior::load(ro.prior_file);
+    std::fprintf(stderr, "eval: wing prior from %s\n", ro.prior_file.c_str());
+  } else {
+    sim::SimOptions co = load_or_default<sim::SimOptions>(sim_path);
+    co.seed = static_cast<uint64_t>(ro.calib_seed);
+    co.duration_s = ro.calib_duration_s;
+    co.camera.enabled = false;
+    const std::string calib_dir = ro.out_dir + "/calibration_seed" + std::to_string(ro.calib_seed);
+    if (!fs::exists(calib_dir + "/sensor.yaml")) sim::run_to_dataset(co, calib_dir, ro.threads);
+    std::vector<Pose> samples;
+    for (const StampedPose& s : dataset::Dataset::open(calib_dir).gt_T_i1_i2()) samples.push_back(s.T);
+    prior = calib::identify_prior(samples, load_calib(params_or_default(ro.calib_params, "calib")));
+    std::fprintf(stderr, "eval: wing prior from the calibration flight (seed %lld, %.0f s)\n", ro.calib_seed,
+                 ro.calib_duration_s);
+  }
   std::fprintf(stderr, "%s\n", calib::format_prior_table(prior).c_str());
 
   // ---- Vision once (shared by visual_prior and full); the prior substitute otherwise. ----
@@ -193,15 +217,17 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
     const Vec6 sigma = r.true_sigma.cwiseMax(
         (Vec6() << Vec3::Constant(eo.min_true_sigma_rot_rad), Vec3::Constant(eo.min_true_sigma_pos_m)).finished());
     for (double m : ro.noise_multipliers) {
+      // The paper's axis is multiples of the noise variances: densities scale with sqrt(m).
+      const double k = std::sqrt(m);
       sim::SimOptions s = base;
-      s.imu.noise_scale = base.imu.noise_scale * m;
+      s.imu.noise_scale = base.imu.noise_scale * k;
       s.camera.enabled = false;
       const std::string dir = ro.out_dir + "/noise_sweep/x" + std::to_string(int(std::lround(m)));
       if (!fs::exists(dir + "/sensor.yaml")) sim::run_to_dataset(s, dir, ro.threads);
       const dataset::Dataset dm = dataset::Dataset::open(dir);
       filter::RelativeEkfOptions fm = fo;  // the filter is told the true (scaled) noise
-      fm.gyro_noise_density *= m;
-      fm.accel_noise_density *= m;
+      fm.gyro_noise_density *= k;
+      fm.accel_noise_density *= k;
       std::vector<std::string> cs;
       for (const std::string& c : ro.sweep_configs) if (needs(c.c_str())) cs.push_back(c);
       EvalResult::SweepPoint p;

@@ -17,7 +17,7 @@ struct CalibOptions {
   double min_sigma_pos_m = 1e-6;
   double skip_initial_s = 0.0;      // drop the start of a recording (settling transient)
   int min_samples = 10;             // fewer samples cannot give a meaningful sigma
-  bool correlated = false;          // also identify the axes' correlations (BaselinePrior::correlation)
+  bool correlated = true;           // also identify the axes' correlations (BaselinePrior::correlation)
   double correlation_shrinkage = 0.01;  // off-diagonal correlations scaled by (1 - this): stays definite
 
   static CalibOptions from_config(const ConfigNode& c);

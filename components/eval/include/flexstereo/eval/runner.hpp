@@ -1,8 +1,9 @@
 #pragma once
-// The offline evaluation runner behind `flexstereo eval`: dataset (or a fresh simulated flight) ->
-// wing prior identified from the ground truth (paper: "Establishing a Wing Model", +10 % variance) ->
-// vision once per frame (shared by visual_prior and full) -> the EKF per configuration ->
-// evaluate_estimates(). Optionally the IMU-noise sweep (IMU re-simulated with noise_scale ×m).
+// The offline evaluation runner behind `flexstereo eval`: dataset (or a fresh simulated flight, with
+// scenario overlays) -> wing prior from a prior file or a SEPARATE calibration flight (never the
+// evaluated flight's ground truth) -> vision once per frame (shared by visual_prior and full) -> the
+// EKF per configuration -> evaluate_estimates(). Optionally the IMU-noise sweep (IMU re-simulated with
+// the noise variances ×m, the filter told the true densities).
 #include <string>
 #include <vector>
 
@@ -17,8 +18,13 @@ struct RunnerOptions {
   // Parameter files; "" = <source>/bringup/params/<stage>.yaml if it exists, else built-in defaults.
   std::string sim_params, vision_params, filter_params, calib_params;
   double sim_duration_s = 0.0;    // > 0 overrides the simulated duration
+  long long sim_seed = -1;        // >= 0 overrides the simulated flight's seed
+  std::vector<std::string> scenarios;  // overlays (a file, or NAME = <source>/bringup/scenarios/NAME.yaml)
+  std::string prior_file;         // the wing prior; "" = identify it from a calibration flight:
+  long long calib_seed = 7;       //   seed of that flight (simulated IMU + truth only, no scenario)
+  double calib_duration_s = 120.0;
   bool noise_sweep = false;
-  std::vector<double> noise_multipliers = {1, 2, 4, 8, 16, 32};  // on the noise densities (sim noise_scale)
+  std::vector<double> noise_multipliers = {1, 2, 4, 8, 16, 32};  // on the noise VARIANCES (paper's axis)
   std::vector<std::string> sweep_configs = {"imu_prior", "full"};
   int threads = 2;                // simulator rendering and vision workers
 };
@@ -31,5 +37,7 @@ EvalOptions load_eval_options(const std::string& path);
 
 /// The default parameter file of a stage in the source tree ("" if it does not exist).
 std::string default_params_file(const std::string& stage);
+/// A scenario overlay: an existing file, or NAME of <source>/bringup/scenarios/NAME.yaml; throws naming it.
+std::string scenario_file(const std::string& name_or_path);
 
 }  // namespace flexstereo::eval
