@@ -1,6 +1,6 @@
 # Stage libraries (no DDS inside) first, then the runtime, then each stage's DDS adapters
 # (<stage>/component) and the CLI that links them all.
-set(FLEXSTEREO_STAGES sim vision filter calib depth eval record bridge monitor)
+set(FLEXSTEREO_STAGES sim vision filter calib depth eval record bridge monitor sync)
 add_subdirectory(common)
 add_subdirectory(dataset)
 foreach(stage ${FLEXSTEREO_STAGES})

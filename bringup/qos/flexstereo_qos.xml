@@ -163,5 +163,27 @@
       <topic><historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos></topic>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
+    <!-- camera: raw images and camera infos from ROS 2 camera drivers (stereo_sync's inputs), ROS
+         sensor_data QoS (REP-2003): best effort, volatile, keep last 5. A best-effort reader also gets
+         the data of a driver's reliable writer. Keep last 10 on our side covers a short executor stall;
+         unbounded types need the dynamic memory policy. -->
+    <data_writer profile_name="camera">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>5</depth></historyQos></topic>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="camera">
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>10</depth></historyQos></topic>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
   </profiles>
 </dds>

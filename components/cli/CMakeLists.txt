@@ -5,7 +5,7 @@ target_link_libraries(flexstereo PRIVATE
   flexstereo_core CLI11::CLI11
   flexstereo_sim_components flexstereo_vision_components flexstereo_filter_components
   flexstereo_depth_components flexstereo_calib_components flexstereo_eval_components flexstereo_record_components
-  flexstereo_bridge_components flexstereo_monitor_components
+  flexstereo_bridge_components flexstereo_monitor_components flexstereo_sync_components
   flexstereo_sim flexstereo_calib flexstereo_vision flexstereo_depth flexstereo_eval flexstereo_record)
 set_target_properties(flexstereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS flexstereo RUNTIME DESTINATION bin)

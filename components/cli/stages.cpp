@@ -38,6 +38,9 @@ namespace monitor {
 void register_monitor_components();
 void add_monitor_command(CLI::App& app);
 }
+namespace sync {
+void register_sync_components();
+}
 
 namespace cli {
 
@@ -52,6 +55,7 @@ void register_all_components() {
   record::register_record_components();
   bridge::register_bridge_components();
   monitor::register_monitor_components();
+  sync::register_sync_components();
 }
 
 void add_stage_commands(CLI::App& app) {

@@ -1,0 +1,2 @@
+add_library(flexstereo_sync_components STATIC stereo_sync.cpp)
+target_link_libraries(flexstereo_sync_components PUBLIC flexstereo_core flexstereo_sync)
