@@ -1,4 +1,5 @@
-# flexstereo_calib: the wing model (paper: "Establishing a Wing Model") and the `flexstereo calib` command.
+# flexstereo_calib: the wing model (paper: "Establishing a Wing Model"), the Kalibr importer and the
+# `flexstereo calib` command.
 flexstereo_add_library(flexstereo_calib
-  SOURCES src/wing_model.cpp src/cli.cpp
+  SOURCES src/wing_model.cpp src/kalibr.cpp src/cli.cpp
   DEPS flexstereo_common flexstereo_dataset CLI11::CLI11)

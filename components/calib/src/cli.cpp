@@ -5,6 +5,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "flexstereo/calib/kalibr.hpp"
 #include "flexstereo/calib/wing_model.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 
@@ -70,6 +71,28 @@ void run_calib(const CalibArgs& a) {
   std::cout << format_prior_table(prior) << "written " << a.out << "\n";
 }
 
+struct ImportKalibrArgs {
+  std::string camchain, imu, out;
+};
+
+void add_import_kalibr_command(CLI::App& calib) {
+  auto args = std::make_shared<ImportKalibrArgs>();
+  CLI::App* cmd = calib.add_subcommand(
+      "import-kalibr", "Convert a Kalibr camchain(-imucam).yaml (and imu.yaml) into sensor.yaml and a filter "
+                       "IMU parameter overlay (filter_imu.yaml)");
+  cmd->add_option("camchain", args->camchain, "Kalibr camchain-imucam.yaml or camchain.yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--imu", args->imu, "Kalibr imu.yaml (noise densities, random walks, update_rate)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "output folder (sensor.yaml, filter_imu.yaml)")->required();
+  cmd->callback([args] {
+    const KalibrCamchain chain = read_kalibr_camchain(args->camchain);
+    for (const auto& n : chain.notes) std::cerr << "import-kalibr: " << n << "\n";
+    for (const auto& p : import_kalibr(args->camchain, args->imu, args->out)) std::cout << "written " << p << "\n";
+  });
+}
+
 }  // namespace
 
 void add_calib_command(CLI::App& app) {
@@ -77,14 +100,21 @@ void add_calib_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "calib", "Identify the wing model (baseline prior T_mu, per-axis sigma of [dtheta, dp]) from a dataset's "
                "ground truth and write it as YAML");
-  cmd->add_option("--dataset", args->dataset, "dataset directory (mav0/groundtruth/*.csv)")->required();
-  cmd->add_option("--out", args->out, "output prior YAML")->required();
+  // Not ->required(): `calib import-kalibr` runs without them (checked in the callback instead).
+  cmd->add_option("--dataset", args->dataset, "dataset directory (mav0/groundtruth/*.csv)");
+  cmd->add_option("--out", args->out, "output prior YAML");
   cmd->add_option("--inflation", args->inflation, "variance inflation factor (default from config, 1.1)")
       ->check(CLI::Range(1.0, 100.0));
   cmd->add_flag("--use-relative-gt", args->use_relative_gt,
                 "read groundtruth/T_i1_i2.csv instead of composing T_w_i1^-1 T_w_i2");
   cmd->add_option("--config", args->config, "calib options YAML (bringup/params/calib.yaml)");
-  cmd->callback([args]() { run_calib(*args); });
+  add_import_kalibr_command(*cmd);
+  cmd->callback([args, cmd]() {
+    if (!cmd->get_subcommands().empty()) return;  // import-kalibr ran
+    if (args->dataset.empty()) throw CLI::RequiredError("--dataset");
+    if (args->out.empty()) throw CLI::RequiredError("--out");
+    run_calib(*args);
+  });
 }
 
 }  // namespace flexstereo::calib

@@ -1,5 +1,6 @@
 #pragma once
 // `flexstereo calib --dataset DIR --out prior.yaml [--inflation 1.1] [--use-relative-gt]`
+// `flexstereo calib import-kalibr camchain-imucam.yaml [--imu imu.yaml] --out DIR` (kalibr.hpp)
 #include <CLI/CLI.hpp>
 
 namespace flexstereo::calib {
