@@ -63,6 +63,7 @@ void add_stage_commands(CLI::App& app) {
   calib::add_calib_command(app);
   vision::add_vision_command(app);
   depth::add_depth_middlebury_command(app);
+  depth::add_realdata_command(app);
   eval::add_eval_command(app);
   record::add_mcap_command(app);
   record::add_mcap_play_command(app);

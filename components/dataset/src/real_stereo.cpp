@@ -408,4 +408,28 @@ RealLidar read_kitti_velodyne(const std::string& dir) {
   return out;
 }
 
+KittiRectification read_kitti_rectification(const std::string& dir) {
+  KittiRectification r;
+  const std::string calib = join(dir, "calib/calib_cam_to_cam.txt");
+  if (!fs::exists(calib)) return r;
+  const auto c = read_kitti_calib(calib);
+  for (const char* k : {"R_rect_00", "R_rect_01", "P_rect_00", "P_rect_01", "S_rect_00"}) {
+    if (c.find(k) == c.end()) return r;
+  }
+  r.R_rect_00 = row_major3(kitti_key(c, calib, "R_rect_00", 9));
+  r.R_rect_01 = row_major3(kitti_key(c, calib, "R_rect_01", 9));
+  const auto& p0 = kitti_key(c, calib, "P_rect_00", 12);
+  const auto& p1 = kitti_key(c, calib, "P_rect_01", 12);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j) {
+      r.P_rect_00(i, j) = p0[size_t(4 * i + j)];
+      r.P_rect_01(i, j) = p1[size_t(4 * i + j)];
+    }
+  const auto& S = kitti_key(c, calib, "S_rect_00", 2);
+  r.width = int(std::lround(S[0]));
+  r.height = int(std::lround(S[1]));
+  r.available = true;
+  return r;
+}
+
 }  // namespace flexstereo::dataset

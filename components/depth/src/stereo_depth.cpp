@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace flexstereo::depth {
@@ -27,6 +28,38 @@ void ensure_exclusive(cv::Mat& m, int rows, int cols, int type) {
 
 bool pose_finite(const Pose& T) {
   return T.p.allFinite() && T.q.coeffs().allFinite() && std::abs(T.q.norm() - 1.0) < 1e-6;
+}
+
+/// OpenCV distortion vector of a camera (empty Mat = none).
+cv::Mat distortion_of(const PinholeCamera& c) {
+  if (!c.has_distortion()) return cv::Mat();
+  return cv::Mat(c.distortion, true).reshape(1, 1);
+}
+
+bool is_fisheye(const PinholeCamera& c) {
+  return c.has_distortion() && c.distortion_model == DistortionModel::kEquidistant;
+}
+
+/// Undistortion of raw pixels to normalised image coordinates. The default 5 iterations of
+/// cv::undistortPoints leave ~0.1 px near the corners of strong lenses (KITTI k1 = -0.37); iterate to
+/// convergence instead.
+constexpr int kUndistortMaxIterations = 50;
+constexpr double kUndistortEpsilon = 1e-10;
+
+void undistort_normalised(const PinholeCamera& c, const std::vector<cv::Point2f>& px, std::vector<cv::Point2f>& out) {
+  const cv::Matx33d K = to_cv(c.K());
+  if (!c.has_distortion()) {
+    out.resize(px.size());
+    for (size_t i = 0; i < px.size(); ++i) {
+      out[i] = {float((px[i].x - c.cx) / c.fx), float((px[i].y - c.cy) / c.fy)};
+    }
+  } else if (is_fisheye(c)) {
+    cv::fisheye::undistortPoints(px, out, K, distortion_of(c));
+  } else {
+    cv::undistortPoints(px, out, K, distortion_of(c), cv::noArray(), cv::noArray(),
+                        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kUndistortMaxIterations,
+                                         kUndistortEpsilon));
+  }
 }
 
 }  // namespace
@@ -61,6 +94,13 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
     throw std::invalid_argument("StereoDepth: cam1 and cam2 must have the same image size");
   }
   matcher_ = create_matcher(opt_.matcher);
+  // Normalised undistorted ray of every raw left pixel: independent of T_c1_c2, computed once.
+  const PinholeCamera& c = rig_.cam1;
+  std::vector<cv::Point2f> px;
+  px.reserve(size_t(c.width) * c.height);
+  for (int v = 0; v < c.height; ++v)
+    for (int u = 0; u < c.width; ++u) px.emplace_back(float(u), float(v));
+  undistort_normalised(c, px, ray_xy_);
 }
 
 double StereoDepth::induced_shift_px(const Pose& a, const Pose& b) const {
@@ -82,8 +122,24 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
   cv::Matx34d P1, P2;
   cv::Matx44d Q;
   cv::Rect roi1, roi2;
-  cv::stereoRectify(K1, cv::noArray(), K2, cv::noArray(), size, R, t, R1, R2, P1, P2, Q,
-                    cv::CALIB_ZERO_DISPARITY, opt_.rectify_alpha, size, &roi1, &roi2);
+  const cv::Mat D1 = distortion_of(rig_.cam1), D2 = distortion_of(rig_.cam2);
+  const bool fisheye1 = is_fisheye(rig_.cam1), fisheye2 = is_fisheye(rig_.cam2);
+  if (fisheye1 && fisheye2) {
+    // Both equidistant: OpenCV's fisheye rectification; `balance` plays the role of alpha.
+    cv::Mat R1m, R2m, P1m, P2m, Qm;
+    cv::fisheye::stereoRectify(K1, D1, K2, D2, size, R, t, R1m, R2m, P1m, P2m, Qm, cv::CALIB_ZERO_DISPARITY, size,
+                               std::clamp(opt_.rectify_alpha, 0.0, 1.0));
+    R1 = R1m;
+    R2 = R2m;
+    P1 = P1m;
+    P2 = P2m;
+    roi1 = roi2 = cv::Rect(0, 0, size.width, size.height);
+  } else {
+    // radtan or none (a fisheye camera beside a radtan one: its lens is left out of the choice of the
+    // common view, the maps below still undistort it exactly).
+    cv::stereoRectify(K1, fisheye1 ? cv::Mat() : D1, K2, fisheye2 ? cv::Mat() : D2, size, R, t, R1, R2, P1, P2, Q,
+                      cv::CALIB_ZERO_DISPARITY, opt_.rectify_alpha, size, &roi1, &roi2);
+  }
   if (std::abs(P2(1, 3)) > std::abs(P2(0, 3))) {
     why = "T_c1_c2 makes a vertical stereo pair (camera 2 above/below camera 1): unsupported";
     return false;
@@ -97,18 +153,28 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
     why = "stereoRectify produced a degenerate projection";
     return false;
   }
-  cv::initUndistortRectifyMap(K1, cv::noArray(), R1, P1, size, CV_16SC2, map1x_, map1y_);
-  cv::initUndistortRectifyMap(K2, cv::noArray(), R2, P2, size, CV_16SC2, map2x_, map2y_);
+  // One remap per image undistorts and rectifies.
+  auto init_map = [&](const cv::Matx33d& K, const cv::Mat& D, bool fisheye, const cv::Matx33d& Rr,
+                      const cv::Matx34d& P, cv::Mat& mx, cv::Mat& my) {
+    if (fisheye) {
+      cv::fisheye::initUndistortRectifyMap(K, D, Rr, P, size, CV_16SC2, mx, my);
+    } else {
+      cv::initUndistortRectifyMap(K, D, Rr, P, size, CV_16SC2, mx, my);
+    }
+  };
+  init_map(K1, D1, fisheye1, R1, P1, map1x_, map1y_);
+  init_map(K2, D2, fisheye2, R2, P2, map2x_, map2y_);
 
-  // Inverse map original-left pixel -> rectified pixel (nearest, no interpolation across depth edges)
-  // with z_c1 = z_rect / s, s = (R1·K1⁻¹[u v 1]ᵀ).z.
+  // Inverse map original (raw) left pixel -> rectified pixel (nearest, no interpolation across depth
+  // edges) with z_c1 = z_rect / s, s = (R1·ray).z and ray the pixel's undistorted normalised ray.
   const int W = size.width, H = size.height;
   inv_index_.assign(size_t(W) * H, -1);
   inv_k_.assign(size_t(W) * H, 0.f);
-  const PinholeCamera& c = rig_.cam1;
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
-      const cv::Vec3d ray((u - c.cx) / c.fx, (v - c.cy) / c.fy, 1.0);
+      const cv::Point2f& n = ray_xy_[size_t(v) * W + u];
+      if (!(std::isfinite(n.x) && std::isfinite(n.y))) continue;
+      const cv::Vec3d ray(n.x, n.y, 1.0);
       const cv::Vec3d r = R1 * ray;
       if (r[2] <= 1e-9) continue;
       const int ur = int(std::lround(P1(0, 0) * r[0] / r[2] + P1(0, 2)));
@@ -178,13 +244,13 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   out.disparity_info = {float(f_rect_), float(b), float(m.min_disparity),
                         float(m.min_disparity + m.num_disparities - 1), 1.f / 16.f, roi_valid_};
   if (opt_.output_point_cloud) {
-    const PinholeCamera& c = rig_.cam1;
     ensure_exclusive(out.points_c1, out.depth_m.rows, out.depth_m.cols, CV_32FC3);
     for (int v = 0; v < out.depth_m.rows; ++v) {
       const float* z = out.depth_m.ptr<float>(v);
+      const cv::Point2f* n = ray_xy_.data() + size_t(v) * out.depth_m.cols;
       cv::Vec3f* p = out.points_c1.ptr<cv::Vec3f>(v);
       for (int u = 0; u < out.depth_m.cols; ++u) {
-        p[u] = {float((u - c.cx) / c.fx) * z[u], float((v - c.cy) / c.fy) * z[u], z[u]};  // NaN propagates
+        p[u] = {n[u].x * z[u], n[u].y * z[u], z[u]};  // NaN propagates
       }
     }
   } else {
@@ -254,8 +320,8 @@ void StereoDepth::summarise_obstacle(DepthFrame& out) const {
     std::nth_element(samples.begin(), samples.begin() + mid, samples.end());
     s.median_depth_m = samples[mid].first;
     s.nearest_depth_m = nearest.first;
-    const PinholeCamera& c = rig_.cam1;
-    const double x = (nearest.second % depth.cols - c.cx) / c.fx, y = (nearest.second / depth.cols - c.cy) / c.fy;
+    const cv::Point2f& n = ray_xy_[size_t(nearest.second)];
+    const double x = n.x, y = n.y;
     s.azimuth_rad = std::atan2(x, 1.0);
     s.elevation_rad = std::atan2(-y, std::hypot(x, 1.0));
     s.valid = s.valid_fraction_roi >= o.min_valid_fraction;

@@ -53,4 +53,14 @@ struct RealLidar {
 /// their extrinsics. Empty `scans` when the folder has none; throws DatasetError on malformed files.
 RealLidar read_kitti_velodyne(const std::string& dir);
 
+/// KITTI raw only: the official rectification of cameras 00/01 (R_rect_0x, P_rect_0x, S_rect_00), for
+/// comparisons. `available` false when the file has no such keys.
+struct KittiRectification {
+  bool available = false;
+  Mat3 R_rect_00 = Mat3::Identity(), R_rect_01 = Mat3::Identity();
+  Eigen::Matrix<double, 3, 4> P_rect_00 = Eigen::Matrix<double, 3, 4>::Zero(), P_rect_01 = P_rect_00;
+  int width = 0, height = 0;
+};
+KittiRectification read_kitti_rectification(const std::string& dir);
+
 }  // namespace flexstereo::dataset

@@ -1,7 +1,8 @@
 #pragma once
 // Depth of the left camera from a stereo pair whose relative pose T_c1_c2 varies (the flexing wing).
 // Knows OpenCV, nothing of DDS (like image_pipeline's StereoProcessor). Pipeline per frame:
-//   rectify with cv::stereoRectify(R, t of x2 = R x1 + t, i.e. T_c2_c1 = T_c1_c2^-1), maps cached and
+//   undistort (radtan or equidistant, from the cameras) and rectify in one remap: cv::stereoRectify (or
+//   cv::fisheye::stereoRectify) with R, t of x2 = R x1 + t, i.e. T_c2_c1 = T_c1_c2^-1, maps cached and
 //   rebuilt only when the pose moved by more than `rebuild_threshold_px` of induced epipolar shift;
 //   StereoBM (paper) or SGBM on the rectified pair; z_rect = f·b/d; mapped back to the ORIGINAL left
 //   camera pixel grid through a precomputed inverse map (docs/depth.md), NaN where invalid.
@@ -146,6 +147,9 @@ class StereoDepth {
   // k = f_rect / s with s the z of R1·K1⁻¹[u v 1]ᵀ, so z_c1 = b·k / d (docs/depth.md).
   std::vector<int32_t> inv_index_;
   std::vector<float> inv_k_;
+  // Undistorted normalised ray (x/z, y/z) of every raw left pixel (row-major); NaN where the lens model
+  // has no inverse. Fixed by the calibration, computed once.
+  std::vector<cv::Point2f> ray_xy_;
   cv::Mat rect_left_, rect_right_, disp16_;
   int rebuilds_ = 0;
 };
