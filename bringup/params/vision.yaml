@@ -2,9 +2,9 @@
 vision:
   features:
     type: orb                  # orb | sift | akaze (SURF is not in Debian's OpenCV)
-    max_features: 1000         # per image; ORB(1000) keeps detect+match inside the 30 ms budget
+    max_features: 1000         # per image; fewer (600) lose accuracy on the weak yaw axis (docs/vision.md)
     orb_scale_factor: 1.2
-    orb_levels: 4              # same range in both views: few scales needed (and faster)
+    orb_levels: 2              # same range in both views: 2 scales suffice (4: 30 % slower, no better)
     orb_fast_threshold: 12
     orb_patch_size: 31
     sift_contrast_threshold: 0.04
@@ -14,7 +14,13 @@ vision:
     ratio: 0.8                 # Lowe ratio test
     cross_check: true          # mutual best matches only
     prior_band: true           # drop matches outside the prior's epipolar band
-    prior_band_k: 3.0          # band half-width in prior sigmas; must be >= gate.k
+    prior_band_k: 4.0          # band half-width in prior sigmas; must be >= gate.k
+    guided: true               # compare descriptors only inside the prior's epipolar band (no brute force)
+    guided_margin: 1.5         # candidate band = this x the band at infinity (finite depth widens it)
+    guided_cell_px: 24.0       # grid cell of the candidate search [px of camera 2]
+    subpixel: true             # refine each match in the right image to subpixel (Lucas-Kanade)
+    subpixel_window_px: 11     # LK window, odd
+    subpixel_max_shift_px: 2.0 # a refinement moving the match further drops it
   ransac:
     solver: opengv             # opengv (Nister 5-point) | opencv (findEssentialMat + recoverPose)
     opencv_usac: true          # opencv solver: USAC_ACCURATE instead of RANSAC
@@ -31,6 +37,7 @@ vision:
     small_sample_inliers: 20.0 # covariance x (1 + this / inliers)
     covariance_inflation: 4.5  # chi^2-calibrated on flexstereo_sim frames (docs/vision.md)
     scale_variance_factor: 10000.0  # along-baseline variance = this x prior variance (no scale from vision)
+    rotation_sigma_floor_rad: 0.0   # added in quadrature to each rotation axis (model error)
   quality:
     min_features: 80
     min_matches: 40
@@ -41,5 +48,9 @@ vision:
     min_cheirality_ratio: 0.6
     min_parallax_ratio: 5.0    # median parallax / residual sigma; below it the direction is unobservable
   gate:
-    k: 2.0                     # paper: reject beyond 2 sigma on any axis
+    k: 4.0                     # rotation axes (all axes unless per_block); paper: 2, which rejects true gusts
     mode: innovation           # innovation: delta^2/(Sigma_c+Sigma_v) ; prior: delta^2/Sigma_c
+    per_block: true            # rotation (k) and translation direction (direction_k) gated separately
+    direction_k: 2.0           # per_block: a position axis beyond this many sigma -> rotation only
+    rotation_only: true        # unobservable direction (parallax, cheirality): publish the rotation only
+    rotation_only_direction_sigma_rad: 1.0  # direction sigma of a rotation-only result (= no information)

@@ -1,19 +1,35 @@
-// Vision relative pose on a 720x480 pair, single-threaded, per stage (issue floor: full pipeline <= 30 ms).
-// Input: a rendered synthetic pair with the paper's rig (tests/vision/synthetic_scene.hpp).
+// The vision stage's accuracy and speed, single-threaded (cv::setNumThreads(0)):
+// 1. report (unless --no-report): simulated flights (held-out seeds) and the real calibrated rigs of
+//    ../shared/data, flexstereo beside a textbook OpenCV pipeline on the same pairs (docs/vision.md);
+// 2. Google Benchmark micro benchmarks per stage on a rendered synthetic 720x480 pair (--benchmark_*).
 #include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <sstream>
 
 #include <opencv2/core.hpp>
 
 #include "synthetic_scene.hpp"
 #include "test_helpers.hpp"
+#include "vision_eval.hpp"
 
 namespace flexstereo::vision::test {
 namespace {
 
+std::string g_params = std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/vision.yaml";
+
+VisionOptions bench_options() {
+  VisionOptions o = VisionOptions::load(g_params);
+  o.seed = 42;
+  return o;
+}
+
 struct Fixture {
   StereoRig rig = paper_rig();
   BaselinePrior prior = paper_prior(rig);
-  VisionOptions options = seeded_options();
+  VisionOptions options = bench_options();
   RenderedPair pair;
   FeatureSet fs1, fs2;
   std::vector<cv::DMatch> matches;
@@ -54,7 +70,7 @@ void BM_Detect(benchmark::State& st) {  // both images
   st.counters["features"] = static_cast<double>(f.fs1.keypoints.size());
 }
 
-void BM_Match(benchmark::State& st) {  // ratio test + cross-check
+void BM_MatchBruteForce(benchmark::State& st) {  // ratio test + cross-check over all pairs
   Fixture& f = fixture();
   const FeatureMatcher m(f.options, true);
   for (auto _ : st) benchmark::DoNotOptimize(m.match(f.fs1, f.fs2));
@@ -86,6 +102,7 @@ void BM_Full(benchmark::State& st) {  // VisionRelativePose::process: all stages
     const VisionResult r = stage.process(f.pair.left, f.pair.right);
     sum.detect_ms += r.timings.detect_ms;
     sum.match_ms += r.timings.match_ms;
+    sum.subpixel_ms += r.timings.subpixel_ms;
     sum.ransac_ms += r.timings.ransac_ms;
     sum.refine_ms += r.timings.refine_ms;
     ++n;
@@ -93,17 +110,102 @@ void BM_Full(benchmark::State& st) {  // VisionRelativePose::process: all stages
   st.SetLabel(to_string(o.solver));
   st.counters["detect_ms"] = sum.detect_ms / n;
   st.counters["match_ms"] = sum.match_ms / n;
+  st.counters["subpixel_ms"] = sum.subpixel_ms / n;
   st.counters["ransac_ms"] = sum.ransac_ms / n;
   st.counters["refine_ms"] = sum.refine_ms / n;
 }
 
 BENCHMARK(BM_Detect)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Match)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchBruteForce)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Ransac)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Refine)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Full)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+struct ReportArgs {
+  std::vector<uint64_t> seeds{1, 11};
+  int sim_pairs = 100, sim_stride = 1, real_pairs = 0;
+  bool reference = true;
+  int reference_stride = 1;
+};
+
+void report(const ReportArgs& a) {
+  const VisionOptions o = bench_options();
+  std::vector<Summary> rows;
+  const BaselinePrior prior = sim_prior(7);
+  for (uint64_t seed : a.seeds) {
+    SimEvalOptions e;
+    e.seed = seed;
+    e.pairs = a.sim_pairs;
+    e.stride = a.sim_stride;
+    e.reference = a.reference;
+    rows.push_back(summarize("sim seed " + std::to_string(seed), eval_sim(o, prior, e)));
+    std::fprintf(stderr, "%s", format_table({rows.back()}).c_str());
+  }
+  const std::string shared = shared_data_dir();
+  if (shared.empty()) {
+    std::fprintf(stderr, "bench_vision: %s/data absent, real pairs skipped\n", FLEXSTEREO_SHARED_DIR);
+  } else {
+    for (const char* name : {"kitti_2011_09_26_raw", "boofcv_bumblebee2"}) {
+      const RealSequence seq = load_real_sequence(shared + "/" + name, a.real_pairs);
+      RealEvalOptions e;
+      e.reference = a.reference;
+      e.reference_stride = a.reference_stride;
+      rows.push_back(summarize(seq.name, eval_real(o, seq, e)));
+      std::fprintf(stderr, "%s", format_table({rows.back()}).c_str());
+    }
+  }
+  std::cout << "\nvision accuracy and speed (" << g_params << ", single-threaded)\n" << format_table(rows) << std::endl;
+}
+
 }  // namespace
 }  // namespace flexstereo::vision::test
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  using namespace flexstereo::vision::test;
+  ReportArgs a;
+  bool run_report = true, run_micro = true;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](const char* key) { return s.rfind(key, 0) == 0 ? s.substr(std::strlen(key)) : std::string(); };
+    if (s == "--help" || s == "-h") {
+      std::printf(
+          "bench_vision [--no-report] [--no-micro] [--no-reference] [--sim-seeds=1,11] [--sim-pairs=100] [--sim-stride=1] [--reference-stride=1]\n"
+          "             [--real-pairs=N (0 = all)] [--params=vision.yaml] [--benchmark_* ...]\n"
+          "Accuracy (rotation error vs truth, contributing fraction, NEES) and ms per pair of the vision stage\n"
+          "on simulated flights and the real rigs of ../shared/data, beside bare OpenCV (SIFT, ratio 0.8,\n"
+          "findEssentialMat RANSAC 1 px, recoverPose); then per-stage Google Benchmark timings.\n");
+      return 0;
+    } else if (s == "--no-report") {
+      run_report = false;
+    } else if (s == "--no-micro") {
+      run_micro = false;
+    } else if (s == "--no-reference") {
+      a.reference = false;
+    } else if (!value("--sim-seeds=").empty()) {
+      a.seeds.clear();
+      std::stringstream ss(value("--sim-seeds="));
+      for (std::string t; std::getline(ss, t, ',');) a.seeds.push_back(std::stoull(t));
+    } else if (!value("--sim-pairs=").empty()) {
+      a.sim_pairs = std::stoi(value("--sim-pairs="));
+    } else if (!value("--reference-stride=").empty()) {
+      a.reference_stride = std::stoi(value("--reference-stride="));
+    } else if (!value("--sim-stride=").empty()) {
+      a.sim_stride = std::stoi(value("--sim-stride="));
+    } else if (!value("--real-pairs=").empty()) {
+      a.real_pairs = std::stoi(value("--real-pairs="));
+    } else if (!value("--params=").empty()) {
+      g_params = value("--params=");
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  cv::setNumThreads(0);
+  if (run_report) report(a);
+  if (!run_micro) return 0;
+  int n = static_cast<int>(rest.size());
+  benchmark::Initialize(&n, rest.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -116,6 +116,7 @@ TEST(VisionSimFrames, InjectedOutliersAreGated) {
   EXPECT_LT(pose_error(f.prior.T_mu, swapped.measurement.T_i1_i2).norm(), 1e-15);
   // (2) A prior whose mean is off by 4 sigma in roll: vision (correct) lands beyond k sigma -> rejected.
   VisionOptions o = seeded_options();
+  o.gate_k = 2.0;  // the paper's gate
   o.prior_band = false;
   BaselinePrior shifted = f.prior;
   shifted.T_mu = pose_perturb(a.T_i1_i2, (Vec6() << 4.0 * f.prior.sigma(0), 0, 0, 0, 0, 0).finished());

@@ -79,9 +79,10 @@ TEST(VisionSynthetic, CovarianceIsCalibrated) {
   VisionOptions o = seeded_options();
   o.gate_k = 50.0;  // the gate is not under test here
   o.prior_band_k = 50.0;
-  // Image-error excess over the Gaussian model depends on the renderer: 2.0 calibrates this one's
-  // (exact homographies, sharp texture); flexstereo_sim needs the default 4.5 (see docs/vision.md).
-  o.covariance_inflation = 2.0;
+  // Image-error excess over the Gaussian model depends on the renderer: with subpixel (LK)
+  // correspondences 1.0 calibrates this one (exact homographies, sharp texture); flexstereo_sim needs the
+  // default 4.5 (see docs/vision.md).
+  o.covariance_inflation = 1.0;
   const VisionRelativePose stage(o, rig, prior);
   std::mt19937 rng(7);
   std::vector<double> nees_rot, nees_dir, nees_all;
@@ -160,22 +161,36 @@ TEST(VisionSynthetic, FeaturePoorSkyIsReportedAndPriorSubstituted) {
   expect_prior_substituted(r, prior);
 }
 
-TEST(VisionSynthetic, PointsAtInfinityAreDegenerate) {
+TEST(VisionSynthetic, PointsAtInfinityGiveRotationOnly) {
   // Only a textured plane 50 km away: parallax 3 m / 50 km ~ 0.03 px, the translation direction is
-  // unobservable. Rotation is fine, but the stage must not claim a direction.
+  // unobservable. Rotation is fine: it is published alone, the direction with no information.
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);
-  const VisionRelativePose stage(seeded_options(), rig, prior);
+  VisionOptions o = seeded_options();
+  const VisionRelativePose stage(o, rig, prior);
   std::mt19937 rng(6);
   SyntheticScene scene = make_scene(rig.cam1, 21, 0, 40, 200, 5e4);
   const RenderedPair pair = render_pair(scene, rig, prior.T_mu, 1.5, rng);
   const VisionResult r = stage.process(pair.left, pair.right);
-  std::printf("at infinity: %s (%s), inliers %d\n", to_string(r.status), r.message.c_str(), r.num_inliers);
-  EXPECT_EQ(r.status, VisionStatus::kDegenerate) << r.message;
-  expect_prior_substituted(r, prior);
-  ASSERT_TRUE(r.has_solution);  // rotation itself is fine
+  std::printf("at infinity: %s (%s), inliers %d\n", to_string(r.status), r.direction_message.c_str(), r.num_inliers);
+  EXPECT_EQ(r.status, VisionStatus::kAccepted) << r.message;
+  ASSERT_TRUE(r.has_solution);
+  EXPECT_TRUE(r.rotation_only);
   EXPECT_LT(rad2deg(rotation_error_rad(pair.T_c1_c2.q, r.q_c1_c2)), 0.1);
   EXPECT_LT(r.parallax_rad, o_parallax_ratio() * r.residual_sigma_rad);
+  // No direction information: the direction block is the flag value, uncorrelated with the rotation.
+  const double v = o.rotation_only_direction_sigma_rad * o.rotation_only_direction_sigma_rad;
+  EXPECT_DOUBLE_EQ(r.Sigma_cam(3, 3), v);
+  EXPECT_DOUBLE_EQ(r.Sigma_cam(4, 4), v);
+  EXPECT_EQ((r.Sigma_cam.topRightCorner<3, 2>().norm()), 0.0);
+  // The fused position stays at the prior's (within a few % of its sigma: only the rotation's lever arm moves it).
+  const Vec6 d = pose_error(prior.T_mu, r.measurement.T_i1_i2);
+  for (int k = 3; k < 6; ++k) EXPECT_LT(std::abs(d(k)), 0.05 * prior.sigma(k)) << k;
+
+  o.rotation_only = false;  // the all-or-nothing behaviour: degenerate, prior substituted
+  const VisionResult r2 = VisionRelativePose(o, rig, prior).process(pair.left, pair.right);
+  EXPECT_EQ(r2.status, VisionStatus::kDegenerate) << r2.message;
+  expect_prior_substituted(r2, prior);
 }
 
 TEST(VisionSynthetic, UnrelatedRightImageIsRejected) {
@@ -193,10 +208,11 @@ TEST(VisionSynthetic, UnrelatedRightImageIsRejected) {
 }
 
 TEST(VisionSynthetic, DeviationBeyondKSigmaIsGated) {
-  // A true roll of 4 prior sigmas: vision measures it correctly, the paper's gate throws it away.
+  // A true roll of 4 prior sigmas: vision measures it correctly, the paper's gate (k = 2) throws it away.
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);
   VisionOptions o = seeded_options();
+  o.gate_k = 2.0;
   o.prior_band = false;  // with the band on, the same frame may already fail earlier (also not accepted)
   const VisionRelativePose stage(o, rig, prior);
   std::mt19937 rng(9);

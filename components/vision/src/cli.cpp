@@ -32,13 +32,15 @@ nlohmann::json to_json(const VisionResult& r) {
   j["matches"] = r.num_matches;
   j["band_rejected"] = r.num_band_rejected;
   j["inliers"] = r.num_inliers;
-  j["timings_ms"] = {{"detect", r.timings.detect_ms}, {"match", r.timings.match_ms},
+  j["timings_ms"] = {{"detect", r.timings.detect_ms}, {"match", r.timings.match_ms}, {"subpixel", r.timings.subpixel_ms},
                      {"ransac", r.timings.ransac_ms}, {"refine", r.timings.refine_ms}, {"total", r.timings.total_ms}};
   if (r.has_solution) {
     j["q_c1_c2_wxyz"] = {r.q_c1_c2.w(), r.q_c1_c2.x(), r.q_c1_c2.y(), r.q_c1_c2.z()};
     j["t_dir_c1_c2"] = vec(r.t_dir_c1_c2);
     j["delta_v"] = vec(r.delta_v);
     j["sigma_v_diag"] = vec(Vec6(r.Sigma_v.diagonal().cwiseSqrt()));
+    j["rotation_only"] = r.rotation_only;
+    if (r.rotation_only) j["direction_message"] = r.direction_message;
   }
   const Pose& T = r.measurement.T_i1_i2;
   j["measurement"] = {{"from_vision", r.measurement.from_vision},
@@ -47,22 +49,6 @@ nlohmann::json to_json(const VisionResult& r) {
                       {"sigma_diag", vec(Vec6(r.measurement.covariance.diagonal().cwiseSqrt()))},
                       {"gate_ratio", vec(r.measurement.gate_ratio)}};
   return j;
-}
-
-// StereoRig::load rejects the camera_model/distortion keys StereoRig::save writes (common/camera.cpp):
-// read them here, and refuse what this stage cannot handle (it assumes undistorted pinhole images).
-StereoRig load_rig(const std::string& path) {
-  const ConfigNode c = ConfigNode::load_file(path);
-  StereoRig rig = StereoRig::from_config(c);
-  for (const char* cam : {"cam0", "cam1"}) {
-    const ConfigNode n = c.child(cam);
-    if (n.get<std::string>("camera_model", "pinhole") != "pinhole") throw n.error("camera_model", "must be 'pinhole'");
-    for (double d : n.get_vector("distortion_coefficients", {0, 0, 0, 0}, 4)) {
-      if (d != 0.0) throw n.error("distortion_coefficients", "the vision stage expects undistorted images");
-    }
-  }
-  c.check_all_used();
-  return rig;
 }
 
 double median(std::vector<double> v) {
@@ -142,7 +128,7 @@ void run(const CliArgs& a) {
   if (a.left.empty() || a.right.empty() || a.sensor.empty()) {
     throw std::runtime_error("vision: give --dataset DIR, or --left, --right and --sensor");
   }
-  const StereoRig rig = load_rig(a.sensor);
+  const StereoRig rig = StereoRig::load(a.sensor);  // distortion included: the stage undistorts points
   const VisionRelativePose stage(opts, rig, prior);
   const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE), r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
   if (l.empty()) throw std::runtime_error("vision: cannot read --left '" + a.left + "'");

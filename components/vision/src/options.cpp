@@ -52,6 +52,12 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.cross_check = m.get<bool>("cross_check", o.cross_check);
   o.prior_band = m.get<bool>("prior_band", o.prior_band);
   o.prior_band_k = m.get_in_range("prior_band_k", o.prior_band_k, 0.0, 100.0);
+  o.guided = m.get<bool>("guided", o.guided);
+  o.guided_margin = m.get_in_range("guided_margin", o.guided_margin, 1.0, 100.0);
+  o.guided_cell_px = m.get_in_range("guided_cell_px", o.guided_cell_px, 2.0, 1000.0);
+  o.subpixel = m.get<bool>("subpixel", o.subpixel);
+  o.subpixel_window_px = m.get_int_in_range("subpixel_window_px", o.subpixel_window_px, 3, 63);
+  o.subpixel_max_shift_px = m.get_in_range("subpixel_max_shift_px", o.subpixel_max_shift_px, 0.1, 50.0);
 
   const ConfigNode r = c.child("ransac");
   o.solver = parse_enum(r, "solver", o.solver, {{"opengv", SolverType::kOpenGv}, {"opencv", SolverType::kOpenCv}});
@@ -70,6 +76,7 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.small_sample_inliers = g.get_in_range("small_sample_inliers", o.small_sample_inliers, 0.0, 1e4);
   o.covariance_inflation = g.get_in_range("covariance_inflation", o.covariance_inflation, 1e-3, 1e6);
   o.scale_variance_factor = g.get_in_range("scale_variance_factor", o.scale_variance_factor, 1.0, 1e12);
+  o.rotation_sigma_floor_rad = g.get_in_range("rotation_sigma_floor_rad", o.rotation_sigma_floor_rad, 0.0, 0.1);
 
   const ConfigNode q = c.child("quality");
   o.min_features = q.get_int_in_range("min_features", o.min_features, 5, 100000);
@@ -84,6 +91,11 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   const ConfigNode k = c.child("gate");
   o.gate_k = k.get_in_range("k", o.gate_k, 0.1, 100.0);
   o.gate_mode = parse_enum(k, "mode", o.gate_mode, {{"innovation", GateMode::kInnovation}, {"prior", GateMode::kPrior}});
+  o.gate_per_block = k.get<bool>("per_block", o.gate_per_block);
+  o.gate_direction_k = k.get_in_range("direction_k", o.gate_direction_k, 0.1, 100.0);
+  o.rotation_only = k.get<bool>("rotation_only", o.rotation_only);
+  o.rotation_only_direction_sigma_rad =
+      k.get_in_range("rotation_only_direction_sigma_rad", o.rotation_only_direction_sigma_rad, 0.1, 100.0);
 
   o.validate(c.source());
   return o;
@@ -105,6 +117,7 @@ void VisionOptions::validate(const std::string& where) const {
   if (min_inliers < 6) bad("quality.min_inliers must be >= 6 (5-point sample + 1)");
   if (min_matches < min_inliers) bad("quality.min_matches must be >= quality.min_inliers");
   if (seed < -1) bad("ransac.seed must be -1 (time-seeded) or >= 0");
+  if (subpixel_window_px % 2 == 0) bad("matching.subpixel_window_px must be odd");
 }
 
 std::string VisionOptions::describe() const {
@@ -115,7 +128,10 @@ std::string VisionOptions::describe() const {
      << " patch=" << orb_patch_size << ") sift_contrast=" << sift_contrast_threshold
      << " akaze_threshold=" << akaze_threshold << "\n"
      << "  matching: matcher=" << to_string(matcher) << " ratio=" << ratio << " cross_check=" << cross_check
-     << " prior_band=" << prior_band << " prior_band_k=" << prior_band_k << "\n"
+     << " prior_band=" << prior_band << " prior_band_k=" << prior_band_k << " guided=" << guided
+     << " guided_margin=" << guided_margin << " guided_cell_px=" << guided_cell_px << " subpixel=" << subpixel
+     << " subpixel_window_px=" << subpixel_window_px << " subpixel_max_shift_px=" << subpixel_max_shift_px
+     << "\n"
      << "  ransac: solver=" << to_string(solver) << " opencv_usac=" << opencv_usac
      << " threshold_rad=" << ransac_threshold_rad << " max_iterations=" << ransac_max_iterations
      << " confidence=" << ransac_confidence << " seed=" << seed << "\n"
@@ -123,13 +139,16 @@ std::string VisionOptions::describe() const {
      << " huber_rad=" << huber_rad << " prior_start=" << prior_start
      << " ambiguity_tolerance=" << ambiguity_tolerance << " small_sample_inliers=" << small_sample_inliers
      << " covariance_inflation=" << covariance_inflation << " scale_variance_factor=" << scale_variance_factor
+     << " rotation_sigma_floor_rad=" << rotation_sigma_floor_rad
      << "\n"
      << "  quality: min_features=" << min_features << " min_matches=" << min_matches
      << " min_inliers=" << min_inliers << " min_inlier_ratio=" << min_inlier_ratio
      << " max_rotation_sigma_rad=" << max_rotation_sigma_rad
      << " max_direction_sigma_rad=" << max_direction_sigma_rad
      << " min_cheirality_ratio=" << min_cheirality_ratio << " min_parallax_ratio=" << min_parallax_ratio << "\n"
-     << "  gate: k=" << gate_k << " mode=" << to_string(gate_mode) << "\n";
+     << "  gate: k=" << gate_k << " mode=" << to_string(gate_mode) << " per_block=" << gate_per_block << " direction_k=" << gate_direction_k
+     << " rotation_only=" << rotation_only
+     << " rotation_only_direction_sigma_rad=" << rotation_only_direction_sigma_rad << "\n";
   return os.str();
 }
 

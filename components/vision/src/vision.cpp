@@ -1,10 +1,15 @@
 #include "flexstereo/vision/vision.hpp"
 
+#include <opencv2/video/tracking.hpp>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
+
+#include "flexstereo/vision/guided_matching.hpp"
+#include "flexstereo/vision/undistort.hpp"
 
 namespace flexstereo::vision {
 namespace {
@@ -27,11 +32,11 @@ std::string check_image(const cv::Mat& img, const PinholeCamera& cam, const char
   return os.str();
 }
 
-Bearings bearings_of(const std::vector<cv::KeyPoint>& kps, const PinholeCamera& cam) {
-  Bearings b;
-  b.reserve(kps.size());
-  for (const cv::KeyPoint& k : kps) b.push_back(cam.bearing(Eigen::Vector2d(k.pt.x, k.pt.y)));
-  return b;
+std::vector<cv::Point2f> points_of(const std::vector<cv::KeyPoint>& kps) {
+  std::vector<cv::Point2f> p;
+  p.reserve(kps.size());
+  for (const cv::KeyPoint& k : kps) p.push_back(k.pt);
+  return p;
 }
 
 double min_size(const std::vector<cv::KeyPoint>& kps) {
@@ -54,40 +59,72 @@ VisionRelativePose::VisionRelativePose(const VisionOptions& options, const Stere
   rig_.cam1.validate("VisionRelativePose: rig cam0");
   rig_.cam2.validate("VisionRelativePose: rig cam1");
   prior_.validate("VisionRelativePose: prior");
+  update_prior_epipolar();
 }
 
 void VisionRelativePose::set_prior(const BaselinePrior& prior) {
   prior.validate("VisionRelativePose::set_prior");
   prior_ = prior;
+  update_prior_epipolar();
+}
+
+namespace {
+constexpr double kBandStep = 1e-6;  // step of the prior perturbation, in sigma units
+}
+
+void VisionRelativePose::update_prior_epipolar() {
+  epi_.pose = prior_camera_pose(rig_, prior_);
+  epi_.E0 = essential(epi_.pose);
+  for (int k = 0; k < 6; ++k) {
+    Vec6 d = Vec6::Zero();
+    d(k) = kBandStep * prior_.sigma(k);  // the difference quotient is J_k * sigma_k directly
+    BaselinePrior p = prior_;
+    p.T_mu = pose_perturb(prior_.T_mu, d);
+    epi_.E_sigma[k] = essential(prior_camera_pose(rig_, p));
+  }
+}
+
+double VisionRelativePose::band_sigma(const Vec3& f1, const Vec3& f2) const {
+  const double r0 = sampson_angular_error(epi_.E0, f1, f2);
+  double var = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    const double js = (sampson_angular_error(epi_.E_sigma[k], f1, f2) - r0) / kBandStep;
+    var += js * js;
+  }
+  return std::sqrt(var);
 }
 
 std::vector<int> VisionRelativePose::prior_band(const Bearings& f1, const Bearings& f2) const {
-  // Residual of each match under the prior mean, and its first-order spread under Sigma_c: the 6
-  // essential matrices of the perturbed prior are shared by all matches.
-  constexpr double kStep = 1e-6;
-  const Mat3 E0 = essential(prior_camera_pose(rig_, prior_));
-  Mat3 E[6];
-  for (int k = 0; k < 6; ++k) {
-    Vec6 d = Vec6::Zero();
-    d(k) = kStep * prior_.sigma(k);  // step in sigma units: the difference is J_k * sigma_k directly
-    BaselinePrior p = prior_;
-    p.T_mu = pose_perturb(prior_.T_mu, d);
-    E[k] = essential(prior_camera_pose(rig_, p));
-  }
   std::vector<int> keep;
   keep.reserve(f1.size());
   for (size_t i = 0; i < f1.size(); ++i) {
-    const double r0 = sampson_angular_error(E0, f1[i], f2[i]);
-    double var = 0.0;
-    for (int k = 0; k < 6; ++k) {
-      const double js = (sampson_angular_error(E[k], f1[i], f2[i]) - r0) / kStep;
-      var += js * js;
-    }
-    if (std::abs(r0) <= options_.prior_band_k * std::sqrt(var) + options_.ransac_threshold_rad) {
+    const double r0 = sampson_angular_error(epi_.E0, f1[i], f2[i]);
+    if (std::abs(r0) <= options_.prior_band_k * band_sigma(f1[i], f2[i]) + options_.ransac_threshold_rad) {
       keep.push_back(static_cast<int>(i));
     }
   }
   return keep;
+}
+
+std::vector<cv::DMatch> VisionRelativePose::match(const FeatureSet& fs1, const FeatureSet& fs2, const Bearings& all1,
+                                                  const Bearings& all2) const {
+  const VisionOptions& o = options_;
+  if (!o.guided) return matcher_.match(fs1, fs2);
+  // Band half-width of each keypoint from its point at infinity (where the translation has no effect),
+  // widened by guided_margin for finite depth; sqrt(2): the Sampson error splits an offset in image 2
+  // between both views. The exact band test runs on the matches afterwards.
+  const Mat3 Rt = epi_.pose.q_c1_c2.toRotationMatrix().transpose();
+  std::vector<double> half_width(all1.size());
+  for (size_t i = 0; i < all1.size(); ++i) {
+    half_width[i] = o.guided_margin * std::sqrt(2.0) *
+                    (o.prior_band_k * band_sigma(all1[i], (Rt * all1[i]).normalized()) + o.ransac_threshold_rad);
+  }
+  BandMatchOptions bo;
+  bo.ratio = o.ratio;
+  bo.cross_check = o.cross_check;
+  bo.cell_rad = o.guided_cell_px / rig_.cam2.fx;
+  return match_in_epipolar_band(fs1.descriptors, fs2.descriptors, all1, all2, epi_.pose, half_width,
+                                extractor_.binary() ? cv::NORM_HAMMING : cv::NORM_L2, bo);
 }
 
 void VisionRelativePose::finish_with_prior(VisionResult& r, VisionStatus status, const std::string& why) const {
@@ -127,11 +164,46 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
   }
 
   t0 = Clock::now();
-  const std::vector<cv::DMatch> matches = matcher_.match(fs1, fs2);
+  const std::vector<cv::Point2f> px1 = points_of(fs1.keypoints);
+  const Bearings all1 = undistorted_bearings(rig_.cam1, px1);
+  const Bearings all2 = undistorted_bearings(rig_.cam2, points_of(fs2.keypoints));
+  const std::vector<cv::DMatch> matches = match(fs1, fs2, all1, all2);
+  r.timings.match_ms = ms_since(t0);
+
   Bearings f1, f2;
   std::vector<double> noise_scale;  // keypoint size relative to the finest: localisation noise grows with it
-  {
-    const Bearings all1 = bearings_of(fs1.keypoints, rig_.cam1), all2 = bearings_of(fs2.keypoints, rig_.cam2);
+  t0 = Clock::now();
+  if (o.subpixel && !matches.empty()) {
+    // Lucas-Kanade from each left keypoint to its match: the correspondence itself becomes subpixel
+    // (whatever pyramid level the keypoints came from), so every match has the finest level's noise.
+    std::vector<cv::Point2f> p1, p2;
+    for (const cv::DMatch& m : matches) {
+      p1.push_back(fs1.keypoints[m.queryIdx].pt);
+      p2.push_back(fs2.keypoints[m.trainIdx].pt);
+    }
+    std::vector<cv::Point2f> p2_refined = p2;
+    std::vector<uchar> ok;
+    std::vector<float> err;
+    cv::calcOpticalFlowPyrLK(left, right, p1, p2_refined, ok, err, cv::Size(o.subpixel_window_px, o.subpixel_window_px),
+                             0, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01),
+                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    std::vector<cv::Point2f> q2;
+    std::vector<int> kept;
+    for (size_t k = 0; k < matches.size(); ++k) {
+      const cv::Point2f d = p2_refined[k] - p2[k];
+      if (ok[k] && std::hypot(d.x, d.y) <= o.subpixel_max_shift_px) {
+        q2.push_back(p2_refined[k]);
+        kept.push_back(static_cast<int>(k));
+      }
+    }
+    r.num_subpixel_rejected = static_cast<int>(matches.size() - kept.size());
+    const Bearings b2 = undistorted_bearings(rig_.cam2, q2);
+    for (size_t k = 0; k < kept.size(); ++k) {
+      f1.push_back(all1[matches[kept[k]].queryIdx]);
+      f2.push_back(b2[k]);
+      noise_scale.push_back(1.0);
+    }
+  } else {
     const double base1 = min_size(fs1.keypoints), base2 = min_size(fs2.keypoints);
     for (const cv::DMatch& m : matches) {
       f1.push_back(all1[m.queryIdx]);
@@ -140,6 +212,8 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
                                       fs2.keypoints[m.trainIdx].size / base2}));
     }
   }
+  r.timings.subpixel_ms = ms_since(t0);
+  t0 = Clock::now();
   if (o.prior_band) {
     const std::vector<int> keep = prior_band(f1, f2);
     r.num_band_rejected = static_cast<int>(f1.size() - keep.size());
@@ -154,7 +228,7 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
     f2.swap(k2);
     noise_scale.swap(ks);
   }
-  r.timings.match_ms = ms_since(t0);
+  r.timings.match_ms += ms_since(t0);
   r.num_matches = static_cast<int>(f1.size());
   if (r.num_matches < o.min_matches) {
     return done(VisionStatus::kFeaturePoor, "too few matches (" + std::to_string(r.num_matches) + ")");
@@ -178,7 +252,7 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
     // Near-planar ground makes the essential matrix two-fold ambiguous (t and the plane normal swap);
     // RANSAC picks either. A second start from the prior lands in the prior's basin; RANSAC's branch is
     // kept only when the data clearly prefer it, so a real deviation still wins.
-    RefinedPose from_prior = refine_relative_pose(f1, f2, ransac.inliers, prior_camera_pose(rig_, prior_), o, noise_scale);
+    RefinedPose from_prior = refine_relative_pose(f1, f2, ransac.inliers, epi_.pose, o, noise_scale);
     if (from_prior.ok) {
       const double s_ransac = robust_score(f1, f2, noise_scale, refined.pose, o.ransac_threshold_rad);
       const double s_prior = robust_score(f1, f2, noise_scale, from_prior.pose, o.ransac_threshold_rad);
@@ -194,41 +268,73 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
   if (!refined.ok || r.num_inliers < o.min_inliers || r.inlier_ratio < o.min_inlier_ratio) {
     return done(VisionStatus::kFeaturePoor, "too few inliers after refinement (" + std::to_string(r.num_inliers) + ")");
   }
+  if (o.rotation_sigma_floor_rad > 0.0) {
+    refined.covariance.topLeftCorner<3, 3>() += Mat3::Identity() * o.rotation_sigma_floor_rad * o.rotation_sigma_floor_rad;
+  }
   r.has_solution = true;
   r.q_c1_c2 = refined.pose.q_c1_c2;
   r.t_dir_c1_c2 = refined.pose.t_c1_c2;
   r.Sigma_cam = refined.covariance;
   r.residual_sigma_rad = refined.residual_sigma_rad;
 
-  const RigVisionEstimate rig_est =
-      to_rig_frame(refined.pose, refined.covariance, rig_, prior_, o.scale_variance_factor);
-  r.delta_v = rig_est.delta_v;
-  r.Sigma_v = rig_est.Sigma_v;
-
-  // Best-observed axis of each block: a single weak axis (yaw coupled to the direction over near-planar
-  // ground) is carried honestly by Sigma_v and the fusion ignores it; only when even the best axis is
-  // useless is the solution degenerate.
+  // Observability per block. Rotation: its best-observed axis (a single weak axis, yaw coupled to the
+  // direction over near-planar ground, is carried honestly by Sigma_v). Direction: with (nearly) all
+  // points at infinity its epipolar fit is fitted noise and its linearised covariance looks deceptively
+  // small, so judge it by the parallax itself, and by cheirality.
   const double rot_sigma = std::sqrt(min_eigenvalue<3>(refined.covariance.topLeftCorner<3, 3>()));
   const double dir_sigma = std::sqrt(min_eigenvalue<2>(refined.covariance.bottomRightCorner<2, 2>()));
-  // With (nearly) all points at infinity the epipolar fit of the direction is fitted noise, and its
-  // linearised covariance looks deceptively small: judge observability by the parallax itself.
   r.parallax_rad = median_parallax_rad(f1, f2, refined.inliers, refined.pose);
+  if (!(rot_sigma <= o.max_rotation_sigma_rad)) {
+    return done(VisionStatus::kDegenerate,
+                "ill-conditioned geometry: best rotation sigma " + std::to_string(rot_sigma) + " rad");
+  }
+  std::string direction_problem;
   if (r.parallax_rad < o.min_parallax_ratio * r.residual_sigma_rad) {
     std::ostringstream os;
     os << "insufficient parallax: median " << r.parallax_rad << " rad vs residual sigma " << r.residual_sigma_rad
        << " rad (translation direction unobservable)";
-    return done(VisionStatus::kDegenerate, os.str());
+    direction_problem = os.str();
+  } else if (r.cheirality_ratio < o.min_cheirality_ratio) {
+    direction_problem = "only " + std::to_string(r.cheirality_ratio) +
+                        " of the inliers triangulate in front of both cameras";
+  } else if (!(dir_sigma <= o.max_direction_sigma_rad)) {
+    direction_problem = "ill-conditioned direction: best sigma " + std::to_string(dir_sigma) + " rad";
   }
-  if (r.cheirality_ratio < o.min_cheirality_ratio) {
-    return done(VisionStatus::kDegenerate, "only " + std::to_string(r.cheirality_ratio) +
-                                               " of the inliers triangulate in front of both cameras");
-  }
-  if (!(rot_sigma <= o.max_rotation_sigma_rad) || !(dir_sigma <= o.max_direction_sigma_rad)) {
-    return done(VisionStatus::kDegenerate, "ill-conditioned geometry: best rotation sigma " + std::to_string(rot_sigma) +
-                                               " rad, best direction sigma " + std::to_string(dir_sigma) + " rad");
-  }
+  if (!direction_problem.empty() && !o.rotation_only) return done(VisionStatus::kDegenerate, direction_problem);
 
-  const FusionResult fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, prior_.covariance(), o.gate_k, o.gate_mode);
+  // The rotation alone: the direction's variance huge and uncorrelated, so Sigma_v carries nothing on it.
+  auto drop_direction = [&](Mat5& S) {
+    const double v = o.rotation_only_direction_sigma_rad * o.rotation_only_direction_sigma_rad;
+    S.topRightCorner<3, 2>().setZero();
+    S.bottomLeftCorner<2, 3>().setZero();
+    S.bottomRightCorner<2, 2>() = Eigen::Matrix2d::Identity() * v;
+  };
+  Mat5 Sigma_cam = refined.covariance;
+  if (!direction_problem.empty()) drop_direction(Sigma_cam);
+  RigVisionEstimate rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_, o.scale_variance_factor);
+  FusionResult fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, prior_.covariance(), o.gate_k, o.gate_mode);
+  if (o.gate_per_block) {
+    // Rotation axes against gate.k, position axes against gate.direction_k. A direction beyond its gate
+    // (a wrong direction branch, or a real deviation the prior cannot confirm) leaves the rotation.
+    const double kd2 = o.gate_direction_k * o.gate_direction_k;
+    const bool rotation_passed = fused.gate_ratio.head<3>().maxCoeff() <= o.gate_k * o.gate_k;
+    if (rotation_passed && direction_problem.empty() && o.rotation_only && fused.gate_ratio.tail<3>().maxCoeff() > kd2) {
+      std::ostringstream os;
+      os << "direction beyond its k-sigma gate: max (delta/sigma)^2 = " << fused.gate_ratio.tail<3>().maxCoeff()
+         << " > " << kd2;
+      direction_problem = os.str();
+      drop_direction(Sigma_cam);
+      rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_, o.scale_variance_factor);
+      fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, prior_.covariance(), o.gate_k, o.gate_mode);
+    }
+    const bool direction_passed = !direction_problem.empty() || fused.gate_ratio.tail<3>().maxCoeff() <= kd2;
+    fused.gate_passed = rotation_passed && direction_passed && fused.delta_f.allFinite() && fused.Sigma_f.allFinite();
+  }
+  r.Sigma_cam = Sigma_cam;
+  r.delta_v = rig_est.delta_v;
+  r.Sigma_v = rig_est.Sigma_v;
+  r.rotation_only = !direction_problem.empty();
+  r.direction_message = direction_problem;
   r.measurement.gate_ratio = fused.gate_ratio;
   if (!fused.gate_passed) {
     std::ostringstream os;

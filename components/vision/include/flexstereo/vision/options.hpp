@@ -19,7 +19,7 @@ struct VisionOptions {
   FeatureType feature = FeatureType::kOrb;
   int max_features = 1000;         // ORB/SIFT keypoint budget per image (AKAZE: its threshold decides)
   double orb_scale_factor = 1.2;   // pyramid decimation
-  int orb_levels = 4;              // both views see the scene at the same range: little scale change
+  int orb_levels = 2;              // both views see the scene at the same range: little scale change
   int orb_fast_threshold = 12;     // lower than OpenCV's 20: aerial texture is low contrast
   int orb_patch_size = 31;         // also the edge threshold
   double sift_contrast_threshold = 0.04;
@@ -30,7 +30,13 @@ struct VisionOptions {
   double ratio = 0.8;              // Lowe ratio test on the two nearest neighbours
   bool cross_check = true;         // keep only mutual best matches
   bool prior_band = true;          // drop matches outside the prior's epipolar band
-  double prior_band_k = 3.0;       // band half-width in prior sigmas (must be >= gate_k)
+  double prior_band_k = 4.0;       // band half-width in prior sigmas (must be >= gate_k)
+  bool guided = true;              // compare descriptors only inside the prior's epipolar band (no brute force)
+  double guided_margin = 1.5;      // candidate band = this x the band at infinity (depth widens it a little)
+  double guided_cell_px = 24.0;    // grid cell of the candidate search [px of camera 2]
+  bool subpixel = true;            // refine every match in image 2 to subpixel with Lucas-Kanade
+  int subpixel_window_px = 11;     // LK window (odd)
+  double subpixel_max_shift_px = 2.0;  // a refinement moving the match further than this drops it
 
   // --- 5-point RANSAC ---
   SolverType solver = SolverType::kOpenGv;
@@ -49,6 +55,7 @@ struct VisionOptions {
   double small_sample_inliers = 20.0;  // covariance inflated by (1 + this / inliers)
   double covariance_inflation = 4.5;   // extra factor on Sigma_cam (chi^2-calibrated on flexstereo_sim)
   double scale_variance_factor = 1e4;  // along-baseline variance = this x prior's (vision has no scale)
+  double rotation_sigma_floor_rad = 0.0;  // added in quadrature to each rotation axis (model error)
 
   // --- quality checks (feature-poor / degenerate) ---
   int min_features = 80;           // per image
@@ -61,8 +68,13 @@ struct VisionOptions {
   double min_parallax_ratio = 5.0;        // median parallax / residual sigma; below: points ~ at infinity
 
   // --- fusion with the prior ---
-  double gate_k = 2.0;             // reject when any axis is beyond k sigma (paper: 2)
+  double gate_k = 4.0;             // reject when any rotation axis (any axis unless per-block) is beyond k sigma
+  double gate_direction_k = 2.0;   // per-block: a position axis beyond this many sigma -> rotation only
   GateMode gate_mode = GateMode::kInnovation;
+  bool gate_per_block = true;      // gate rotation and translation direction separately (rotation-only on a
+                                   // direction failure) instead of all-or-nothing
+  bool rotation_only = true;       // degenerate direction (points at infinity, bad cheirality): rotation only
+  double rotation_only_direction_sigma_rad = 1.0;  // direction sigma written for a rotation-only result
 
   /// Reads the `vision:` section layout of bringup/params/vision.yaml; every error names file + key.
   static VisionOptions from_config(const ConfigNode& c);

@@ -18,7 +18,7 @@
 namespace flexstereo::vision {
 
 struct StageTimings {
-  double detect_ms = 0.0, match_ms = 0.0, ransac_ms = 0.0, refine_ms = 0.0, total_ms = 0.0;
+  double detect_ms = 0.0, match_ms = 0.0, subpixel_ms = 0.0, ransac_ms = 0.0, refine_ms = 0.0, total_ms = 0.0;
 };
 
 struct VisionResult {
@@ -36,10 +36,16 @@ struct VisionResult {
   double cheirality_ratio = 0.0;
   bool prior_branch = false;          // the refinement started from the prior won (see prior_start)
   double parallax_rad = 0.0;          // median angle between f1 and R f2 over the inliers
+  /// Accepted with the rotation only: the translation direction was unobservable or failed its gate.
+  /// Sigma_cam's direction block is then rotation_only_direction_sigma_rad^2 (uncorrelated), so Sigma_v
+  /// and the measurement carry no translation information; `direction_message` says why.
+  bool rotation_only = false;
+  std::string direction_message;
 
   int num_features1 = 0, num_features2 = 0;
   int num_matches = 0;       // after ratio test, cross-check and prior band
   int num_band_rejected = 0; // matches dropped by the prior epipolar band
+  int num_subpixel_rejected = 0;  // matches whose subpixel refinement failed or moved too far
   int num_inliers = 0;       // after refinement
   double inlier_ratio = 0.0;
   StageTimings timings;
@@ -63,8 +69,21 @@ class VisionRelativePose {
   const BaselinePrior& prior() const { return prior_; }
 
  private:
+  /// The prior's epipolar geometry: E under the prior mean and under the mean perturbed by one step of
+  /// each sigma (first-order spread of the epipolar error), recomputed when the prior changes.
+  struct PriorEpipolar {
+    CameraRelativePose pose;
+    Mat3 E0 = Mat3::Zero();
+    Mat3 E_sigma[6];
+  };
+  void update_prior_epipolar();
+  /// First-order sigma of the epipolar (Sampson) error of (f1, f2) under the prior's covariance.
+  double band_sigma(const Vec3& f1, const Vec3& f2) const;
   /// Keeps matches consistent with the prior's epipolar geometry within prior_band_k sigma.
   std::vector<int> prior_band(const Bearings& f1, const Bearings& f2) const;
+  /// Descriptor matches: inside the prior's epipolar band (guided) or brute force.
+  std::vector<cv::DMatch> match(const FeatureSet& fs1, const FeatureSet& fs2, const Bearings& all1,
+                                const Bearings& all2) const;
   void finish_with_prior(VisionResult& r, VisionStatus status, const std::string& why) const;
 
   VisionOptions options_;
@@ -72,6 +91,7 @@ class VisionRelativePose {
   BaselinePrior prior_;
   FeatureExtractor extractor_;
   FeatureMatcher matcher_;
+  PriorEpipolar epi_;
 };
 
 }  // namespace flexstereo::vision

@@ -1,0 +1,60 @@
+// Accuracy on data the parameters were not tuned on: a held-out simulated flight (seed 11; tuning used
+// seeds >= 100) and the real calibrated rigs of ../shared/data (skipped when absent).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "test_helpers.hpp"
+#include "vision_eval.hpp"
+
+namespace flexstereo::vision::test {
+namespace {
+
+VisionOptions shipped_options() {
+  VisionOptions o = VisionOptions::load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/vision.yaml");
+  o.seed = 42;
+  return o;
+}
+
+TEST(VisionAccuracy, HeldOutSimulatedFlight) {
+  SimEvalOptions e;
+  e.seed = 11;
+  e.pairs = 20;
+  e.stride = 5;  // the first 100 pairs, every 5th
+  e.reference = false;
+  const Summary s = summarize("sim seed 11", eval_sim(shipped_options(), sim_prior(7), e));
+  std::printf("%s", format_table({s}).c_str());
+  // Measured 70 % (the rest: raw rotations 0.8-1.5 deg off, rejected by the gate; docs/vision.md).
+  EXPECT_GE(s.contributing_fraction, 0.6);
+  EXPECT_LT(s.rot_med_contrib, 0.3);          // total angle, dominated by the weakly observed yaw
+  EXPECT_LT(s.roll_rmse_fused_deg, 0.6);      // the prior alone: ~2 deg
+  EXPECT_GT(s.nees_med_over_dof, 0.5 / 2.0);  // the 0.5-2x target, with slack for 20 pairs
+  EXPECT_LT(s.nees_med_over_dof, 2.0 * 2.0);
+}
+
+TEST(VisionAccuracy, RealRigs) {
+  const std::string shared = shared_data_dir();
+  if (shared.empty()) GTEST_SKIP() << "../shared/data absent: real-data accuracy not checked";
+  RealEvalOptions e;
+  e.reference = false;  // bench_vision compares with OpenCV; SIFT is too slow for a unit test
+  {
+    const RealSequence seq = load_real_sequence(shared + "/boofcv_bumblebee2", 8);
+    const Summary s = summarize(seq.name, eval_real(shipped_options(), seq, e));
+    std::printf("%s", format_table({s}).c_str());
+    EXPECT_GE(s.contributing_fraction, 0.85);
+    EXPECT_LT(s.rot_med, 0.3);  // bare OpenCV on the same pairs: ~0.4
+  }
+  {
+    // KITTI: every frame is off the calibration by the same ~0.55 deg about the camera y axis (see
+    // docs/vision.md); around that constant offset the estimates scatter by < 0.1 deg, consistently.
+    const RealSequence seq = load_real_sequence(shared + "/kitti_2011_09_26_raw", 6);
+    const Summary s = summarize(seq.name, eval_real(shipped_options(), seq, e));
+    std::printf("%s", format_table({s}).c_str());
+    EXPECT_GE(s.contributing_fraction, 0.85);
+    EXPECT_LT(s.rot_scatter_med_deg, 0.1);
+    EXPECT_LT(s.nees_rot_debiased_med, 2.0 * 2.37);
+  }
+}
+
+}  // namespace
+}  // namespace flexstereo::vision::test

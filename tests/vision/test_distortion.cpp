@@ -1,0 +1,105 @@
+// Distorted cameras: raw pixels undistort to the ideal pinhole's bearings (round trip through OpenCV's
+// projection), and a distorted rendering of a synthetic pair gives the same pose as the undistorted one.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "flexstereo/vision/undistort.hpp"
+#include "synthetic_scene.hpp"
+#include "test_helpers.hpp"
+
+namespace flexstereo::vision::test {
+namespace {
+
+PinholeCamera with_distortion(PinholeCamera c, DistortionModel m) {
+  c.distortion_model = m;
+  // Strong but realistic: KITTI-like barrel radtan (k1 k2 p1 p2 k3), a wide-angle equidistant lens.
+  c.distortion = m == DistortionModel::kRadTan ? std::vector<double>{-0.37, 0.20, 2e-3, 1.4e-3, -0.07}
+                                               : std::vector<double>{-0.02, 0.01, -0.005, 0.001};
+  return c;
+}
+
+// The raw image a distorted camera sees: each raw pixel samples the ideal image at its undistorted point.
+cv::Mat distort_image(const cv::Mat& ideal, const PinholeCamera& cam) {
+  std::vector<cv::Point2f> px;
+  for (int v = 0; v < ideal.rows; ++v)
+    for (int u = 0; u < ideal.cols; ++u) px.emplace_back(static_cast<float>(u), static_cast<float>(v));
+  const Bearings b = undistorted_bearings(cam, px);
+  cv::Mat map_x(ideal.size(), CV_32F), map_y(ideal.size(), CV_32F);
+  for (size_t i = 0; i < px.size(); ++i) {
+    Eigen::Vector2d uv;
+    cam.project(b[i], uv);  // ideal pinhole pixel
+    map_x.at<float>(static_cast<int>(px[i].y), static_cast<int>(px[i].x)) = static_cast<float>(uv.x());
+    map_y.at<float>(static_cast<int>(px[i].y), static_cast<int>(px[i].x)) = static_cast<float>(uv.y());
+  }
+  cv::Mat raw;
+  cv::remap(ideal, raw, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return raw;
+}
+
+TEST(VisionDistortion, UndistortedBearingsInvertTheProjection) {
+  const PinholeCamera ideal = paper_rig().cam1;
+  for (DistortionModel m : {DistortionModel::kRadTan, DistortionModel::kEquidistant}) {
+    const PinholeCamera cam = with_distortion(ideal, m);
+    std::vector<cv::Point2f> px;
+    Bearings truth;
+    for (double x = -0.6; x <= 0.6; x += 0.1) {
+      for (double y = -0.4; y <= 0.4; y += 0.1) {
+        const Vec3 f = Vec3(x, y, 1.0).normalized();
+        Eigen::Vector2d uv;
+        ASSERT_TRUE(project_distorted(cam, f, uv));
+        px.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
+        truth.push_back(f);
+      }
+    }
+    const Bearings b = undistorted_bearings(cam, px);
+    double worst = 0.0;
+    for (size_t i = 0; i < b.size(); ++i) worst = std::max(worst, std::acos(std::min(1.0, b[i].dot(truth[i]))));
+    // float pixels: 1e-4 px ~ 2e-7 rad at f = 500
+    EXPECT_LT(worst, 2e-6) << to_string(m);
+  }
+  // No distortion: the ideal pinhole exactly.
+  const Bearings b = undistorted_bearings(ideal, {cv::Point2f(10.f, 20.f)});
+  EXPECT_LT((b[0] - ideal.bearing({10.0, 20.0})).norm(), 1e-12);
+}
+
+TEST(VisionDistortion, DistortedRenderingGivesTheUndistortedPose) {
+  const StereoRig rig = paper_rig();
+  const BaselinePrior prior = paper_prior(rig);
+  std::mt19937 rng(17);
+  const Pose T = pose_perturb(prior.T_mu, (Vec6() << 0.7 * prior.sigma(0), 0, 0, 0, 0, 0).finished());
+  const RenderedPair pair = render_pair(make_scene(rig.cam1, 5), rig, T, 1.5, rng);
+  const VisionResult r0 = VisionRelativePose(seeded_options(), rig, prior).process(pair.left, pair.right);
+  ASSERT_EQ(r0.status, VisionStatus::kAccepted) << r0.message;
+  const double e0 = rad2deg(rotation_error_rad(pair.T_c1_c2.q, r0.q_c1_c2));
+  for (DistortionModel m : {DistortionModel::kRadTan, DistortionModel::kEquidistant}) {
+    StereoRig drig = rig;
+    drig.cam1 = with_distortion(rig.cam1, m);
+    drig.cam2 = with_distortion(rig.cam2, m);
+    const cv::Mat left = distort_image(pair.left, drig.cam1), right = distort_image(pair.right, drig.cam2);
+    const VisionResult r = VisionRelativePose(seeded_options(), drig, prior).process(left, right);
+    ASSERT_EQ(r.status, VisionStatus::kAccepted) << to_string(m) << ": " << r.message;
+    const double e = rad2deg(rotation_error_rad(pair.T_c1_c2.q, r.q_c1_c2));
+    const double d = rad2deg(rotation_error_rad(r0.q_c1_c2, r.q_c1_c2));
+    std::printf("%s: rotation error %.4f deg (undistorted rendering %.4f), difference %.4f deg, inliers %d / %d\n",
+                to_string(m), e, e0, d, r.num_inliers, r0.num_inliers);
+    EXPECT_LT(e, 0.1) << to_string(m);
+    EXPECT_LT(d, 0.1) << to_string(m);
+    // Ignoring the distortion is clearly worse: the undistortion is what makes it work.
+    StereoRig naive = drig;
+    for (PinholeCamera* c : {&naive.cam1, &naive.cam2}) {
+      c->distortion_model = DistortionModel::kNone;
+      c->distortion.clear();
+    }
+    const VisionResult rn = VisionRelativePose(seeded_options(), naive, prior).process(left, right);
+    if (rn.has_solution) {
+      EXPECT_GT(rad2deg(rotation_error_rad(pair.T_c1_c2.q, rn.q_c1_c2)), 2.0 * e) << to_string(m);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace flexstereo::vision::test
