@@ -20,7 +20,8 @@ init:                         # q, p start at T_mu with Sigma_c
   sigma_velocity: 0.5         # m/s     (v = 0; flapping tips reach ~0.5 m/s)
   sigma_accel: 0.5            # m/s^2   (a from the first sample of each IMU)
 prior:
-  rate_hz: 20.0               # prior pseudo-measurement (T_mu, Sigma_c) rate (imu_prior and full)
+  rate_hz: 20.0               # information rate: one (T_mu, Sigma_c) measurement per 1/rate_hz (imu_prior and full)
+  every_sample: true          # spread it over every IMU stamp (R scaled by 1/(rate_hz*interval)); false: apply at rate_hz
   covariance_scale: 1.0       # R_prior = Sigma_c * scale
   robust_nis: 4.0             # per principal direction of Sigma_c: 1-dof NIS above this (2 sigma) inflates that direction of R by NIS/4 (Huber): gusts are not sensor outliers
 timing:

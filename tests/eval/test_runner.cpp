@@ -33,7 +33,7 @@ TEST(Runner, SimulatesRunsEveryConfigurationAndWritesTheReport) {
     ASSERT_TRUE(r.configs.count(c)) << c;
     EXPECT_GT(r.configs.at(c).num_estimates, 0u) << c;
     EXPECT_TRUE(std::isfinite(r.configs.at(c).nrmse_median)) << c;
-    EXPECT_TRUE(r.configs.at(c).depth.present) << c;
+    EXPECT_EQ(r.configs.at(c).depth.present, c != "imu_only") << c;
     EXPECT_TRUE(fs::exists(out + "/estimates/" + c + "_T_i1_i2.csv")) << c;
   }
   // The IMU modes explain most of the roll the fixed baseline misses.

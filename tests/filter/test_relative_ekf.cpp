@@ -2,6 +2,8 @@
 // baseline, convergence from a perturbed prior, time handling and robustness to bad inputs.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cstdio>
 #include <fstream>
 
@@ -88,17 +90,29 @@ TEST_F(Fixture, FullFilterIsConsistent) {
 }
 
 TEST_F(Fixture, ConvergesFromPerturbedPriorWithVisionDirection) {
-  BaselinePrior bad = prior;
-  bad.T_mu = pose_perturb(prior.T_mu, (Vec6() << 2.0 * prior.sigma(0), 0, 0, 0, 0, 2.0 * prior.sigma(5)).finished());
+  // A mean 2 sigma off: for the diagonal prior on roll and z independently; for the correlated prior
+  // along its main axis (a wing whose mean flex changed, e.g. with payload: roll and z shift together
+  // as the tip's geometry dictates). A shift ACROSS the correlation would be another wing: recalibrate.
   const auto data = testing::make_data(flight, cfg);
   // z is corrected by vision's translation direction here (unbiased synthetic vision), so use it.
   RelativeEkfOptions with_direction = opt;
   with_direction.vision_use_direction = true;
-  const auto est = run_filter_on(bad, data.imu, data.vision, Mode::kFull, with_direction);
-  const Errors late = evaluate(flight, est, 5.0);
-  std::printf("perturbed prior: roll RMSE after 5 s %.4f deg, z RMSE %.2f mm\n", late.roll_rmse * kDeg, late.z_rmse * 1e3);
-  EXPECT_LT(late.roll_rmse * kDeg, 0.1);
-  EXPECT_LT(late.z_rmse, prior.sigma(5) / 2.0);
+  for (bool correlated : {false, true}) {
+    BaselinePrior bad = prior;
+    if (!correlated) {
+      bad.correlation.setIdentity();
+      bad.T_mu = pose_perturb(prior.T_mu, (Vec6() << 2.0 * prior.sigma(0), 0, 0, 0, 0, 2.0 * prior.sigma(5)).finished());
+    } else {
+      const Eigen::SelfAdjointEigenSolver<Mat6> es(prior.covariance());
+      bad.T_mu = pose_perturb(prior.T_mu, 2.0 * std::sqrt(es.eigenvalues()(5)) * es.eigenvectors().col(5));
+    }
+    const auto est = run_filter_on(bad, data.imu, data.vision, Mode::kFull, with_direction);
+    const Errors late = evaluate(flight, est, 5.0);
+    std::printf("perturbed %s prior: roll RMSE after 5 s %.4f deg, z RMSE %.2f mm\n",
+                correlated ? "correlated" : "diagonal", late.roll_rmse * kDeg, late.z_rmse * 1e3);
+    EXPECT_LT(late.roll_rmse * kDeg, 0.1);
+    EXPECT_LT(late.z_rmse, prior.sigma(5) / 2.0);
+  }
 }
 
 TEST_F(Fixture, MergesOffsetImuStreamsAndLateMeasurementsExactly) {

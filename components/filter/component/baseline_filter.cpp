@@ -7,6 +7,8 @@
 //        default 0.5 s: status, every rejection counter by reason, silent IMUs by arrival time)
 // Several instances with different `mode`s can run side by side (remap `baseline`), as the
 // evaluation does for the paper's four configurations.
+#include <algorithm>
+
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/rig_source.hpp"
@@ -108,9 +110,15 @@ class BaselineFilterComponent : public core::Component {
       meas.t_ns = msg::to_ns(m.stamp_pair());
       meas.T_i1_i2 = core::from_pose_msg(m.pose_i1_i2());
       meas.covariance = core::from_ros_covariance(m.pose_i1_i2_covariance());
-      if (m.status() == static_cast<uint8_t>(VisionStatus::kAccepted)) {
+      // Accepted, or rejected by the prior's k-sigma gate but with its solution attached (a non-zero
+      // vision covariance): the full filter gates the latter against its own prediction.
+      const auto& cv = m.pose_i1_i2_vision_covariance();
+      const bool raw_attached = std::any_of(cv.begin(), cv.end(), [](double c) { return c != 0.0; });
+      if (m.status() == static_cast<uint8_t>(VisionStatus::kAccepted) ||
+          (m.status() == static_cast<uint8_t>(VisionStatus::kRejectedGate) && raw_attached)) {
         meas.T_i1_i2_vision = core::from_pose_msg(m.pose_i1_i2_vision());
-        meas.covariance_vision = core::from_ros_covariance(m.pose_i1_i2_vision_covariance());
+        meas.covariance_vision = core::from_ros_covariance(cv);
+        meas.raw_vision_valid = true;
       }
     } catch (const std::exception& e) {
       diag_.set(core::DiagLevel::kError, std::string("bad vision message: ") + e.what());

@@ -195,6 +195,28 @@ bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3&
   return true;
 }
 
+Eigen::Matrix<double, 6, 6> pose_block(const ErrMat& P) {
+  Eigen::Matrix<double, 6, 6> B;
+  B << P.block<3, 3>(kTheta, kTheta), P.block<3, 3>(kTheta, kPos), P.block<3, 3>(kPos, kTheta), P.block<3, 3>(kPos, kPos);
+  return B;
+}
+
+double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r, const Eigen::Matrix<double, 6, 6>& R) {
+  using Mat6x = Eigen::Matrix<double, 6, 6>;
+  Eigen::Matrix<double, kErrorDim, 6> U;
+  U << P.block<kErrorDim, 3>(0, kTheta), P.block<kErrorDim, 3>(0, kPos);
+  const Mat6x S = pose_block(P) + R;
+  Eigen::LLT<Mat6x> llt(S);
+  if (llt.info() != Eigen::Success) return -1.0;
+  const double nis = r.dot(llt.solve(r));
+  if (!std::isfinite(nis)) return -1.0;
+  const Eigen::Matrix<double, kErrorDim, 6> K = llt.solve(U.transpose()).transpose();
+  P.noalias() -= K * U.transpose();
+  P = 0.5 * (P + P.transpose()).eval();
+  x = x.boxplus(K * r);  // a small correction: no covariance reset needed (as for the IMU update)
+  return nis;
+}
+
 template <int M>
 double update_joseph(EkfState& x, ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
                      const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R,

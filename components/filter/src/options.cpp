@@ -58,6 +58,7 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   o.init_sigma_accel = init.get_in_range("sigma_accel", o.init_sigma_accel, 1e-9, 1000.0);
   const ConfigNode pr = c.child("prior");
   o.prior_rate_hz = pr.get_in_range("rate_hz", o.prior_rate_hz, 0.01, 10000.0);
+  o.prior_every_sample = pr.get<bool>("every_sample", o.prior_every_sample);
   o.prior_robust_nis = pr.get_in_range("robust_nis", o.prior_robust_nis, 0.0, 1e9);
   o.prior_covariance_scale = pr.get_in_range("covariance_scale", o.prior_covariance_scale, 1e-6, 1e6);
   const ConfigNode tm = c.child("timing");
@@ -120,7 +121,7 @@ std::string RelativeEkfOptions::to_string() const {
      << " init_sigma_accel=" << init_sigma_accel_bias << "}"
      << " process_noise{omega_random_walk=" << omega_random_walk << " accel_random_walk=" << accel_random_walk
      << "} init{sigma_omega=" << init_sigma_omega << " sigma_velocity=" << init_sigma_velocity
-     << " sigma_accel=" << init_sigma_accel << "} prior{rate_hz=" << prior_rate_hz
+     << " sigma_accel=" << init_sigma_accel << "} prior{rate_hz=" << prior_rate_hz << " every_sample=" << prior_every_sample
      << " covariance_scale=" << prior_covariance_scale << " robust_nis=" << prior_robust_nis
      << "} timing{merge_timeout_s=" << merge_timeout_s << " imu_silent_timeout_s=" << imu_silent_timeout_s
      << " max_time_jump_s=" << max_time_jump_s << " resync_samples=" << resync_samples

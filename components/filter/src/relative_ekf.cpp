@@ -47,6 +47,11 @@ RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& o
   } catch (const std::exception& e) {
     throw std::invalid_argument(e.what());
   }
+  {
+    const Eigen::SelfAdjointEigenSolver<Mat6> es(prior_.covariance());
+    prior_axes_ = es.eigenvectors();
+    prior_lambda_ = es.eigenvalues();
+  }
   noise_.omega_psd = opt_.omega_random_walk * opt_.omega_random_walk;
   noise_.accel_psd = opt_.accel_random_walk * opt_.accel_random_walk;
   if (opt_.biases_estimated()) {  // the difference of two independent walks: twice one IMU's PSD
@@ -154,7 +159,7 @@ bool valid_pose_covariance(const Pose& T, const Mat6& C, std::string& why) {
 
 bool RelativeEkf::validate_measurement(const RelativePoseMeasurement& m, std::string& why) const {
   if (!valid_pose_covariance(m.T_i1_i2, m.covariance, why)) return false;
-  if (opt_.mode == Mode::kFull && m.from_vision &&
+  if (opt_.mode == Mode::kFull && (m.from_vision || m.raw_vision_valid) &&
       !valid_pose_covariance(m.T_i1_i2_vision, m.covariance_vision, why)) {
     why = "unfused vision solution: " + why;
     return false;
@@ -212,7 +217,8 @@ void RelativeEkf::add_measurement(const RelativePoseMeasurement& m_in) {
     case Mode::kFull:
       // The filter runs its own prior pseudo-measurement at prior_rate_hz; a substituted prior from
       // the vision stage would count the prior twice.
-      if (!m.from_vision) {
+      // A solution the prior's gate rejected still counts here: the filter's prediction gates it.
+      if (!m.from_vision && !m.raw_vision_valid) {
         ++diag_.meas_ignored_mode;
         return;
       }
@@ -328,25 +334,29 @@ void RelativeEkf::imu_update(const ImuSample& s, double r_gyro, double r_accel) 
   }
 }
 
-bool RelativeEkf::apply_prior(int64_t t_ns) {
+bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
   Eigen::Matrix<double, 6, 1> r;
   Eigen::Matrix<double, 6, kErrorDim> H;
   Eigen::Matrix<double, 6, 6> R;
-  pose_residual(x_, prior_.T_mu, prior_.covariance() * opt_.prior_covariance_scale, r, H, R);
+  pose_residual(x_, prior_.T_mu, prior_.covariance() * (opt_.prior_covariance_scale * r_scale), r, H, R);
   // The prior describes where the wing usually is, not a measurement of where it is now: during a
   // gust the state is legitimately many sigma away along the wing's main flex direction (roll with
   // z), so a large innovation is down-weighted (Huber) per principal direction of Sigma_c. The other
   // directions (the tip's geometry: z follows roll) keep their full weight.
-  const double nis0 = innovation_nis<6>(P_, r, H, R);
+  const Mat6 P_pose = pose_block(P_);
+  const Eigen::LLT<Mat6> llt0(P_pose + R);
+  const double nis0 = llt0.info() == Eigen::Success ? r.dot(llt0.solve(r)) : -1.0;
   bool downweighted = false;
   if (opt_.prior_robust_nis > 0.0 && nis0 > 0.0) {
-    const Eigen::SelfAdjointEigenSolver<Mat6> es(R);
-    const Mat6& U = es.eigenvectors();
-    Vec6 lambda = es.eigenvalues();
-    const Mat6 S_u = U.transpose() * (H * P_ * H.transpose() + R) * U;
+    // Judged as one Sigma_c measurement (r_scale = 1), so spreading the prior over every sample
+    // does not hide a disagreement behind the larger per-sample R.
+    const Mat6& U = prior_axes_;  // eigenvectors of Sigma_c (R is a multiple of it)
+    const Vec6 lambda1 = prior_lambda_ * opt_.prior_covariance_scale;
+    Vec6 lambda = lambda1 * r_scale;
+    const Mat6 P_u = U.transpose() * P_pose * U;
     const Vec6 r_u = U.transpose() * r;
     for (int k = 0; k < 6; ++k) {
-      const double nis_k = r_u(k) * r_u(k) / S_u(k, k);
+      const double nis_k = r_u(k) * r_u(k) / (P_u(k, k) + lambda1(k));
       if (nis_k > opt_.prior_robust_nis) {
         lambda(k) *= nis_k / opt_.prior_robust_nis;
         downweighted = true;
@@ -354,7 +364,7 @@ bool RelativeEkf::apply_prior(int64_t t_ns) {
     }
     if (downweighted) R = U * lambda.asDiagonal() * U.transpose();
   }
-  const double nis = update_joseph<6>(x_, P_, r, H, R, 0.0) >= 0.0 ? nis0 : -1.0;
+  const double nis = update_pose(x_, P_, r, R) >= 0.0 ? nis0 : -1.0;
   last_prior_ns_ = t_ns;
   if (replaying_) return nis >= 0.0;
   ++diag_.prior_applied;
@@ -387,7 +397,7 @@ bool RelativeEkf::apply_vision(const RelativePoseMeasurement& m) {
   Eigen::Matrix<double, 5, 5> R;
   // Full mode applies the prior itself (prior_rate_hz), so it takes the unfused vision solution; the
   // MAP-fused pose already holds the prior and would count it twice (over-confident z, p. docs/filter.md).
-  const bool raw = opt_.mode == Mode::kFull && m.from_vision;
+  const bool raw = opt_.mode == Mode::kFull && (m.from_vision || m.raw_vision_valid);
   rotation_direction_residual(x_, raw ? m.T_i1_i2_vision : m.T_i1_i2, raw ? m.covariance_vision : m.covariance, r, H,
                               R);
   // Rotation-only variant: the top 3 rows of the same residual (see RelativeEkfOptions).
@@ -487,7 +497,7 @@ void RelativeEkf::replay_from(size_t i) {
     }
     propagate_to(s.t_ns);
     imu_update(s.sample, s.r_gyro, s.r_accel);
-    if (s.prior_applied) apply_prior(s.t_ns);
+    if (s.prior_r_scale > 0.0) apply_prior(s.t_ns, s.prior_r_scale);
     for (const auto& m : applied_meas_) {
       if (m.t_ns == s.t_ns && m.t_ns > t_applied) apply_vision(m);
     }
@@ -574,13 +584,21 @@ void RelativeEkf::process_sample(const ImuSample& s, bool emit_now) {
       note(s.t_ns, k == 0 ? "imu1 silent" : "imu2 silent");
     }
   }
-  bool prior_now = false;
-  const int64_t period = to_ns(1.0 / opt_.prior_rate_hz);
   // Both IMU modes: vision carries no scale, so the prior keeps |p| (and z) bounded in full mode too.
-  if (prior_mode(opt_.mode)) prior_now = s.t_ns - last_prior_ns_ >= period;
-  if (prior_now) apply_prior(s.t_ns);
+  double prior_scale = 0.0;  // R = Sigma_c * covariance_scale * prior_scale; 0 = no prior update now
+  if (prior_mode(opt_.mode)) {
+    const double since_s = (s.t_ns - last_prior_ns_) / kNsPerS;
+    if (opt_.prior_every_sample) {
+      // The information of one Sigma_c measurement per 1/rate_hz, spread over every IMU stamp: the
+      // state never drifts a whole prior period (lever-arm gyro noise moves p by ~sigma_x in 50 ms).
+      if (since_s > 0.0) prior_scale = std::max(1.0, 1.0 / (opt_.prior_rate_hz * since_s));
+    } else if (since_s * opt_.prior_rate_hz >= 1.0 - 1e-9) {
+      prior_scale = 1.0;
+    }
+  }
+  if (prior_scale > 0.0) apply_prior(s.t_ns, prior_scale);
   check_divergence(s.t_ns);
-  ring_push(Snapshot{s.t_ns, s, prior_now && !reset_pending_output_, r_gyro, r_accel, x_, P_});
+  ring_push(Snapshot{s.t_ns, s, reset_pending_output_ ? 0.0 : prior_scale, r_gyro, r_accel, x_, P_});
   apply_pending();
   if (emit_now) emit(make_estimate(t_ns_, x_, P_));
 }

@@ -52,6 +52,9 @@ struct RelativePoseMeasurement {
   Vec6 gate_ratio = Vec6::Zero();  // per-axis (delta/sigma)^2 used by the k-sigma gate
   Pose T_i1_i2_vision;             // the vision solution alone (scale |p| = |p_mu|), before fusion
   Mat6 covariance_vision = Mat6::Identity();  // Sigma_v over [delta_theta, delta_p] of T_i1_i2_vision
+  // T_i1_i2_vision holds a solution even though the prior's k-sigma gate rejected the fusion (a gust
+  // flexes the wing beyond the calm-day model): the full filter gates it against its own prediction.
+  bool raw_vision_valid = false;
 };
 
 inline const char* to_string(VisionStatus s) {

@@ -25,7 +25,8 @@ const std::vector<std::string>& all_configs();
 struct EvalOptions {
   int frames_step = 10;          // depth maps on every Nth frame (1 = every frame)
   int max_depth_frames = 0;      // cap on evaluated depth frames (0 = no cap)
-  std::vector<std::string> depth_configs = all_configs();  // which estimates get depth maps
+  // Which estimates get depth maps: the paper's four (imu_only's diverged pose rectifies nothing).
+  std::vector<std::string> depth_configs = {"fixed", "visual_prior", "imu_prior", "full"};
   bool write_depth_maps = true;  // TIFFs of every evaluated frame (else only the triptych frames)
   int triptych_frames = 3;       // frames shown as D(T) | D(T̂) | D(T_μ)
   bool make_plots = true;        // run tools/plot_eval.py if python3 + matplotlib exist

@@ -73,6 +73,14 @@ void propagate(EkfState& x, ErrMat& P, double dt, const ProcessNoise& noise);
 /// of P enter. Returns false (nothing changed) if the innovation covariance is not positive definite.
 bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3& z, double r);
 
+/// Update with a direct pose measurement (H selects theta and p): residual r = [log(q_hat^-1 q_meas),
+/// p_meas - p_hat] (pose_residual), noise R. Touches the 6 columns U = P H^T only: K = U S^-1,
+/// P -= K U^T (equal to the Joseph form with this exact gain). Returns the NIS, negative (nothing
+/// changed) if S is not positive definite. For the frequent, small prior corrections.
+double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r, const Eigen::Matrix<double, 6, 6>& R);
+/// H P H^T of update_pose's H: the theta/p blocks of P.
+Eigen::Matrix<double, 6, 6> pose_block(const ErrMat& P);
+
 /// Generic update with a small residual r = z - h(x), Jacobian H (m x 21), noise R: Joseph form,
 /// symmetric P, covariance reset for the injected rotation. Returns NIS; negative on numerical failure
 /// (then nothing changed). When gate > 0 and NIS > gate, nothing changes and NIS is returned.

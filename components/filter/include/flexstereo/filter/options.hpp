@@ -49,8 +49,11 @@ struct RelativeEkfOptions {
   double init_sigma_velocity = 0.5; // m/s, v = 0 (wing-tip flapping reaches ~0.5 m/s)
   double init_sigma_accel = 0.5;    // m/s^2, a initialised from the first sample of each IMU
 
-  // Prior pseudo-measurement (T_mu, Sigma_c * covariance_scale) at a fixed rate of filter time.
+  // Prior pseudo-measurement (T_mu, Sigma_c * covariance_scale) worth one measurement per 1/rate_hz of
+  // filter time: applied at that rate, or (every_sample) at every IMU stamp with R scaled by
+  // 1 / (rate_hz * interval), the same information per second without the drift between updates.
   double prior_rate_hz = 20.0;
+  bool prior_every_sample = true;
   double prior_robust_nis = 4.0;  // per principal direction of Sigma_c: NIS above this inflates that
                                   // direction of R by NIS/this (Huber; 0 = off)
   double prior_covariance_scale = 1.0;

@@ -101,7 +101,7 @@ class RelativeEkf {
   struct Snapshot {
     int64_t t_ns;
     ImuSample sample;     // the sample processed at t (replayed after a late measurement)
-    bool prior_applied;   // a prior pseudo-measurement followed the sample
+    double prior_r_scale; // a prior pseudo-measurement with R = Sigma_c * scale * this followed (0: none)
     double r_gyro, r_accel;  // per-sample IMU variances used (replays repeat them exactly)
     EkfState x;
     ErrMat P;
@@ -114,7 +114,7 @@ class RelativeEkf {
   void reset_to_prior(int64_t t_ns, const std::string& why);
   void propagate_to(int64_t t_ns);
   void imu_update(const ImuSample& s, double r_gyro, double r_accel);
-  bool apply_prior(int64_t t_ns);
+  bool apply_prior(int64_t t_ns, double r_scale);
   bool apply_vision(const RelativePoseMeasurement& m);
   bool apply_measurement_at(const RelativePoseMeasurement& m);
   void apply_pending();
@@ -138,6 +138,8 @@ class RelativeEkf {
   ErrMat P_ = ErrMat::Identity();
   int64_t t_ns_ = 0;                 // filter time
   int64_t last_prior_ns_ = 0;
+  Mat6 prior_axes_ = Mat6::Identity();   // principal directions of Sigma_c (robust weighting)
+  Vec6 prior_lambda_ = Vec6::Ones();
   int64_t last_vision_ns_ = INT64_MIN / 2, last_sample_ns_[2] = {INT64_MIN / 2, INT64_MIN / 2};
   bool silent_[2] = {false, false};
   bool reset_pending_output_ = false;
