@@ -136,6 +136,10 @@ void VisionRelativePose::finish_with_prior(VisionResult& r, VisionStatus status,
   r.measurement.status = status;
   r.measurement.num_matches = r.num_matches;
   r.measurement.num_inliers = r.num_inliers;
+  // No vision solution attached (a zero covariance on the wire says so).
+  r.measurement.T_i1_i2_vision = prior_.T_mu;
+  r.measurement.covariance_vision.setZero();
+  r.measurement.raw_vision_valid = false;
 }
 
 VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& right, int64_t t_ns) const {
@@ -339,7 +343,15 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
   if (!fused.gate_passed) {
     std::ostringstream os;
     os << "k-sigma gate: max (delta/sigma)^2 = " << fused.gate_ratio.maxCoeff() << " > " << o.gate_k * o.gate_k;
-    return done(VisionStatus::kRejectedGate, os.str());
+    VisionResult rejected = done(VisionStatus::kRejectedGate, os.str());
+    // The solution stays attached: a gust takes the wing beyond the calm-day prior, and the full
+    // filter judges it against its own prediction instead.
+    if (rig_est.T_i1_i2.p.allFinite() && rig_est.Sigma_v.allFinite()) {
+      rejected.measurement.T_i1_i2_vision = rig_est.T_i1_i2;
+      rejected.measurement.covariance_vision = rig_est.Sigma_v;
+      rejected.measurement.raw_vision_valid = true;
+    }
+    return rejected;
   }
   r.status = VisionStatus::kAccepted;
   r.measurement.T_i1_i2 = pose_perturb(prior_.T_mu, fused.delta_f);
