@@ -100,7 +100,7 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
 
   std::string out;
   const int rc = run(kBin + " launch " + kSrc + "/bringup/eval_pipeline.yaml --arg dataset=" + dir_ +
-                         "/dataset --arg prior=" + dir_ + "/prior.yaml --arg out=" + dir_ + "/estimates --arg rate=0.5",
+                         "/dataset --arg prior=" + dir_ + "/prior.yaml --arg out=" + dir_ + "/estimates --arg rate=0.25",
                      &out);
   ctx.stop();
   ASSERT_EQ(rc, 0) << out;
@@ -108,7 +108,8 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
   const auto ds = dataset::Dataset::open(dir_ + "/dataset");
   const size_t frames = ds.frames().size();
   // Depth for most pairs reached the listener (best effort: a few may be lost, none should be garbage).
-  // Played at half speed so a loaded CI machine keeps up; real-time rates are the benchmarks' business.
+  // Played at quarter speed so a loaded CI machine (other tests beside it on 2 cores, five filters,
+  // vision and depth) keeps up; real-time rates are the benchmarks' business.
   EXPECT_GE(depth_images.load(), static_cast<int>(frames / 2)) << out;
   EXPECT_TRUE(depth_has_nan_not_zero.load()) << "invalid depth must be NaN, never 0";
   EXPECT_GE(summaries.load(), static_cast<int>(frames / 2));
