@@ -6,10 +6,13 @@ function(flexstereo_add_library name)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS})
 endfunction()
 
-# flexstereo_add_gtest(NAME SOURCES ... DEPS ...): one GoogleTest executable registered with ctest.
-# Tests run from the build tree; FLEXSTEREO_SHARED_DIR and FLEXSTEREO_SOURCE_DIR are compiled in.
+# flexstereo_add_gtest(NAME SOURCES ... DEPS ... [LABELS ...] [REALTIME gtest-filter]): one GoogleTest
+# executable registered with ctest. Tests run from the build tree; FLEXSTEREO_SHARED_DIR and
+# FLEXSTEREO_SOURCE_DIR are compiled in. The tests REALTIME matches (e.g. "Pipeline.Live*:Sim.*") also get
+# the label `realtime`: they assert that stages keep up with a real-time stream, which a sanitized build
+# (2-5x slower) cannot, so the sanitize suite leaves them out.
 function(flexstereo_add_gtest name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;REALTIME" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -18,8 +21,15 @@ function(flexstereo_add_gtest name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+  if(ARG_REALTIME)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_REALTIME}"
+      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS};realtime")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_REALTIME}"
+      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+  endif()
 endfunction()
 
 # flexstereo_add_benchmark(NAME SOURCES ... DEPS ...): a Google Benchmark program (not a test).

@@ -32,36 +32,41 @@ endif()
 set(FLEXSTEREO_IDL_FILES "${idls}" CACHE INTERNAL "IDL files (relative to FLEXSTEREO_IDL_DIR) compiled in")
 
 set(gen_sources "")
-function(flexstereo_fastddsgen root idl)
-  get_filename_component(dir ${idl} DIRECTORY)
-  get_filename_component(name ${idl} NAME_WE)
-  set(out ${FLEXSTEREO_GEN_DIR}/${dir})
-  # Regenerate when the IDL or a directly included IDL changes (that is all the output depends on).
-  file(STRINGS ${root}/${idl} inc_lines REGEX "^#include \"")
-  set(deps ${root}/${idl})
-  foreach(line ${inc_lines})
-    string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" inc "${line}")
-    list(APPEND deps ${root}/${inc})
+# All IDLs of one root in one fastddsgen run (cmake/fastddsgen_batch.cmake says why): regenerated when any
+# of them changes; outputs that come out the same keep their time stamps, so only changed types recompile.
+function(flexstereo_fastddsgen root tag)
+  set(idls ${ARGN})
+  set(outputs "")
+  set(deps "")
+  set(names "")
+  foreach(idl ${idls})
+    get_filename_component(dir ${idl} DIRECTORY)
+    get_filename_component(name ${idl} NAME_WE)
+    if(name IN_LIST names)
+      message(FATAL_ERROR "two IDLs named ${name} under ${root}: fastddsgen's flat output would mix them")
+    endif()
+    list(APPEND names ${name})
+    set(out ${FLEXSTEREO_GEN_DIR}/${dir})
+    list(APPEND outputs ${out}/${name}.h ${out}/${name}.cxx ${out}/${name}PubSubTypes.h ${out}/${name}PubSubTypes.cxx)
+    list(APPEND deps ${root}/${idl})
   endforeach()
-  set(outputs ${out}/${name}.h ${out}/${name}.cxx ${out}/${name}PubSubTypes.h ${out}/${name}PubSubTypes.cxx)
-  string(REPLACE "/" "_" tag ${dir}_${name})
+  list(JOIN idls "|" idl_arg)
+  list(LENGTH idls n)
   add_custom_command(
     OUTPUT ${outputs}
-    COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${FASTDDSGEN} -DIDL_ROOT=${root} -DIDL=${idl} -DOUT_DIR=${out}
-            -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/scratch/${tag}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fastddsgen_one.cmake
-    DEPENDS ${deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fastddsgen_one.cmake
-    COMMENT "fastddsgen ${idl}"
+    COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${FASTDDSGEN} -DIDL_ROOT=${root} "-DIDLS=${idl_arg}"
+            -DOUT_DIR=${FLEXSTEREO_GEN_DIR} -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/scratch/${tag}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fastddsgen_batch.cmake
+    DEPENDS ${deps} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/fastddsgen_batch.cmake
+    COMMENT "fastddsgen: ${n} IDLs of ${tag}"
     VERBATIM)
   set(gen_sources ${gen_sources} ${outputs} PARENT_SCOPE)
 endfunction()
 
-foreach(idl ${idls})
-  flexstereo_fastddsgen(${CMAKE_CURRENT_SOURCE_DIR} ${idl})
-endforeach()
-foreach(idl ${humble_idls})
-  flexstereo_fastddsgen(${humble_root} ${idl})
-endforeach()
+flexstereo_fastddsgen(${CMAKE_CURRENT_SOURCE_DIR} main ${idls})
+if(humble_idls)
+  flexstereo_fastddsgen(${humble_root} humble ${humble_idls})
+endif()
 
 configure_file(msg_dir.hpp.in ${FLEXSTEREO_GEN_DIR}/flexstereo_msgs/msg_dir.hpp @ONLY)
 

@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (tests/fuzz, clang, ASan + UBSan + coverage) in build-fuzz, replays the inputs
+# Builds the libFuzzer targets (tests/fuzz) in the sanitized tree (scripts/sanitized-build.sh: clang, ASan +
+# UBSan + coverage, build-sanitize, shared with the sanitize suite), replays the inputs
 # that once failed (tests/fuzz/regressions/<target>), then fuzzes each target for FUZZ_SECONDS (default
 # 25) from its committed corpus (tests/fuzz/corpus/<target>). Fails on any crash,
 # sanitizer report, leak or error that does not name its input; the reproducer is left in
-# build-fuzz/fuzz-findings/<target>/ (re-run: build-fuzz/tests/fuzz/<target> <file>).
-# Usage: scripts/test-fuzz.sh [target...]   env: FUZZ_SECONDS, BUILD_DIR (build-fuzz), JOBS (2)
+# build-sanitize/fuzz-findings/<target>/ (re-run: build-sanitize/tests/fuzz/<target> <file>).
+# Usage: scripts/test-fuzz.sh [target...]   env: FUZZ_SECONDS, BUILD_DIR (build-sanitize), JOBS (2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
-BUILD_DIR=${BUILD_DIR:-build-fuzz}
+export BUILD_DIR=${BUILD_DIR:-build-sanitize}
 SECONDS_EACH=${FUZZ_SECONDS:-25}
-JOBS=${JOBS:-2}
 # FUZZ_SKIP: targets left out of the default run (e.g. while an open finding is being fixed).
 FUZZ_SKIP=${FUZZ_SKIP-}
 TARGETS=("$@")
@@ -19,11 +19,7 @@ if [ ${#TARGETS[@]} -eq 0 ]; then
     [[ " $FUZZ_SKIP " == *" $t "* ]] && echo "test-fuzz: skipping $t (FUZZ_SKIP)" || TARGETS+=("$t")
   done
 fi
-./scripts/install-deps.sh
-CC=clang CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
-  -DFLEXSTEREO_FUZZ=ON -DFLEXSTEREO_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build "$BUILD_DIR" -j"$JOBS" --target "${TARGETS[@]}"
+./scripts/sanitized-build.sh "${TARGETS[@]}"
 
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:allocator_may_return_null=1"
 export LSAN_OPTIONS="suppressions=$ROOT/scripts/sanitizers/lsan.supp:print_suppressions=0"

@@ -1,23 +1,15 @@
 #!/usr/bin/env bash
-# ASan + UBSan build of the tree (build-asan, -O1 -g) and its unit + integration tests (ctest).
-# Any sanitizer report aborts the process that made it, so the test fails. Known leaks of third-party
-# libraries are suppressed in scripts/sanitizers/lsan.supp (each entry says why).
-# Usage: scripts/test-sanitize.sh [ctest args...]   env: BUILD_DIR (build-asan), JOBS (2),
+# The sanitized tree (scripts/sanitized-build.sh: clang, ASan + UBSan, build-sanitize) and its unit, DDS and
+# robustness tests (ctest). Any sanitizer report aborts the process that made it, so the test fails. Known
+# leaks of third-party libraries are suppressed in scripts/sanitizers/lsan.supp (each entry says why).
+# Usage: scripts/test-sanitize.sh [ctest args...]   env: BUILD_DIR (build-sanitize), JOBS (2),
 #        BUILD_TARGETS (default: everything; e.g. "test_dataset test_relative_ekf" with -R to match)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
-BUILD_DIR=${BUILD_DIR:-build-asan}
-JOBS=${JOBS:-2}
-./scripts/install-deps.sh
-# No benchmarks: nothing runs them here. NDEBUG as in Release, so the code under test is the flown code.
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
-  -DFLEXSTEREO_SANITIZE=address,undefined -DFLEXSTEREO_BUILD_BENCHMARKS=OFF >/dev/null
-start=$(date +%s)
+export BUILD_DIR=${BUILD_DIR:-build-sanitize}
 # shellcheck disable=SC2086
-cmake --build "$BUILD_DIR" -j"$JOBS" ${BUILD_TARGETS:+--target $BUILD_TARGETS}
-echo "test-sanitize: build took $(( $(date +%s) - start )) s"
+./scripts/sanitized-build.sh ${BUILD_TARGETS:-}
 fastdds shm clean >/dev/null 2>&1 || true
 # new_delete_type_mismatch=0: Debian's Fast DDS 2.9 deletes its statistics reader/writer implementations
 # through the base class without a matching sized delete (StatisticsReaderImpl/StatisticsWriterImpl,
@@ -26,9 +18,11 @@ export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_init
 export LSAN_OPTIONS="suppressions=$ROOT/scripts/sanitizers/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$ROOT/scripts/sanitizers/ubsan.supp"
 # Sanitized code runs 2-5x slower; tests keep their own TIMEOUTs (generous for Release), so no override.
-# Default selection: everything but the slow evaluation run and the container deployment tests (they
-# test packaging, not memory safety, and would only multiply the CI time).
-[ $# -gt 0 ] || set -- -LE "slow|deploy"
+# Default selection: everything but the slow evaluation run, the container deployment tests (they test
+# packaging, not memory safety, and would only multiply the CI time) and the `realtime` tests, which
+# assert that a pipeline keeps up with a real-time stream: 2-5x slower sanitized stages cannot, and the
+# same components run sanitized in the robustness tests (bad IMU, bad pairs over DDS).
+[ $# -gt 0 ] || set -- -LE "slow|deploy|realtime"
 JUNIT=$(realpath -m "$BUILD_DIR/sanitize-junit.xml")
 if ! ctest --test-dir "$BUILD_DIR" --output-on-failure -j2 --output-junit "$JUNIT" "$@"; then
   # LeakSanitizer's own tracer may segfault at exit after a test passed (google/sanitizers#1353): those

@@ -1,6 +1,7 @@
 // The EKF math: F_c/G_c against finite differences of the nonlinear continuous model, the sparse
-// covariance propagation against the exact integral of the process noise, the IMU update against a
-// dense Joseph update, and noise-free propagation along an exact trajectory.
+// covariance propagation against the exact integral of the process noise, the IMU and vision updates
+// against dense Joseph updates, the vision residual's Jacobian against finite differences, and noise-free
+// propagation along an exact trajectory.
 #include <gtest/gtest.h>
 
 #include "flexstereo/filter/ekf_core.hpp"
@@ -189,6 +190,68 @@ TEST(EkfCore, ImuUpdateEqualsDenseJoseph) {
     EXPECT_LT(x.boxminus(x_ref).norm(), 1e-12);
     EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-12);
   }
+}
+
+// The vision residual r(x) = z - h(x): dr/d(dx) = -H over [delta_theta, delta_p] (central differences
+// through boxplus), and zero for every other state.
+TEST(EkfCore, VisionResidualJacobianMatchesFiniteDifferences) {
+  const EkfState x = sample_state();
+  const Pose T_meas{exp_so3(Vec3(0.31, -0.18, 0.16)), Vec3(0.07, -2.95, 0.05)};
+  const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
+  Eigen::Matrix<double, 5, 1> r0;
+  Eigen::Matrix<double, 5, 6> H;
+  Eigen::Matrix<double, 5, 5> R;
+  rotation_direction_residual(x, T_meas, cov, r0, H, R);
+  const double h = 1e-6;
+  for (int k = 0; k < kErrorDim; ++k) {
+    ErrVec d = ErrVec::Zero();
+    d(k) = h;
+    Eigen::Matrix<double, 5, 1> rp, rm;
+    Eigen::Matrix<double, 5, 6> Hs;
+    rotation_direction_residual(x.boxplus(d), T_meas, cov, rp, Hs, R);
+    rotation_direction_residual(x.boxplus(-d), T_meas, cov, rm, Hs, R);
+    const Eigen::Matrix<double, 5, 1> fd = -(rp - rm) / (2 * h);
+    Eigen::Matrix<double, 5, 1> analytic = Eigen::Matrix<double, 5, 1>::Zero();
+    if (k >= kTheta && k < kTheta + 3) analytic = H.col(k - kTheta);
+    if (k >= kPos && k < kPos + 3) analytic = H.col(3 + k - kPos);
+    // The rotation rows of the analytic H are the small-residual approximation (J_r^-1 ~ I).
+    EXPECT_LT((fd - analytic).norm(), 0.05 * std::max(1.0, analytic.norm())) << "state " << k;
+  }
+}
+
+// The theta/p update against the dense Joseph form with the full-size H and the dense reset G P G^T.
+TEST(EkfCore, ThetaPUpdateEqualsDenseJosephWithReset) {
+  EkfState x = sample_state();
+  Eigen::Matrix<double, kErrorDim, kErrorDim> A = Eigen::Matrix<double, kErrorDim, kErrorDim>::Random();
+  ErrMat P = 0.01 * A * A.transpose() + 0.01 * ErrMat::Identity();
+  const Pose T_meas{exp_so3(Vec3(0.31, -0.18, 0.16)), Vec3(0.07, -2.95, 0.05)};
+  const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-3;
+  Eigen::Matrix<double, 5, 1> r;
+  Eigen::Matrix<double, 5, 6> H6;
+  Eigen::Matrix<double, 5, 5> R;
+  rotation_direction_residual(x, T_meas, cov, r, H6, R);
+  Eigen::Matrix<double, 5, kErrorDim> H = Eigen::Matrix<double, 5, kErrorDim>::Zero();
+  H.block<5, 3>(0, kTheta) = H6.leftCols<3>();
+  H.block<5, 3>(0, kPos) = H6.rightCols<3>();
+  const Eigen::Matrix<double, 5, 5> S = H * P * H.transpose() + R;
+  const Eigen::Matrix<double, kErrorDim, 5> K = P * H.transpose() * S.inverse();
+  const ErrMat IKH = ErrMat::Identity() - K * H;
+  ErrMat P_ref = IKH * P * IKH.transpose() + K * R * K.transpose();
+  const ErrVec dx = K * r;
+  ErrMat G = ErrMat::Identity();
+  G.block<3, 3>(kTheta, kTheta) -= 0.5 * skew(dx.segment<3>(kTheta));
+  P_ref = G * P_ref * G.transpose();
+  const EkfState x_ref = x.boxplus(dx);
+  const double nis_ref = r.dot(S.inverse() * r);
+  const double nis = update_theta_p<5>(x, P, r, H6, R, 0.0);
+  EXPECT_NEAR(nis, nis_ref, 1e-9 * nis_ref);
+  EXPECT_LT((P - P_ref).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(x.boxminus(x_ref).norm(), 1e-12);
+  EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-15);
+  // Past the gate nothing changes.
+  const ErrMat P_before = P;
+  EXPECT_GT(update_theta_p<5>(x, P, Eigen::Matrix<double, 5, 1>::Constant(10.0), H6, R, 1.0), 1.0);
+  EXPECT_EQ((P - P_before).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(EkfCore, BoxplusBoxminusRoundTrip) {

@@ -3,7 +3,8 @@ flexstereo_add_gtest(integration_tests
   SOURCES test_pipeline.cpp
   DEPS flexstereo_core flexstereo_dataset flexstereo_test_support
   TIMEOUT 600
-  LABELS integration)
+  LABELS integration
+  REALTIME "Pipeline.ComponentsOverDdsProduceDepthAndAccurateEstimates:LiveSim.*")
 target_compile_definitions(integration_tests PRIVATE FLEXSTEREO_BIN="$<TARGET_FILE:flexstereo>")
 add_dependencies(integration_tests flexstereo)
 

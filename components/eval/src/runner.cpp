@@ -170,8 +170,9 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
     co.camera.enabled = false;
     const std::string calib_dir = ro.out_dir + "/calibration_seed" + std::to_string(ro.calib_seed);
     if (!fs::exists(calib_dir + "/sensor.yaml")) sim::run_to_dataset(co, calib_dir, ro.threads);
+    const dataset::Dataset calib_ds = dataset::Dataset::open(calib_dir);  // named: the range below refers into it
     std::vector<Pose> samples;
-    for (const StampedPose& s : dataset::Dataset::open(calib_dir).gt_T_i1_i2()) samples.push_back(s.T);
+    for (const StampedPose& s : calib_ds.gt_T_i1_i2()) samples.push_back(s.T);
     prior = calib::identify_prior(samples, load_calib(params_or_default(ro.calib_params, "calib")));
     std::fprintf(stderr, "eval: wing prior from the calibration flight (seed %lld, %.0f s)\n", ro.calib_seed,
                  ro.calib_duration_s);

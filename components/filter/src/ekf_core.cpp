@@ -218,54 +218,43 @@ double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r,
 }
 
 template <int M>
-double update_joseph(EkfState& x, ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
-                     const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R,
-                     double gate) {
+double update_theta_p(EkfState& x, ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
+                      const Eigen::Matrix<double, M, 6>& H, const Eigen::Matrix<double, M, M>& R, double gate) {
   using MatM = Eigen::Matrix<double, M, M>;
-  const Eigen::Matrix<double, kErrorDim, M> PHt = P * H.transpose();
-  const MatM S = H * PHt + R;
+  // H is zero outside the theta and p columns: U = P H^T from those 6 columns of P only.
+  Eigen::Matrix<double, kErrorDim, 6> P_tp;
+  P_tp << P.block<kErrorDim, 3>(0, kTheta), P.block<kErrorDim, 3>(0, kPos);
+  const Eigen::Matrix<double, kErrorDim, M> U = P_tp * H.transpose();
+  Eigen::Matrix<double, 6, M> U_tp;
+  U_tp << U.template middleRows<3>(kTheta), U.template middleRows<3>(kPos);
+  const MatM S = H * U_tp + R;
   Eigen::LLT<MatM> llt(S);
   if (llt.info() != Eigen::Success) return -1.0;
   const double nis = r.dot(llt.solve(r));
   if (!std::isfinite(nis)) return -1.0;
   if (gate > 0.0 && nis > gate) return nis;
-  const Eigen::Matrix<double, kErrorDim, M> K = llt.solve(PHt.transpose()).transpose();
+  const Eigen::Matrix<double, kErrorDim, M> K = llt.solve(U.transpose()).transpose();
   const ErrVec dx = K * r;
-  const ErrMat A = ErrMat::Identity() - K * H;
-  ErrMat P_new = A * P * A.transpose() + K * R * K.transpose();
-  // Covariance reset for q = q_new ⊗ Exp(dtheta'): dtheta' ≈ (I - [dtheta/2]x) dtheta.
-  ErrMat G = ErrMat::Identity();
-  G.template block<3, 3>(kTheta, kTheta) -= 0.5 * skew(dx.template segment<3>(kTheta));
-  P_new = G * P_new * G.transpose();
-  P = 0.5 * (P_new + P_new.transpose());
+  P.noalias() -= K * U.transpose();  // the Joseph form with the exact gain K = U S^-1
+  // Covariance reset for q = q_new ⊗ Exp(dtheta'): dtheta' ≈ (I - [dtheta/2]x) dtheta, i.e. G P G^T with G
+  // the identity but in its theta block: the theta rows, then the theta columns.
+  const Mat3 G = Mat3::Identity() - 0.5 * skew(dx.template segment<3>(kTheta));
+  const Rows rows = G * P.block<3, kErrorDim>(kTheta, 0);
+  P.block<3, kErrorDim>(kTheta, 0) = rows;
+  const Cols cols = P.block<kErrorDim, 3>(0, kTheta) * G.transpose();
+  P.block<kErrorDim, 3>(0, kTheta) = cols;
+  P = 0.5 * (P + P.transpose()).eval();
   x = x.boxplus(dx);
   return nis;
 }
 
-template <int M>
-double innovation_nis(const ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
-                      const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R) {
-  using MatM = Eigen::Matrix<double, M, M>;
-  const MatM S = H * P * H.transpose() + R;
-  Eigen::LLT<MatM> llt(S);
-  if (llt.info() != Eigen::Success) return -1.0;
-  return r.dot(llt.solve(r));
-}
-template double innovation_nis<6>(const ErrMat&, const Eigen::Matrix<double, 6, 1>&,
-                                  const Eigen::Matrix<double, 6, kErrorDim>&, const Eigen::Matrix<double, 6, 6>&);
-
-template double update_joseph<3>(EkfState&, ErrMat&, const Eigen::Matrix<double, 3, 1>&,
-                                 const Eigen::Matrix<double, 3, kErrorDim>&, const Eigen::Matrix<double, 3, 3>&,
-                                 double);
-template double update_joseph<5>(EkfState&, ErrMat&, const Eigen::Matrix<double, 5, 1>&,
-                                 const Eigen::Matrix<double, 5, kErrorDim>&, const Eigen::Matrix<double, 5, 5>&,
-                                 double);
-template double update_joseph<6>(EkfState&, ErrMat&, const Eigen::Matrix<double, 6, 1>&,
-                                 const Eigen::Matrix<double, 6, kErrorDim>&, const Eigen::Matrix<double, 6, 6>&,
-                                 double);
+template double update_theta_p<3>(EkfState&, ErrMat&, const Eigen::Matrix<double, 3, 1>&,
+                                  const Eigen::Matrix<double, 3, 6>&, const Eigen::Matrix<double, 3, 3>&, double);
+template double update_theta_p<5>(EkfState&, ErrMat&, const Eigen::Matrix<double, 5, 1>&,
+                                  const Eigen::Matrix<double, 5, 6>&, const Eigen::Matrix<double, 5, 5>&, double);
 
 void rotation_direction_residual(const EkfState& x, const Pose& T_meas, const Eigen::Matrix<double, 6, 6>& cov,
-                                 Eigen::Matrix<double, 5, 1>& r, Eigen::Matrix<double, 5, kErrorDim>& H,
+                                 Eigen::Matrix<double, 5, 1>& r, Eigen::Matrix<double, 5, 6>& H,
                                  Eigen::Matrix<double, 5, 5>& R) {
   const double scale_meas = T_meas.p.norm();
   const Vec3 u_meas = T_meas.p / scale_meas;
@@ -280,8 +269,8 @@ void rotation_direction_residual(const EkfState& x, const Pose& T_meas, const Ei
   r.head<3>() = log_so3(x.q_i1_i2.conjugate() * T_meas.q);
   r.tail<2>() = B.transpose() * (u_meas - u_hat);
   H.setZero();
-  H.block<3, 3>(0, kTheta).setIdentity();
-  H.block<2, 3>(3, kPos) = B.transpose() * (Mat3::Identity() - u_hat * u_hat.transpose()) / scale_hat;
+  H.block<3, 3>(0, 0).setIdentity();
+  H.block<2, 3>(3, 3) = B.transpose() * (Mat3::Identity() - u_hat * u_hat.transpose()) / scale_hat;
   // The measured pose's position error maps onto the tangent as B^T dp / |p_meas|.
   Eigen::Matrix<double, 5, 6> J = Eigen::Matrix<double, 5, 6>::Zero();
   J.block<3, 3>(0, 0).setIdentity();
@@ -291,13 +280,9 @@ void rotation_direction_residual(const EkfState& x, const Pose& T_meas, const Ei
 }
 
 void pose_residual(const EkfState& x, const Pose& T_meas, const Eigen::Matrix<double, 6, 6>& cov,
-                   Eigen::Matrix<double, 6, 1>& r, Eigen::Matrix<double, 6, kErrorDim>& H,
-                   Eigen::Matrix<double, 6, 6>& R) {
+                   Eigen::Matrix<double, 6, 1>& r, Eigen::Matrix<double, 6, 6>& R) {
   r.head<3>() = log_so3(x.q_i1_i2.conjugate() * T_meas.q);
   r.tail<3>() = T_meas.p - x.p_i1_i2;
-  H.setZero();
-  H.block<3, 3>(0, kTheta).setIdentity();
-  H.block<3, 3>(3, kPos).setIdentity();
   R = 0.5 * (cov + cov.transpose());
 }
 

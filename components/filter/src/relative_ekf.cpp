@@ -1,3 +1,6 @@
+// RelativeEkf: construction, the public entry points, the IMU-driven processing loop and the outputs.
+// Input gating (relative_ekf_gating.cpp), measurement updates (relative_ekf_updates.cpp), the
+// out-of-sequence replay (relative_ekf_replay.cpp) and health (relative_ekf_health.cpp) are apart.
 #include "flexstereo/filter/relative_ekf.hpp"
 
 #include <Eigen/Cholesky>
@@ -7,37 +10,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "relative_ekf_internal.hpp"
+
 namespace flexstereo::filter {
-namespace {
 
-constexpr double kNsPerS = 1e9;
-int64_t to_ns(double s) { return static_cast<int64_t>(std::llround(s * kNsPerS)); }
-int rig_index(RigId r) { return r == RigId::kRig1 ? 0 : 1; }
-int omega_offset(int rig) { return rig == 0 ? kOmega1 : kOmega2; }
-int accel_offset(int rig) { return rig == 0 ? kAcc1 : kAcc2; }
-bool imu_mode(Mode m) { return m == Mode::kImuPrior || m == Mode::kFull || m == Mode::kImuOnly; }
-bool prior_mode(Mode m) { return m == Mode::kImuPrior || m == Mode::kFull; }
-
-}  // namespace
-
-const char* to_string(HealthStatus s) {
-  switch (s) {
-    case HealthStatus::kOk: return "ok";
-    case HealthStatus::kDegraded: return "degraded";
-    case HealthStatus::kReset: return "reset";
-    case HealthStatus::kUninitialized: return "uninitialized";
-  }
-  return "unknown";
-}
-
-uint64_t Diagnostics::imu_rejected() const {
-  return imu_rejected_nonfinite + imu_rejected_saturated + imu_rejected_duplicate + imu_rejected_out_of_order +
-         imu_rejected_late + imu_rejected_time_jump;
-}
-uint64_t Diagnostics::meas_rejected() const {
-  return vision_rejected_nis + meas_rejected_invalid + meas_rejected_too_old + meas_rejected_time_jump +
-         meas_dropped_overflow + meas_numerical_failures;
-}
+using namespace detail;
 
 RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& options)
     : prior_(prior), opt_(options) {
@@ -63,108 +40,6 @@ RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& o
   ring_.resize(imu_mode(opt_.mode) ? cap : 1);
   latest_ = prior_estimate(0);
   latest_.health.status = HealthStatus::kUninitialized;
-}
-
-void RelativeEkf::note(int64_t t_ns, const std::string& msg) {
-  diag_.last_message = msg;
-  diag_.last_message_t_ns = t_ns;
-}
-
-// ---------------------------------------------------------------- input gating
-
-bool RelativeEkf::check_imu(const ImuSample& s) {
-  if (s.rig != RigId::kRig1 && s.rig != RigId::kRig2) {
-    ++diag_.imu_rejected_nonfinite;
-    note(s.t_ns, "IMU sample with invalid rig id");
-    return false;
-  }
-  const int r = rig_index(s.rig);
-  const char* name = r == 0 ? "imu1" : "imu2";
-  if (!s.omega.allFinite() || !s.specific_force.allFinite()) {
-    ++diag_.imu_rejected_nonfinite;
-    note(s.t_ns, std::string(name) + ": NaN/Inf sample rejected");
-    return false;
-  }
-  if (!(std::isfinite(s.omega_variance) && s.omega_variance >= 0.0 && std::isfinite(s.specific_force_variance) &&
-        s.specific_force_variance >= 0.0)) {
-    ++diag_.imu_rejected_nonfinite;
-    note(s.t_ns, std::string(name) + ": sample with a negative or non-finite covariance rejected");
-    return false;
-  }
-  if (s.omega.cwiseAbs().maxCoeff() > opt_.max_angular_rate ||
-      s.specific_force.cwiseAbs().maxCoeff() > opt_.max_specific_force) {
-    ++diag_.imu_rejected_saturated;
-    note(s.t_ns, std::string(name) + ": saturated/absurd sample rejected");
-    return false;
-  }
-  if (newest_[r] != INT64_MIN && s.t_ns <= newest_[r]) {
-    if (s.t_ns == newest_[r]) {
-      ++diag_.imu_rejected_duplicate;
-      note(s.t_ns, std::string(name) + ": duplicate stamp rejected");
-    } else {
-      ++diag_.imu_rejected_out_of_order;
-      note(s.t_ns, std::string(name) + ": out-of-order sample rejected");
-    }
-    return false;
-  }
-  if (initialized_ && s.t_ns <= t_ns_) {
-    ++diag_.imu_rejected_late;
-    note(s.t_ns, std::string(name) + ": sample older than the filter time rejected (arrived too late)");
-    return false;
-  }
-  const int64_t newest_any = std::max(newest_[0], newest_[1]);
-  if (newest_any != INT64_MIN && s.t_ns > newest_any + to_ns(opt_.max_time_jump_s)) {
-    // A single stamp far ahead is corrupt; a consistent run of them means the clock really jumped.
-    const bool follows = jump_count_ > 0 && s.t_ns >= jump_candidate_ns_ &&
-                         s.t_ns - jump_candidate_ns_ < to_ns(opt_.max_time_jump_s);
-    jump_count_ = follows ? jump_count_ + 1 : 1;
-    jump_candidate_ns_ = s.t_ns;
-    if (jump_count_ < opt_.resync_samples) {
-      ++diag_.imu_rejected_time_jump;
-      note(s.t_ns, std::string(name) + ": timestamp jumped forward, sample rejected");
-      return false;
-    }
-    ++diag_.imu_resyncs;
-    ++diag_.resets_resync;
-    note(s.t_ns, "IMU clock jumped: re-synchronised, filter reset to the prior");
-    imu_buffer_.clear();
-    pending_meas_.clear();
-    applied_meas_.clear();
-    ring_size_ = 0;
-    newest_[0] = newest_[1] = INT64_MIN;
-    initialized_ = false;
-    reset_pending_output_ = true;
-    jump_count_ = 0;
-  } else {
-    jump_count_ = 0;
-  }
-  newest_[r] = s.t_ns;
-  ++diag_.imu_accepted;
-  return true;
-}
-
-namespace {
-bool valid_pose_covariance(const Pose& T, const Mat6& C, std::string& why) {
-  if (!T.p.allFinite() || !T.q.coeffs().allFinite()) return why = "non-finite pose", false;
-  if (std::abs(T.q.norm() - 1.0) > 1e-3) return why = "quaternion not unit", false;
-  if (T.p.norm() < 1e-6) return why = "zero translation (no direction)", false;
-  if (!C.allFinite()) return why = "non-finite covariance", false;
-  if ((C - C.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + C.cwiseAbs().maxCoeff()))
-    return why = "covariance not symmetric", false;
-  Eigen::LLT<Mat6> llt(C);
-  if (llt.info() != Eigen::Success) return why = "covariance not positive definite", false;
-  return true;
-}
-}  // namespace
-
-bool RelativeEkf::validate_measurement(const RelativePoseMeasurement& m, std::string& why) const {
-  if (!valid_pose_covariance(m.T_i1_i2, m.covariance, why)) return false;
-  if (opt_.mode == Mode::kFull && (m.from_vision || m.raw_vision_valid) &&
-      !valid_pose_covariance(m.T_i1_i2_vision, m.covariance_vision, why)) {
-    why = "unfused vision solution: " + why;
-    return false;
-  }
-  return true;
 }
 
 // ---------------------------------------------------------------- public entry points
@@ -309,12 +184,6 @@ void RelativeEkf::initialize(int64_t t_ns, const ImuSample* s1, const ImuSample*
   initialized_ = true;
 }
 
-void RelativeEkf::reset_to_prior(int64_t t_ns, const std::string& why) {
-  note(t_ns, "filter reset to the prior: " + why);
-  reset_pending_output_ = true;
-  initialize(t_ns, have_last_imu_[0] ? &last_imu_[0] : nullptr, have_last_imu_[1] ? &last_imu_[1] : nullptr);
-}
-
 void RelativeEkf::propagate_to(int64_t t_ns) {
   if (t_ns <= t_ns_) return;
   const double dt = (t_ns - t_ns_) / kNsPerS;
@@ -332,215 +201,6 @@ void RelativeEkf::imu_update(const ImuSample& s, double r_gyro, double r_accel) 
     ++diag_.meas_numerical_failures;
     note(s.t_ns, "IMU update skipped: innovation covariance not positive definite");
   }
-}
-
-bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
-  Eigen::Matrix<double, 6, 1> r;
-  Eigen::Matrix<double, 6, kErrorDim> H;
-  Eigen::Matrix<double, 6, 6> R;
-  pose_residual(x_, prior_.T_mu, prior_.covariance() * (opt_.prior_covariance_scale * r_scale), r, H, R);
-  // The prior describes where the wing usually is, not a measurement of where it is now: during a
-  // gust the state is legitimately many sigma away along the wing's main flex direction (roll with
-  // z), so a large innovation is down-weighted (Huber) per principal direction of Sigma_c. The other
-  // directions (the tip's geometry: z follows roll) keep their full weight.
-  const Mat6 P_pose = pose_block(P_);
-  const Eigen::LLT<Mat6> llt0(P_pose + R);
-  const double nis0 = llt0.info() == Eigen::Success ? r.dot(llt0.solve(r)) : -1.0;
-  bool downweighted = false;
-  if (opt_.prior_robust_nis > 0.0 && nis0 > 0.0) {
-    // Judged as one Sigma_c measurement (r_scale = 1), so spreading the prior over every sample
-    // does not hide a disagreement behind the larger per-sample R.
-    const Mat6& U = prior_axes_;  // eigenvectors of Sigma_c (R is a multiple of it)
-    const Vec6 lambda1 = prior_lambda_ * opt_.prior_covariance_scale;
-    Vec6 lambda = lambda1 * r_scale;
-    const Mat6 P_u = U.transpose() * P_pose * U;
-    const Vec6 r_u = U.transpose() * r;
-    for (int k = 0; k < 6; ++k) {
-      const double nis_k = r_u(k) * r_u(k) / (P_u(k, k) + lambda1(k));
-      if (nis_k > opt_.prior_robust_nis) {
-        lambda(k) *= nis_k / opt_.prior_robust_nis;
-        downweighted = true;
-      }
-    }
-    if (downweighted) R = U * lambda.asDiagonal() * U.transpose();
-  }
-  const double nis = update_pose(x_, P_, r, R) >= 0.0 ? nis0 : -1.0;
-  last_prior_ns_ = t_ns;
-  if (replaying_) return nis >= 0.0;
-  ++diag_.prior_applied;
-  if (nis < 0.0) {
-    ++diag_.meas_numerical_failures;
-    note(t_ns, "prior update failed numerically");
-    return false;
-  }
-  last_prior_nis_ = nis;
-  if (downweighted) ++diag_.prior_downweighted;
-  // Only a sustained disagreement is divergence: a gust flexes the wing outside the calm-day model
-  // for a fraction of a second, and the IMUs follow it.
-  if (nis <= opt_.divergence_prior_nis) {
-    prior_over_since_ns_ = -1;
-  } else if (prior_over_since_ns_ < 0) {
-    prior_over_since_ns_ = t_ns;
-  } else if (t_ns - prior_over_since_ns_ > to_ns(opt_.divergence_prior_hold_s)) {
-    ++diag_.resets_divergence;
-    std::ostringstream os;
-    os << "prior NIS " << nis << " > " << opt_.divergence_prior_nis << " for more than "
-       << opt_.divergence_prior_hold_s << " s";
-    reset_to_prior(t_ns, os.str());
-  }
-  return true;
-}
-
-bool RelativeEkf::apply_vision(const RelativePoseMeasurement& m) {
-  Eigen::Matrix<double, 5, 1> r;
-  Eigen::Matrix<double, 5, kErrorDim> H;
-  Eigen::Matrix<double, 5, 5> R;
-  // Full mode applies the prior itself (prior_rate_hz), so it takes the unfused vision solution; the
-  // MAP-fused pose already holds the prior and would count it twice (over-confident z, p. docs/filter.md).
-  const bool raw = opt_.mode == Mode::kFull && (m.from_vision || m.raw_vision_valid);
-  rotation_direction_residual(x_, raw ? m.T_i1_i2_vision : m.T_i1_i2, raw ? m.covariance_vision : m.covariance, r, H,
-                              R);
-  // Rotation-only variant: the top 3 rows of the same residual (see RelativeEkfOptions).
-  const bool use_dir = opt_.vision_use_direction || opt_.mode != Mode::kFull;
-  const double gate = use_dir ? opt_.vision_nis_gate : opt_.vision_rotation_nis_gate;
-  const double nis = use_dir ? update_joseph<5>(x_, P_, r, H, R, gate)
-                             : update_joseph<3>(x_, P_, Eigen::Matrix<double, 3, 1>(r.head<3>()),
-                                                Eigen::Matrix<double, 3, kErrorDim>(H.topRows<3>()),
-                                                Eigen::Matrix3d(R.topLeftCorner<3, 3>()), gate);
-  if (nis < 0.0) {
-    if (!replaying_) { ++diag_.meas_numerical_failures; note(m.t_ns, "measurement update failed numerically"); }
-    return false;
-  }
-  const bool rejected = nis > gate;
-  if (replaying_) return !rejected;
-  last_nis_ = nis;
-  if (rejected) {
-    ++diag_.vision_rejected_nis;
-    ++consecutive_nis_rejects_;
-    std::ostringstream os;
-    os << "vision measurement rejected: NIS " << nis << " > " << gate;
-    note(m.t_ns, os.str());
-    return false;
-  }
-  consecutive_nis_rejects_ = 0;
-  ++diag_.vision_applied;
-  last_vision_ns_ = std::max(last_vision_ns_, m.t_ns);
-  return true;
-}
-
-bool RelativeEkf::apply_measurement_at(const RelativePoseMeasurement& m) {
-  // Latest snapshot at or before the stamp.
-  size_t i = ring_size_;
-  for (size_t k = ring_size_; k-- > 0;) {
-    if (ring_at(k).t_ns <= m.t_ns) { i = k; break; }
-  }
-  if (i == ring_size_) {
-    ++diag_.meas_rejected_too_old;
-    note(m.t_ns, "measurement older than the state history: rejected");
-    return false;
-  }
-  const EkfState x_now = x_;
-  const ErrMat P_now = P_;
-  const int64_t t_now = t_ns_;
-  const Snapshot& base = ring_at(i);
-  x_ = base.x;
-  P_ = base.P;
-  t_ns_ = base.t_ns;
-  // Measurements applied earlier with stamps in (base, m] are not in the snapshot: re-apply first.
-  replaying_ = true;
-  for (const auto& e : applied_meas_) {
-    if (e.t_ns <= base.t_ns) continue;
-    if (e.t_ns > m.t_ns) break;
-    propagate_to(e.t_ns);
-    apply_vision(e);
-  }
-  replaying_ = false;
-  propagate_to(m.t_ns);
-  if (!apply_vision(m)) {
-    x_ = x_now;
-    P_ = P_now;
-    t_ns_ = t_now;
-    if (consecutive_nis_rejects_ >= opt_.max_consecutive_nis_rejects && opt_.max_consecutive_nis_rejects > 0) {
-      ++diag_.resets_divergence;
-      reset_to_prior(t_ns_, "too many consecutive vision NIS rejections");
-    }
-    return false;
-  }
-  // Keep it for later replays, in stamp order.
-  auto it = applied_meas_.end();
-  while (it != applied_meas_.begin() && std::prev(it)->t_ns > m.t_ns) --it;
-  applied_meas_.insert(it, m);
-  if (m.t_ns == base.t_ns) {  // the snapshot at the stamp now includes the measurement
-    ring_at(i).x = x_;
-    ring_at(i).P = P_;
-  }
-  if (i + 1 < ring_size_) {
-    ++diag_.replays;
-    replay_from(i + 1);
-  }
-  t_ns_ = std::max(t_ns_, t_now);
-  return true;
-}
-
-void RelativeEkf::replay_from(size_t i) {
-  // Re-run the stored samples (and the measurements applied between them) after a late update.
-  replaying_ = true;
-  int64_t t_applied = t_ns_;  // measurements up to here are already in the state
-  for (size_t k = i; k < ring_size_; ++k) {
-    Snapshot& s = ring_at(k);
-    for (const auto& m : applied_meas_) {
-      if (m.t_ns <= t_applied) continue;
-      if (m.t_ns > s.t_ns) break;
-      if (m.t_ns == s.t_ns) break;  // measurements at a sample's stamp follow the sample
-      propagate_to(m.t_ns);
-      apply_vision(m);
-    }
-    propagate_to(s.t_ns);
-    imu_update(s.sample, s.r_gyro, s.r_accel);
-    if (s.prior_r_scale > 0.0) apply_prior(s.t_ns, s.prior_r_scale);
-    for (const auto& m : applied_meas_) {
-      if (m.t_ns == s.t_ns && m.t_ns > t_applied) apply_vision(m);
-    }
-    t_applied = s.t_ns;
-    s.x = x_;
-    s.P = P_;
-    ++diag_.replay_steps;
-  }
-  replaying_ = false;
-}
-
-void RelativeEkf::apply_pending() {
-  while (!pending_meas_.empty() && pending_meas_.front().t_ns <= t_ns_) {
-    const RelativePoseMeasurement m = pending_meas_.front();
-    pending_meas_.pop_front();
-    apply_measurement_at(m);
-  }
-}
-
-void RelativeEkf::ring_push(const Snapshot& s) {
-  if (ring_size_ < ring_.size()) {
-    ring_at(ring_size_) = s;
-    ++ring_size_;
-  } else {
-    ring_[ring_head_] = s;
-    ring_head_ = (ring_head_ + 1) % ring_.size();
-  }
-  const int64_t oldest = ring_at(0).t_ns;
-  while (!applied_meas_.empty() && applied_meas_.front().t_ns < oldest) applied_meas_.pop_front();
-}
-
-void RelativeEkf::check_divergence(int64_t t_ns) {
-  const double max_rot = std::sqrt(P_.block<3, 3>(kTheta, kTheta).diagonal().maxCoeff());
-  const double max_pos = std::sqrt(P_.block<3, 3>(kPos, kPos).diagonal().maxCoeff());
-  std::string why;
-  if (!x_.all_finite() || !P_.allFinite()) why = "non-finite state";
-  else if (P_.diagonal().minCoeff() < 0.0) why = "negative variance";
-  else if (opt_.mode == Mode::kImuOnly) return;  // nothing bounds it: its divergence is what it shows
-  else if (max_rot > opt_.max_sigma_rot_rad) why = "rotation sigma above bound";
-  else if (max_pos > opt_.max_sigma_pos_m) why = "position sigma above bound";
-  if (why.empty()) return;
-  ++diag_.resets_divergence;
-  reset_to_prior(t_ns, why);
 }
 
 void RelativeEkf::process_sample(const ImuSample& s, bool emit_now) {

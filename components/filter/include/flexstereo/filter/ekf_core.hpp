@@ -81,27 +81,24 @@ double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r,
 /// H P H^T of update_pose's H: the theta/p blocks of P.
 Eigen::Matrix<double, 6, 6> pose_block(const ErrMat& P);
 
-/// Generic update with a small residual r = z - h(x), Jacobian H (m x 21), noise R: Joseph form,
-/// symmetric P, covariance reset for the injected rotation. Returns NIS; negative on numerical failure
-/// (then nothing changed). When gate > 0 and NIS > gate, nothing changes and NIS is returned.
+/// Update with a small residual r = z - h(x) whose Jacobian is zero outside theta and p: H (m x 6) over
+/// [delta_theta, delta_p], noise R. Touches the 6 columns U = P H^T only: K = U S^-1, P -= K U^T (the
+/// Joseph form with this exact gain), then the covariance reset for the injected rotation; P stays
+/// symmetric. Returns NIS; negative on numerical failure (then nothing changed). When gate > 0 and
+/// NIS > gate, nothing changes and NIS is returned.
 template <int M>
-double update_joseph(EkfState& x, ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
-                     const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R,
-                     double gate);
-
-/// NIS r^T (H P H^T + R)^-1 r of a residual without updating; negative on numerical failure.
-template <int M>
-double innovation_nis(const ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
-                      const Eigen::Matrix<double, M, kErrorDim>& H, const Eigen::Matrix<double, M, M>& R);
+double update_theta_p(EkfState& x, ErrMat& P, const Eigen::Matrix<double, M, 1>& r,
+                      const Eigen::Matrix<double, M, 6>& H, const Eigen::Matrix<double, M, M>& R, double gate);
 
 /// Residual/Jacobian of a rotation + translation-direction measurement (5-D: log(q_hat^-1 q_meas),
-/// 2-D tangent of p/|p|), R from the measurement covariance over [delta_theta, delta_p].
+/// 2-D tangent of p/|p|), H over [delta_theta, delta_p], R from the measurement covariance over
+/// [delta_theta, delta_p].
 void rotation_direction_residual(const EkfState& x, const Pose& T_meas, const Eigen::Matrix<double, 6, 6>& cov,
-                                 Eigen::Matrix<double, 5, 1>& r, Eigen::Matrix<double, 5, kErrorDim>& H,
+                                 Eigen::Matrix<double, 5, 1>& r, Eigen::Matrix<double, 5, 6>& H,
                                  Eigen::Matrix<double, 5, 5>& R);
-/// Full 6-D pose residual (prior pseudo-measurement): [log(q_hat^-1 q_meas), p_meas - p_hat].
+/// Full 6-D pose residual (prior pseudo-measurement, H = I over [delta_theta, delta_p]):
+/// [log(q_hat^-1 q_meas), p_meas - p_hat], R the symmetrised cov.
 void pose_residual(const EkfState& x, const Pose& T_meas, const Eigen::Matrix<double, 6, 6>& cov,
-                   Eigen::Matrix<double, 6, 1>& r, Eigen::Matrix<double, 6, kErrorDim>& H,
-                   Eigen::Matrix<double, 6, 6>& R);
+                   Eigen::Matrix<double, 6, 1>& r, Eigen::Matrix<double, 6, 6>& R);
 
 }  // namespace flexstereo::filter
