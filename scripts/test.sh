@@ -5,8 +5,8 @@
 #   fuzz      every libFuzzer target briefly over its corpus   (scripts/test-fuzz.sh)
 #   deploy    containers, network namespaces, DDS-Security     (scripts/test-deploy.sh)
 # All four by default; FLEXSTEREO_SUITES=release,fuzz picks some. Builds go through ccache (cache kept in
-# /var/cache/flexstereo/ccache), so a second run on the same machine rebuilds only what changed (cold,
-# the release build takes ≈ 9 min here and the sanitized one ≈ 21 min).
+# /var/cache/flexstereo/ccache), so a second run on the same machine rebuilds only what changed. The
+# sanitize and fuzz suites share one sanitized clang tree (scripts/sanitized-build.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/install-deps.sh
@@ -21,21 +21,29 @@ mkdir -p "$CCACHE_DIR" && ccache --max-size=20G >/dev/null
 export CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache
 
 declare -a summary
+failed=0
+# Every suite runs even when an earlier one fails (a red release suite must not hide the sanitize,
+# fuzz or deploy results); the script fails at the end if any did.
 run_suite() {
   local name=$1; shift
   local t0=$SECONDS
   echo "=== suite $name ==="
-  "$@"
-  summary+=("$name: passed in $((SECONDS - t0)) s")
+  if "$@"; then
+    summary+=("$name: passed in $((SECONDS - t0)) s")
+  else
+    summary+=("$name: FAILED (exit $?) after $((SECONDS - t0)) s")
+    failed=1
+  fi
 }
 
+# Chained with &&: run_suite calls it in an `if`, where set -e does not apply.
 release() {
   local build_dir=${BUILD_DIR:-build}
-  cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
-  cmake --build "$build_dir" -j"$(nproc)"
-  # Segments left by killed DDS processes would only waste memory; remove them before the run.
-  fastdds shm clean >/dev/null 2>&1 || true
-  ctest --test-dir "$build_dir" --output-on-failure -j2 --timeout 900 "$@"
+  cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release &&
+    cmake --build "$build_dir" -j"$(nproc)" &&
+    # Segments left by killed DDS processes would only waste memory; remove them before the run.
+    { fastdds shm clean >/dev/null 2>&1 || true; } &&
+    ctest --test-dir "$build_dir" --output-on-failure -j2 --timeout 900 "$@"
 }
 
 IFS=, read -r -a selected <<<"$SUITES"
@@ -49,3 +57,4 @@ for s in "${selected[@]}"; do
   esac
 done
 printf '%s\n' "${summary[@]}"
+exit $failed

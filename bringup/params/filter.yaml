@@ -24,6 +24,8 @@ prior:
   every_sample: true          # spread it over every IMU stamp (R scaled by 1/(rate_hz*interval)); false: apply at rate_hz
   covariance_scale: 1.0       # R_prior = Sigma_c * scale
   robust_nis: 4.0             # per principal direction of Sigma_c: 1-dof NIS above this (2 sigma) inflates that direction of R by NIS/4 (Huber): gusts are not sensor outliers
+  adapt_time_s: 3.0           # covariance matching: per principal direction, variance = max(calibrated, <r^2> - P) averaged over this long (0 = off)
+  adapt_max_scale: 100.0      # ... at most this multiple of the calibrated variance
 timing:
   merge_timeout_s: 0.05       # wait at most this long for the other IMU stream
   imu_silent_timeout_s: 0.1   # an IMU quiet this long is reported silent (DEGRADED)

@@ -69,6 +69,8 @@ int main(int argc, char** argv) {
                   r.rmse(0) * deg, r.rmse(1) * deg, r.rmse(2) * deg, r.rmse(3) * 1e3, r.rmse(4) * 1e3, r.rmse(5) * 1e3,
                   r.nees_mean, r.nees_rot_mean, r.bias_gyro_rmse * 1e3, r.bias_accel_rmse * 1e3,
                   (unsigned long)d.resets(), (unsigned long)d.prior_downweighted, (unsigned long)d.vision_rejected_nis);
+      std::printf("  %-10s %9.2f %9.2f %9.2f %8.2f %8.2f %8.2f   (per-axis NEES, 1 = consistent)\n", "", r.nees_axis(0),
+                  r.nees_axis(1), r.nees_axis(2), r.nees_axis(3), r.nees_axis(4), r.nees_axis(5));
     }
   }
   return 0;

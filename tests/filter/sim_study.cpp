@@ -72,7 +72,7 @@ std::vector<RelativePoseMeasurement> synthetic_vision(const Flight& f, const Bas
 
 Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s) {
   Result r;
-  Vec6 sq = Vec6::Zero();
+  Vec6 sq = Vec6::Zero(), nees_axis = Vec6::Zero();
   double nees = 0.0, nees_rot = 0.0, bg = 0.0, ba = 0.0;
   size_t j = 0, nb = 0;
   const int64_t t_skip = f.t_ns.front() + static_cast<int64_t>(skip_s * 1e9);
@@ -83,6 +83,7 @@ Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s
     // The estimate's local error: q_true = q_est ⊗ Exp(d) (the covariance's convention).
     const Vec6 d = pose_error(e.T_i1_i2, f.T_i1_i2[j]);
     sq += d.cwiseAbs2();
+    nees_axis += d.cwiseAbs2().cwiseQuotient(e.covariance.diagonal());
     const Eigen::LDLT<Mat6> ldlt(e.covariance);
     nees += d.dot(ldlt.solve(d));
     nees_rot += d.head<3>().dot(e.covariance.block<3, 3>(0, 0).ldlt().solve(d.head<3>()));
@@ -97,6 +98,7 @@ Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s
   r.rmse = (sq / static_cast<double>(r.n)).cwiseSqrt();
   r.nees_mean = nees / r.n;
   r.nees_rot_mean = nees_rot / r.n;
+  r.nees_axis = nees_axis / static_cast<double>(r.n);
   if (nb) {
     r.bias_gyro_rmse = std::sqrt(bg / nb);
     r.bias_accel_rmse = std::sqrt(ba / nb);

@@ -38,6 +38,7 @@ struct Result {
   Vec6 rmse = Vec6::Zero();        // [roll pitch yaw (rad), x y z (m)] of the local error
   double nees_mean = 0.0;          // 6-dof NEES of the pose
   double nees_rot_mean = 0.0;      // 3-dof, rotation block
+  Vec6 nees_axis = Vec6::Zero();   // mean d_k^2 / P_kk per axis (1 when consistent): which axis is off
   double bias_gyro_rmse = 0.0, bias_accel_rmse = 0.0;  // |b_hat - b_true| RMS over the last half
   size_t n = 0;
   Diagnostics diag;

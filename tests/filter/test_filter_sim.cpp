@@ -105,6 +105,8 @@ TEST_F(HeldOut, StrongGustsWithTheCalmDayPrior) {
   EXPECT_LT(full.rmse(5), 0.025);
   EXPECT_EQ(full.diag.resets(), 0u) << "a gust is not divergence";
   EXPECT_GT(full.diag.prior_downweighted, 0u) << "the prior is down-weighted in gusts";
+  // Covariance matching widens the calm-day prior to the day's spread: the covariance stays honest.
+  EXPECT_LT(full.nees_mean, 6.0 * 2.0);
   EXPECT_LT(full.rmse(0), fixed.rmse(0) / 20);
 }
 

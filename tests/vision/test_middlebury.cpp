@@ -3,6 +3,8 @@
 // rectified pair are made (rotation ~ identity, direction ~ +x).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <cstdio>
 
 #include <opencv2/imgcodecs.hpp>
@@ -59,6 +61,7 @@ namespace {
 
 TEST(VisionCli, PairModeRunsAndBadInputNamesTheFile) {
   const std::string dir = std::string(FLEXSTEREO_SHARED_DIR) + "/data/middlebury/teddy";
+  if (!std::filesystem::exists(dir + "/im2.png")) GTEST_SKIP() << "no Middlebury data at " << dir;
   const std::string tmp = testing::TempDir();
   StereoRig rig;
   for (PinholeCamera* c : {&rig.cam1, &rig.cam2}) {

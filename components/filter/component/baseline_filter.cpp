@@ -240,6 +240,8 @@ class BaselineFilterComponent : public core::Component {
     // The wing flexed beyond the calm-day model (a gust): the prior is down-weighted, the IMUs carry it.
     diag_.count("prior_downweighted", d.prior_downweighted);
     diag_.value("nis_prior", e.health.nis_prior);
+    // > 1: the day is gustier than the calibration flight and the prior was widened to match.
+    diag_.value("prior_scale", e.health.prior_scale);
     diag_.count("measurements_rejected", d.meas_rejected());
     diag_.count("vision_messages_invalid", bad_vision_);
     diag_.count("resets", d.resets());

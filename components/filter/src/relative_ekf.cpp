@@ -28,6 +28,7 @@ RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& o
     const Eigen::SelfAdjointEigenSolver<Mat6> es(prior_.covariance());
     prior_axes_ = es.eigenvectors();
     prior_lambda_ = es.eigenvalues();
+    prior_match_.lambda = prior_match_.ms_u = prior_lambda_ * opt_.prior_covariance_scale;
   }
   noise_.omega_psd = opt_.omega_random_walk * opt_.omega_random_walk;
   noise_.accel_psd = opt_.accel_random_walk * opt_.accel_random_walk;
@@ -258,7 +259,7 @@ void RelativeEkf::process_sample(const ImuSample& s, bool emit_now) {
   }
   if (prior_scale > 0.0) apply_prior(s.t_ns, prior_scale);
   check_divergence(s.t_ns);
-  ring_push(Snapshot{s.t_ns, s, reset_pending_output_ ? 0.0 : prior_scale, r_gyro, r_accel, x_, P_});
+  ring_push(Snapshot{s.t_ns, s, reset_pending_output_ ? 0.0 : prior_scale, r_gyro, r_accel, x_, P_, prior_match_});
   apply_pending();
   if (emit_now) emit(make_estimate(t_ns_, x_, P_));
 }
@@ -286,6 +287,7 @@ Estimate RelativeEkf::make_estimate(int64_t t_ns, const EkfState& x, const ErrMa
   Health& h = e.health;
   h.nis = last_nis_;
   h.nis_prior = last_prior_nis_;
+  h.prior_scale = prior_match_.lambda.cwiseQuotient(prior_lambda_ * opt_.prior_covariance_scale).maxCoeff();
   h.max_sigma_rot_rad = std::sqrt(e.covariance.diagonal().head<3>().maxCoeff());
   h.max_sigma_pos_m = std::sqrt(e.covariance.diagonal().tail<3>().maxCoeff());
   h.rejected_imu = diag_.imu_rejected();

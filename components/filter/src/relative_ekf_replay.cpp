@@ -31,6 +31,7 @@ void RelativeEkf::replay_from(size_t i) {
     t_applied = s.t_ns;
     s.x = x_;
     s.P = P_;
+    s.prior_match = prior_match_;
     ++diag_.replay_steps;
   }
   replaying_ = false;

@@ -3,6 +3,7 @@
 #include "flexstereo/filter/relative_ekf.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -16,22 +17,34 @@ bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
   Eigen::Matrix<double, 6, 1> r;
   Eigen::Matrix<double, 6, 6> R;
   pose_residual(x_, prior_.T_mu, prior_.covariance() * (opt_.prior_covariance_scale * r_scale), r, R);
+  const Mat6 P_pose = pose_block(P_);
+  const Eigen::LLT<Mat6> llt0(P_pose + R);
+  const double nis0 = llt0.info() == Eigen::Success ? r.dot(llt0.solve(r)) : -1.0;
+  const Mat6& U = prior_axes_;  // eigenvectors of Sigma_c (R is a multiple of it)
+  const Mat6 P_u = U.transpose() * P_pose * U;
+  const Vec6 r_u = U.transpose() * r;
+  const Vec6 lambda_c = prior_lambda_ * opt_.prior_covariance_scale;  // the calm-day model
+  // Covariance matching: E[r_k^2] = P_kk + lambda_k for the wing's true spread lambda_k along
+  // direction k. Averaged over adapt_time_s, the excess over P is the day's spread, never below the
+  // calibrated one. Snapshots carry this average, so a replay redoes it exactly.
+  PriorMatch& pm = prior_match_;
+  if (opt_.prior_adapt_time_s > 0.0 && nis0 > 0.0) {
+    const double dt = pm.t_ns < 0 ? 0.0 : (t_ns - pm.t_ns) / kNsPerS;
+    const double a = std::clamp(dt / opt_.prior_adapt_time_s, 0.0, 1.0);
+    pm.ms_u += a * (r_u.cwiseAbs2() - pm.ms_u);
+    pm.t_ns = t_ns;
+    pm.lambda = (pm.ms_u - P_u.diagonal()).cwiseMax(lambda_c).cwiseMin(lambda_c * opt_.prior_adapt_max_scale);
+  }
+  const Vec6& lambda1 = opt_.prior_adapt_time_s > 0.0 ? pm.lambda : lambda_c;
+  Vec6 lambda = lambda1 * r_scale;
   // The prior describes where the wing usually is, not a measurement of where it is now: during a
   // gust the state is legitimately many sigma away along the wing's main flex direction (roll with
   // z), so a large innovation is down-weighted (Huber) per principal direction of Sigma_c. The other
   // directions (the tip's geometry: z follows roll) keep their full weight.
-  const Mat6 P_pose = pose_block(P_);
-  const Eigen::LLT<Mat6> llt0(P_pose + R);
-  const double nis0 = llt0.info() == Eigen::Success ? r.dot(llt0.solve(r)) : -1.0;
   bool downweighted = false;
   if (opt_.prior_robust_nis > 0.0 && nis0 > 0.0) {
     // Judged as one Sigma_c measurement (r_scale = 1), so spreading the prior over every sample
     // does not hide a disagreement behind the larger per-sample R.
-    const Mat6& U = prior_axes_;  // eigenvectors of Sigma_c (R is a multiple of it)
-    const Vec6 lambda1 = prior_lambda_ * opt_.prior_covariance_scale;
-    Vec6 lambda = lambda1 * r_scale;
-    const Mat6 P_u = U.transpose() * P_pose * U;
-    const Vec6 r_u = U.transpose() * r;
     for (int k = 0; k < 6; ++k) {
       const double nis_k = r_u(k) * r_u(k) / (P_u(k, k) + lambda1(k));
       if (nis_k > opt_.prior_robust_nis) {
@@ -39,8 +52,8 @@ bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
         downweighted = true;
       }
     }
-    if (downweighted) R = U * lambda.asDiagonal() * U.transpose();
   }
+  R = U * lambda.asDiagonal() * U.transpose();
   const double nis = update_pose(x_, P_, r, R) >= 0.0 ? nis0 : -1.0;
   last_prior_ns_ = t_ns;
   if (replaying_) return nis >= 0.0;
@@ -118,10 +131,12 @@ bool RelativeEkf::apply_measurement_at(const RelativePoseMeasurement& m) {
   }
   const EkfState x_now = x_;
   const ErrMat P_now = P_;
+  const PriorMatch pm_now = prior_match_;
   const int64_t t_now = t_ns_;
   const Snapshot& base = ring_at(i);
   x_ = base.x;
   P_ = base.P;
+  prior_match_ = base.prior_match;
   t_ns_ = base.t_ns;
   // Measurements applied earlier with stamps in (base, m] are not in the snapshot: re-apply first.
   replaying_ = true;
@@ -136,6 +151,7 @@ bool RelativeEkf::apply_measurement_at(const RelativePoseMeasurement& m) {
   if (!apply_vision(m)) {
     x_ = x_now;
     P_ = P_now;
+    prior_match_ = pm_now;
     t_ns_ = t_now;
     if (consecutive_nis_rejects_ >= opt_.max_consecutive_nis_rejects && opt_.max_consecutive_nis_rejects > 0) {
       ++diag_.resets_divergence;

@@ -57,6 +57,12 @@ struct RelativeEkfOptions {
   double prior_robust_nis = 4.0;  // per principal direction of Sigma_c: NIS above this inflates that
                                   // direction of R by NIS/this (Huber; 0 = off)
   double prior_covariance_scale = 1.0;
+  // Covariance matching per principal direction of Sigma_c: the prior's variance along direction k
+  // becomes max(lambda_k, <r_k^2> - P_kk), <.> an average over adapt_time_s of filter time, at most
+  // adapt_max_scale * lambda_k. A day gustier than the calibration flight widens the prior where the
+  // wing really moves more, so the estimate's covariance stays honest (0 = off).
+  double prior_adapt_time_s = 3.0;
+  double prior_adapt_max_scale = 100.0;
 
   // Time handling.
   double merge_timeout_s = 0.05;       // wait at most this long for the other IMU before processing

@@ -26,6 +26,7 @@ struct Health {
   HealthStatus status = HealthStatus::kUninitialized;
   double nis = 0.0;                // NIS of the latest vision update
   double nis_prior = 0.0;          // NIS of the latest prior pseudo-measurement (before down-weighting)
+  double prior_scale = 1.0;        // largest variance scale covariance matching gives the prior (1: calm-day model)
   double max_sigma_rot_rad = 0.0;  // sqrt of the largest eigenvalue-free bound: max diagonal sigma
   double max_sigma_pos_m = 0.0;
   uint64_t rejected_imu = 0;       // all IMU rejections so far
@@ -98,6 +99,12 @@ class RelativeEkf {
   int64_t time_ns() const { return t_ns_; }
 
  private:
+  /// Covariance matching of the prior (part of the filter's state: snapshots carry it, replays redo it).
+  struct PriorMatch {
+    Vec6 ms_u = Vec6::Zero();       // running mean of the squared innovation per principal direction
+    Vec6 lambda = Vec6::Ones();     // matched variances (>= prior_lambda_ * covariance_scale)
+    int64_t t_ns = -1;              // stamp of the last step
+  };
   struct Snapshot {
     int64_t t_ns;
     ImuSample sample;     // the sample processed at t (replayed after a late measurement)
@@ -105,6 +112,7 @@ class RelativeEkf {
     double r_gyro, r_accel;  // per-sample IMU variances used (replays repeat them exactly)
     EkfState x;
     ErrMat P;
+    PriorMatch prior_match;
   };
 
   bool check_imu(const ImuSample& s);
@@ -140,6 +148,7 @@ class RelativeEkf {
   int64_t last_prior_ns_ = 0;
   Mat6 prior_axes_ = Mat6::Identity();   // principal directions of Sigma_c (robust weighting)
   Vec6 prior_lambda_ = Vec6::Ones();
+  PriorMatch prior_match_;
   int64_t last_vision_ns_ = INT64_MIN / 2, last_sample_ns_[2] = {INT64_MIN / 2, INT64_MIN / 2};
   bool silent_[2] = {false, false};
   bool reset_pending_output_ = false;
