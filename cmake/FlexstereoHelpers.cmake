@@ -21,14 +21,18 @@ function(flexstereo_add_gtest name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  # PROPERTIES reach set_tests_properties() as a flat list, so a label list would keep only its first
+  # label (escaping the ';' does not survive GoogleTest's script). Several labels become ONE label
+  # "depth:realdata:slow"; ctest's -L / -LE take regular expressions, so -L slow still matches it.
+  string(REPLACE ";" ":" labels "${ARG_LABELS}")
   if(ARG_REALTIME)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_REALTIME}"
-      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS};realtime")
+      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${labels}:realtime")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_REALTIME}"
-      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${labels}")
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${labels}")
   endif()
 endfunction()
 

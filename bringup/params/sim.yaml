@@ -19,36 +19,36 @@ trajectory:
     - {duration_s: 30, turn_rate_deg_s: 0}
     - {duration_s: 30, turn_rate_deg_s: 6}
 wing:
-  aircraft_mass_kg: 2.7999999999999998
-  wing_mass_kg: 0.40000000000000002
-  root_y_m: 0.10000000000000001
-  mid_y_m: 0.80000000000000004
+  aircraft_mass_kg: 2.8
+  wing_mass_kg: 0.4
+  root_y_m: 0.1
+  mid_y_m: 0.8
   tip_y_m: 1.5
   chord_m: 0.25
   roll_stiffness_nm_rad: 16
-  roll_damping_ratio: 0.84999999999999998
+  roll_damping_ratio: 0.85
   pitch_stiffness_nm_rad: 12
-  pitch_damping_ratio: 0.29999999999999999
-  force_offset_m: 0.050000000000000003
+  pitch_damping_ratio: 0.3
+  force_offset_m: 0.05
 disturbance:
   periodic_amplitude_n: 0.25
   periodic_frequency_hz: 1.5
   gust_mean_n: 1
-  gust_sigma_n: 0.10000000000000001
+  gust_sigma_n: 0.1
   gust_period_s: 8
-  gust_duration_s: 0.40000000000000002
+  gust_duration_s: 0.4
   gust_start_s: 4
 imu:
   rate_hz: 200
   gyro_noise_density: 0.00035
-  accel_noise_density: 0.0040000000000000001
+  accel_noise_density: 0.004
   bias_random_walk: false
   gyro_turn_on_bias: 0        # rad/s, 1 sigma per axis, drawn once per IMU
   accel_turn_on_bias: 0       # m/s^2
-  gyro_bias_random_walk: 3.8785000000000002e-05
-  accel_bias_random_walk: 0.0060000000000000001
+  gyro_bias_random_walk: 3.8785e-05
+  accel_bias_random_walk: 0.006
   noise_scale: 1
-  gravity_mps2: 9.8100000000000005
+  gravity_mps2: 9.81
 camera:
   enabled: true
   rate_hz: 20

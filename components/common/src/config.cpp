@@ -1,5 +1,7 @@
 #include "flexstereo/common/config.hpp"
+#include "flexstereo/common/yaml_number.hpp"
 
+#include <charconv>
 #include <filesystem>
 #include <sstream>
 
@@ -165,6 +167,12 @@ std::string ConfigNode::resolve_path(const std::string& p) const {
   const std::filesystem::path fp(p);
   if (fp.is_absolute()) return p;
   return (std::filesystem::path(base_dir()) / fp).lexically_normal().string();
+}
+
+std::string yaml_number(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 }  // namespace flexstereo

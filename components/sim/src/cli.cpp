@@ -14,7 +14,7 @@ struct SimArgs {
   std::vector<std::string> scenarios;
   double duration = -1, noise_scale = -1;
   long long seed = -1;
-  bool no_images = false;
+  bool no_images = false, verbose = false;
   int threads = 2;
 };
 }  // namespace
@@ -34,6 +34,7 @@ void add_sim_command(CLI::App& app) {
   cmd->add_option("--imu-noise-scale", args->noise_scale,
                   "IMU noise multiplier, e.g. 1..32 (overrides imu.noise_scale)");
   cmd->add_flag("--no-images", args->no_images, "IMU and ground truth only");
+  cmd->add_flag("--verbose", args->verbose, "print the whole configuration (the dataset's sim_config.yaml has it too)");
   cmd->add_option("--threads", args->threads, "rendering threads")->check(CLI::Range(1, 64));
   cmd->callback([args] {
     SimOptions o = args->config.empty() ? SimOptions() : SimOptions::load(args->config);
@@ -49,7 +50,10 @@ void add_sim_command(CLI::App& app) {
       o.imu.noise_scale = args->noise_scale;
     }
     if (args->no_images) o.camera.enabled = false;
-    std::fprintf(stderr, "flexstereo sim: configuration\n%s\n", o.to_yaml().c_str());
+    if (args->verbose) std::fprintf(stderr, "flexstereo sim: configuration\n%s\n", o.to_yaml().c_str());
+    std::fprintf(stderr, "flexstereo sim: seed %llu, %.1f s, IMU %.0f Hz%s -> %s (configuration in sim_config.yaml)\n",
+                 static_cast<unsigned long long>(o.seed), o.duration_s, o.imu.rate_hz,
+                 o.camera.enabled ? "" : ", no images", args->out.c_str());
     int last = -1;
     const RunSummary s = run_to_dataset(o, args->out, args->threads, [&last](int done, int total) {
       const int pct = 100 * done / std::max(total, 1);

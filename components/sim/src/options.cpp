@@ -1,5 +1,6 @@
 // One key list serves reading (ConfigNode, with ranges) and writing (YAML::Emitter): the two cannot drift.
 #include "flexstereo/sim/options.hpp"
+#include "flexstereo/common/yaml_number.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -42,7 +43,7 @@ struct Reader {
 
 struct Writer {
   YAML::Emitter& e;
-  void num(const char* k, double& v, double, double) { e << YAML::Key << k << YAML::Value << v; }
+  void num(const char* k, double& v, double, double) { e << YAML::Key << k << YAML::Value << yaml_number(v); }
   void integer(const char* k, int& v, int, int) { e << YAML::Key << k << YAML::Value << v; }
   void flag(const char* k, bool& v) { e << YAML::Key << k << YAML::Value << v; }
   void u64(const char* k, uint64_t& v) { e << YAML::Key << k << YAML::Value << static_cast<unsigned long long>(v); }
@@ -55,8 +56,8 @@ struct Writer {
   void legs(const char* k, std::vector<Leg>& legs) {
     e << YAML::Key << k << YAML::Value << YAML::BeginSeq;
     for (const Leg& l : legs) {
-      e << YAML::Flow << YAML::BeginMap << YAML::Key << "duration_s" << YAML::Value << l.duration_s << YAML::Key
-        << "turn_rate_deg_s" << YAML::Value << l.turn_rate_deg_s << YAML::EndMap;
+      e << YAML::Flow << YAML::BeginMap << YAML::Key << "duration_s" << YAML::Value << yaml_number(l.duration_s)
+        << YAML::Key << "turn_rate_deg_s" << YAML::Value << yaml_number(l.turn_rate_deg_s) << YAML::EndMap;
     }
     e << YAML::EndSeq;
   }
@@ -194,7 +195,6 @@ SimOptions SimOptions::overlay(const std::string& path) const {
 
 std::string SimOptions::to_yaml() const {
   YAML::Emitter e;
-  e.SetDoublePrecision(17);
   e << YAML::BeginMap;
   Writer w{e};
   SimOptions copy = *this;
