@@ -30,10 +30,6 @@ if(FLEXSTEREO_SANITIZE)
   add_compile_options(-fsanitize=${FLEXSTEREO_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${FLEXSTEREO_SANITIZE})
 endif()
-if(FLEXSTEREO_FUZZ)
-  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer's main (tests/fuzz).
-  add_compile_options(-fsanitize=fuzzer-no-link)
-endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
@@ -64,6 +60,21 @@ include(FlexstereoHelpers)
 
 add_subdirectory(idl)
 add_subdirectory(components)
+if(FLEXSTEREO_FUZZ)
+  # libFuzzer's coverage only where fuzzed input is read: the parsing libraries whole, the stages' option
+  # loaders and the filter's input gating. On the renderer and the estimators it made every sanitized
+  # test that renders 3x slower (a 0.5 s flight: 48 s CPU against 15 s) and guided no fuzzing.
+  # Only the fuzz targets link libFuzzer's main (tests/fuzz).
+  foreach(t flexstereo_common flexstereo_dataset flexstereo_core flexstereo_record flexstereo_msgs)
+    target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+  foreach(f depth/src/options.cpp sim/src/options.cpp vision/src/options.cpp filter/src/options.cpp
+            filter/src/relative_ekf_gating.cpp)
+    get_filename_component(dir_ components/${f} DIRECTORY)
+    get_filename_component(dir_ ${dir_} DIRECTORY)
+    set_source_files_properties(components/${f} DIRECTORY ${dir_} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  endforeach()
+endif()
 if(FLEXSTEREO_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Configures and builds the one sanitized tree that both the sanitize and the fuzz suites use:
-# clang, ASan + UBSan (any report aborts), libFuzzer coverage on every target (FLEXSTEREO_FUZZ), -O1 with
+# clang, ASan + UBSan (any report aborts), libFuzzer coverage where fuzzed input is read (FLEXSTEREO_FUZZ), -O1 with
 # line tables only (enough for symbolized stacks; full -g costs ~15% more compile time for no use here).
 # clang compiles this tree about twice as fast as gcc at these flags, and one tree instead of two saves
 # the second build. NDEBUG as in Release, so the code under test is the flown code; no benchmarks.

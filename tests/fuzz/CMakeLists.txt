@@ -1,5 +1,6 @@
-# libFuzzer targets (scripts/test-fuzz.sh): -DFLEXSTEREO_FUZZ=ON with clang builds the whole tree with
-# coverage + ASan + UBSan (top-level CMakeLists.txt) and these targets with libFuzzer's main.
+# libFuzzer targets (scripts/test-fuzz.sh): -DFLEXSTEREO_FUZZ=ON with clang builds the tree with ASan +
+# UBSan, the code that reads fuzzed input with coverage (top-level CMakeLists.txt), and these targets
+# with libFuzzer's main.
 if(NOT FLEXSTEREO_FUZZ)
   return()
 endif()
