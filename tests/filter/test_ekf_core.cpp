@@ -194,23 +194,28 @@ TEST(EkfCore, ImuUpdateEqualsDenseJoseph) {
 
 // The vision residual r(x) = z - h(x): dr/d(dx) = -H over [delta_theta, delta_p] (central differences
 // through boxplus), and zero for every other state.
-TEST(EkfCore, VisionResidualJacobianMatchesFiniteDifferences) {
-  const EkfState x = sample_state();
-  const Pose T_meas{exp_so3(Vec3(0.31, -0.18, 0.16)), Vec3(0.07, -2.95, 0.05)};
-  const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
-  Eigen::Matrix<double, 5, 1> r0;
+// A vision measurement near sample_state() with isotropic covariance `var`, and its residual there.
+struct VisionResidual {
+  Eigen::Matrix<double, 5, 1> r;
   Eigen::Matrix<double, 5, 6> H;
   Eigen::Matrix<double, 5, 5> R;
-  rotation_direction_residual(x, T_meas, cov, r0, H, R);
+};
+VisionResidual vision_residual(const EkfState& x, double var) {
+  const Pose T_meas{exp_so3(Vec3(0.31, -0.18, 0.16)), Vec3(0.07, -2.95, 0.05)};
+  VisionResidual v;
+  rotation_direction_residual(x, T_meas, Eigen::Matrix<double, 6, 6>::Identity() * var, v.r, v.H, v.R);
+  return v;
+}
+
+TEST(EkfCore, VisionResidualJacobianMatchesFiniteDifferences) {
+  const EkfState x = sample_state();
+  const Eigen::Matrix<double, 5, 6> H = vision_residual(x, 1e-4).H;
   const double h = 1e-6;
   for (int k = 0; k < kErrorDim; ++k) {
     ErrVec d = ErrVec::Zero();
     d(k) = h;
-    Eigen::Matrix<double, 5, 1> rp, rm;
-    Eigen::Matrix<double, 5, 6> Hs;
-    rotation_direction_residual(x.boxplus(d), T_meas, cov, rp, Hs, R);
-    rotation_direction_residual(x.boxplus(-d), T_meas, cov, rm, Hs, R);
-    const Eigen::Matrix<double, 5, 1> fd = -(rp - rm) / (2 * h);
+    const Eigen::Matrix<double, 5, 1> fd =
+        -(vision_residual(x.boxplus(d), 1e-4).r - vision_residual(x.boxplus(-d), 1e-4).r) / (2 * h);
     Eigen::Matrix<double, 5, 1> analytic = Eigen::Matrix<double, 5, 1>::Zero();
     if (k >= kTheta && k < kTheta + 3) analytic = H.col(k - kTheta);
     if (k >= kPos && k < kPos + 3) analytic = H.col(3 + k - kPos);
@@ -224,12 +229,7 @@ TEST(EkfCore, ThetaPUpdateEqualsDenseJosephWithReset) {
   EkfState x = sample_state();
   Eigen::Matrix<double, kErrorDim, kErrorDim> A = Eigen::Matrix<double, kErrorDim, kErrorDim>::Random();
   ErrMat P = 0.01 * A * A.transpose() + 0.01 * ErrMat::Identity();
-  const Pose T_meas{exp_so3(Vec3(0.31, -0.18, 0.16)), Vec3(0.07, -2.95, 0.05)};
-  const Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-3;
-  Eigen::Matrix<double, 5, 1> r;
-  Eigen::Matrix<double, 5, 6> H6;
-  Eigen::Matrix<double, 5, 5> R;
-  rotation_direction_residual(x, T_meas, cov, r, H6, R);
+  const auto [r, H6, R] = vision_residual(x, 1e-3);
   Eigen::Matrix<double, 5, kErrorDim> H = Eigen::Matrix<double, 5, kErrorDim>::Zero();
   H.block<5, 3>(0, kTheta) = H6.leftCols<3>();
   H.block<5, 3>(0, kPos) = H6.rightCols<3>();
