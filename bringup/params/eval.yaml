@@ -12,3 +12,6 @@ preview:                      # colour range of the triptych (log depth)
   min_depth_m: 10.0
   max_depth_m: 400.0
 depth_params: depth.yaml      # the depth stage used for every map (relative to this file)
+recording:                    # flexstereo eval --mcap: the recording of bringup/eval_pipeline.yaml
+  depth_image_topic: /flexstereo/depth/image
+  depth_config: full          # the estimate the depth component rectifies with (its `baseline` input)

@@ -2,7 +2,6 @@
 #include "flexstereo/calib/cli.hpp"
 #include "flexstereo/cli/commands.hpp"
 #include "flexstereo/depth/cli.hpp"
-#include "flexstereo/eval/cli.hpp"
 #include "flexstereo/record/cli.hpp"
 #include "flexstereo/sim/cli.hpp"
 #include "flexstereo/vision/cli.hpp"
@@ -25,7 +24,7 @@ namespace calib {
 void register_calib_components();
 }
 namespace eval {
-void register_eval_components();
+void add_eval_command(CLI::App& app);  // --mcap decodes DDS samples: in flexstereo_eval_components
 }
 namespace record {
 void register_record_components();
@@ -51,7 +50,6 @@ void register_all_components() {
   filter::register_filter_components();
   depth::register_depth_components();
   calib::register_calib_components();
-  eval::register_eval_components();
   record::register_record_components();
   bridge::register_bridge_components();
   monitor::register_monitor_components();

@@ -104,6 +104,74 @@ TEST(Evaluate, WritesEverythingAndShowsTheFixedBaselineFailure) {
   EXPECT_EQ(D.size(), cv::Size(320, 240));
 }
 
+// With a recording of the path that flies: every recorded map is scored as the depth component's (not
+// recomputed), the other configurations on every frames_step-th of those frames, and NEES comes from the
+// recorded covariance.
+TEST(Evaluate, ScoresEveryFlownDepthMapAndTheRecordedCovariance) {
+  const std::string root = (fs::temp_directory_path() / "flexstereo_test_eval_flown").string();
+  StereoRig rig;
+  const dataset::Dataset ds = dataset::Dataset::open(make_dataset(root + "/data", rig));
+  std::map<std::string, std::vector<StampedPose>> est;
+  FlownRecord flown;
+  flown.source = "test.mcap";
+  const Pose T_mu = mean_pose(ds.gt_T_i1_i2());
+  const Vec6 err = (Vec6() << 8.7e-4, 0, 0, 0, 0, 0.002).finished();
+  // σ equal to the error on the two perturbed axes: NEES = 1 + 1 (the other axes contribute nothing).
+  const Mat6 cov = (Vec6() << 8.7e-4, 1, 1, 1, 1, 0.002).finished().cwiseAbs2().asDiagonal();
+  for (int k = 0; k <= 100; ++k) {
+    const int64_t t_ns = int64_t(std::llround(k * 0.01 * 1e9));
+    const Pose T = true_T_i1_i2(rig, k * 0.01);
+    est["fixed"].push_back({t_ns, T_mu});
+    est["full"].push_back({t_ns, Pose(T.q * exp_so3(err.head<3>()), T.p + err.tail<3>())});
+    flown.cov_theta_p["full"].push_back(cov);
+  }
+  flown.status_counts["full"] = {{"ok", 99}, {"degraded", 2}};
+  EvalOptions o;
+  o.frames_step = 2;
+  o.depth.matcher.num_disparities = 64;
+  o.depth.matcher.block_size = 11;
+  o.make_plots = false;
+  // The "published" maps are the fixed baseline's: if they were recomputed from full's estimate instead,
+  // full's row would not show the fixed baseline's incompleteness.
+  depth::DepthOptions dopt = o.depth;
+  depth::StereoDepth stage(ds.rig(), dopt);
+  std::map<int64_t, cv::Mat> maps;
+  for (size_t i = 0; i < ds.frames().size(); ++i) {
+    if (i % 3 == 1) continue;  // pairs the depth component dropped
+    const int64_t t = ds.frames()[i].t_ns;
+    maps[t] = stage.process(ds.load_left(i), ds.load_right(i), ds.rig().T_c1_c2(T_mu)).depth_m;
+    flown.depth_stamps.push_back(t);
+  }
+  int loads = 0;
+  flown.load_depth = [&](int64_t t) {
+    ++loads;
+    return maps.at(t);
+  };
+  const std::string out = root + "/out";
+  fs::remove_all(out);
+  const EvalResult r = evaluate_estimates(ds, est, o, out, &flown);
+
+  const DepthStats& full = r.configs.at("full").depth, &fixed = r.configs.at("fixed").depth;
+  EXPECT_TRUE(full.published);
+  EXPECT_FALSE(fixed.published);
+  EXPECT_EQ(full.frames, flown.depth_stamps.size());
+  EXPECT_EQ(fixed.frames, (flown.depth_stamps.size() + 1) / 2);
+  EXPECT_GE(loads, int(flown.depth_stamps.size()));
+  EXPECT_GT(full.incomplete_mean, 0.2) << "full's row must be the recorded (fixed-pose) maps";
+  EXPECT_NEAR(full.incomplete_mean, fixed.incomplete_mean, 0.1);
+  EXPECT_NEAR(r.configs.at("full").nees_mean, 2.0, 0.05);
+  EXPECT_TRUE(std::isnan(r.configs.at("fixed").nees_mean));  // no covariance recorded for it
+  EXPECT_EQ(r.configs.at("full").status_counts.at("degraded"), 2u);
+  EXPECT_EQ(r.flown_depth_maps, flown.depth_stamps.size());
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
+  EXPECT_TRUE(j.at("configs").at("full").at("depth").at("published").get<bool>());
+  EXPECT_EQ(j.at("flown").at("pairs").get<size_t>(), ds.frames().size());
+  std::ifstream report(out + "/report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("The path that flies"), std::string::npos);
+  EXPECT_NE(text.find("full (published)"), std::string::npos);
+}
+
 TEST(Evaluate, RejectsDatasetsWithoutGroundTruthAndBadSeries) {
   const std::string root = (fs::temp_directory_path() / "flexstereo_test_eval2").string();
   StereoRig rig;

@@ -1,7 +1,7 @@
 # End-to-end tests: the real `flexstereo` executable, real DDS between processes, a short simulated flight.
 flexstereo_add_gtest(integration_tests
   SOURCES test_pipeline.cpp
-  DEPS flexstereo_core flexstereo_dataset flexstereo_test_support
+  DEPS flexstereo_core flexstereo_dataset flexstereo_test_support nlohmann_json::nlohmann_json
   TIMEOUT 600
   LABELS integration
   REALTIME "Pipeline.ComponentsOverDdsProduceDepthAndAccurateEstimates:LiveSim.*")

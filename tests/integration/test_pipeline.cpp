@@ -1,6 +1,7 @@
 // The whole product on a short simulated flight: `flexstereo sim`, `calib`, then the eval pipeline
 // launched as separate processes over DDS while this test listens on the depth topics like a ground
-// station would. Asserts what reached the wire and the accuracy of the recorded estimates.
+// station would. Asserts what reached the wire, then scores the pipeline's own MCAP recording with
+// `flexstereo eval --mcap` (estimates, covariances, the published depth maps).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -12,6 +13,8 @@
 #include <future>
 #include <mutex>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/convert.hpp"
@@ -35,19 +38,6 @@ int run(const std::string& cmd, std::string* output = nullptr) {
   if (output) *output = text;
   if (rc != 0) std::cerr << "command failed: " << cmd << "\n" << text << std::endl;
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
-}
-
-double roll_rmse_deg(const std::vector<dataset::StampedPose>& est, const dataset::Dataset& ds) {
-  double sum = 0;
-  int n = 0;
-  for (const auto& e : est) {
-    const auto gt = ds.gt_T_i1_i2_at(e.t_ns);
-    if (!gt) continue;
-    const double d = log_so3(gt->q.conjugate() * e.T.q).x() * 180.0 / M_PI;
-    sum += d * d;
-    ++n;
-  }
-  return n ? std::sqrt(sum / n) : NAN;
 }
 
 class Pipeline : public ::testing::Test {
@@ -99,8 +89,9 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
       });
 
   std::string out;
+  const std::string mcap = dir_ + "/flight.mcap";
   const int rc = run(kBin + " launch " + kSrc + "/bringup/eval_pipeline.yaml --arg dataset=" + dir_ +
-                         "/dataset --arg prior=" + dir_ + "/prior.yaml --arg out=" + dir_ + "/estimates --arg rate=0.25",
+                         "/dataset --arg prior=" + dir_ + "/prior.yaml --arg out=" + mcap + " --arg rate=0.25",
                      &out);
   ctx.stop();
   ASSERT_EQ(rc, 0) << out;
@@ -116,20 +107,34 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
   EXPECT_GE(valid_summaries.load(), summaries.load() / 2);
   EXPECT_GT(estimates.load(), 100);
 
-  std::map<std::string, std::vector<dataset::StampedPose>> est;
-  for (const char* config : {"fixed", "visual_prior", "imu_prior", "full"}) {
-    const std::string path = dir_ + "/estimates/" + config + "_T_i1_i2.csv";
-    ASSERT_TRUE(fs::exists(path)) << path;
-    est[config] = dataset::read_pose_csv(path);
-    EXPECT_FALSE(est[config].empty()) << config;
+  // The recording of what flew, scored like the main job scores it.
+  ASSERT_EQ(run(kBin + " eval --dataset " + dir_ + "/dataset --mcap " + mcap + " --out " + dir_ +
+                "/eval --no-plots --frames-step 5"),
+            0);
+  std::ifstream mf(dir_ + "/eval/metrics.json");
+  ASSERT_TRUE(mf.good());
+  const nlohmann::json m = nlohmann::json::parse(mf);
+  const auto& c = m.at("configs");
+  for (const char* config : {"fixed", "visual_prior", "imu_prior", "full", "imu_only"}) {
+    ASSERT_TRUE(c.contains(config)) << config << " missing from the recording";
+    EXPECT_GT(c.at(config).at("num_estimates").get<int>(), 0) << config;
   }
-  const double fixed = roll_rmse_deg(est["fixed"], ds);
-  const double imu_prior = roll_rmse_deg(est["imu_prior"], ds);
-  const double full = roll_rmse_deg(est["full"], ds);
+  const double fixed = c.at("fixed").at("rmse_rot_deg")[0].get<double>();
+  const double imu_prior = c.at("imu_prior").at("rmse_rot_deg")[0].get<double>();
+  const double full = c.at("full").at("rmse_rot_deg")[0].get<double>();
   std::cout << "roll RMSE [deg]: fixed " << fixed << ", imu_prior " << imu_prior << ", full " << full << std::endl;
-  // A 4 s flight includes the filter's initial transient; the floors of issue 4 are for the whole flight.
+  // A 4 s flight includes the filter's initial transient; the accuracy floors are for whole flights.
   EXPECT_LT(imu_prior, 0.5 * fixed);
   EXPECT_LT(full, 0.5 * fixed);
+  // The full filter's covariance is not wildly off (a 6-dof NEES far above 6 would mean overconfidence).
+  EXPECT_LT(c.at("full").at("nees_mean").get<double>(), 30.0);
+  // Its depth row is the component's own maps: most pairs, every one scored.
+  const auto& depth = c.at("full").at("depth");
+  EXPECT_TRUE(depth.at("published").get<bool>());
+  EXPECT_GE(m.at("flown").at("depth_maps").get<int>(), static_cast<int>(frames / 2));
+  // Every recorded map is scored, but for frames whose true-pose map has no valid pixel (all sky).
+  EXPECT_GE(depth.at("frames").get<double>(), 0.9 * m.at("flown").at("depth_maps").get<double>());
+  EXPECT_LT(depth.at("incomplete_mean").get<double>(), c.at("fixed").at("depth").at("incomplete_mean").get<double>());
 }
 
 TEST_F(Pipeline, BadLaunchFileFailsNamingTheKey) {

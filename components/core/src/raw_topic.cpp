@@ -3,10 +3,10 @@
 #include <fastdds/rtps/common/SerializedPayload.h>
 
 #include <algorithm>
-#include <cstring>
 #include <map>
 #include <stdexcept>
 
+#include "flexstereo/core/cdr.hpp"
 #include "flexstereo/core/messages.hpp"
 
 namespace flexstereo::core {
@@ -32,23 +32,11 @@ class TypedRawPublisher : public RawPublisher {
   TypedRawPublisher(Context& ctx, const std::string& topic, const std::string& role)
       : pub_(ctx.create_publisher<MsgT>(topic, role)) {}
   bool publish(const uint8_t* cdr, std::size_t size) override {
-    SerializedPayload_t payload(static_cast<uint32_t>(size));
-    std::memcpy(payload.data, cdr, size);
-    payload.length = static_cast<uint32_t>(size);
-    MsgT msg;
-    bool ok = false;
-    try {
-      ok = ts_.deserialize(&payload, &msg);
-    } catch (const std::exception&) {  // fastcdr throws NotEnoughMemoryException on short buffers
-      ok = false;
-    }
-    if (!ok) throw std::invalid_argument("not a valid CDR payload of " + pub_->ros_topic() + "'s type");
-    return pub_->publish(msg);
+    return pub_->publish(decode_cdr<MsgT>(cdr, size, pub_->ros_topic()));
   }
   PublisherBase& base() override { return *pub_; }
 
  private:
-  typename TypeSupportOf<MsgT>::type ts_;
   std::unique_ptr<Publisher<MsgT>> pub_;
 };
 

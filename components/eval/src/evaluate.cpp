@@ -37,6 +37,13 @@ EvalOptions EvalOptions::from_config(const ConfigNode& c) {
   o.preview_min_depth_m = pv.get_in_range("min_depth_m", o.preview_min_depth_m, 1e-3, 1e6);
   o.preview_max_depth_m = pv.get_in_range("max_depth_m", o.preview_max_depth_m, 1e-3, 1e6);
   if (o.preview_max_depth_m <= o.preview_min_depth_m) throw c.error("preview", "max_depth_m must exceed min_depth_m");
+  if (c.has("recording")) {
+    const ConfigNode rec = c.child("recording");
+    o.recorded_depth_topic = rec.get<std::string>("depth_image_topic", o.recorded_depth_topic);
+    o.recorded_depth_config = rec.get<std::string>("depth_config", o.recorded_depth_config);
+    if (std::find(all_configs().begin(), all_configs().end(), o.recorded_depth_config) == all_configs().end())
+      throw rec.error("depth_config", "unknown configuration '" + o.recorded_depth_config + "'");
+  }
   const std::string depth_params = c.get<std::string>("depth_params", "");
   if (!depth_params.empty()) {
     const ConfigNode d = ConfigNode::load_file(c.resolve_path(depth_params));
@@ -118,11 +125,49 @@ struct FrameDepthRow {
   DepthComparison vs_true, vs_rendered;
 };
 
+/// Mean of δᵀ Σ⁻¹ δ over the estimates inside the truth range (Σ from the recording, [δθ, p] order;
+/// δ is quadratic there, so the filter's error side and sign do not matter). NaN without covariances.
+double mean_nees(const std::vector<StampedPose>& truth, const std::vector<StampedPose>& est,
+                 const std::vector<Mat6>& cov) {
+  if (cov.size() != est.size()) return NAN;
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < est.size(); ++i) {
+    const auto T_true = dataset::interpolate_pose(truth, est[i].t_ns);
+    if (!T_true || !cov[i].allFinite()) continue;
+    const Eigen::LDLT<Mat6> ldlt(cov[i]);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0).all()) continue;
+    const Vec6 d = pose_error(*T_true, est[i].T);
+    sum += d.dot(ldlt.solve(d));
+    ++n;
+  }
+  return n ? sum / double(n) : NAN;
+}
+
+/// Dataset frames to score: every Nth with truth, or every recorded depth map's frame (all of them).
+std::vector<size_t> depth_frames(const dataset::Dataset& ds, const EvalOptions& o, const FlownRecord* flown) {
+  std::vector<size_t> frames;
+  if (flown && !flown->depth_stamps.empty()) {
+    size_t i = 0;
+    for (const int64_t t : flown->depth_stamps) {
+      while (i < ds.frames().size() && ds.frames()[i].t_ns < t) ++i;
+      if (i == ds.frames().size()) break;
+      if (ds.frames()[i].t_ns == t && ds.gt_T_c1_c2_at(t)) frames.push_back(i);
+    }
+  } else {
+    for (size_t i = 0; i < ds.frames().size(); i += size_t(o.frames_step)) {
+      if (ds.gt_T_c1_c2_at(ds.frames()[i].t_ns)) frames.push_back(i);
+    }
+  }
+  if (o.max_depth_frames > 0 && frames.size() > size_t(o.max_depth_frames)) frames.resize(size_t(o.max_depth_frames));
+  return frames;
+}
+
 }  // namespace
 
 EvalResult evaluate_estimates(const dataset::Dataset& ds,
                               const std::map<std::string, std::vector<StampedPose>>& estimates_by_config,
-                              const EvalOptions& o, const std::string& out_dir) {
+                              const EvalOptions& o, const std::string& out_dir, const FlownRecord* flown) {
   const std::vector<StampedPose>& truth = ds.gt_T_i1_i2();
   if (truth.size() < 2) throw std::runtime_error("eval: dataset " + ds.dir() + " has no relative ground truth (T_i1_i2)");
   if (estimates_by_config.empty()) throw std::runtime_error("eval: no estimates given");
@@ -150,6 +195,12 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
     write_errors_csv(out_dir + "/errors/" + name + ".csv", e, normalised_errors(e.delta, sigma));
     dataset::write_pose_csv(out_dir + "/estimates/" + name + "_T_i1_i2.csv", est);
     dataset::write_pose_csv(out_dir + "/estimates/" + name + "_T_c1_c2.csv", to_c1_c2(ds.rig(), est));
+    if (flown) {
+      const auto cov = flown->cov_theta_p.find(name);
+      if (cov != flown->cov_theta_p.end()) m.nees_mean = mean_nees(truth, est, cov->second);
+      const auto st = flown->status_counts.find(name);
+      if (st != flown->status_counts.end()) m.status_counts = st->second;
+    }
     r.configs[name] = m;
     std::fprintf(stderr, "eval: %-12s %zu estimates, nrmse median %.3f\n", name.c_str(), m.num_estimates, m.nrmse_median);
   }
@@ -165,12 +216,24 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
   std::map<std::string, depth::StereoDepth> stages;
   for (const std::string& c : depth_configs) stages.emplace(c, depth::StereoDepth(ds.rig(), dopt));
 
-  std::vector<size_t> frames;
-  for (size_t i = 0; i < ds.frames().size(); i += size_t(o.frames_step)) {
-    if (!ds.gt_T_c1_c2_at(ds.frames()[i].t_ns)) continue;
-    frames.push_back(i);
-    if (o.max_depth_frames > 0 && int(frames.size()) >= o.max_depth_frames) break;
+  const std::vector<size_t> frames = depth_frames(ds, o, flown);
+  // No recorded maps (a recording without the depth topic): every configuration's maps are offline ones.
+  const bool flown_depth = flown && !flown->depth_stamps.empty();
+  const std::string published = flown_depth ? flown->depth_config : "";
+  if (flown) {
+    if (!published.empty() && !estimates_by_config.count(published))
+      throw std::runtime_error("eval: the recorded depth maps are '" + published + "''s, which has no estimates");
+    if (!published.empty() && std::find(depth_configs.begin(), depth_configs.end(), published) == depth_configs.end())
+      depth_configs.push_back(published);
+    r.flown_source = flown->source;
+    r.flown_pairs = ds.frames().size();
+    r.flown_depth_maps = flown->depth_stamps.size();
+    r.flown_depth_summaries = flown->depth_summaries;
+    r.flown_vision = flown->vision_measurements;
+    r.flown_diagnostics = flown->diagnostics;
+    r.flown_diagnostics_not_ok = flown->diagnostics_not_ok;
   }
+  r.frames_step = flown_depth ? o.frames_step : 1;
   std::vector<FrameDepthRow> rows;
   double depth_sum = 0, rendered_sum = 0;
   size_t depth_n = 0, rendered_n = 0;
@@ -199,14 +262,27 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
     }
     std::map<std::string, cv::Mat> maps{{"true", f_true.depth_m}};
     for (const std::string& c : depth_configs) {
-      const auto T_hat = dataset::interpolate_pose(estimates_by_config.at(c), t);
-      if (!T_hat) continue;
-      const depth::DepthFrame f = stages.at(c).process(left, right, ds.rig().T_c1_c2(*T_hat));
-      if (!f.ok()) throw std::runtime_error("eval: depth of '" + c + "' failed at t=" + std::to_string(t) + ": " + f.message);
-      FrameDepthRow row{t, c, compare_depth(f_true.depth_m, f.depth_m), {}};
-      if (!rendered.empty()) row.vs_rendered = compare_depth(rendered, f.depth_m);
+      cv::Mat D_hat;
+      if (c == published) {
+        D_hat = flown->load_depth(t);
+        if (D_hat.size() != f_true.depth_m.size() || D_hat.type() != CV_32FC1)
+          throw std::runtime_error("eval: the recorded depth map at t=" + std::to_string(t) + " is not a " +
+                                   std::to_string(f_true.depth_m.cols) + "x" + std::to_string(f_true.depth_m.rows) +
+                                   " 32FC1 image of this dataset's camera");
+      } else {
+        // Offline maps of the other configurations: every frames_step-th recorded frame (each costs a
+        // depth computation; the flown maps are all scored).
+        if (flown_depth && k % size_t(o.frames_step) != 0) continue;
+        const auto T_hat = dataset::interpolate_pose(estimates_by_config.at(c), t);
+        if (!T_hat) continue;
+        const depth::DepthFrame f = stages.at(c).process(left, right, ds.rig().T_c1_c2(*T_hat));
+        if (!f.ok()) throw std::runtime_error("eval: depth of '" + c + "' failed at t=" + std::to_string(t) + ": " + f.message);
+        D_hat = f.depth_m;
+      }
+      FrameDepthRow row{t, c, compare_depth(f_true.depth_m, D_hat), {}};
+      if (!rendered.empty()) row.vs_rendered = compare_depth(rendered, D_hat);
       rows.push_back(row);
-      maps[c] = f.depth_m;
+      maps[c] = D_hat;
     }
     if (!rendered.empty()) rows.push_back({t, "true", compare_depth(rendered, f_true.depth_m), compare_depth(rendered, f_true.depth_m)});
     if (o.write_depth_maps) {
@@ -243,6 +319,7 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
     }
     DepthStats& s = r.configs[c].depth;
     s.present = !inc.empty();
+    s.published = c == published;
     s.frames = inc.size();
     s.dz_mean_m = mean(dz);
     s.dz_median_m = median(dz);
@@ -276,10 +353,14 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       dataset::write_depth_tiff(out_dir + "/depth/true/" + std::to_string(t) + ".tiff",
                                 stage_true.process(left, right, *ds.gt_T_c1_c2_at(t)).depth_m);
       for (const std::string& c : depth_configs) {
+        const std::string path = out_dir + "/depth/" + c + "/" + std::to_string(t) + ".tiff";
+        if (c == published) {
+          dataset::write_depth_tiff(path, flown->load_depth(t));
+          continue;
+        }
         const auto T_hat = dataset::interpolate_pose(estimates_by_config.at(c), t);
         if (!T_hat) continue;
-        dataset::write_depth_tiff(out_dir + "/depth/" + c + "/" + std::to_string(t) + ".tiff",
-                                  stages.at(c).process(left, right, ds.rig().T_c1_c2(*T_hat)).depth_m);
+        dataset::write_depth_tiff(path, stages.at(c).process(left, right, ds.rig().T_c1_c2(*T_hat)).depth_m);
       }
     }
   }

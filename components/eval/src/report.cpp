@@ -41,11 +41,13 @@ nlohmann::json config_json(const ConfigMetrics& m) {
                       {"nrmse_axis", {num(m.nrmse_axis[0]), num(m.nrmse_axis[1]), num(m.nrmse_axis[2]),
                                       num(m.nrmse_axis[3]), num(m.nrmse_axis[4]), num(m.nrmse_axis[5])}},
                       {"num_estimates", m.num_estimates}};
+  if (std::isfinite(m.nees_mean)) j["nees_mean"] = m.nees_mean;
+  if (!m.status_counts.empty()) j["status_counts"] = m.status_counts;
   if (m.depth.present) {
     const DepthStats& d = m.depth;
     j["depth"] = {{"dz_mean_m", num(d.dz_mean_m)}, {"dz_median_m", num(d.dz_median_m)},
                   {"incomplete_mean", num(d.incomplete_mean)}, {"incomplete_median", num(d.incomplete_median)},
-                  {"frames", d.frames}, {"dz_mean_vs_rendered_m", num(d.dz_mean_vs_rendered_m)},
+                  {"frames", d.frames}, {"published", d.published}, {"dz_mean_vs_rendered_m", num(d.dz_mean_vs_rendered_m)},
                   {"incomplete_mean_vs_rendered", num(d.incomplete_mean_vs_rendered)}};
   }
   return j;
@@ -83,6 +85,39 @@ nlohmann::json floors_json(const EvalResult& r, std::string& md) {
   return j;
 }
 
+/// Where the numbers came from when they were recorded from the DDS components, and what the recording saw.
+std::string flown_markdown(const EvalResult& r) {
+  std::ostringstream s;
+  std::string published;
+  for (const auto& [c, m] : r.configs) {
+    if (m.depth.published) published = c;
+  }
+  s << "## The path that flies\n\nEvery estimate below was published by the filter components over DDS and recorded in `"
+    << r.flown_source << "`. The flight had " << r.flown_pairs << " stereo pairs; the depth component published "
+    << r.flown_depth_maps << " depth maps (" << pct(r.flown_pairs ? double(r.flown_depth_maps) / double(r.flown_pairs) : NAN)
+    << "; it drops the pairs it cannot finish before the next one arrives, and best-effort maps can be lost on the way to "
+       "the recorder) and " << r.flown_depth_summaries << " summaries. Vision published " << r.flown_vision
+    << " relative poses. /diagnostics: " << r.flown_diagnostics << " messages, " << r.flown_diagnostics_not_ok
+    << " with a status above OK.\n\n";
+  if (!published.empty()) {
+    s << "Depth: **" << published << "**'s row scores every recorded map as published. The other configurations' maps "
+      << "are recomputed offline by the same depth stage from their recorded estimates, on "
+      << (r.frames_step == 1 ? std::string("all") : "every " + std::to_string(r.frames_step) + "th")
+      << " of those frames (each costs a depth computation).\n\n";
+  }
+  s << "| configuration | estimates | NEES mean (6 dof; 95 % of single draws in [1.24, 14.4]) | health (estimates per status) |\n"
+       "|---|---|---|---|\n";
+  for (const std::string& c : all_configs()) {
+    const auto it = r.configs.find(c);
+    if (it == r.configs.end()) continue;
+    std::string health;
+    for (const auto& [status, n] : it->second.status_counts) health += (health.empty() ? "" : ", ") + status + " " + std::to_string(n);
+    s << "| " << c << " | " << it->second.num_estimates << " | " << f(it->second.nees_mean) << " | " << health << " |\n";
+  }
+  s << "\n";
+  return s.str();
+}
+
 std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
   std::ostringstream s;
   s << "# flexstereo evaluation\n\n"
@@ -90,6 +125,7 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
        "`docs/evaluation.md`. Every number below can be recomputed from the files next to this report "
        "(`estimates/*.csv` in the dataset's ground-truth format, `depth/*/<t_ns>.tiff`, `errors/*.csv`, "
        "`depth_errors.csv`, `metrics.json`).\n\n";
+  if (!r.flown_source.empty()) s << flown_markdown(r);
   s << "True deviation σ (Table \"gt\"): rotation [" << f(r.true_sigma[0] * 180 / M_PI) << ", "
     << f(r.true_sigma[1] * 180 / M_PI) << ", " << f(r.true_sigma[2] * 180 / M_PI) << "] deg (paper 1.9, 7.1e-3, 1.3e-2), "
     << "position [" << f(r.true_sigma[3] * 1e3) << ", " << f(r.true_sigma[4] * 1e3) << ", " << f(r.true_sigma[5] * 1e3)
@@ -126,7 +162,7 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
     const auto it = r.configs.find(c);
     if (it == r.configs.end() || !it->second.depth.present) continue;
     const DepthStats& d = it->second.depth;
-    s << "| " << c << " | " << f(d.dz_mean_m) << " | " << f(d.dz_median_m) << " | " << pct(d.incomplete_mean) << " | "
+    s << "| " << c << (d.published ? " (published)" : "") << " | " << f(d.dz_mean_m) << " | " << f(d.dz_median_m) << " | " << pct(d.incomplete_mean) << " | "
       << pct(d.incomplete_median) << " | " << d.frames << " | " << f(d.dz_mean_vs_rendered_m) << " m / "
       << pct(d.incomplete_mean_vs_rendered) << " |\n";
   }
@@ -166,6 +202,12 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   j["configs"] = nlohmann::json::object();
   for (const auto& [c, m] : r.configs) j["configs"][c] = config_json(m);
   j["triptych_t_ns"] = r.triptych_t_ns;
+  if (!r.flown_source.empty()) {
+    j["flown"] = {{"source", r.flown_source}, {"pairs", r.flown_pairs}, {"depth_maps", r.flown_depth_maps},
+                  {"depth_summaries", r.flown_depth_summaries}, {"vision_measurements", r.flown_vision},
+                  {"diagnostics", r.flown_diagnostics}, {"diagnostics_not_ok", r.flown_diagnostics_not_ok},
+                  {"offline_depth_frames_step", r.frames_step}};
+  }
   j["preview_depth_range_m"] = {o.preview_min_depth_m, o.preview_max_depth_m};
   if (!r.noise_sweep.empty()) {
     j["noise_sweep"] = nlohmann::json::array();

@@ -26,21 +26,6 @@ RelativeEkfOptions load_options(const ConfigNode& p) {
   return o;
 }
 
-uint8_t health_code(HealthStatus s) {
-  // flexstereo_msgs/BaselineEstimate: UNINITIALIZED=0, OK=1, DEGRADED=2, RESET=3.
-  switch (s) {
-    case HealthStatus::kOk:
-      return 1;
-    case HealthStatus::kDegraded:
-      return 2;
-    case HealthStatus::kReset:
-      return 3;
-    case HealthStatus::kUninitialized:
-      return 0;
-  }
-  return 0;
-}
-
 class BaselineFilterComponent : public core::Component {
  public:
   explicit BaselineFilterComponent(core::Context& ctx)
@@ -172,7 +157,7 @@ class BaselineFilterComponent : public core::Component {
     m.omega_i2().y(e.omega_i2.y());
     m.omega_i2().z(e.omega_i2.z());
     m.sources(e.sources);
-    m.status(health_code(e.health.status));
+    m.status(static_cast<uint8_t>(e.health.status));  // the enum holds the message codes
     m.nis_vision(e.health.nis);
     m.max_sigma_rot_rad(e.health.max_sigma_rot_rad);
     m.max_sigma_pos_m(e.health.max_sigma_pos_m);

@@ -19,6 +19,11 @@ const char* to_string(HealthStatus s) {
   return "unknown";
 }
 
+std::optional<HealthStatus> health_status_from_code(uint8_t code) {
+  if (code > static_cast<uint8_t>(HealthStatus::kReset)) return std::nullopt;
+  return static_cast<HealthStatus>(code);
+}
+
 uint64_t Diagnostics::imu_rejected() const {
   return imu_rejected_nonfinite + imu_rejected_saturated + imu_rejected_duplicate + imu_rejected_out_of_order +
          imu_rejected_late + imu_rejected_time_jump;

@@ -1,7 +1,9 @@
 # The main job's pipeline: a dataset replayed over DDS through every stage, with the filter running the
-# paper's four configurations side by side; the estimates are recorded for `flexstereo eval`.
+# paper's four configurations (and the IMU-only one) side by side. What the stages publish (every
+# configuration's estimate, the depth maps and summaries, vision's measurements, /diagnostics) is recorded
+# to one MCAP, which `flexstereo eval --dataset DIR --mcap FILE` scores.
 #   flexstereo launch bringup/eval_pipeline.yaml --arg dataset=/abs/dir --arg prior=/abs/prior.yaml \
-#                                              --arg out=/abs/estimates
+#                                              --arg out=/abs/flight.mcap
 # Relative paths below are relative to this file; pass absolute paths as args.
 qos: qos/flexstereo_qos.xml
 namespace: /flexstereo
@@ -35,6 +37,10 @@ processes:
         parameters: {mode: visual_prior, ekf_file: params/filter.yaml, publish_tf: false,
                      remap: {baseline: visual_prior/baseline}}
       - type: baseline_filter
+        name: filter_imu_only      # no prior, no vision: the paper's diverging baseline
+        parameters: {mode: imu_only, ekf_file: params/filter.yaml, publish_tf: false,
+                     remap: {baseline: imu_only/baseline}}
+      - type: baseline_filter
         name: filter_fixed
         parameters: {mode: fixed, ekf_file: params/filter.yaml, publish_tf: false,
                      remap: {baseline: fixed/baseline}}
@@ -45,9 +51,19 @@ processes:
         parameters: {depth_file: params/depth.yaml, publish_preview: true}
   - name: recorder
     components:
-      - type: estimate_recorder
+      - type: mcap_recorder
         name: recorder
         parameters:
-          out_dir: "${out}"
-          topics: {full: baseline, imu_prior: imu_prior/baseline, visual_prior: visual_prior/baseline,
-                   fixed: fixed/baseline}
+          out: "${out}"
+          topics:
+            baseline: flexstereo_msgs/msg/BaselineEstimate
+            imu_prior/baseline: flexstereo_msgs/msg/BaselineEstimate
+            visual_prior/baseline: flexstereo_msgs/msg/BaselineEstimate
+            fixed/baseline: flexstereo_msgs/msg/BaselineEstimate
+            imu_only/baseline: flexstereo_msgs/msg/BaselineEstimate
+            depth/image: sensor_msgs/msg/Image
+            depth/summary: flexstereo_msgs/msg/DepthSummary
+            vision/relative_pose: flexstereo_msgs/msg/VisualRelativePose
+            /diagnostics: diagnostic_msgs/msg/DiagnosticArray
+          roles: {depth/image: image}
+          compression: lz4     # the cheapest codec on the cores the pipeline shares (a 40 s flight: ~180 MB)

@@ -6,6 +6,7 @@
 //   OUT/estimates/<config>_T_i1_i2.csv, _T_c1_c2.csv (dataset ground-truth CSV format),
 //   OUT/errors/<config>.csv (per-estimate δ and normalised error), OUT/depth_errors.csv,
 //   OUT/depth/<true|config>/<t_ns>.tiff (32-bit float, metres, NaN invalid).
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -39,6 +40,10 @@ struct EvalOptions {
   double min_true_sigma_rot_rad = 1e-4, min_true_sigma_pos_m = 1e-4;
   double preview_min_depth_m = 10.0, preview_max_depth_m = 400.0;  // colour range of the triptych
   depth::DepthOptions depth;     // the depth stage used for every map (outputs other than depth off)
+  // `flexstereo eval --mcap`: the recorded depth-map topic, and the configuration whose estimate the depth
+  // component rectified with (its `baseline` input in bringup/eval_pipeline.yaml).
+  std::string recorded_depth_topic = "/flexstereo/depth/image";
+  std::string recorded_depth_config = "full";
 
   static EvalOptions from_config(const ConfigNode& c);  // bringup/params/eval.yaml
   std::string summary() const;
@@ -46,6 +51,7 @@ struct EvalOptions {
 
 struct DepthStats {
   bool present = false;
+  bool published = false;  // maps the depth component published (recorded), not recomputed offline
   size_t frames = 0;
   double dz_mean_m = NAN, dz_median_m = NAN, incomplete_mean = NAN, incomplete_median = NAN;
   // Extras against the renderer's ground-truth depth instead of D(T).
@@ -58,7 +64,22 @@ struct ConfigMetrics {
   double nrmse_median = NAN, nrmse_mean = NAN, nrmse_p25 = NAN, nrmse_p75 = NAN;
   double nrmse_median_raw = NAN;  // σ not floored (only > 0 required)
   Vec6 nrmse_axis = Vec6::Constant(NAN);  // per-axis RMSE / floored σ: which axes dominate
+  // From a recording: mean NEES (6 dof) of the published covariance, and the estimates' health.
+  double nees_mean = NAN;
+  std::map<std::string, size_t> status_counts;  // "ok" | "degraded" | "reset" | "uninitialized" -> estimates
   DepthStats depth;
+};
+
+/// What the path that flies recorded besides its estimates (`flexstereo eval --mcap`): the depth maps the
+/// depth component published, the estimates' covariances and health, and message counts.
+struct FlownRecord {
+  std::string source;                    // the recording, for the report
+  std::string depth_config = "full";     // whose estimate the depth component rectified with
+  std::vector<int64_t> depth_stamps;     // capture stamps of the recorded depth maps, increasing
+  std::function<cv::Mat(int64_t)> load_depth;  // CV_32FC1 metres, NaN invalid
+  std::map<std::string, std::vector<Mat6>> cov_theta_p;  // per configuration, aligned with its estimates
+  std::map<std::string, std::map<std::string, size_t>> status_counts;
+  size_t depth_summaries = 0, vision_measurements = 0, diagnostics = 0, diagnostics_not_ok = 0;
 };
 
 struct EvalResult {
@@ -73,6 +94,11 @@ struct EvalResult {
     std::map<std::string, ConfigMetrics> configs;  // pose metrics only
   };
   std::vector<SweepPoint> noise_sweep;       // filled by the runner on --noise-sweep
+  // With a recording: where it came from, how many pairs the flight had and how many maps were scored.
+  std::string flown_source;
+  size_t flown_pairs = 0, flown_depth_maps = 0, flown_depth_summaries = 0, flown_vision = 0;
+  size_t flown_diagnostics = 0, flown_diagnostics_not_ok = 0;
+  int frames_step = 1;                       // offline depth maps: every Nth evaluated frame
   nlohmann::json json;                       // what metrics.json holds
   std::string out_dir, report_path, metrics_path;
 };
@@ -80,9 +106,13 @@ struct EvalResult {
 /// Estimated T_i1_i2 per configuration ("fixed", "visual_prior", "imu_prior", "full" or any other
 /// name), each in time order. Writes every output under out_dir; throws std::runtime_error naming the
 /// problem (no ground truth, unknown depth config without estimates, unwritable directory, ...).
+/// With `flown`, every recorded depth map is scored as `flown->depth_config`'s (the maps that flew), the
+/// other configurations' maps are recomputed offline on every frames_step-th of those frames, and the
+/// covariances give each configuration's NEES.
 EvalResult evaluate_estimates(const dataset::Dataset& ds,
                               const std::map<std::string, std::vector<StampedPose>>& estimates_by_config,
-                              const EvalOptions& options, const std::string& out_dir);
+                              const EvalOptions& options, const std::string& out_dir,
+                              const FlownRecord* flown = nullptr);
 
 /// Pose metrics only (RMSE, normalised errors against the true deviation's σ); used by the sweep.
 ConfigMetrics evaluate_pose(const std::vector<StampedPose>& truth, const std::vector<StampedPose>& estimates,

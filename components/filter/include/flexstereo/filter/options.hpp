@@ -62,6 +62,9 @@ struct RelativeEkfOptions {
   // adapt_max_scale * lambda_k. A day gustier than the calibration flight widens the prior where the
   // wing really moves more, so the estimate's covariance stays honest (0 = off).
   double prior_adapt_time_s = 3.0;
+  // The average follows a rising r_k^2 over this shorter time (0 = adapt_time_s): a gust widens the
+  // prior within a fraction of a second, the calm after it narrows it again over adapt_time_s.
+  double prior_adapt_attack_time_s = 0.0;
   double prior_adapt_max_scale = 100.0;
 
   // Time handling.

@@ -1,5 +1,6 @@
-// `flexstereo eval`: the paper's evaluation end to end, progress on stderr, report path at the end.
-#include "flexstereo/eval/cli.hpp"
+// `flexstereo eval`: the paper's evaluation end to end, progress on stderr, report path at the end. Lives
+// beside the components because --mcap decodes the recorded DDS samples.
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <filesystem>
@@ -9,6 +10,8 @@
 #include <stdexcept>
 
 #include "flexstereo/eval/runner.hpp"
+#include "flexstereo/eval/summary.hpp"
+#include "flown_recording.hpp"
 
 namespace flexstereo::eval {
 namespace {
@@ -16,7 +19,8 @@ namespace {
 struct EvalArgs {
   RunnerOptions runner;
   bool simulate = false;
-  std::string eval_params, configs, estimates_dir;
+  std::string eval_params, configs, mcap;
+  std::vector<std::string> summarize;
   int frames_step = 0, max_depth_frames = -1;
   bool no_plots = false;
 };
@@ -30,25 +34,38 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
-/// Estimates recorded from the live components (estimate_recorder): DIR/<config>_T_i1_i2.csv.
+/// What the DDS components published, recorded to MCAP (bringup/eval_pipeline.yaml), on the replayed flight.
 EvalResult evaluate_recorded(const EvalArgs& a, const EvalOptions& eo) {
-  if (a.runner.dataset_dir.empty()) throw std::runtime_error("eval: --estimates needs --dataset (the replayed flight)");
+  if (a.runner.dataset_dir.empty()) throw std::runtime_error("eval: --mcap needs --dataset (the replayed flight)");
   const dataset::Dataset ds = dataset::Dataset::open(a.runner.dataset_dir);
+  FlownRecording flown = read_flown_recording(a.mcap, eo);
   std::map<std::string, std::vector<StampedPose>> estimates;
   for (const std::string& c : a.runner.configs) {
-    const std::string path = a.estimates_dir + "/" + c + "_T_i1_i2.csv";
-    if (!std::filesystem::exists(path)) throw std::runtime_error("eval: no estimates for '" + c + "': " + path + " missing");
-    estimates[c] = dataset::read_pose_csv(path);
+    auto it = flown.estimates.find(c);
+    if (it == flown.estimates.end()) {
+      if (a.configs.empty()) continue;  // all by default: evaluate the ones the recording has
+      throw std::runtime_error("eval: " + a.mcap + " has no estimates of '" + c + "'");
+    }
+    estimates[c] = std::move(it->second);
     std::fprintf(stderr, "eval: %zu recorded estimates for %s\n", estimates[c].size(), c.c_str());
   }
+  if (estimates.empty()) throw std::runtime_error("eval: " + a.mcap + " has none of the requested configurations");
+  if (flown.dropped_out_of_order)
+    std::fprintf(stderr, "eval: %zu recorded estimates were not after their predecessor (left out)\n", flown.dropped_out_of_order);
+  std::fprintf(stderr, "eval: %zu recorded depth maps of %zu pairs\n", flown.record.depth_stamps.size(), ds.frames().size());
   EvalOptions o = eo;
   o.depth_configs.erase(std::remove_if(o.depth_configs.begin(), o.depth_configs.end(),
                                        [&](const std::string& c) { return !estimates.count(c); }),
                         o.depth_configs.end());
-  return evaluate_estimates(ds, estimates, o, a.runner.out_dir);
+  return evaluate_estimates(ds, estimates, o, a.runner.out_dir, &flown.record);
 }
 
 void run(EvalArgs a) {
+  if (!a.summarize.empty()) {
+    const Summary s = summarize_evaluations(a.summarize, a.runner.out_dir);
+    std::printf("%s\nsummary: %s\n", s.markdown.c_str(), s.markdown_path.c_str());
+    return;
+  }
   if (a.simulate && !a.runner.dataset_dir.empty()) throw std::runtime_error("eval: give --dataset DIR or --simulate, not both");
   if (!a.configs.empty()) a.runner.configs = split_list(a.configs);
   for (const std::string& c : a.runner.configs) {
@@ -61,7 +78,7 @@ void run(EvalArgs a) {
   if (a.max_depth_frames >= 0) eo.max_depth_frames = a.max_depth_frames;
   if (a.no_plots) eo.make_plots = false;
   std::fprintf(stderr, "%s\n", eo.summary().c_str());
-  const EvalResult r = a.estimates_dir.empty() ? run_offline_evaluation(a.runner, eo) : evaluate_recorded(a, eo);
+  const EvalResult r = a.mcap.empty() ? run_offline_evaluation(a.runner, eo) : evaluate_recorded(a, eo);
   std::printf("scene depth mean %.1f m\n", r.scene_depth_mean_m);
   for (const auto& [c, m] : r.configs) {
     std::printf("%-12s nrmse median %.3f  rmse roll %.3f deg  z %.1f mm", c.c_str(), m.nrmse_median, m.rmse_rot_deg.x(),
@@ -82,11 +99,19 @@ void add_eval_command(CLI::App& app) {
       "eval", "The paper's evaluation: fixed / visual_prior / imu_prior / full on a dataset (default: a freshly "
               "simulated flight); writes metrics.json, report.md, plots, estimates and depth maps");
   cmd->add_option("--dataset", a->runner.dataset_dir, "evaluate this dataset instead of simulating one");
-  cmd->add_option("--estimates", a->estimates_dir,
-                  "evaluate estimates recorded from the DDS components (DIR/<config>_T_i1_i2.csv) on --dataset");
+  cmd->add_option("--mcap", a->mcap,
+                  "evaluate what the DDS components published, recorded to this MCAP (bringup/eval_pipeline.yaml), "
+                  "on --dataset: estimates, covariances, health and the published depth maps")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--summarize", a->summarize,
+                  "summarize earlier evaluations (DIR/metrics.json each): mean and spread per configuration, the "
+                  "floors; writes OUT/summary.md and summary.json")
+      ->check(CLI::ExistingDirectory);
   cmd->add_flag("--simulate", a->simulate, "simulate a fresh flight into OUT/dataset (the default)");
   cmd->add_option("--out", a->runner.out_dir, "output folder")->required();
-  cmd->add_option("--frames-step", a->frames_step, "depth maps on every Nth frame (default from eval.yaml: 10)");
+  cmd->add_option("--frames-step", a->frames_step,
+                  "offline depth maps on every Nth frame (default from eval.yaml: 10; with --mcap every recorded map is "
+                  "scored and the other configurations' maps are recomputed on every Nth of them)");
   cmd->add_option("--max-depth-frames", a->max_depth_frames, "cap on depth-evaluated frames (0 = all)");
   cmd->add_option("--configs", a->configs, "comma list of fixed,visual_prior,imu_prior,full,imu_only (default all)");
   cmd->add_flag("--noise-sweep", a->runner.noise_sweep,

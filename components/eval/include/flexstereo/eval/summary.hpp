@@ -1,0 +1,21 @@
+#pragma once
+// Several evaluations of one protocol (held-out flights, each an OUT/metrics.json of evaluate_estimates)
+// in one table: per configuration the mean and the spread (min-max) of every headline metric, beside the
+// paper's numbers and the product's floors. `flexstereo eval --summarize DIR... --out OUT`.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace flexstereo::eval {
+
+struct Summary {
+  nlohmann::json json;  // what OUT/summary.json holds
+  std::string markdown, markdown_path, json_path;
+};
+
+/// Reads DIR/metrics.json of every directory (throws naming a missing or malformed one), writes
+/// OUT/summary.md and OUT/summary.json.
+Summary summarize_evaluations(const std::vector<std::string>& eval_dirs, const std::string& out_dir);
+
+}  // namespace flexstereo::eval

@@ -1,0 +1,173 @@
+// summarize_evaluations: mean and spread of several held-out evaluations, with the floors they must meet.
+#include "flexstereo/eval/summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "flexstereo/eval/evaluate.hpp"
+
+namespace flexstereo::eval {
+namespace {
+
+// The product's floors over held-out flights with the paper's 100 Hz IMUs (docs/evaluation.md).
+constexpr double kFloorFullRollDeg = 0.05, kFloorFullZMm = 10.0, kFloorFullDzFraction = 0.015,
+                 kFloorFullIncomplete = 0.09;
+// The paper's full configuration at its 100 Hz: roll 0.083 deg (imu_prior; full is not tabulated per axis),
+// z 14.7 mm, Δz 2.18 m of 122 m, Δ# 11.5 %.
+
+struct Metric {
+  const char* key;
+  const char* title;
+  double scale;  // from metrics.json's unit to the table's
+  std::function<double(const nlohmann::json& run, const nlohmann::json& config)> get;
+};
+
+double number(const nlohmann::json& j) { return j.is_number() ? j.get<double>() : NAN; }
+
+double at(const nlohmann::json& j, const char* key, int index = -1) {
+  if (!j.is_object() || !j.contains(key)) return NAN;
+  const nlohmann::json& v = j.at(key);
+  if (index < 0) return number(v);
+  return v.is_array() && int(v.size()) > index ? number(v.at(size_t(index))) : NAN;
+}
+
+const std::vector<Metric>& metrics() {
+  static const std::vector<Metric> m = {
+      {"roll_rmse_deg", "roll RMSE [deg]", 1.0, [](const auto&, const auto& c) { return at(c, "rmse_rot_deg", 0); }},
+      {"z_rmse_mm", "z RMSE [mm]", 1.0, [](const auto&, const auto& c) { return at(c, "rmse_pos_mm", 2); }},
+      {"nrmse_median", "NRMSE median", 1.0, [](const auto&, const auto& c) { return at(c, "nrmse_median"); }},
+      {"nees_mean", "NEES mean (6 dof)", 1.0, [](const auto&, const auto& c) { return at(c, "nees_mean"); }},
+      {"dz_fraction", "Δz mean [% of scene depth]", 100.0,
+       [](const auto& run, const auto& c) {
+         return c.contains("depth") ? at(c.at("depth"), "dz_mean_m") / at(run, "scene_depth_mean_m") : NAN;
+       }},
+      {"incomplete_mean", "Δ# mean [%]", 100.0,
+       [](const auto&, const auto& c) { return c.contains("depth") ? at(c.at("depth"), "incomplete_mean") : NAN; }},
+  };
+  return m;
+}
+
+struct Spread {
+  double mean = NAN, min = NAN, max = NAN;
+  size_t n = 0;
+};
+
+Spread spread(const std::vector<double>& v) {
+  Spread s;
+  double sum = 0;
+  s.min = std::numeric_limits<double>::infinity();
+  s.max = -s.min;
+  for (const double x : v) {
+    if (!std::isfinite(x)) continue;
+    sum += x;
+    s.min = std::min(s.min, x);
+    s.max = std::max(s.max, x);
+    ++s.n;
+  }
+  if (!s.n) return Spread{};
+  s.mean = sum / double(s.n);
+  return s;
+}
+
+std::string fmt(double x) {
+  if (!std::isfinite(x)) return "–";
+  char b[32];
+  std::snprintf(b, sizeof b, std::abs(x) >= 100 ? "%.0f" : "%.3g", x);
+  return b;
+}
+
+nlohmann::json load(const std::string& dir) {
+  const std::string path = dir + "/metrics.json";
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("eval --summarize: cannot read " + path);
+  try {
+    nlohmann::json j = nlohmann::json::parse(f);
+    if (!j.contains("configs") || !j.at("configs").is_object()) throw std::runtime_error("no 'configs' object");
+    return j;
+  } catch (const std::exception& e) {
+    throw std::runtime_error("eval --summarize: " + path + " is not an evaluation's metrics.json: " + e.what());
+  }
+}
+
+}  // namespace
+
+Summary summarize_evaluations(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  if (dirs.empty()) throw std::runtime_error("eval --summarize: name at least one evaluation directory");
+  std::vector<nlohmann::json> runs;
+  for (const std::string& d : dirs) runs.push_back(load(d));
+  std::filesystem::create_directories(out_dir);
+
+  Summary out;
+  out.json = {{"runs", dirs}, {"configs", nlohmann::json::object()}};
+  std::ostringstream table;
+  table << "| configuration |";
+  for (const Metric& m : metrics()) table << " " << m.title << " |";
+  table << "\n|---|";
+  for (size_t i = 0; i < metrics().size(); ++i) table << "---|";
+  table << "\n";
+  std::map<std::string, Spread> full;
+  for (const std::string& c : all_configs()) {
+    bool any = false;
+    std::ostringstream row;
+    row << "| " << c << " |";
+    for (const Metric& m : metrics()) {
+      std::vector<double> v;
+      for (const nlohmann::json& run : runs) {
+        const auto& configs = run.at("configs");
+        v.push_back(configs.contains(c) ? m.get(run, configs.at(c)) * m.scale : NAN);
+      }
+      const Spread s = spread(v);
+      any = any || s.n > 0;
+      if (s.n) {
+        out.json["configs"][c][m.key] = {{"mean", s.mean}, {"min", s.min}, {"max", s.max}, {"flights", s.n}};
+      }
+      row << " " << fmt(s.mean) << (s.n > 1 ? " (" + fmt(s.min) + "–" + fmt(s.max) + ")" : "") << " |";
+      if (c == "full") full[m.key] = s;
+    }
+    if (any) table << row.str() << "\n";
+  }
+
+  std::ostringstream md;
+  md << "# flexstereo: " << runs.size() << " held-out flight" << (runs.size() == 1 ? "" : "s") << "\n\n"
+     << "## What to read first\n\n";
+  struct Floor {
+    const char* text;
+    double value, floor, paper;
+    const char* unit;
+  };
+  const Floor floors[] = {
+      {"full roll RMSE", full["roll_rmse_deg"].mean, kFloorFullRollDeg, 0.083, "°"},
+      {"full z RMSE", full["z_rmse_mm"].mean, kFloorFullZMm, 14.7, " mm"},
+      {"full Δz mean", full["dz_fraction"].mean, 100 * kFloorFullDzFraction, 100 * 2.18 / 122.0, " % of scene depth"},
+      {"full Δ# mean", full["incomplete_mean"].mean, 100 * kFloorFullIncomplete, 11.5, " %"},
+  };
+  md << "| headline (mean over the flights) | flexstereo | floor | paper | |\n|---|---|---|---|---|\n";
+  nlohmann::json fj = nlohmann::json::object();
+  for (const Floor& f : floors) {
+    const bool available = std::isfinite(f.value), pass = available && f.value <= f.floor;
+    md << "| " << f.text << " | " << fmt(f.value) << f.unit << " | ≤ " << fmt(f.floor) << f.unit << " | " << fmt(f.paper)
+       << f.unit << " | " << (available ? (pass ? "**pass**" : "**FAIL**") : "not evaluated") << " |\n";
+    fj[f.text] = {{"value", available ? nlohmann::json(f.value) : nlohmann::json(nullptr)}, {"floor", f.floor}, {"pass", pass}};
+  }
+  out.json["floors"] = fj;
+  md << "\nThe paper's roll is its IMU + prior figure (its table gives no per-axis full row); its depth figures are at 122 m.\n\n"
+     << "## Every configuration: mean (min–max over the flights)\n\n" << table.str() << "\nFlights:\n\n";
+  for (const std::string& d : dirs) md << "- [" << d << "](" << d << "/report.md)\n";
+  out.markdown = md.str();
+  out.markdown_path = out_dir + "/summary.md";
+  out.json_path = out_dir + "/summary.json";
+  std::ofstream mf(out.markdown_path), jf(out.json_path);
+  if (!mf || !jf) throw std::runtime_error("eval --summarize: cannot write " + out_dir);
+  mf << out.markdown;
+  jf << out.json.dump(2) << "\n";
+  return out;
+}
+
+}  // namespace flexstereo::eval

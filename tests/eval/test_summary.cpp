@@ -1,0 +1,64 @@
+// summarize_evaluations: mean and spread over flights, the floors' verdicts, and clear errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "flexstereo/eval/summary.hpp"
+
+namespace flexstereo::eval {
+namespace {
+namespace fs = std::filesystem;
+
+std::string write_run(const std::string& dir, double roll_deg, double z_mm, double dz_m, double incomplete) {
+  fs::create_directories(dir);
+  nlohmann::json j = {{"scene_depth_mean_m", 100.0}, {"configs", nlohmann::json::object()}};
+  j["configs"]["full"] = {{"rmse_rot_deg", {roll_deg, 0.01, 0.01}}, {"rmse_pos_mm", {0.1, 1.0, z_mm}},
+                          {"nrmse_median", 0.2}, {"nees_mean", 6.0},
+                          {"depth", {{"dz_mean_m", dz_m}, {"incomplete_mean", incomplete}}}};
+  j["configs"]["imu_only"] = {{"rmse_rot_deg", {0.5, 0.4, 0.1}}, {"rmse_pos_mm", {5e4, 5e4, 1e4}}, {"nrmse_median", nullptr}};
+  std::ofstream(dir + "/metrics.json") << j.dump();
+  return dir;
+}
+
+TEST(Summary, MeanAndSpreadOverFlightsAndTheFloors) {
+  const std::string root = (fs::temp_directory_path() / "flexstereo_test_summary").string();
+  fs::remove_all(root);
+  const std::vector<std::string> runs = {write_run(root + "/a", 0.03, 2.0, 1.0, 0.05),
+                                         write_run(root + "/b", 0.05, 4.0, 1.4, 0.07),
+                                         write_run(root + "/c", 0.04, 3.0, 1.2, 0.18)};
+  const Summary s = summarize_evaluations(runs, root + "/out");
+  const auto& roll = s.json.at("configs").at("full").at("roll_rmse_deg");
+  EXPECT_NEAR(roll.at("mean").get<double>(), 0.04, 1e-12);
+  EXPECT_NEAR(roll.at("min").get<double>(), 0.03, 1e-12);
+  EXPECT_NEAR(roll.at("max").get<double>(), 0.05, 1e-12);
+  EXPECT_EQ(roll.at("flights").get<int>(), 3);
+  EXPECT_NEAR(s.json.at("configs").at("full").at("dz_fraction").at("mean").get<double>(), 1.2, 1e-9);  // % of 100 m
+  // A null metric is left out, not read as zero.
+  EXPECT_FALSE(s.json.at("configs").at("imu_only").contains("nrmse_median"));
+  const auto& floors = s.json.at("floors");
+  EXPECT_TRUE(floors.at("full roll RMSE").at("pass").get<bool>());
+  EXPECT_TRUE(floors.at("full Δz mean").at("pass").get<bool>());       // 1.2 % ≤ 1.5 %
+  EXPECT_FALSE(floors.at("full Δ# mean").at("pass").get<bool>());      // 10 % > 9 %
+  EXPECT_TRUE(fs::exists(root + "/out/summary.md"));
+  EXPECT_NE(s.markdown.find("What to read first"), std::string::npos);
+}
+
+TEST(Summary, RefusesMissingOrMalformedMetrics) {
+  const std::string root = (fs::temp_directory_path() / "flexstereo_test_summary_bad").string();
+  fs::remove_all(root);
+  fs::create_directories(root + "/empty");
+  EXPECT_THROW(summarize_evaluations({root + "/empty"}, root + "/out"), std::runtime_error);
+  fs::create_directories(root + "/bad");
+  std::ofstream(root + "/bad/metrics.json") << "{\"configs\": 3}";
+  try {
+    summarize_evaluations({root + "/bad"}, root + "/out");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(root + "/bad/metrics.json"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(summarize_evaluations({}, root + "/out"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace flexstereo::eval
