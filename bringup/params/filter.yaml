@@ -25,6 +25,7 @@ prior:
   covariance_scale: 1.0       # R_prior = Sigma_c * scale
   robust_nis: 4.0             # per principal direction of Sigma_c: 1-dof NIS above this (2 sigma) inflates that direction of R by NIS/4 (Huber): gusts are not sensor outliers
   adapt_time_s: 3.0           # covariance matching: per principal direction, variance = max(calibrated, <r^2> - P) averaged over this long (0 = off)
+  adapt_attack_time_s: 1.5    # ... but a rising <r^2> over this long: a gust widens the prior fast, the calm narrows it over adapt_time_s
   adapt_max_scale: 100.0      # ... at most this multiple of the calibrated variance
 timing:
   merge_timeout_s: 0.05       # wait at most this long for the other IMU stream

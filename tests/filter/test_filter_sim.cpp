@@ -105,8 +105,9 @@ TEST_F(HeldOut, StrongGustsWithTheCalmDayPrior) {
   EXPECT_LT(full.rmse(5), 0.025);
   EXPECT_EQ(full.diag.resets(), 0u) << "a gust is not divergence";
   EXPECT_GT(full.diag.prior_downweighted, 0u) << "the prior is down-weighted in gusts";
-  // Covariance matching widens the calm-day prior to the day's spread: the covariance stays honest.
-  EXPECT_LT(full.nees_mean, 6.0 * 2.0);
+  // Covariance matching widens the calm-day prior to the day's spread, fast as a gust rises: the
+  // covariance stays honest (6 dof; 9 is above the 3-flight χ² band's centre, below its 10.5 top).
+  EXPECT_LT(full.nees_mean, 9.0);
   EXPECT_LT(full.rmse(0), fixed.rmse(0) / 20);
 }
 
