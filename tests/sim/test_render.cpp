@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -166,4 +167,85 @@ TEST(Render, LeftDepthPredictsRightImage) {
   }
   EXPECT_GT(tested, 200);
   EXPECT_GT(good, 0.7 * tested);  // the rest: occlusions, depth edges, weak texture
+}
+
+// A camera with lens distortion sees, at each raw pixel, the ray that the lens model assigns to it: its
+// depth equals the ideal pinhole view's depth at the undistorted pixel.
+TEST(Render, DistortedLensShowsEachRawPixelsRay) {
+  Fixture f(3.0);
+  Renderer r(f.sim->scene(), f.o.camera);
+  const PinholeCamera pin = f.sim->rig().cam1;
+  PinholeCamera lens = pin;
+  lens.distortion_model = DistortionModel::kRadTan;
+  lens.distortion = {-0.28, 0.07, 2e-4, -1e-4, 0.0};
+  cv::Mat img_p, depth_p, img_d, depth_d;
+  r.render(pin, f.truth.T_w_c1, 1, img_p, &depth_p);
+  r.render(lens, f.truth.T_w_c1, 1, img_d, &depth_d);
+  ASSERT_EQ(depth_d.size(), depth_p.size());
+  std::vector<cv::Point2f> raw, ideal;
+  for (int y = 4; y < pin.height - 4; y += 17)
+    for (int x = 4; x < pin.width - 4; x += 17) raw.emplace_back(float(x), float(y));
+  const cv::Matx33d K(pin.fx, 0, pin.cx, 0, pin.fy, pin.cy, 0, 0, 1);
+  cv::undistortPoints(raw, ideal, K, lens.distortion, cv::noArray(), K);
+  int compared = 0, agree = 0;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    const int u = int(std::lround(ideal[i].x)), v = int(std::lround(ideal[i].y));
+    if (u < 1 || v < 1 || u >= pin.width - 1 || v >= pin.height - 1) continue;
+    const float z_ref = depth_p.at<float>(v, u), z = depth_d.at<float>(int(raw[i].y), int(raw[i].x));
+    if (!std::isfinite(z_ref)) {
+      agree += !std::isfinite(z);
+      ++compared;
+      continue;
+    }
+    ++compared;
+    agree += std::abs(z - z_ref) < 0.02 * z_ref;  // nearest pixels on both sides: ~1 px apart at worst
+  }
+  ASSERT_GT(compared, 500);
+  EXPECT_GT(double(agree) / compared, 0.9) << agree << " of " << compared;
+  // The barrel lens shows more of the scene: its corners look outside the pinhole view.
+  std::vector<cv::Point2f> corner = {{0.f, 0.f}}, corner_ideal;
+  cv::undistortPoints(corner, corner_ideal, K, lens.distortion, cv::noArray(), K);
+  EXPECT_LT(corner_ideal[0].x, -20.f);
+
+  PinholeCamera folded = pin;
+  folded.distortion_model = DistortionModel::kRadTan;
+  folded.distortion = {-3.0, 0.0, 0.0, 0.0};
+  EXPECT_THROW(r.render(folded, f.truth.T_w_c1, 1, img_d), std::invalid_argument);
+}
+
+// Per-camera gain and black level, and vignetting that darkens the corners against the centre.
+TEST(Render, CameraGainOffsetAndVignetting) {
+  Fixture f(3.0);
+  CameraOptions c = f.o.camera;
+  c.pixel_noise_sigma = 0.0;
+  Renderer plain(f.sim->scene(), c);
+  c.gain[1] = 1.3;
+  c.offset_grey[1] = 8.0;
+  Renderer sensor(f.sim->scene(), c);
+  c.gain[1] = 1.0;
+  c.offset_grey[1] = 0.0;
+  c.vignetting = 0.4;
+  Renderer vignetted(f.sim->scene(), c);
+  const PinholeCamera& cam = f.sim->rig().cam1;
+  cv::Mat ref, right, vig;
+  plain.render(cam, f.truth.T_w_c1, 1, ref);
+  sensor.render(cam, f.truth.T_w_c1, 1, right, nullptr, nullptr, 1);
+  vignetted.render(cam, f.truth.T_w_c1, 1, vig);
+  cv::Mat left_of_sensor;
+  sensor.render(cam, f.truth.T_w_c1, 1, left_of_sensor, nullptr, nullptr, 0);
+  EXPECT_EQ(cv::norm(left_of_sensor, ref, cv::NORM_INF), 0.0) << "the left camera keeps gain 1";
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < cam.height; y += 3)
+    for (int x = 0; x < cam.width; x += 3) {
+      const int a = ref.at<uchar>(y, x), b = right.at<uchar>(y, x);
+      if (b >= 255 || a < 20) continue;  // saturated or too dark to measure a ratio
+      sum += (b - 8.0) / a;
+      ++n;
+    }
+  ASSERT_GT(n, 1000);
+  EXPECT_NEAR(sum / n, 1.3, 0.02);
+  const cv::Rect centre(cam.width / 2 - 20, cam.height / 2 - 20, 40, 40), corner(0, 0, 40, 40);
+  EXPECT_NEAR(cv::mean(vig(centre))[0] / cv::mean(ref(centre))[0], 1.0, 0.01);
+  EXPECT_LT(cv::mean(vig(corner))[0] / cv::mean(ref(corner))[0], 0.7);
 }

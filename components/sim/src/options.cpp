@@ -1,5 +1,6 @@
 // One key list serves reading (ConfigNode, with ranges) and writing (YAML::Emitter): the two cannot drift.
 #include "flexstereo/sim/options.hpp"
+#include "flexstereo/common/camera.hpp"
 #include "flexstereo/common/yaml_number.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -14,6 +15,20 @@ struct Reader {
   void num(const char* k, double& v, double lo, double hi) { v = c.get_in_range(k, v, lo, hi); }
   void integer(const char* k, int& v, int lo, int hi) { v = c.get_int_in_range(k, v, lo, hi); }
   void flag(const char* k, bool& v) { v = c.get<bool>(k, v); }
+  void text(const char* k, std::string& v) { v = c.get<std::string>(k, v); }
+  void pair(const char* k, double (&v)[2], double lo, double hi) {
+    const std::vector<double> d = c.get_vector(k, {v[0], v[1]}, 2);
+    for (int i = 0; i < 2; ++i) {
+      if (!(d[i] >= lo && d[i] <= hi)) throw c.error(k, "entries must lie in [" + yaml_number(lo) + ", " + yaml_number(hi) + "]");
+      v[i] = d[i];
+    }
+  }
+  void list(const char* k, std::vector<double>& v) {
+    if (c.has(k)) v = c.get<std::vector<double>>(k, {});
+    for (const double x : v) {
+      if (!std::isfinite(x)) throw c.error(k, "entries must be finite");
+    }
+  }
   void u64(const char* k, uint64_t& v) {
     const long long s = c.get<long long>(k, static_cast<long long>(v));
     if (s < 0) throw c.error(k, "must be >= 0");
@@ -46,6 +61,16 @@ struct Writer {
   void num(const char* k, double& v, double, double) { e << YAML::Key << k << YAML::Value << yaml_number(v); }
   void integer(const char* k, int& v, int, int) { e << YAML::Key << k << YAML::Value << v; }
   void flag(const char* k, bool& v) { e << YAML::Key << k << YAML::Value << v; }
+  void text(const char* k, std::string& v) { e << YAML::Key << k << YAML::Value << v; }
+  void pair(const char* k, double (&v)[2], double, double) {
+    e << YAML::Key << k << YAML::Value << YAML::Flow << YAML::BeginSeq << yaml_number(v[0]) << yaml_number(v[1])
+      << YAML::EndSeq;
+  }
+  void list(const char* k, std::vector<double>& v) {
+    e << YAML::Key << k << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const double x : v) e << yaml_number(x);
+    e << YAML::EndSeq;
+  }
   void u64(const char* k, uint64_t& v) { e << YAML::Key << k << YAML::Value << static_cast<unsigned long long>(v); }
   template <typename F>
   void section(const char* k, F f) {
@@ -131,6 +156,11 @@ void visit(V& v, SimOptions& o) {
     s.flag("write_depth", c.write_depth);
     s.num("pixel_noise_sigma", c.pixel_noise_sigma, 0.0, 50.0);
     s.num("footprint_anisotropy", c.footprint_anisotropy, 0.0, 1.0);
+    s.pair("gain", c.gain, 0.05, 20.0);
+    s.pair("offset_grey", c.offset_grey, -255.0, 255.0);
+    s.num("vignetting", c.vignetting, 0.0, 0.9);
+    s.text("distortion_model", c.distortion_model);
+    s.list("distortion_coefficients", c.distortion_coefficients);
   });
   v.section("scene", [&](V& s) {
     auto& c = o.scene;
@@ -166,6 +196,12 @@ SimOptions SimOptions::from_config(const ConfigNode& c, const SimOptions& base) 
   if (!ratio_ok(o.physics_rate_hz, o.imu.rate_hz)) throw c.child("imu").error("rate_hz", "must divide physics_rate_hz");
   if (!ratio_ok(o.physics_rate_hz, o.camera.rate_hz)) {
     throw c.child("camera").error("rate_hz", "must divide physics_rate_hz");
+  }
+  try {
+    validate_distortion(distortion_model_from_string(o.camera.distortion_model), o.camera.distortion_coefficients,
+                        "lens");
+  } catch (const ConfigError& e) {
+    throw c.child("camera").error("distortion_coefficients", e.what());
   }
   if (!(o.wing.root_y_m < o.wing.mid_y_m && o.wing.mid_y_m < o.wing.tip_y_m)) {
     throw c.child("wing").error("mid_y_m", "needs root_y_m < mid_y_m < tip_y_m");

@@ -1,8 +1,13 @@
 #include "flexstereo/sim/renderer.hpp"
 
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace flexstereo::sim {
 namespace {
@@ -129,7 +134,117 @@ double Renderer::shade(const Triangle& t, const Vec3& P, double fp) const {
 }
 
 void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t noise_seed, cv::Mat& image, cv::Mat* depth,
-                      cv::Mat* tri_ids) const {
+                      cv::Mat* tri_ids, int camera) const {
+  cv::Mat img_f, ids;
+  if (!cam.has_distortion()) {
+    render_pinhole(cam, T_w_c, img_f, depth, ids);
+  } else {
+    const std::shared_ptr<const LensMap> lens = lens_map(cam);
+    cv::Mat img_c, depth_c, ids_c;
+    render_pinhole(lens->canvas, T_w_c, img_c, depth ? &depth_c : nullptr, ids_c);
+    cv::remap(img_c, img_f, lens->map_x, lens->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    if (depth) {
+      cv::remap(depth_c, *depth, lens->map_x, lens->map_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+                cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+    }
+    if (tri_ids) {  // remap has no 32-bit integer path: through float (exact below 2^24 triangles)
+      cv::Mat ids_f, out_f;
+      ids_c.convertTo(ids_f, CV_32FC1);
+      cv::remap(ids_f, out_f, lens->map_x, lens->map_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(-1));
+      out_f.convertTo(ids, CV_32SC1);
+    }
+  }
+  // The sensor: vignetting (quadratic in the radius, `vignetting` lost at the corners), gain, black level.
+  const int c = std::clamp(camera, 0, 1);
+  const int W = cam.width, H = cam.height;
+  if (o_.vignetting > 0.0) {
+    const double r2_corner = std::max({cam.cx * cam.cx + cam.cy * cam.cy, (W - 1 - cam.cx) * (W - 1 - cam.cx) + cam.cy * cam.cy,
+                                       cam.cx * cam.cx + (H - 1 - cam.cy) * (H - 1 - cam.cy),
+                                       (W - 1 - cam.cx) * (W - 1 - cam.cx) + (H - 1 - cam.cy) * (H - 1 - cam.cy)});
+    for (int y = 0; y < H; ++y) {
+      float* row = img_f.ptr<float>(y);
+      for (int x = 0; x < W; ++x) {
+        const double r2 = (x - cam.cx) * (x - cam.cx) + (y - cam.cy) * (y - cam.cy);
+        row[x] = float(row[x] * (1.0 - o_.vignetting * r2 / r2_corner));
+      }
+    }
+  }
+  if (o_.gain[c] != 1.0 || o_.offset_grey[c] != 0.0) img_f.convertTo(img_f, CV_32FC1, o_.gain[c], o_.offset_grey[c]);
+  if (o_.pixel_noise_sigma > 0) {
+    cv::Mat noise(H, W, CV_32FC1);
+    cv::RNG rng(noise_seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, o_.pixel_noise_sigma);
+    img_f += noise;
+  }
+  img_f.convertTo(image, CV_8UC1);  // rounds and saturates
+  if (tri_ids) *tri_ids = ids;
+}
+
+std::shared_ptr<const Renderer::LensMap> Renderer::lens_map(const PinholeCamera& cam) const {
+  std::vector<double> key = {double(cam.width), double(cam.height), cam.fx, cam.fy, cam.cx, cam.cy,
+                             double(static_cast<int>(cam.distortion_model))};
+  key.insert(key.end(), cam.distortion.begin(), cam.distortion.end());
+  std::lock_guard<std::mutex> lock(lens_mutex_);
+  for (const auto& [k, m] : lens_maps_) {
+    if (k == key) return m;
+  }
+  auto m = std::make_shared<LensMap>();
+  const int W = cam.width, H = cam.height;
+  std::vector<cv::Point2f> raw;
+  raw.reserve(size_t(W) * size_t(H));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) raw.emplace_back(float(x), float(y));
+  const cv::Matx33d K(cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1);
+  const cv::Mat D(cam.distortion, true);
+  std::vector<cv::Point2f> norm, back;
+  const bool fisheye = cam.distortion_model == DistortionModel::kEquidistant;
+  if (fisheye) {
+    cv::fisheye::undistortPoints(raw, norm, K, D);
+  } else {
+    cv::undistortPoints(raw, norm, K, D, cv::noArray(), cv::noArray(),
+                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
+  }
+  // The inverse must reproduce every raw pixel: a lens whose distortion folds over inside the image
+  // cannot be rendered (nor undistorted by the pipeline).
+  std::vector<cv::Point3f> rays;
+  rays.reserve(norm.size());
+  for (const cv::Point2f& n : norm) rays.emplace_back(n.x, n.y, 1.0f);
+  if (fisheye) {
+    cv::fisheye::projectPoints(rays, back, cv::Vec3d::all(0), cv::Vec3d::all(0), K, D);
+  } else {
+    cv::projectPoints(rays, cv::Vec3d::all(0), cv::Vec3d::all(0), K, D, back);
+  }
+  float lo_x = 1e30f, lo_y = 1e30f, hi_x = -1e30f, hi_y = -1e30f;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    if (!(cv::norm(back[i] - raw[i]) < 0.05)) {
+      throw std::invalid_argument("renderer: the lens distortion cannot be inverted at pixel (" + std::to_string(raw[i].x) +
+                                  ", " + std::to_string(raw[i].y) + ")");
+    }
+    const float u = float(cam.fx * norm[i].x), v = float(cam.fy * norm[i].y);
+    lo_x = std::min(lo_x, u), hi_x = std::max(hi_x, u), lo_y = std::min(lo_y, v), hi_y = std::max(hi_y, v);
+  }
+  PinholeCamera& c = m->canvas;
+  c.fx = cam.fx, c.fy = cam.fy;
+  c.cx = std::ceil(-lo_x) + 1.0, c.cy = std::ceil(-lo_y) + 1.0;
+  c.width = int(std::ceil(hi_x + c.cx)) + 2, c.height = int(std::ceil(hi_y + c.cy)) + 2;
+  if (c.width > 4 * W || c.height > 4 * H) throw std::invalid_argument("renderer: the lens sees more than 4x the pinhole view");
+  m->map_x.create(H, W, CV_32FC1);
+  m->map_y.create(H, W, CV_32FC1);
+  for (int y = 0; y < H; ++y) {
+    float* mx = m->map_x.ptr<float>(y);
+    float* my = m->map_y.ptr<float>(y);
+    for (int x = 0; x < W; ++x) {
+      const cv::Point2f& n = norm[size_t(y) * size_t(W) + size_t(x)];
+      mx[x] = float(c.fx * n.x + c.cx);
+      my[x] = float(c.fy * n.y + c.cy);
+    }
+  }
+  lens_maps_.emplace_back(std::move(key), m);
+  return m;
+}
+
+void Renderer::render_pinhole(const PinholeCamera& cam, const Pose& T_w_c, cv::Mat& img_f, cv::Mat* depth,
+                              cv::Mat& ids_out) const {
   const int W = cam.width, H = cam.height;
   const double fx = cam.fx, fy = cam.fy, cx = cam.cx, cy = cam.cy;
   cv::Mat inv_z(H, W, CV_32FC1, cv::Scalar(0.0f));
@@ -224,7 +339,7 @@ void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t nois
   // Shading: one exact ray-plane intersection per pixel.
   const Mat3 R_w_c = T_w_c.q.toRotationMatrix();
   const Vec3 od = T_w_c.p;
-  cv::Mat img_f(H, W, CV_32FC1);
+  img_f.create(H, W, CV_32FC1);
   if (depth) depth->create(H, W, CV_32FC1);
   const double a = o_.footprint_anisotropy;
   for (int y = 0; y < H; ++y) {
@@ -251,14 +366,7 @@ void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t nois
       if (dr) dr[x] = float(z);
     }
   }
-  if (o_.pixel_noise_sigma > 0) {
-    cv::Mat noise(H, W, CV_32FC1);
-    cv::RNG rng(noise_seed);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, o_.pixel_noise_sigma);
-    img_f += noise;
-  }
-  img_f.convertTo(image, CV_8UC1);  // rounds and saturates
-  if (tri_ids) *tri_ids = ids;
+  ids_out = ids;
 }
 
 }  // namespace flexstereo::sim

@@ -19,6 +19,8 @@ StereoRig make_rig(const CameraOptions& c) {
     cam->fx = cam->fy = c.focal_px;
     cam->cx = 0.5 * (c.width - 1);
     cam->cy = 0.5 * (c.height - 1);
+    cam->distortion_model = distortion_model_from_string(c.distortion_model);
+    cam->distortion = c.distortion_coefficients;
   }
   // Tilt first (about the rig's lateral axis: positive = look down), then toe-in about the vertical,
   // so image rows stay level.
@@ -126,12 +128,12 @@ StereoFrame FlightSimulator::render(const Truth& truth, bool two_threads) const 
   const uint64_t base = o_.seed * 0x9E3779B97F4A7C15ULL ^ static_cast<uint64_t>(truth.t_ns);
   cv::Mat* depth = o_.camera.write_depth ? &f.depth : nullptr;
   if (two_threads) {
-    std::thread right([&] { renderer_->render(rig_.cam2, truth.T_w_c2, base * 2 + 1, f.right); });
-    renderer_->render(rig_.cam1, truth.T_w_c1, base * 2, f.left, depth);
+    std::thread right([&] { renderer_->render(rig_.cam2, truth.T_w_c2, base * 2 + 1, f.right, nullptr, nullptr, 1); });
+    renderer_->render(rig_.cam1, truth.T_w_c1, base * 2, f.left, depth, nullptr, 0);
     right.join();
   } else {
-    renderer_->render(rig_.cam1, truth.T_w_c1, base * 2, f.left, depth);
-    renderer_->render(rig_.cam2, truth.T_w_c2, base * 2 + 1, f.right);
+    renderer_->render(rig_.cam1, truth.T_w_c1, base * 2, f.left, depth, nullptr, 0);
+    renderer_->render(rig_.cam2, truth.T_w_c2, base * 2 + 1, f.right, nullptr, nullptr, 1);
   }
   return f;
 }

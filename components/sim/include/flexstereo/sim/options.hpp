@@ -82,6 +82,13 @@ struct CameraOptions {
   bool write_depth = true;
   double pixel_noise_sigma = 1.0;     // additive Gaussian sensor noise [grey levels]
   double footprint_anisotropy = 0.5;  // texture filter width z/(f cos^a): 1 = isotropic max axis, 0 = min axis
+  // Camera realism (off by default; bringup/scenarios/camera_realism.yaml turns it on).
+  double gain[2] = {1.0, 1.0};         // per camera (left, right): exposure x gain relative to the scene
+  double offset_grey[2] = {0.0, 0.0};  // per camera black-level offset [grey levels]
+  double vignetting = 0.0;             // brightness lost at the image corners (quadratic in radius), 0..0.9
+  // Lens distortion rendered into both images (and written to sensor.yaml, so the pipeline must undo it).
+  std::string distortion_model = "none";  // none | radtan | equidistant
+  std::vector<double> distortion_coefficients;  // OpenCV order (radtan k1 k2 p1 p2 [k3]; equidistant k1..k4)
 };
 
 struct SceneOptions {

@@ -5,7 +5,14 @@
 // map is exact (z along the optical axis). Textures are procedural and band-limited to the pixel
 // footprint (octaves finer than the footprint fade to their mean; stripes and edges are box-filtered),
 // which is the analytic equivalent of mip-mapping: no aliasing at any distance.
+// A camera with lens distortion is rendered as an ideal pinhole view wide enough to cover every raw
+// pixel's ray, then resampled through the lens (image bilinear, depth and ids nearest). The sensor then
+// applies vignetting, the camera's gain and black level, and Gaussian noise (CameraOptions).
 #include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
 #include <opencv2/core.hpp>
 
 #include "flexstereo/common/camera.hpp"
@@ -18,19 +25,30 @@ class Renderer {
  public:
   /// The scene must outlive the renderer.
   Renderer(const Scene& scene, const CameraOptions& camera);
-  /// Renders the view of camera `cam` at pose T_w_c (optical frame). `image` gets CV_8UC1; `depth`
-  /// (optional) CV_32FC1 metres along z, NaN for sky; `tri_ids` (optional) CV_32SC1 triangle index or -1.
-  /// Thread-safe (const): render several views concurrently.
+  /// Renders the view of camera `cam` at pose T_w_c (optical frame), through its lens distortion when it
+  /// has one. `image` gets CV_8UC1; `depth` (optional) CV_32FC1 metres along z at each raw pixel, NaN for
+  /// sky; `tri_ids` (optional) CV_32SC1 triangle index or -1. `camera` (0 left, 1 right) picks the gain
+  /// and black level. Thread-safe (const): render several views concurrently. Throws
+  /// std::invalid_argument for a distortion that cannot be inverted over the image.
   void render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t noise_seed, cv::Mat& image,
-              cv::Mat* depth = nullptr, cv::Mat* tri_ids = nullptr) const;
+              cv::Mat* depth = nullptr, cv::Mat* tri_ids = nullptr, int camera = 0) const;
 
  private:
+  /// Where each raw pixel of a distorted camera looks in an ideal pinhole canvas that covers them all.
+  struct LensMap {
+    PinholeCamera canvas;     // same focal length, larger image, no distortion
+    cv::Mat map_x, map_y;     // CV_32FC1, raw image size: canvas pixel of each raw pixel
+  };
+  void render_pinhole(const PinholeCamera& cam, const Pose& T_w_c, cv::Mat& img_f, cv::Mat* depth, cv::Mat& ids) const;
+  std::shared_ptr<const LensMap> lens_map(const PinholeCamera& cam) const;
   double shade(const Triangle& t, const Vec3& P, double footprint) const;
   double sky(const Vec3& dir_w) const;
 
   const Scene& scene_;
   CameraOptions o_;
   Vec3 sun_w_;
+  mutable std::mutex lens_mutex_;
+  mutable std::vector<std::pair<std::vector<double>, std::shared_ptr<const LensMap>>> lens_maps_;  // by camera
 };
 
 }  // namespace flexstereo::sim
