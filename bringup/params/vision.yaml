@@ -9,6 +9,8 @@ vision:
     orb_patch_size: 31
     sift_contrast_threshold: 0.04
     akaze_threshold: 0.001
+    clahe_tiles: 4             # local histogram equalisation before detection (0 = off): evens out vignetting and gain
+    clahe_clip_limit: 2.0      #   differences between the cameras (docs/vision.md)
   matching:
     matcher: bruteforce        # bruteforce (Hamming / L2) | flann (LSH / KD-tree)
     ratio: 0.8                 # Lowe ratio test

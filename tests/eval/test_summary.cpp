@@ -44,6 +44,20 @@ TEST(Summary, MeanAndSpreadOverFlightsAndTheFloors) {
   EXPECT_NE(s.markdown.find("What to read first"), std::string::npos);
 }
 
+TEST(Summary, ScenarioTableHasOneRowPerLabelledRun) {
+  const std::string root = (fs::temp_directory_path() / "flexstereo_test_scenarios").string();
+  fs::remove_all(root);
+  const std::string calm = write_run(root + "/calm", 0.04, 1.4, 1.2, 0.08);
+  const std::string gusts = write_run(root + "/gusts", 0.05, 2.5, 2.0, 0.12);
+  const Summary s = compare_evaluations({{"none", calm}, {"gusts_x2", gusts}}, root + "/out");
+  EXPECT_NEAR(s.json.at("gusts_x2").at("full").at("z_rmse_mm").get<double>(), 2.5, 1e-12);
+  EXPECT_NEAR(s.json.at("none").at("full").at("dz_fraction").get<double>(), 1.2, 1e-9);
+  EXPECT_TRUE(s.json.at("none").at("fixed").at("roll_rmse_deg").is_null());  // no fixed configuration in these runs
+  EXPECT_TRUE(fs::exists(root + "/out/scenarios.md"));
+  EXPECT_LT(s.markdown.find("| [none]"), s.markdown.find("| [gusts_x2]")) << "rows keep the order given";
+  EXPECT_THROW(compare_evaluations({{"x", root + "/missing"}}, root + "/out"), std::runtime_error);
+}
+
 TEST(Summary, RefusesMissingOrMalformedMetrics) {
   const std::string root = (fs::temp_directory_path() / "flexstereo_test_summary_bad").string();
   fs::remove_all(root);

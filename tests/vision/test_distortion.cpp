@@ -36,7 +36,9 @@ cv::Mat distort_image(const cv::Mat& ideal, const PinholeCamera& cam) {
     map_y.at<float>(static_cast<int>(px[i].y), static_cast<int>(px[i].x)) = static_cast<float>(uv.y());
   }
   cv::Mat raw;
-  cv::remap(ideal, raw, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  // Rays outside the ideal view stay black, as a lens' unlit rim does. (A replicated border would draw
+  // streaks no lens makes, which the vision stage's contrast equalisation turns into features.)
+  cv::remap(ideal, raw, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
   return raw;
 }
 

@@ -20,7 +20,7 @@ struct EvalArgs {
   RunnerOptions runner;
   bool simulate = false;
   std::string eval_params, configs, mcap;
-  std::vector<std::string> summarize;
+  std::vector<std::string> summarize, compare;
   int frames_step = 0, max_depth_frames = -1;
   bool no_plots = false;
 };
@@ -61,6 +61,18 @@ EvalResult evaluate_recorded(const EvalArgs& a, const EvalOptions& eo) {
 }
 
 void run(EvalArgs a) {
+  if (!a.compare.empty()) {
+    std::vector<std::pair<std::string, std::string>> runs;
+    for (const std::string& item : a.compare) {
+      const size_t eq = item.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+        throw std::runtime_error("eval --compare: '" + item + "' is not NAME=DIR");
+      runs.emplace_back(item.substr(0, eq), item.substr(eq + 1));
+    }
+    const Summary s = compare_evaluations(runs, a.runner.out_dir);
+    std::printf("%s\nscenarios: %s\n", s.markdown.c_str(), s.markdown_path.c_str());
+    return;
+  }
   if (!a.summarize.empty()) {
     const Summary s = summarize_evaluations(a.summarize, a.runner.out_dir);
     std::printf("%s\nsummary: %s\n", s.markdown.c_str(), s.markdown_path.c_str());
@@ -107,6 +119,9 @@ void add_eval_command(CLI::App& app) {
                   "summarize earlier evaluations (DIR/metrics.json each): mean and spread per configuration, the "
                   "floors; writes OUT/summary.md and summary.json")
       ->check(CLI::ExistingDirectory);
+  cmd->add_option("--compare", a->compare,
+                  "one table of labelled evaluations, NAME=DIR each (DIR/metrics.json): full's headline metrics per "
+                  "scenario beside the fixed baseline's; writes OUT/scenarios.md and scenarios.json");
   cmd->add_flag("--simulate", a->simulate, "simulate a fresh flight into OUT/dataset (the default)");
   cmd->add_option("--out", a->runner.out_dir, "output folder")->required();
   cmd->add_option("--frames-step", a->frames_step,

@@ -96,14 +96,60 @@ nlohmann::json load(const std::string& dir) {
   }
 }
 
+void write(Summary& out, const std::string& out_dir, const std::string& stem) {
+  std::filesystem::create_directories(out_dir);
+  out.markdown_path = out_dir + "/" + stem + ".md";
+  out.json_path = out_dir + "/" + stem + ".json";
+  std::ofstream mf(out.markdown_path), jf(out.json_path);
+  if (!mf || !jf) throw std::runtime_error("eval: cannot write " + out.markdown_path + " / .json");
+  mf << out.markdown;
+  jf << out.json.dump(2) << "\n";
+}
+
 }  // namespace
+
+Summary compare_evaluations(const std::vector<std::pair<std::string, std::string>>& runs, const std::string& out_dir) {
+  if (runs.empty()) throw std::runtime_error("eval --compare: name at least one NAME=DIR");
+  Summary out;
+  out.json = nlohmann::json::object();
+  std::ostringstream md;
+  md << "# flexstereo: scenarios\n\nEach row is one flight scored from the recording of the path that flies. "
+        "Full's metrics, then the fixed baseline's for scale.\n\n"
+     << "| scenario | full roll RMSE [deg] | full z RMSE [mm] | full NEES | full Δz [% of scene] | full Δ# [%] | "
+        "depth maps published | fixed roll [deg] | fixed z [mm] |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, dir] : runs) {
+    const nlohmann::json run = load(dir);
+    const nlohmann::json& configs = run.at("configs");
+    const nlohmann::json none = nlohmann::json::object();
+    const nlohmann::json& full = configs.contains("full") ? configs.at("full") : none;
+    const nlohmann::json& fixed = configs.contains("fixed") ? configs.at("fixed") : none;
+    auto get = [&](const char* key, const nlohmann::json& c) {
+      for (const Metric& m : metrics()) {
+        if (std::string(m.key) == key) return m.get(run, c) * m.scale;
+      }
+      return double(NAN);
+    };
+    const double published = run.contains("flown") ? at(run.at("flown"), "depth_maps") / at(run.at("flown"), "pairs") : NAN;
+    auto value = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    nlohmann::json row = {{"dir", dir}};
+    for (const char* k : {"roll_rmse_deg", "z_rmse_mm", "nees_mean", "dz_fraction", "incomplete_mean"}) row["full"][k] = value(get(k, full));
+    for (const char* k : {"roll_rmse_deg", "z_rmse_mm"}) row["fixed"][k] = value(get(k, fixed));
+    row["depth_maps_published_fraction"] = value(published);
+    out.json[name] = row;
+    md << "| [" << name << "](" << dir << "/report.md) | " << fmt(get("roll_rmse_deg", full)) << " | "
+       << fmt(get("z_rmse_mm", full)) << " | " << fmt(get("nees_mean", full)) << " | " << fmt(get("dz_fraction", full))
+       << " | " << fmt(get("incomplete_mean", full)) << " | " << (std::isfinite(published) ? fmt(100 * published) + " %" : "–")
+       << " | " << fmt(get("roll_rmse_deg", fixed)) << " | " << fmt(get("z_rmse_mm", fixed)) << " |\n";
+  }
+  out.markdown = md.str();
+  write(out, out_dir, "scenarios");
+  return out;
+}
 
 Summary summarize_evaluations(const std::vector<std::string>& dirs, const std::string& out_dir) {
   if (dirs.empty()) throw std::runtime_error("eval --summarize: name at least one evaluation directory");
   std::vector<nlohmann::json> runs;
   for (const std::string& d : dirs) runs.push_back(load(d));
-  std::filesystem::create_directories(out_dir);
-
   Summary out;
   out.json = {{"runs", dirs}, {"configs", nlohmann::json::object()}};
   std::ostringstream table;
@@ -161,12 +207,7 @@ Summary summarize_evaluations(const std::vector<std::string>& dirs, const std::s
      << "## Every configuration: mean (min–max over the flights)\n\n" << table.str() << "\nFlights:\n\n";
   for (const std::string& d : dirs) md << "- [" << d << "](" << d << "/report.md)\n";
   out.markdown = md.str();
-  out.markdown_path = out_dir + "/summary.md";
-  out.json_path = out_dir + "/summary.json";
-  std::ofstream mf(out.markdown_path), jf(out.json_path);
-  if (!mf || !jf) throw std::runtime_error("eval --summarize: cannot write " + out_dir);
-  mf << out.markdown;
-  jf << out.json.dump(2) << "\n";
+  write(out, out_dir, "summary");
   return out;
 }
 

@@ -44,6 +44,8 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.orb_patch_size = f.get_int_in_range("orb_patch_size", o.orb_patch_size, 7, 127);
   o.sift_contrast_threshold = f.get_in_range("sift_contrast_threshold", o.sift_contrast_threshold, 1e-6, 1.0);
   o.akaze_threshold = f.get_in_range("akaze_threshold", o.akaze_threshold, 1e-7, 1.0);
+  o.clahe_tiles = f.get_int_in_range("clahe_tiles", o.clahe_tiles, 0, 64);
+  o.clahe_clip_limit = f.get_in_range("clahe_clip_limit", o.clahe_clip_limit, 0.1, 100.0);
 
   const ConfigNode m = c.child("matching");
   o.matcher = parse_enum(m, "matcher", o.matcher,
@@ -126,7 +128,8 @@ std::string VisionOptions::describe() const {
      << "  features: type=" << to_string(feature) << " max_features=" << max_features
      << " orb(scale=" << orb_scale_factor << " levels=" << orb_levels << " fast=" << orb_fast_threshold
      << " patch=" << orb_patch_size << ") sift_contrast=" << sift_contrast_threshold
-     << " akaze_threshold=" << akaze_threshold << "\n"
+     << " akaze_threshold=" << akaze_threshold << " clahe(tiles=" << clahe_tiles << " clip=" << clahe_clip_limit
+     << ")\n"
      << "  matching: matcher=" << to_string(matcher) << " ratio=" << ratio << " cross_check=" << cross_check
      << " prior_band=" << prior_band << " prior_band_k=" << prior_band_k << " guided=" << guided
      << " guided_margin=" << guided_margin << " guided_cell_px=" << guided_cell_px << " subpixel=" << subpixel

@@ -1,5 +1,6 @@
 #include "flexstereo/vision/vision.hpp"
 
+#include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -142,7 +143,7 @@ void VisionRelativePose::finish_with_prior(VisionResult& r, VisionStatus status,
   r.measurement.raw_vision_valid = false;
 }
 
-VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& right, int64_t t_ns) const {
+VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat& right_raw, int64_t t_ns) const {
   const auto t_start = Clock::now();
   VisionResult r;
   r.measurement.t_ns = t_ns;
@@ -151,12 +152,18 @@ VisionResult VisionRelativePose::process(const cv::Mat& left, const cv::Mat& rig
     r.timings.total_ms = ms_since(t_start);
     return r;
   };
-  for (const std::string& err : {check_image(left, rig_.cam1, "left"), check_image(right, rig_.cam2, "right")}) {
+  for (const std::string& err : {check_image(left_raw, rig_.cam1, "left"), check_image(right_raw, rig_.cam2, "right")}) {
     if (!err.empty()) return done(VisionStatus::kInvalidInput, err);
   }
   const VisionOptions& o = options_;
 
   auto t0 = Clock::now();
+  cv::Mat left = left_raw, right = right_raw;
+  if (o.clahe_tiles > 0) {
+    const cv::Ptr<cv::CLAHE> clahe = cv::createCLAHE(o.clahe_clip_limit, cv::Size(o.clahe_tiles, o.clahe_tiles));
+    clahe->apply(left_raw, left);
+    clahe->apply(right_raw, right);
+  }
   const FeatureSet fs1 = extractor_.detect(left);
   const FeatureSet fs2 = extractor_.detect(right);
   r.timings.detect_ms = ms_since(t0);

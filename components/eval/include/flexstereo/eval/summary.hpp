@@ -18,4 +18,10 @@ struct Summary {
 /// OUT/summary.md and OUT/summary.json.
 Summary summarize_evaluations(const std::vector<std::string>& eval_dirs, const std::string& out_dir);
 
+/// One row per labelled evaluation (a scenario and its DIR/metrics.json): full's headline metrics beside
+/// the fixed baseline's, and how many depth maps the path that flies published. Writes OUT/scenarios.md
+/// and OUT/scenarios.json. `flexstereo eval --compare NAME=DIR... --out OUT`.
+Summary compare_evaluations(const std::vector<std::pair<std::string, std::string>>& labelled_dirs,
+                            const std::string& out_dir);
+
 }  // namespace flexstereo::eval

@@ -24,6 +24,11 @@ struct VisionOptions {
   int orb_patch_size = 31;         // also the edge threshold
   double sift_contrast_threshold = 0.04;
   double akaze_threshold = 1e-3;
+  // Contrast-limited adaptive histogram equalisation of both images before detection and the subpixel
+  // refinement (0 tiles = off): evens out vignetting and the two cameras' different gain and black level,
+  // which otherwise thin the features where an image is darker and bias the match refinement.
+  int clahe_tiles = 4;             // tiles per image side
+  double clahe_clip_limit = 2.0;   // OpenCV's clip limit (histogram bins clipped at this x the mean)
 
   // --- matching ---
   MatcherType matcher = MatcherType::kBruteForce;  // Hamming for binary, L2 for SIFT; FLANN = LSH/KD-tree
