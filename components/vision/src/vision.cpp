@@ -158,11 +158,14 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   const VisionOptions& o = options_;
 
   auto t0 = Clock::now();
-  cv::Mat left = left_raw, right = right_raw;
+  cv::Mat left, right;  // fresh buffers: equalising into a header of the caller's image would overwrite it
   if (o.clahe_tiles > 0) {
     const cv::Ptr<cv::CLAHE> clahe = cv::createCLAHE(o.clahe_clip_limit, cv::Size(o.clahe_tiles, o.clahe_tiles));
     clahe->apply(left_raw, left);
     clahe->apply(right_raw, right);
+  } else {
+    left = left_raw;
+    right = right_raw;
   }
   const FeatureSet fs1 = extractor_.detect(left);
   const FeatureSet fs2 = extractor_.detect(right);
