@@ -1,7 +1,5 @@
 #include "flexstereo/core/raw_topic.hpp"
 
-#include <fastdds/rtps/common/SerializedPayload.h>
-
 #include <algorithm>
 #include <map>
 #include <stdexcept>
@@ -12,17 +10,12 @@
 namespace flexstereo::core {
 namespace {
 
-using eprosima::fastrtps::rtps::SerializedPayload_t;
-
 template <class MsgT>
 std::unique_ptr<SubscriptionBase> subscribe(Context& ctx, const std::string& topic, const std::string& role,
                                             RawCallback cb) {
   auto ts = std::make_shared<typename TypeSupportOf<MsgT>::type>();
   return ctx.create_subscription<MsgT>(topic, role, [ts, cb, topic](const MsgT& m, const MessageInfo& info) {
-    auto* data = const_cast<MsgT*>(&m);  // Fast DDS 2.x serialize() takes void*; it does not modify
-    SerializedPayload_t payload(ts->getSerializedSizeProvider(data)());
-    if (!ts->serialize(data, &payload)) throw std::runtime_error("cannot serialize a sample of " + topic);
-    cb(payload.data, payload.length, info);
+    with_cdr(m, *ts, topic, [&](const uint8_t* d, std::size_t n) { cb(d, n, info); });
   });
 }
 
