@@ -8,25 +8,11 @@
 #include <stdexcept>
 
 #include "flexstereo/eval/evaluate.hpp"
+#include "paper.hpp"
 
 namespace flexstereo::eval {
 namespace {
 
-// The paper's numbers (Table "est", box plot medians, depth section).
-struct PaperPose {
-  const char* config;
-  double rot[3], pos[3];
-};
-const PaperPose kPaperRmse[] = {{"fixed", {1.96, 0.0071, 0.0102}, {0.269, 3.06, 51.2}},
-                                {"imu_prior", {0.083, 0.0070, 0.0095}, {0.375, 2.83, 14.7}}};
-double paper_nrmse_median(const std::string& c) {
-  if (c == "full") return 0.124;
-  if (c == "imu_prior") return 0.128;
-  if (c == "visual_prior") return 0.578;
-  if (c == "fixed") return 0.667;
-  return NAN;
-}
-constexpr double kPaperSceneDepth = 122.0;
 // Floors of issue 5 on the default simulated flight.
 constexpr double kFloorIncompleteFull = 0.15, kFloorDzFraction = 0.03, kFloorIncompleteFixed = 0.5;
 
@@ -140,12 +126,12 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
     const ConfigMetrics& m = it->second;
     s << "| " << c << " | " << f(m.rmse_rot_deg.x()) << " | " << f(m.rmse_rot_deg.y()) << " | " << f(m.rmse_rot_deg.z())
       << " | " << f(m.rmse_pos_mm.x()) << " | " << f(m.rmse_pos_mm.y()) << " | " << f(m.rmse_pos_mm.z()) << " | "
-      << f(m.nrmse_median) << " (" << f(paper_nrmse_median(c)) << ") | " << f(m.nrmse_mean) << " | "
+      << f(m.nrmse_median) << " (" << f(paper::nrmse_median(c)) << ") | " << f(m.nrmse_mean) << " | "
       << f(m.nrmse_median_raw) << " | " << m.num_estimates << " |\n";
-    for (const PaperPose& p : kPaperRmse) {
+    for (const paper::PoseRmse& p : paper::kRmse) {
       if (c == p.config) {
-        s << "| *paper " << c << "* | " << p.rot[0] << " | " << p.rot[1] << " | " << p.rot[2] << " | " << p.pos[0]
-          << " | " << p.pos[1] << " | " << p.pos[2] << " | | | | |\n";
+        s << "| *paper " << c << "* | " << p.rot_deg[0] << " | " << p.rot_deg[1] << " | " << p.rot_deg[2] << " | "
+          << p.pos_mm[0] << " | " << p.pos_mm[1] << " | " << p.pos_mm[2] << " | | | | |\n";
       }
     }
   }
@@ -155,7 +141,7 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
     << "\n![error over time](plots/pose_errors.png)\n\n![normalised RMSE](plots/nrmse_box.png)\n\n";
 
   s << "## Depth maps\n\nMean scene depth over the valid pixels of D(T): **" << f(r.scene_depth_mean_m, "%.1f")
-    << " m** (paper 122 m; renderer ground truth of the same frames: " << f(r.scene_depth_mean_rendered_m, "%.1f") << " m).\n\n"
+    << " m** (paper " << paper::kSceneDepthM << " m; renderer ground truth of the same frames: " << f(r.scene_depth_mean_rendered_m, "%.1f") << " m).\n\n"
     << "| configuration | Δz mean [m] | Δz median [m] | Δ# mean | Δ# median | frames | Δz / Δ# vs rendered depth |\n"
     << "|---|---|---|---|---|---|---|\n";
   for (const std::string& c : all_configs()) {
@@ -166,10 +152,13 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
       << pct(d.incomplete_median) << " | " << d.frames << " | " << f(d.dz_mean_vs_rendered_m) << " m / "
       << pct(d.incomplete_mean_vs_rendered) << " |\n";
   }
-  s << "| *paper full (estimate)* | 2.18 | 1.48 | 11.5 % | 7.3 % | | |\n"
-    << "| *paper fixed* | 16.07 | 8.51 | 73.8 % | 84.3 % | | |\n\n";
-  s << "Relative to the scene depth: paper full Δz mean = " << f(100 * 2.18 / kPaperSceneDepth, "%.1f") << " %, fixed "
-    << f(100 * 16.07 / kPaperSceneDepth, "%.1f") << " %.\n\n" << floors_md << "\n"
+  for (const auto& [name, d] : {std::pair{"full (estimate)", paper::kDepthFull}, std::pair{"fixed", paper::kDepthFixed}}) {
+    s << "| *paper " << name << "* | " << d.dz_mean_m << " | " << d.dz_median_m << " | " << pct(d.incomplete_mean) << " | "
+      << pct(d.incomplete_median) << " | | |\n";
+  }
+  s << "\nRelative to the scene depth: paper full Δz mean = "
+    << f(100 * paper::kDepthFull.dz_mean_m / paper::kSceneDepthM, "%.1f") << " %, fixed "
+    << f(100 * paper::kDepthFixed.dz_mean_m / paper::kSceneDepthM, "%.1f") << " %.\n\n" << floors_md << "\n"
     << "![depth errors](plots/depth_box.png)\n\n";
   for (int64_t t : r.triptych_t_ns) s << "![triptych " << t << "](plots/triptych_" << t << ".png)\n\n";
 

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "flexstereo/eval/evaluate.hpp"
+#include "paper.hpp"
 
 namespace flexstereo::eval {
 namespace {
@@ -19,8 +20,6 @@ namespace {
 // The product's floors over held-out flights with the paper's 100 Hz IMUs (docs/evaluation.md).
 constexpr double kFloorFullRollDeg = 0.05, kFloorFullZMm = 10.0, kFloorFullDzFraction = 0.015,
                  kFloorFullIncomplete = 0.09;
-// The paper's full configuration at its 100 Hz: roll 0.083 deg (imu_prior; full is not tabulated per axis),
-// z 14.7 mm, Δz 2.18 m of 122 m, Δ# 11.5 %.
 
 struct Metric {
   const char* key;
@@ -189,10 +188,11 @@ Summary summarize_evaluations(const std::vector<std::string>& dirs, const std::s
     const char* unit;
   };
   const Floor floors[] = {
-      {"full roll RMSE", full["roll_rmse_deg"].mean, kFloorFullRollDeg, 0.083, "°"},
-      {"full z RMSE", full["z_rmse_mm"].mean, kFloorFullZMm, 14.7, " mm"},
-      {"full Δz mean", full["dz_fraction"].mean, 100 * kFloorFullDzFraction, 100 * 2.18 / 122.0, " % of scene depth"},
-      {"full Δ# mean", full["incomplete_mean"].mean, 100 * kFloorFullIncomplete, 11.5, " %"},
+      {"full roll RMSE", full["roll_rmse_deg"].mean, kFloorFullRollDeg, paper::kImuPrior.rot_deg[0], "°"},
+      {"full z RMSE", full["z_rmse_mm"].mean, kFloorFullZMm, paper::kImuPrior.pos_mm[2], " mm"},
+      {"full Δz mean", full["dz_fraction"].mean, 100 * kFloorFullDzFraction,
+       100 * paper::kDepthFull.dz_mean_m / paper::kSceneDepthM, " % of scene depth"},
+      {"full Δ# mean", full["incomplete_mean"].mean, 100 * kFloorFullIncomplete, 100 * paper::kDepthFull.incomplete_mean, " %"},
   };
   md << "| headline (mean over the flights) | flexstereo | floor | paper | |\n|---|---|---|---|---|\n";
   nlohmann::json fj = nlohmann::json::object();
@@ -203,7 +203,8 @@ Summary summarize_evaluations(const std::vector<std::string>& dirs, const std::s
     fj[f.text] = {{"value", available ? nlohmann::json(f.value) : nlohmann::json(nullptr)}, {"floor", f.floor}, {"pass", pass}};
   }
   out.json["floors"] = fj;
-  md << "\nThe paper's roll is its IMU + prior figure (its table gives no per-axis full row); its depth figures are at 122 m.\n\n"
+  md << "\nThe paper's roll is its IMU + prior figure (its table gives no per-axis full row); its depth figures are at "
+     << paper::kSceneDepthM << " m.\n\n"
      << "## Every configuration: mean (min–max over the flights)\n\n" << table.str() << "\nFlights:\n\n";
   for (const std::string& d : dirs) md << "- [" << d << "](" << d << "/report.md)\n";
   out.markdown = md.str();
