@@ -113,7 +113,7 @@ TEST(Evaluate, ScoresEveryFlownDepthMapAndTheRecordedCovariance) {
   const dataset::Dataset ds = dataset::Dataset::open(make_dataset(root + "/data", rig));
   std::map<std::string, std::vector<StampedPose>> est;
   FlownRecord flown;
-  flown.source = "test.mcap";
+  flown.counts.source = "test.mcap";
   const Pose T_mu = mean_pose(ds.gt_T_i1_i2());
   const Vec6 err = (Vec6() << 8.7e-4, 0, 0, 0, 0, 0.002).finished();
   // σ equal to the error on the two perturbed axes: NEES = 1 + 1 (the other axes contribute nothing).
@@ -162,7 +162,7 @@ TEST(Evaluate, ScoresEveryFlownDepthMapAndTheRecordedCovariance) {
   EXPECT_NEAR(r.configs.at("full").nees_mean, 2.0, 0.05);
   EXPECT_TRUE(std::isnan(r.configs.at("fixed").nees_mean));  // no covariance recorded for it
   EXPECT_EQ(r.configs.at("full").status_counts.at("degraded"), 2u);
-  EXPECT_EQ(r.flown_depth_maps, flown.depth_stamps.size());
+  EXPECT_EQ(r.flown.depth_maps, flown.depth_stamps.size());
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
   EXPECT_TRUE(j.at("configs").at("full").at("depth").at("published").get<bool>());
   EXPECT_EQ(j.at("flown").at("pairs").get<size_t>(), ds.frames().size());

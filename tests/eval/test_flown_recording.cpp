@@ -78,8 +78,8 @@ TEST(FlownRecording, ReadsEstimatesByModeDepthOnDemandAndCounts) {
   EXPECT_NEAR(f.record.cov_theta_p.at("full")[0](5, 5), 6e-6, 1e-18);
   EXPECT_EQ(f.record.status_counts.at("full").at("degraded"), 3u);
   EXPECT_EQ(f.record.status_counts.at("full").at("ok"), 48u);
-  EXPECT_EQ(f.record.diagnostics, 2u);
-  EXPECT_EQ(f.record.diagnostics_not_ok, 1u);
+  EXPECT_EQ(f.record.counts.diagnostics, 2u);
+  EXPECT_EQ(f.record.counts.diagnostics_not_ok, 1u);
   ASSERT_EQ(f.record.depth_stamps.size(), 4u);
   const cv::Mat d = f.record.load_depth(f.record.depth_stamps[2]);
   ASSERT_EQ(d.type(), CV_32FC1);

@@ -46,7 +46,7 @@ FlownRecording read_flown_recording(const std::string& path, const EvalOptions& 
 
   FlownRecording out;
   FlownRecord& rec = out.record;
-  rec.source = path;
+  rec.counts.source = path;
   rec.depth_config = o.recorded_depth_config;
   std::map<std::string, std::string> topic_of_mode;
   std::map<std::string, std::vector<TimedEstimate>> series;
@@ -79,13 +79,13 @@ FlownRecording read_flown_recording(const std::string& path, const EvalOptions& 
         const auto img = core::decode_cdr<msg::Image>(d, n, topic);
         depth.push_back({msg::to_ns(img.header().stamp()), {ci, j}});
       } else if (type == kSummaryType) {
-        ++rec.depth_summaries;
+        ++rec.counts.depth_summaries;
       } else if (type == kVisionType) {
-        ++rec.vision_measurements;
+        ++rec.counts.vision_measurements;
       } else if (type == kDiagnosticsType) {
         const auto a = core::decode_cdr<msg::DiagnosticArray>(d, n, topic);
-        ++rec.diagnostics;
-        rec.diagnostics_not_ok += std::any_of(a.status().begin(), a.status().end(), [](const auto& s) { return s.level() > 0; });
+        ++rec.counts.diagnostics;
+        rec.counts.diagnostics_not_ok += std::any_of(a.status().begin(), a.status().end(), [](const auto& s) { return s.level() > 0; });
       }
     }
   }

@@ -225,13 +225,9 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       throw std::runtime_error("eval: the recorded depth maps are '" + published + "''s, which has no estimates");
     if (!published.empty() && std::find(depth_configs.begin(), depth_configs.end(), published) == depth_configs.end())
       depth_configs.push_back(published);
-    r.flown_source = flown->source;
-    r.flown_pairs = ds.frames().size();
-    r.flown_depth_maps = flown->depth_stamps.size();
-    r.flown_depth_summaries = flown->depth_summaries;
-    r.flown_vision = flown->vision_measurements;
-    r.flown_diagnostics = flown->diagnostics;
-    r.flown_diagnostics_not_ok = flown->diagnostics_not_ok;
+    r.flown = flown->counts;
+    r.flown.pairs = ds.frames().size();
+    r.flown.depth_maps = flown->depth_stamps.size();
   }
   r.frames_step = flown_depth ? o.frames_step : 1;
   std::vector<FrameDepthRow> rows;

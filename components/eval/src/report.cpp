@@ -79,11 +79,11 @@ std::string flown_markdown(const EvalResult& r) {
     if (m.depth.published) published = c;
   }
   s << "## The path that flies\n\nEvery estimate below was published by the filter components over DDS and recorded in `"
-    << r.flown_source << "`. The flight had " << r.flown_pairs << " stereo pairs; the depth component published "
-    << r.flown_depth_maps << " depth maps (" << pct(r.flown_pairs ? double(r.flown_depth_maps) / double(r.flown_pairs) : NAN)
+    << r.flown.source << "`. The flight had " << r.flown.pairs << " stereo pairs; the depth component published "
+    << r.flown.depth_maps << " depth maps (" << pct(r.flown.pairs ? double(r.flown.depth_maps) / double(r.flown.pairs) : NAN)
     << "; it drops the pairs it cannot finish before the next one arrives, and best-effort maps can be lost on the way to "
-       "the recorder) and " << r.flown_depth_summaries << " summaries. Vision published " << r.flown_vision
-    << " relative poses. /diagnostics: " << r.flown_diagnostics << " messages, " << r.flown_diagnostics_not_ok
+       "the recorder) and " << r.flown.depth_summaries << " summaries. Vision published " << r.flown.vision_measurements
+    << " relative poses. /diagnostics: " << r.flown.diagnostics << " messages, " << r.flown.diagnostics_not_ok
     << " with a status above OK.\n\n";
   if (!published.empty()) {
     s << "Depth: **" << published << "**'s row scores every recorded map as published. The other configurations' maps "
@@ -111,7 +111,7 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
        "`docs/evaluation.md`. Every number below can be recomputed from the files next to this report "
        "(`estimates/*.csv` in the dataset's ground-truth format, `depth/*/<t_ns>.tiff`, `errors/*.csv`, "
        "`depth_errors.csv`, `metrics.json`).\n\n";
-  if (!r.flown_source.empty()) s << flown_markdown(r);
+  if (!r.flown.source.empty()) s << flown_markdown(r);
   s << "True deviation σ (Table \"gt\"): rotation [" << f(r.true_sigma[0] * 180 / M_PI) << ", "
     << f(r.true_sigma[1] * 180 / M_PI) << ", " << f(r.true_sigma[2] * 180 / M_PI) << "] deg (paper 1.9, 7.1e-3, 1.3e-2), "
     << "position [" << f(r.true_sigma[3] * 1e3) << ", " << f(r.true_sigma[4] * 1e3) << ", " << f(r.true_sigma[5] * 1e3)
@@ -191,10 +191,11 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   j["configs"] = nlohmann::json::object();
   for (const auto& [c, m] : r.configs) j["configs"][c] = config_json(m);
   j["triptych_t_ns"] = r.triptych_t_ns;
-  if (!r.flown_source.empty()) {
-    j["flown"] = {{"source", r.flown_source}, {"pairs", r.flown_pairs}, {"depth_maps", r.flown_depth_maps},
-                  {"depth_summaries", r.flown_depth_summaries}, {"vision_measurements", r.flown_vision},
-                  {"diagnostics", r.flown_diagnostics}, {"diagnostics_not_ok", r.flown_diagnostics_not_ok},
+  if (!r.flown.source.empty()) {
+    const FlownCounts& c = r.flown;
+    j["flown"] = {{"source", c.source}, {"pairs", c.pairs}, {"depth_maps", c.depth_maps},
+                  {"depth_summaries", c.depth_summaries}, {"vision_measurements", c.vision_measurements},
+                  {"diagnostics", c.diagnostics}, {"diagnostics_not_ok", c.diagnostics_not_ok},
                   {"offline_depth_frames_step", r.frames_step}};
   }
   j["preview_depth_range_m"] = {o.preview_min_depth_m, o.preview_max_depth_m};

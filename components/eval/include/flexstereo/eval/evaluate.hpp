@@ -70,16 +70,23 @@ struct ConfigMetrics {
   DepthStats depth;
 };
 
+/// What a recording of the path that flies holds, for the report: where it came from and message counts.
+/// `pairs` (the flight's) and `depth_maps` (those scored) are filled by evaluate_estimates.
+struct FlownCounts {
+  std::string source;  // the recording; empty = the estimates were not recorded from DDS
+  size_t pairs = 0, depth_maps = 0, depth_summaries = 0, vision_measurements = 0, diagnostics = 0,
+         diagnostics_not_ok = 0;
+};
+
 /// What the path that flies recorded besides its estimates (`flexstereo eval --mcap`): the depth maps the
 /// depth component published, the estimates' covariances and health, and message counts.
 struct FlownRecord {
-  std::string source;                    // the recording, for the report
+  FlownCounts counts;
   std::string depth_config = "full";     // whose estimate the depth component rectified with
   std::vector<int64_t> depth_stamps;     // capture stamps of the recorded depth maps, increasing
   std::function<cv::Mat(int64_t)> load_depth;  // CV_32FC1 metres, NaN invalid
   std::map<std::string, std::vector<Mat6>> cov_theta_p;  // per configuration, aligned with its estimates
   std::map<std::string, std::map<std::string, size_t>> status_counts;
-  size_t depth_summaries = 0, vision_measurements = 0, diagnostics = 0, diagnostics_not_ok = 0;
 };
 
 struct EvalResult {
@@ -94,10 +101,7 @@ struct EvalResult {
     std::map<std::string, ConfigMetrics> configs;  // pose metrics only
   };
   std::vector<SweepPoint> noise_sweep;       // filled by the runner on --noise-sweep
-  // With a recording: where it came from, how many pairs the flight had and how many maps were scored.
-  std::string flown_source;
-  size_t flown_pairs = 0, flown_depth_maps = 0, flown_depth_summaries = 0, flown_vision = 0;
-  size_t flown_diagnostics = 0, flown_diagnostics_not_ok = 0;
+  FlownCounts flown;                         // with a recording: its source, the flight's pairs, the counts
   int frames_step = 1;                       // offline depth maps: every Nth evaluated frame
   nlohmann::json json;                       // what metrics.json holds
   std::string out_dir, report_path, metrics_path;
