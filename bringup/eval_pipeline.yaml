@@ -19,7 +19,7 @@ processes:
           start_delay_s: 3.0     # lets the filters and the recorder match as well
       - type: prior_publisher
         name: prior
-        parameters: {prior: "${prior}", sensor: "${dataset}/sensor.yaml"}
+        parameters: {prior: "${prior}", dataset: "${dataset}"}
   - name: estimation
     components:
       - type: vision_pose

@@ -3,6 +3,7 @@
 # vision -> filter -> depth as in single_host.yaml. Camera intrinsics come from the camera_info topics;
 # the prior file gives the wing model and the sensor file the camera-IMU extrinsics.
 #   flexstereo launch bringup/ros_camera.yaml --arg prior=/abs/prior.yaml --arg sensor=/abs/sensor.yaml
+#     [--arg mode=auto|full|visual_prior|...]   filter mode; auto = full with two IMUs, visual_prior with fewer
 #     [--arg sync_file=/abs/sync.yaml]   topics, pairing policy and tolerance (default params/sync.yaml)
 #     [--arg qos_overlays=[/abs/profiles.xml] --arg participant=NAME]   another participant profile
 qos: qos/flexstereo_qos.xml
@@ -18,7 +19,7 @@ processes:
     respawn: true
     components:
       - {type: vision_pose, name: vision, parameters: {vision_file: params/vision.yaml}}
-      - {type: baseline_filter, name: filter, parameters: {mode: full, ekf_file: params/filter.yaml}}
+      - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml}}
   - name: depth
     respawn: true
     components:

@@ -1,7 +1,9 @@
 # Everything on one onboard computer: sensors (here: a dataset replayed in real time), estimation and
 # depth, each stage its own process; image pairs travel over shared memory (qos: image_pair).
 #   flexstereo launch bringup/single_host.yaml --arg dataset=/abs/dir --arg prior=/abs/prior.yaml
-# Optional: --arg rate=R (playback speed, default 1; 0 = as fast as the pair readers acknowledge) and
+# The dataset may be flexstereo's or a real EuRoC/ASL recording (one IMU for both cameras, lens distortion).
+# Optional: --arg mode=M (filter mode; default auto: full with two IMUs, visual_prior with fewer),
+# --arg rate=R (playback speed, default 1; 0 = as fast as the pair readers acknowledge) and
 # --arg min_subscribers=N (readers of the pairs to wait for, default 2: vision and depth).
 qos: qos/flexstereo_qos.xml
 namespace: /flexstereo
@@ -13,12 +15,12 @@ processes:
         parameters: {dataset: "${dataset}", rate: ${rate:-1.0}, min_subscribers: ${min_subscribers:-2}, start_delay_s: 2.0}
       - type: prior_publisher
         name: prior
-        parameters: {prior: "${prior}", sensor: "${dataset}/sensor.yaml"}
+        parameters: {prior: "${prior}", dataset: "${dataset}"}
   - name: estimation
     respawn: true
     components:
       - {type: vision_pose, name: vision, parameters: {vision_file: params/vision.yaml}}
-      - {type: baseline_filter, name: filter, parameters: {mode: full, ekf_file: params/filter.yaml}}
+      - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml}}
   - name: depth
     respawn: true
     components:

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "flexstereo/calib/kalibr.hpp"
+#include "flexstereo/common/baseline_prior.hpp"
 
 namespace fs = std::filesystem;
 using namespace flexstereo;
@@ -58,7 +59,7 @@ double angle_deg(const Quat& q) { return log_so3(q).norm() * 180.0 / M_PI; }
 
 TEST(Kalibr, KittiCameraOnlyChain) {
   const KalibrCamchain c = read_kalibr_camchain(kData + "/kitti_camchain.yaml");
-  EXPECT_FALSE(c.has_imu);
+  EXPECT_EQ(c.rig.imus, RigImus::kNone);
   EXPECT_DOUBLE_EQ(c.rig.cam1.fx, 984.2439);
   EXPECT_DOUBLE_EQ(c.rig.cam1.cy, 233.1966);
   EXPECT_EQ(c.rig.cam1.width, 1392);
@@ -88,10 +89,12 @@ TEST(Kalibr, BoofcvCameraOnlyChain) {
 TEST(Kalibr, TwoCamerasOneImuRigAndOverlay) {
   const fs::path out = scratch("imucam");
   const std::string chain = variant("  timeshift_cam_imu: 0.0\n  camera_model", "  timeshift_cam_imu: 0.0042\n  camera_model", out);
-  const auto written = import_kalibr(chain, kData + "/euroc_imu.yaml", (out / "rig").string());
-  ASSERT_EQ(written.size(), 2u);
+  const auto written = import_kalibr(chain, kData + "/euroc_imu.yaml", (out / "rig").string(),
+                                     RigidPriorSigma{0.2 * M_PI / 180.0, 0.005});
+  ASSERT_EQ(written.size(), 3u);
   const StereoRig rig = StereoRig::load((out / "rig/sensor.yaml").string());
   // One IMU for both cameras: T_i1_i2 = I, and the cameras' T_cam_imu give the extrinsics.
+  EXPECT_EQ(rig.imus, RigImus::kOne);
   EXPECT_NEAR(rig.T_i1_i2_nominal.p.norm(), 0.0, 1e-12);
   EXPECT_NEAR(angle_deg(rig.T_i1_i2_nominal.q), 0.0, 1e-9);
   const Pose T_c1_c2 = rig.T_c1_c2(rig.T_i1_i2_nominal);
@@ -110,6 +113,14 @@ TEST(Kalibr, TwoCamerasOneImuRigAndOverlay) {
   EXPECT_DOUBLE_EQ(imu.require<double>("gyro_bias_random_walk"), 1.9393e-05);
   EXPECT_DOUBLE_EQ(imu.require<double>("accel_bias_random_walk"), 3.0e-3);
   f.check_all_used();
+  // The prior on the cameras, centred on the calibration; in rig frames it is near the identity.
+  const BaselinePrior prior = BaselinePrior::load((out / "rig/prior.yaml").string());
+  EXPECT_EQ(prior.frames, PriorFrames::kC1C2);
+  EXPECT_NEAR((prior.T_mu.p - T_c1_c2.p).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(prior.sigma(0), 0.2 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(prior.sigma(5), 0.005, 1e-12);
+  const BaselinePrior in_rig = BaselinePrior::load_for_rig((out / "rig/prior.yaml").string(), rig);
+  EXPECT_LT(in_rig.T_mu.p.norm(), 1e-9);
   fs::remove_all(out);
 }
 

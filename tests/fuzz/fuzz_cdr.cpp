@@ -72,8 +72,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 4:
       check<msg::BaselinePrior>(d, n, [](const msg::BaselinePrior& m) {
         core::from_prior_msg(m);
-        Pose a, b;
-        core::extrinsics_from_prior_msg(m, a, b);
+        core::rig_from_prior_msg(m);
       });
       break;
     case 5:

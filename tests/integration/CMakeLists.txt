@@ -4,7 +4,7 @@ flexstereo_add_gtest(integration_tests
   DEPS flexstereo_core flexstereo_dataset flexstereo_test_support nlohmann_json::nlohmann_json
   TIMEOUT 600
   LABELS integration
-  REALTIME "Pipeline.ComponentsOverDdsProduceDepthAndAccurateEstimates:LiveSim.*")
+  REALTIME "Pipeline.ComponentsOverDdsProduceDepthAndAccurateEstimates:Pipeline.EurocRecordingOfAOneImuRigRunsThroughTheComponents:LiveSim.*")
 target_compile_definitions(integration_tests PRIVATE FLEXSTEREO_BIN="$<TARGET_FILE:flexstereo>")
 add_dependencies(integration_tests flexstereo)
 

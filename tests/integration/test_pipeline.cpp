@@ -21,6 +21,7 @@
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 #include "dds_participant.hpp"
+#include "euroc_export.hpp"
 
 namespace fs = std::filesystem;
 using namespace flexstereo;
@@ -135,6 +136,85 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
   // Every recorded map is scored, but for frames whose true-pose map has no valid pixel (all sky).
   EXPECT_GE(depth.at("frames").get<double>(), 0.9 * m.at("flown").at("depth_maps").get<double>());
   EXPECT_LT(depth.at("incomplete_mean").get<double>(), c.at("fixed").at("depth").at("incomplete_mean").get<double>());
+}
+
+// A real-sensor rig shape: both cameras share one IMU, the lens distorts, the recording is in the
+// EuRoC/ASL layout. The shipped single-host launch file takes it as it is: the prior is the model of
+// T_c1_c2 (`calib --frames T_c1_c2`), the filter's `auto` mode becomes visual_prior, and depth is
+// computed through the lens. The cameras' true relative pose comes from the simulated source flight.
+TEST_F(Pipeline, EurocRecordingOfAOneImuRigRunsThroughTheComponents) {
+  const std::string src = dir_ + "/distorted", euroc = dir_ + "/euroc";
+  ASSERT_EQ(run(kBin + " sim --out " + src + " --duration 3 --seed 5 --scenario " + kSrc +
+                "/bringup/scenarios/camera_realism.yaml"),
+            0);
+  const auto flight = dataset::Dataset::open(src);
+  ASSERT_TRUE(flight.rig().cam1.has_distortion());
+  test::write_euroc_one_imu(flight, euroc);
+  const auto rec = dataset::Dataset::open(euroc);
+  ASSERT_TRUE(rec.is_euroc());
+  ASSERT_EQ(rec.rig().imus, RigImus::kOne);
+  const std::string prior = dir_ + "/prior_c1_c2.yaml";
+  ASSERT_EQ(run(kBin + " calib --dataset " + dir_ + "/calibration --frames T_c1_c2 --out " + prior), 0);
+
+  auto participant = listener_on(150 + (::getpid() + 17) % 50);
+  core::Context ctx("listener", "/flexstereo", participant, ConfigNode());
+  std::mutex mu;
+  std::vector<std::pair<int64_t, Pose>> estimates;  // visual_prior's T_c1_c2 per stamp
+  std::atomic<int> other_modes{0}, depth_images{0}, depth_with_pixels{0};
+  auto est_sub = ctx.create_subscription<msg::BaselineEstimate>(
+      "baseline", "state", [&](const msg::BaselineEstimate& e, const core::MessageInfo&) {
+        if (e.mode() != "visual_prior") {
+          ++other_modes;
+          return;
+        }
+        std::lock_guard<std::mutex> lock(mu);
+        estimates.emplace_back(msg::to_ns(e.header().stamp()), core::from_pose_msg(e.pose_c1_c2().pose()));
+      });
+  auto depth_sub =
+      ctx.create_subscription<msg::Image>("depth/image", "image", [&](const msg::Image& m, const core::MessageInfo&) {
+        const cv::Mat d = core::view_image_msg(m);
+        int finite = 0;
+        for (int r = 0; r < d.rows; ++r)
+          for (int c = 0; c < d.cols; ++c) finite += std::isfinite(d.at<float>(r, c));
+        if (finite > static_cast<int>(d.total() / 20)) ++depth_with_pixels;
+        ++depth_images;
+      });
+  std::string out;
+  const int rc = run(kBin + " launch " + kSrc + "/bringup/single_host.yaml --arg dataset=" + euroc + " --arg prior=" +
+                         prior + " --arg rate=0.25",
+                     &out);
+  ctx.stop();
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("mode visual_prior for a rig of 1 IMUs"), std::string::npos) << out;
+  EXPECT_EQ(other_modes.load(), 0);
+  const size_t frames = rec.frames().size();
+  EXPECT_GE(depth_images.load(), static_cast<int>(frames / 2)) << out;
+  EXPECT_GE(depth_with_pixels.load(), depth_images.load() / 2);
+
+  // Against the truth: the estimate beats the calibration mean (what a fixed baseline would use).
+  const BaselinePrior model = BaselinePrior::load(prior);
+  ASSERT_EQ(model.frames, PriorFrames::kC1C2);
+  const auto rotation_error_deg = [](const Quat& a, const Quat& b) { return log_so3(a.conjugate() * b).norm() * 180.0 / M_PI; };
+  std::vector<double> err_est, err_fixed;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    for (const auto& [t, T] : estimates) {
+      const auto& gt = flight.gt_T_c1_c2();
+      const auto it = std::lower_bound(gt.begin(), gt.end(), t, [](const auto& s, int64_t x) { return s.t_ns < x; });
+      if (it == gt.end() || it->t_ns != t) continue;
+      err_est.push_back(rotation_error_deg(it->T.q, T.q));
+      err_fixed.push_back(rotation_error_deg(it->T.q, model.T_mu.q));
+    }
+  }
+  ASSERT_GE(err_est.size(), frames / 3) << "estimates at frame stamps";
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double est = median(err_est), fixed = median(err_fixed);
+  std::cout << "one-IMU EuRoC rig, median rotation error of T_c1_c2 [deg]: visual_prior " << est << ", calibration mean "
+            << fixed << " (" << err_est.size() << " estimates)" << std::endl;
+  EXPECT_LT(est, 0.5 * fixed);
 }
 
 TEST_F(Pipeline, BadLaunchFileFailsNamingTheKey) {

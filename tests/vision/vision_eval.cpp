@@ -262,6 +262,7 @@ std::vector<PairOutcome> eval_real(const VisionOptions& options, const RealSeque
   rig.cam2 = seq.cam2;
   rig.T_i1_c1 = rig.T_i2_c2 = Pose();
   rig.T_i1_i2_nominal = seq.T_c1_c2;
+  rig.imus = RigImus::kNone;
   BaselinePrior prior;
   const double b = seq.T_c1_c2.p.norm();
   prior.sigma << Vec3::Constant(e.prior_sigma_rot_rad), Vec3::Constant(e.prior_sigma_pos_rel * b);

@@ -1,2 +1,2 @@
 add_library(flexstereo_calib_components STATIC prior_publisher.cpp)
-target_link_libraries(flexstereo_calib_components PUBLIC flexstereo_core)
+target_link_libraries(flexstereo_calib_components PUBLIC flexstereo_core flexstereo_dataset)

@@ -1,7 +1,11 @@
 // prior_publisher: publishes the wing model (a `flexstereo calib` YAML) and the rig extrinsics as the
 // latched flexstereo_msgs/BaselinePrior on `prior`, so components started later still get it.
+// Parameters: prior (YAML), and the rig from `sensor` (sensor.yaml) or `dataset` (a dataset folder,
+// flexstereo or EuRoC layout, whose calibration is read as the player reads it). A T_c1_c2 model is
+// published in rig frames.
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/convert.hpp"
+#include "flexstereo/dataset/dataset.hpp"
 
 namespace flexstereo::calib {
 namespace {
@@ -10,12 +14,18 @@ class PriorPublisher : public core::Component {
  public:
   explicit PriorPublisher(core::Context& ctx) : Component(ctx) {
     const ConfigNode& p = ctx.params();
-    const BaselinePrior prior = BaselinePrior::load(p.resolve_path(p.require<std::string>("prior")));
-    const StereoRig rig = StereoRig::load(p.resolve_path(p.require<std::string>("sensor")));
+    if (p.has("sensor") == p.has("dataset")) throw p.error("sensor", "give exactly one of `sensor` and `dataset`");
+    const StereoRig rig = p.has("sensor") ? StereoRig::load(p.resolve_path(p.require<std::string>("sensor")))
+                                          : dataset::Dataset::open(p.resolve_path(p.require<std::string>("dataset"))).rig();
+    const std::string prior_path = p.resolve_path(p.require<std::string>("prior"));
+    const BaselinePrior stored = BaselinePrior::load(prior_path);
+    stored.validate_baseline(prior_path, rig.imus);
+    const BaselinePrior prior = stored.in_rig_frames(rig);
     pub_ = ctx.create_publisher<msg::BaselinePrior>("prior", "latched");
     pub_->publish(core::to_prior_msg(prior, rig, core::Context::now_ns()));
-    ctx.log().info("prior published on {} (sigma roll {:.3f} deg, z {:.1f} mm)", pub_->ros_topic(),
-                   prior.sigma(0) * 180.0 / M_PI, prior.sigma(5) * 1e3);
+    ctx.log().info("prior of {} published on {} for a rig of {} IMUs (sigma roll {:.3f} deg, z {:.1f} mm, in {})",
+                   to_string(stored.frames), pub_->ros_topic(), static_cast<int>(rig.imus),
+                   stored.sigma(0) * 180.0 / M_PI, stored.sigma(5) * 1e3, to_string(stored.frames));
   }
 
  private:

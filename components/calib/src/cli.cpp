@@ -51,7 +51,7 @@ std::vector<StampedPose> read_relative_poses(const std::string& dir, bool use_re
 }
 
 struct CalibArgs {
-  std::string dataset, out, config;
+  std::string dataset, out, config, frames = "T_i1_i2";
   double inflation = -1.0;
   bool use_relative_gt = false;
 };
@@ -66,13 +66,25 @@ void run_calib(const CalibArgs& a) {
   const int64_t t_start = poses.front().t_ns + static_cast<int64_t>(opt.skip_initial_s * 1e9);
   for (const auto& sp : poses) if (sp.t_ns >= t_start) samples.push_back(sp.T);
   std::cerr << "calib: " << samples.size() << " of " << poses.size() << " poses used\n";
-  const BaselinePrior prior = identify_prior(samples, opt);
+  const bool cameras = a.frames == "T_c1_c2";
+  if (cameras) {
+    // The model of the cameras' relative pose, for a rig whose cameras will share one IMU (or have
+    // none): each T_i1_i2 sample seen through the recording rig's fixed extrinsics.
+    if (!std::filesystem::exists(a.dataset + "/sensor.yaml")) {
+      throw std::runtime_error(a.dataset + ": --frames T_c1_c2 needs the dataset's sensor.yaml (camera extrinsics)");
+    }
+    const StereoRig rig = StereoRig::load(a.dataset + "/sensor.yaml");
+    for (Pose& T : samples) T = rig.T_c1_c2(T);
+  }
+  BaselinePrior prior = identify_prior(samples, opt);
+  if (cameras) prior.frames = PriorFrames::kC1C2;
   prior.save(a.out);
   std::cout << format_prior_table(prior) << "written " << a.out << "\n";
 }
 
 struct ImportKalibrArgs {
   std::string camchain, imu, out;
+  double prior_sigma_deg = 0.0, prior_sigma_mm = 0.0;
 };
 
 void add_import_kalibr_command(CLI::App& calib) {
@@ -85,11 +97,20 @@ void add_import_kalibr_command(CLI::App& calib) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--imu", args->imu, "Kalibr imu.yaml (noise densities, random walks, update_rate)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--out", args->out, "output folder (sensor.yaml, filter_imu.yaml)")->required();
+  cmd->add_option("--out", args->out, "output folder (sensor.yaml, filter_imu.yaml, prior.yaml)")->required();
+  auto* deg = cmd->add_option("--prior-sigma-deg", args->prior_sigma_deg,
+                              "also write prior.yaml, a model of T_c1_c2 centred on the calibration, with this "
+                              "rotation sigma per axis [deg] (how far the cameras may move from it)")
+                  ->check(CLI::Range(1e-6, 90.0));
+  auto* mm = cmd->add_option("--prior-sigma-mm", args->prior_sigma_mm, "position sigma per axis of that model [mm]")
+                 ->check(CLI::Range(1e-6, 10000.0));
+  deg->needs(mm);
+  mm->needs(deg);
   cmd->callback([args] {
     const KalibrCamchain chain = read_kalibr_camchain(args->camchain);
     for (const auto& n : chain.notes) std::cerr << "import-kalibr: " << n << "\n";
-    for (const auto& p : import_kalibr(args->camchain, args->imu, args->out)) std::cout << "written " << p << "\n";
+    const RigidPriorSigma sigma{args->prior_sigma_deg * M_PI / 180.0, args->prior_sigma_mm * 1e-3};
+    for (const auto& p : import_kalibr(args->camchain, args->imu, args->out, sigma)) std::cout << "written " << p << "\n";
   });
 }
 
@@ -108,6 +129,10 @@ void add_calib_command(CLI::App& app) {
   cmd->add_flag("--use-relative-gt", args->use_relative_gt,
                 "read groundtruth/T_i1_i2.csv instead of composing T_w_i1^-1 T_w_i2");
   cmd->add_option("--config", args->config, "calib options YAML (bringup/params/calib.yaml)");
+  cmd->add_option("--frames", args->frames,
+                  "the relative pose to model: T_i1_i2 (two IMU rigs, default) or T_c1_c2 (the cameras', for a rig "
+                  "whose cameras share one IMU or have none)")
+      ->check(CLI::IsMember({"T_i1_i2", "T_c1_c2"}));
   add_import_kalibr_command(*cmd);
   cmd->callback([args, cmd]() {
     if (!cmd->get_subcommands().empty()) return;  // import-kalibr ran

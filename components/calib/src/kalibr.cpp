@@ -1,4 +1,4 @@
-// Kalibr camchain / imu YAML -> sensor.yaml + filter IMU overlay.
+// Kalibr camchain / imu YAML -> sensor.yaml + filter IMU overlay (+ a prior on T_c1_c2 when asked).
 #include "flexstereo/calib/kalibr.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+
+#include "flexstereo/common/baseline_prior.hpp"
 
 namespace flexstereo::calib {
 namespace {
@@ -108,11 +110,11 @@ KalibrCamchain read_kalibr_camchain(const std::string& path) {
   }
   const bool has_chain = c1.has("T_cn_cnm1");
   if (imu0) {
-    out.has_imu = true;
     const Pose T_c1_i = pose_from_4x4(c0, "T_cam_imu"), T_c2_i = pose_from_4x4(c1, "T_cam_imu");
     out.rig.T_i1_c1 = T_c1_i.inverse();
     out.rig.T_i2_c2 = T_c2_i.inverse();
     out.rig.T_i1_i2_nominal = Pose::identity();  // one IMU: i1 and i2 are the same frame
+    out.rig.imus = RigImus::kOne;
     if (has_chain) {
       const Pose T_c2_c1 = pose_from_4x4(c1, "T_cn_cnm1");
       const Pose T_c2_c1_from_imu = T_c2_i * T_c1_i.inverse();
@@ -130,6 +132,7 @@ KalibrCamchain read_kalibr_camchain(const std::string& path) {
     out.rig.T_i1_c1 = Pose::identity();
     out.rig.T_i2_c2 = Pose::identity();
     out.rig.T_i1_i2_nominal = T_c2_c1.inverse();
+    out.rig.imus = RigImus::kNone;
     out.notes.push_back("no T_cam_imu: camera-only rig, i1 = c1, i2 = c2, T_i1_i2_nominal = T_c1_c2");
   }
   return out;
@@ -167,11 +170,20 @@ void write_filter_imu_overlay(const std::string& path, const KalibrImu& imu, con
 }
 
 std::vector<std::string> import_kalibr(const std::string& camchain, const std::string& imu_yaml,
-                                       const std::string& out_dir) {
+                                       const std::string& out_dir, const RigidPriorSigma& prior_sigma) {
   // Read everything before writing anything: a bad input leaves the output folder untouched.
   const KalibrCamchain chain = read_kalibr_camchain(camchain);
   std::optional<KalibrImu> imu;
   if (!imu_yaml.empty()) imu = read_kalibr_imu(imu_yaml);
+  std::optional<BaselinePrior> prior;
+  if (prior_sigma.rot_rad > 0.0 || prior_sigma.pos_m > 0.0) {
+    prior.emplace();
+    prior->frames = PriorFrames::kC1C2;
+    prior->T_mu = chain.rig.T_c1_c2(chain.rig.T_i1_i2_nominal);
+    prior->sigma << Vec3::Constant(prior_sigma.rot_rad), Vec3::Constant(prior_sigma.pos_m);
+    prior->variance_inflation = 1.0;
+    prior->validate(camchain + " with --prior-sigma-deg/--prior-sigma-mm");
+  }
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) throw ConfigError(out_dir + ": cannot create: " + ec.message());
@@ -183,6 +195,11 @@ std::vector<std::string> import_kalibr(const std::string& camchain, const std::s
     const std::string overlay = (std::filesystem::path(out_dir) / "filter_imu.yaml").string();
     write_filter_imu_overlay(overlay, *imu, imu_yaml);
     written.push_back(overlay);
+  }
+  if (prior) {
+    const std::string path = (std::filesystem::path(out_dir) / "prior.yaml").string();
+    prior->save(path);
+    written.push_back(path);
   }
   return written;
 }

@@ -113,7 +113,8 @@ std::string format_prior_table(const BaselinePrior& prior) {
   row("mean p", prior.T_mu.p.x() * 1e3, prior.T_mu.p.y() * 1e3, prior.T_mu.p.z() * 1e3, "mm");
   row("sigma dp (data)", s_data(3) * 1e3, s_data(4) * 1e3, s_data(5) * 1e3, "mm");
   row("sigma dp (prior)", prior.sigma(3) * 1e3, prior.sigma(4) * 1e3, prior.sigma(5) * 1e3, "mm");
-  os << "samples " << prior.num_samples << ", variance inflation " << prior.variance_inflation << "\n";
+  os << "model of " << to_string(prior.frames) << ", samples " << prior.num_samples << ", variance inflation "
+     << prior.variance_inflation << "\n";
   return os.str();
 }
 

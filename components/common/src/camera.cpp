@@ -176,7 +176,39 @@ StereoRig StereoRig::from_config(const ConfigNode& c) {
   }
   rig.timeshift_c1_i1_s = shift[0];
   rig.timeshift_c2_i2_s = shift[1];
+  const int imus = c.get<int>("imus", 2);
+  if (imus < 0 || imus > 2) throw c.error("imus", "must be 2 (one per camera), 1 (shared by both cameras) or 0");
+  rig.imus = static_cast<RigImus>(imus);
+  rig.validate_imus(c.source());
   return rig;
+}
+
+void StereoRig::validate_imus(const std::string& where) const {
+  constexpr double kSamePlaceM = 1e-3;   // two IMUs closer than this are one IMU
+  constexpr double kIdentityTol = 1e-9;  // "the identity" as written by the importers
+  const auto is_identity = [](const Pose& T) {
+    return T.p.norm() < kIdentityTol && T.q.angularDistance(Quat::Identity()) < kIdentityTol;
+  };
+  switch (imus) {
+    case RigImus::kTwo:
+      if (T_i1_i2_nominal.p.norm() < kSamePlaceM) {
+        throw ConfigError(where + ": T_i1_i2_nominal has no baseline, so both IMUs are at one place; a rig whose "
+                                  "cameras share one IMU is `imus: 1`");
+      }
+      return;
+    case RigImus::kOne:
+      if (!is_identity(T_i1_i2_nominal)) {
+        throw ConfigError(where + ": `imus: 1` means both cameras share one IMU (i1 = i2), so T_i1_i2_nominal "
+                                  "must be the identity");
+      }
+      return;
+    case RigImus::kNone:
+      if (!is_identity(T_i1_c1) || !is_identity(T_i2_c2)) {
+        throw ConfigError(where + ": `imus: 0` means the rig frames are the cameras (i1 = c1, i2 = c2), so "
+                                  "T_i1_c1 and T_i2_c2 must be the identity");
+      }
+      return;
+  }
 }
 
 StereoRig StereoRig::load(const std::string& path) {
@@ -198,6 +230,7 @@ void StereoRig::to_yaml(YAML::Emitter& out) const {
   pose_to_yaml(out, T_i2_c2);
   out << YAML::Key << "T_i1_i2_nominal" << YAML::Value;
   pose_to_yaml(out, T_i1_i2_nominal);
+  out << YAML::Key << "imus" << YAML::Value << static_cast<int>(imus);
   if (timeshift_c1_i1_s != 0.0 || timeshift_c2_i2_s != 0.0) {
     out << YAML::Key << "timeshift_cam_imu_s" << YAML::Value << YAML::Flow
         << std::vector<double>{timeshift_c1_i1_s, timeshift_c2_i2_s};

@@ -223,7 +223,8 @@ ImuSample from_imu_msg(const msg::Imu& m, RigId rig) {
   return s;  // plausibility (NaN, saturation, stamps) is the filter's to judge and count
 }
 
-msg::BaselinePrior to_prior_msg(const BaselinePrior& p, const StereoRig& rig, int64_t t_ns) {
+msg::BaselinePrior to_prior_msg(const BaselinePrior& p_any, const StereoRig& rig, int64_t t_ns) {
+  const BaselinePrior p = p_any.in_rig_frames(rig);
   msg::BaselinePrior m;
   m.header().stamp(msg::to_time(t_ns));
   m.header().frame_id(kFrameRig1);
@@ -236,6 +237,7 @@ msg::BaselinePrior to_prior_msg(const BaselinePrior& p, const StereoRig& rig, in
   m.num_samples(static_cast<uint32_t>(p.num_samples));
   m.transform_i1_c1(to_transform_msg(rig.T_i1_c1));
   m.transform_i2_c2(to_transform_msg(rig.T_i2_c2));
+  m.imus(static_cast<uint8_t>(rig.imus));
   std::array<double, 36> corr{};  // all zero: the diagonal model
   if (p.correlated()) {
     for (int i = 0; i < 36; ++i) corr[i] = p.correlation(i / 6, i % 6);
@@ -259,15 +261,23 @@ BaselinePrior from_prior_msg(const msg::BaselinePrior& m) {
   }
   try {
     p.validate("baseline prior message");
+    p.validate_baseline("baseline prior message", rig_from_prior_msg(m).imus);
+  } catch (const std::invalid_argument&) {
+    throw;
   } catch (const std::exception& e) {
     throw std::invalid_argument(e.what());
   }
   return p;
 }
 
-void extrinsics_from_prior_msg(const msg::BaselinePrior& m, Pose& T_i1_c1, Pose& T_i2_c2) {
-  T_i1_c1 = from_transform_msg(m.transform_i1_c1());
-  T_i2_c2 = from_transform_msg(m.transform_i2_c2());
+StereoRig rig_from_prior_msg(const msg::BaselinePrior& m) {
+  if (m.imus() > 2) throw std::invalid_argument("baseline prior message: imus " + std::to_string(m.imus()) + " is not 0, 1 or 2");
+  StereoRig rig;
+  rig.T_i1_c1 = from_transform_msg(m.transform_i1_c1());
+  rig.T_i2_c2 = from_transform_msg(m.transform_i2_c2());
+  rig.imus = static_cast<RigImus>(m.imus());
+  rig.T_i1_i2_nominal = rig.imus == RigImus::kOne ? Pose::identity() : from_transform_msg(m.mean_i1_i2());
+  return rig;
 }
 
 }  // namespace flexstereo::core

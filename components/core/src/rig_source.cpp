@@ -12,26 +12,25 @@ RigSource::RigSource(Context& ctx, ReadyFn on_ready, bool needs_cameras) : ctx_(
     rig_from_file_ = true;
   }
   if (p.has("prior")) {
-    prior_ = BaselinePrior::load(p.resolve_path(p.require<std::string>("prior")));
     // The extrinsics travel with the prior message; with a prior file they must come from a file too.
     if (!rig_) throw p.error("prior", "a prior file needs a `sensor` file too (camera-IMU extrinsics)");
+    prior_ = BaselinePrior::load_for_rig(p.resolve_path(p.require<std::string>("prior")), *rig_);
   } else {
     prior_sub_ = ctx.create_subscription<msg::BaselinePrior>(
         "prior", "latched", [this](const msg::BaselinePrior& m, const MessageInfo&) {
           try {
-            prior_ = from_prior_msg(m);
-            Pose e1, e2;
-            extrinsics_from_prior_msg(m, e1, e2);
-            extrinsics_ = std::make_pair(e1, e2);
-            if (rig_ && !rig_from_file_) {
-              rig_->T_i1_c1 = e1;
-              rig_->T_i2_c2 = e2;
+            const BaselinePrior prior = from_prior_msg(m);
+            const StereoRig geometry = rig_from_prior_msg(m);
+            if (rig_from_file_ && geometry.imus != rig_->imus) {
+              throw std::invalid_argument("the prior's rig has " + std::to_string(static_cast<int>(geometry.imus)) +
+                                          " IMUs, the sensor file's " + std::to_string(static_cast<int>(rig_->imus)));
             }
+            prior_ = prior;
+            extrinsics_ = geometry;
+            if (rig_ && !rig_from_file_) adopt_geometry(*rig_);
             if (!rig_ && !needs_cameras_) {
               StereoRig rig;  // intrinsics unused by this component
-              rig.T_i1_c1 = e1;
-              rig.T_i2_c2 = e2;
-              rig.T_i1_i2_nominal = prior_->T_mu;
+              adopt_geometry(rig);
               rig_ = rig;
             }
             ctx_.log().info("prior received ({} samples)", prior_->num_samples);
@@ -49,9 +48,7 @@ void RigSource::observe_pair(const msg::StereoImagePair& pair) {
   StereoRig rig;
   rig.cam1 = from_camera_info_msg(pair.left_info());
   rig.cam2 = from_camera_info_msg(pair.right_info());
-  rig.T_i1_c1 = extrinsics_->first;
-  rig.T_i2_c2 = extrinsics_->second;
-  rig.T_i1_i2_nominal = prior_->T_mu;
+  adopt_geometry(rig);
   rig_ = rig;
   ctx_.log().info("rig calibration taken from the pair's camera infos and the prior's extrinsics");
   maybe_ready();
@@ -65,6 +62,13 @@ bool RigSource::accept_pair(const msg::StereoImagePair& pair, Diagnostics& diag)
     diag.set(DiagLevel::kError, std::string("bad camera_info: ") + e.what());
     return false;
   }
+}
+
+void RigSource::adopt_geometry(StereoRig& rig) const {
+  rig.T_i1_c1 = extrinsics_->T_i1_c1;
+  rig.T_i2_c2 = extrinsics_->T_i2_c2;
+  rig.T_i1_i2_nominal = extrinsics_->T_i1_i2_nominal;
+  rig.imus = extrinsics_->imus;
 }
 
 void RigSource::maybe_ready() {

@@ -199,6 +199,7 @@ void Dataset::open_euroc() {
   rig_.T_i1_c1 = T_i_B * s0.T_B_S;
   rig_.T_i2_c2 = T_i_B * s1.T_B_S;
   rig_.T_i1_i2_nominal = Pose::identity();
+  rig_.imus = RigImus::kOne;
   dist0_ = s0.distortion;
   dist1_ = s1.distortion;
   imu1_ = read_imu_csv(join(dir_, "mav0/imu0/data.csv"), RigId::kRig1);

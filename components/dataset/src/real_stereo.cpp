@@ -368,6 +368,7 @@ StereoRig to_stereo_rig(const RealStereoSequence& seq) {
   rig.T_i1_c1 = Pose::identity();
   rig.T_i2_c2 = Pose::identity();
   rig.T_i1_i2_nominal = seq.T_c1_c2;
+  rig.imus = RigImus::kNone;
   return rig;
 }
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "flexstereo/eval/evaluate.hpp"
+#include "flexstereo/filter/options.hpp"
 #include "paper.hpp"
 
 namespace flexstereo::eval {
@@ -104,6 +105,28 @@ std::string flown_markdown(const EvalResult& r) {
   return s.str();
 }
 
+// Which inputs each configuration fuses, and which of them this rig has.
+static std::string sources_markdown(const EvalResult& r) {
+  std::ostringstream s;
+  s << "Sources:";
+  const char* sep = " ";
+  for (const std::string& c : all_configs()) {
+    s << sep << c << " = " << filter::sources_of(filter::mode_from_string(c));
+    sep = "; ";
+  }
+  s << ". ";
+  switch (r.rig_imus) {
+    case RigImus::kTwo: s << "This rig has an IMU on each camera (sensor.yaml `imus: 2`): every source.\n\n"; break;
+    case RigImus::kOne:
+    case RigImus::kNone:
+      s << "This rig has " << (r.rig_imus == RigImus::kOne ? "one IMU, shared by both cameras" : "no IMU")
+        << " (sensor.yaml `imus: " << static_cast<int>(r.rig_imus)
+        << "`), which says nothing of the flex between the cameras: the configurations that need two IMUs are not run.\n\n";
+      break;
+  }
+  return s.str();
+}
+
 std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
   std::ostringstream s;
   s << "# flexstereo evaluation\n\n"
@@ -116,6 +139,7 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
     << f(r.true_sigma[1] * 180 / M_PI) << ", " << f(r.true_sigma[2] * 180 / M_PI) << "] deg (paper 1.9, 7.1e-3, 1.3e-2), "
     << "position [" << f(r.true_sigma[3] * 1e3) << ", " << f(r.true_sigma[4] * 1e3) << ", " << f(r.true_sigma[5] * 1e3)
     << "] mm (paper 0.27, 3.0, 50.5).\n\n";
+  s << sources_markdown(r);
 
   s << "## Relative pose RMSE (Table \"est\")\n\n"
     << "| configuration | δθx [deg] | δθy [deg] | δθz [deg] | Δpx [mm] | Δpy [mm] | Δpz [mm] | NRMSE median (paper) | NRMSE mean | unfloored median | estimates |\n"
@@ -188,6 +212,7 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   j["scene_depth_mean_m"] = num(r.scene_depth_mean_m);
   j["scene_depth_mean_rendered_m"] = num(r.scene_depth_mean_rendered_m);
   j["true_sigma"] = {{"rot_deg", vec(r.true_sigma.head<3>() * 180 / M_PI)}, {"pos_mm", vec(r.true_sigma.tail<3>() * 1e3)}};
+  j["rig_imus"] = static_cast<int>(r.rig_imus);
   j["configs"] = nlohmann::json::object();
   for (const auto& [c, m] : r.configs) j["configs"][c] = config_json(m);
   j["triptych_t_ns"] = r.triptych_t_ns;

@@ -161,7 +161,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   // or on a calm day); the evaluated flight's ground truth never enters the estimate. ----
   BaselinePrior prior;
   if (!ro.prior_file.empty()) {
-    prior = BaselinePrior::load(ro.prior_file);
+    prior = BaselinePrior::load_for_rig(ro.prior_file, ds.rig());
     std::fprintf(stderr, "eval: wing prior from %s\n", ro.prior_file.c_str());
   } else {
     sim::SimOptions co = load_or_default<sim::SimOptions>(sim_path);
@@ -180,7 +180,16 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   std::fprintf(stderr, "%s\n", calib::format_prior_table(prior).c_str());
 
   // ---- Vision once (shared by visual_prior and full); the prior substitute otherwise. ----
-  const auto needs = [&](const char* c) { return std::find(ro.configs.begin(), ro.configs.end(), c) != ro.configs.end(); };
+  // A rig with fewer than two IMUs cannot feed the IMU configurations; the report says which ran.
+  std::vector<std::string> configs;
+  for (const std::string& c : ro.configs) {
+    if (filter::needs_two_imus(filter::mode_from_string(c)) && ds.rig().imus != RigImus::kTwo) {
+      std::fprintf(stderr, "eval: %s needs two IMUs; this rig has %d: not run\n", c.c_str(), static_cast<int>(ds.rig().imus));
+      continue;
+    }
+    configs.push_back(c);
+  }
+  const auto needs = [&](const char* c) { return std::find(configs.begin(), configs.end(), c) != configs.end(); };
   const vision::VisionOptions vo = load_or_default<vision::VisionOptions>(params_or_default(ro.vision_params, "vision"));
   std::vector<RelativePoseMeasurement> meas;
   if (needs("visual_prior") || needs("full")) {
@@ -204,7 +213,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
       fo.imu_rate_hz = rate;
     }
   }
-  const auto est = run_filters(ds, prior, meas, fo, ro.configs);
+  const auto est = run_filters(ds, prior, meas, fo, configs);
 
   EvalResult r = evaluate_estimates(ds, est, eo, ro.out_dir);
 

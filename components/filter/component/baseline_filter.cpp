@@ -6,7 +6,9 @@
 //        /tf [state] (i1->i2 and c1->c2 at tf_rate_hz), /diagnostics (every diagnostics_period_s,
 //        default 0.5 s: status, every rejection counter by reason, silent IMUs by arrival time)
 // Several instances with different `mode`s can run side by side (remap `baseline`), as the
-// evaluation does for the paper's four configurations.
+// evaluation does for the paper's four configurations. `mode: auto` runs full on a rig with two IMUs
+// and visual_prior on one whose cameras share one IMU or have none (the rig's `imus`, from the sensor
+// file or the prior message); a mode the rig cannot feed is refused when the rig becomes known.
 #include <algorithm>
 
 #include "flexstereo/core/convert.hpp"
@@ -22,7 +24,7 @@ RelativeEkfOptions load_options(const ConfigNode& p) {
   RelativeEkfOptions o = p.has("ekf_file")
                              ? RelativeEkfOptions::load(p.resolve_path(p.require<std::string>("ekf_file")))
                              : RelativeEkfOptions::from_config(p.child("ekf"));
-  if (p.has("mode")) o.mode = mode_from_string(p.require<std::string>("mode"));
+  if (p.has("mode") && p.require<std::string>("mode") != "auto") o.mode = mode_from_string(p.require<std::string>("mode"));
   return o;
 }
 
@@ -31,6 +33,7 @@ class BaselineFilterComponent : public core::Component {
   explicit BaselineFilterComponent(core::Context& ctx)
       : Component(ctx),
         options_(load_options(ctx.params())),
+        requested_mode_(ctx.params().get<std::string>("mode", to_string(options_.mode))),
         diag_period_s_(ctx.params().get_in_range("diagnostics_period_s", 0.5, 0.01, 60.0)),
         diag_(ctx, diag_period_s_) {
     const ConfigNode& p = ctx.params();
@@ -47,7 +50,16 @@ class BaselineFilterComponent : public core::Component {
     tf_ = p.get<bool>("publish_tf", true) && tf_rate_hz > 0.0 ? ctx.create_publisher<msg::TFMessage>("/tf", "state")
                                                                 : nullptr;
     rig_source_ = std::make_unique<core::RigSource>(
-        ctx, [this](const BaselinePrior& pr, const StereoRig& r) { init(pr, r); }, false);
+        ctx,
+        [this](const BaselinePrior& pr, const StereoRig& r) {
+          try {
+            init(pr, r);
+          } catch (const std::exception& e) {
+            init_error_ = e.what();  // RigSource logs it; diagnostics keep saying it
+            throw;
+          }
+        },
+        false);
     if (rig_source_->ready()) init(rig_source_->prior(), rig_source_->rig());
     imu1_ = ctx.create_subscription<msg::Imu>(
         "imu1", "sensor", [this](const msg::Imu& m, const core::MessageInfo& i) { on_imu(m, RigId::kRig1, i); });
@@ -59,11 +71,15 @@ class BaselineFilterComponent : public core::Component {
     // On a timer, not per sample: silent IMUs (no callbacks at all) must show up too.
     ctx.create_timer(std::chrono::nanoseconds(static_cast<int64_t>(diag_period_s_ * 1e9)),
                      [this] { update_diagnostics(); });
-    ctx.log().info("mode {}", to_string(options_.mode));
+    ctx.log().info("mode {}", requested_mode_);
   }
 
  private:
   void init(const BaselinePrior& prior, const StereoRig& rig) {
+    const Mode mode = mode_for_rig(requested_mode_, rig.imus);  // throws: refused before anything changes
+    if (ekf_ && mode != options_.mode) throw ConfigError("a new prior changes the rig's IMUs: restart the filter");
+    if (!ekf_ && mode != options_.mode) ctx_.log().info("mode {} for a rig of {} IMUs", to_string(mode), static_cast<int>(rig.imus));
+    options_.mode = mode;
     rig_ = rig;
     if (ekf_) {
       ctx_.log().warn("new prior received: filter restarts from it");
@@ -172,7 +188,9 @@ class BaselineFilterComponent : public core::Component {
     // An IMU silent on the wire (arrival time): the filter only notices from the stamps it does get.
     const int64_t now = core::Context::now_ns();
     std::string silent;
-    for (int k = 0; k < 2; ++k) {
+    // Before the rig is known both are expected; then only the IMUs the rig has and the mode reads.
+    const int watched = !ekf_ ? 2 : (options_.mode == Mode::kVisualPrior ? 0 : static_cast<int>(rig_.imus));
+    for (int k = 0; k < watched; ++k) {
       const int64_t since = last_arrival_ns_[k] ? now - last_arrival_ns_[k] : now - start_ns_;
       if (since > static_cast<int64_t>(options_.imu_silent_timeout_s * 1e9)) {
         silent += (silent.empty() ? "" : ", ") + std::string(k == 0 ? "imu1" : "imu2") + " silent for " +
@@ -180,7 +198,8 @@ class BaselineFilterComponent : public core::Component {
       }
     }
     if (!ekf_) {
-      diag_.set(core::DiagLevel::kWarn, "waiting for the prior" + (silent.empty() ? "" : "; " + silent));
+      if (!init_error_.empty()) diag_.set(core::DiagLevel::kError, "prior refused: " + init_error_);
+      else diag_.set(core::DiagLevel::kWarn, "waiting for the prior" + (silent.empty() ? "" : "; " + silent));
       return;
     }
     const Diagnostics& d = ekf_->diagnostics();
@@ -236,6 +255,8 @@ class BaselineFilterComponent : public core::Component {
   }
 
   RelativeEkfOptions options_;
+  std::string requested_mode_;  // the `mode` parameter: a mode name or "auto", resolved per rig in init()
+  std::string init_error_;      // why the last prior was refused ("" = none)
   double diag_period_s_;
   core::Diagnostics diag_;
   StereoRig rig_;

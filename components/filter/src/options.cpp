@@ -25,6 +25,31 @@ Mode mode_from_string(const std::string& s) {
   throw std::invalid_argument("filter mode '" + s + "' is not one of fixed, visual_prior, imu_prior, full, imu_only");
 }
 
+bool needs_two_imus(Mode m) { return m == Mode::kImuPrior || m == Mode::kFull || m == Mode::kImuOnly; }
+
+const char* sources_of(Mode m) {
+  switch (m) {
+    case Mode::kFixed: return "prior";
+    case Mode::kVisualPrior: return "prior + vision";
+    case Mode::kImuPrior: return "prior + IMU 1 + IMU 2";
+    case Mode::kFull: return "prior + vision + IMU 1 + IMU 2";
+    case Mode::kImuOnly: return "IMU 1 + IMU 2";
+  }
+  return "unknown";
+}
+
+Mode mode_for_rig(const std::string& requested, RigImus imus) {
+  const bool two = imus == RigImus::kTwo;
+  if (requested == "auto") return two ? Mode::kFull : Mode::kVisualPrior;
+  const Mode m = mode_from_string(requested);
+  if (needs_two_imus(m) && !two) {
+    throw ConfigError("filter mode " + requested + " needs two IMUs, one on each camera rig; this rig has " +
+                      (imus == RigImus::kOne ? std::string("one, shared by both cameras") : std::string("none")) +
+                      ", which says nothing of the flex between the cameras: use visual_prior (or fixed, or auto)");
+  }
+  return m;
+}
+
 RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   RelativeEkfOptions o;
   const std::string mode = c.get<std::string>("mode", filter::to_string(o.mode));

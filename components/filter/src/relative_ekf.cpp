@@ -38,7 +38,7 @@ RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& o
   }
   dt_imu_s_[0] = dt_imu_s_[1] = 1.0 / opt_.imu_rate_hz;
   const size_t cap = static_cast<size_t>(std::ceil(opt_.history_s * opt_.imu_rate_hz * 2.0 * 1.25)) + 16;
-  ring_.resize(imu_mode(opt_.mode) ? cap : 1);
+  ring_.resize(needs_two_imus(opt_.mode) ? cap : 1);
   latest_ = prior_estimate(0);
   latest_.health.status = HealthStatus::kUninitialized;
 }
@@ -122,7 +122,7 @@ void RelativeEkf::add_measurement(const RelativePoseMeasurement& m_in) {
 }
 
 void RelativeEkf::flush() {
-  if (imu_mode(opt_.mode)) process_ready(true);
+  if (needs_two_imus(opt_.mode)) process_ready(true);
 }
 
 // ---------------------------------------------------------------- processing

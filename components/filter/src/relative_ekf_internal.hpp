@@ -13,7 +13,6 @@ inline int rig_index(RigId r) { return r == RigId::kRig1 ? 0 : 1; }
 inline int omega_offset(int rig) { return rig == 0 ? kOmega1 : kOmega2; }
 inline int accel_offset(int rig) { return rig == 0 ? kAcc1 : kAcc2; }
 /// Modes driven by the IMUs, and modes that apply the wing prior.
-inline bool imu_mode(Mode m) { return m == Mode::kImuPrior || m == Mode::kFull || m == Mode::kImuOnly; }
 inline bool prior_mode(Mode m) { return m == Mode::kImuPrior || m == Mode::kFull; }
 
 }  // namespace flexstereo::filter::detail

@@ -57,8 +57,11 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-void run_dataset(const CliArgs& a, const VisionOptions& opts, const BaselinePrior& prior) {
+void run_dataset(const CliArgs& a, const VisionOptions& opts) {
+  const BaselinePrior stored = BaselinePrior::load(a.prior);  // the cheap input first: its errors come first
   const dataset::Dataset ds = dataset::Dataset::open(a.dataset);
+  stored.validate_baseline(a.prior, ds.rig().imus);
+  const BaselinePrior prior = stored.in_rig_frames(ds.rig());
   const VisionRelativePose stage(opts, ds.rig(), prior);
   std::unique_ptr<std::ofstream> csv;
   if (!a.out.empty()) {
@@ -120,15 +123,15 @@ void run(const CliArgs& a) {
   const VisionOptions opts = a.params.empty() ? VisionOptions{} : VisionOptions::load(a.params);
   std::cerr << opts.describe();
   if (a.prior.empty()) throw std::runtime_error("vision: --prior is required (YAML from `flexstereo calib`)");
-  const BaselinePrior prior = BaselinePrior::load(a.prior);
   if (!a.dataset.empty()) {
-    run_dataset(a, opts, prior);
+    run_dataset(a, opts);
     return;
   }
   if (a.left.empty() || a.right.empty() || a.sensor.empty()) {
     throw std::runtime_error("vision: give --dataset DIR, or --left, --right and --sensor");
   }
   const StereoRig rig = StereoRig::load(a.sensor);  // distortion included: the stage undistorts points
+  const BaselinePrior prior = BaselinePrior::load_for_rig(a.prior, rig);
   const VisionRelativePose stage(opts, rig, prior);
   const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE), r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
   if (l.empty()) throw std::runtime_error("vision: cannot read --left '" + a.left + "'");

@@ -12,4 +12,5 @@ float64 variance_inflation                 # factor already applied to the varia
 uint32 num_samples                         # number of poses the prior was identified from
 geometry_msgs/Transform transform_i1_c1    # camera 1 in rig 1 (fixed extrinsic T_i1_c1)
 geometry_msgs/Transform transform_i2_c2    # camera 2 in rig 2 (fixed extrinsic T_i2_c2)
+uint8 imus                                 # IMUs of the rig: 2 (one per camera), 1 (both cameras share it: i1 = i2, mean_i1_i2 near identity), 0 (none: i1 = c1, i2 = c2)
 float64[36] correlation                  # row-major 6x6 over [delta_theta, delta_p], unit diagonal; all zero = identity (the paper's diagonal model)

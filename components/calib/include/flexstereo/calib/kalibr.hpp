@@ -28,8 +28,7 @@ struct KalibrImu {
 };
 
 struct KalibrCamchain {
-  StereoRig rig;
-  bool has_imu = false;                  // T_cam_imu given for both cameras
+  StereoRig rig;                         // rig.imus: kOne with T_cam_imu on both cameras, else kNone
   std::vector<std::string> notes;        // what was ignored or assumed, for the user
 };
 
@@ -41,9 +40,17 @@ KalibrImu read_kalibr_imu(const std::string& path);
 /// gyro_bias_random_walk, accel_bias_random_walk.
 void write_filter_imu_overlay(const std::string& path, const KalibrImu& imu, const std::string& source);
 
-/// `flexstereo calib import-kalibr camchain.yaml [--imu imu.yaml] --out DIR`: DIR/sensor.yaml and, with
-/// --imu, DIR/filter_imu.yaml. Returns the paths written.
+/// How far the cameras may move from their calibration: per-axis sigma of the deviation of T_c1_c2.
+/// A calibration says nothing of it, so it is the user's statement (0 = write no prior).
+struct RigidPriorSigma {
+  double rot_rad = 0.0;
+  double pos_m = 0.0;
+};
+
+/// `flexstereo calib import-kalibr camchain.yaml [--imu imu.yaml] [--prior-sigma-deg D --prior-sigma-mm M]
+/// --out DIR`: DIR/sensor.yaml, with --imu DIR/filter_imu.yaml, and with the sigmas DIR/prior.yaml, a
+/// model of T_c1_c2 centred on the calibration. Returns the paths written.
 std::vector<std::string> import_kalibr(const std::string& camchain, const std::string& imu_yaml,
-                                       const std::string& out_dir);
+                                       const std::string& out_dir, const RigidPriorSigma& prior_sigma = {});
 
 }  // namespace flexstereo::calib

@@ -49,10 +49,18 @@ struct PinholeCamera {
   void to_yaml(YAML::Emitter& out) const;
 };
 
+/// The rig's shape: how many IMUs it has. kTwo: one IMU on each camera (the paper's wing-tip rigs).
+/// kOne: both cameras share one IMU, so i1 = i2 is that IMU and T_i1_i2_nominal = I; T_i2_c2 is camera
+/// 2's calibrated extrinsic, and "i2" is the frame rigidly attached to camera 2 that coincides with the
+/// IMU when the rig is unflexed. kNone: no IMU, i1 = c1 and i2 = c2. With fewer than two IMUs the
+/// relative IMU filter has nothing to run on (docs/filter.md, "Rigs with fewer than two IMUs").
+enum class RigImus { kNone = 0, kOne = 1, kTwo = 2 };
+
 struct StereoRig {
   PinholeCamera cam1, cam2;
   Pose T_i1_c1, T_i2_c2;  // fixed camera-IMU extrinsics
   Pose T_i1_i2_nominal;   // design (unflexed) relative pose of the rigs
+  RigImus imus = RigImus::kTwo;  // sensor.yaml `imus: 2 | 1 | 0`
   /// Camera-IMU clock offsets as Kalibr's timeshift_cam_imu: t_imu = t_cam + shift [s] (0: same clock).
   /// sensor.yaml key `timeshift_cam_imu_s: [cam0, cam1]`, written only when non-zero.
   double timeshift_c1_i1_s = 0.0, timeshift_c2_i2_s = 0.0;
@@ -63,6 +71,10 @@ struct StereoRig {
   /// The paper's rig: 3 m baseline along -y of rig 1, each camera toed in by `toe_in_rad` towards the
   /// other, f = 500 px at 720x480.
   static StereoRig paper_default(double baseline_m = 3.0, double toe_in_rad = 8.0 * M_PI / 180.0);
+  /// Throws ConfigError (naming `where`) when the frames contradict `imus`: two IMUs at one place
+  /// (T_i1_i2_nominal without baseline), one IMU with T_i1_i2_nominal != I, no IMU with T_i1_c1 or
+  /// T_i2_c2 != I.
+  void validate_imus(const std::string& where) const;
   /// Reads/writes the `sensor.yaml` layout (see docs/dataset.md).
   static StereoRig load(const std::string& path);
   static StereoRig from_config(const ConfigNode& c);

@@ -38,10 +38,14 @@ PinholeCamera from_camera_info_msg(const msg::CameraInfo& m);
 msg::Imu to_imu_msg(const ImuSample& s, const std::string& frame_id);
 ImuSample from_imu_msg(const msg::Imu& m, RigId rig);
 
+/// The message carries the model in rig frames: a T_c1_c2 model is re-expressed with `rig` first.
 msg::BaselinePrior to_prior_msg(const BaselinePrior& p, const StereoRig& rig, int64_t t_ns);
+/// Throws std::invalid_argument when the model is malformed or has no baseline where the rig needs one.
 BaselinePrior from_prior_msg(const msg::BaselinePrior& m);
-/// Extrinsics carried in the prior message (T_i1_c1, T_i2_c2).
-void extrinsics_from_prior_msg(const msg::BaselinePrior& m, Pose& T_i1_c1, Pose& T_i2_c2);
+/// The rig geometry the prior message carries: T_i1_c1, T_i2_c2, imus and T_i1_i2_nominal (the
+/// identity for a shared IMU, else the prior's mean); the intrinsics are left default. Throws
+/// std::invalid_argument on an `imus` other than 0, 1, 2.
+StereoRig rig_from_prior_msg(const msg::BaselinePrior& m);
 
 /// Frame ids used on every topic (docs/conventions.md).
 inline constexpr const char* kFrameRig1 = "i1";

@@ -31,11 +31,12 @@ class RigSource {
 
  private:
   void maybe_ready();
+  void adopt_geometry(StereoRig& rig) const;  // the prior message's extrinsics, nominal pose and imus
   Context& ctx_;
   ReadyFn on_ready_;
   std::optional<BaselinePrior> prior_;
   std::optional<StereoRig> rig_;
-  std::optional<std::pair<Pose, Pose>> extrinsics_;  // from the prior message
+  std::optional<StereoRig> extrinsics_;  // geometry from the prior message (no intrinsics)
   bool rig_from_file_ = false;
   bool needs_cameras_ = true;
   std::unique_ptr<Subscription<msg::BaselinePrior>> prior_sub_;

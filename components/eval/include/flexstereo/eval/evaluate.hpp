@@ -103,6 +103,7 @@ struct EvalResult {
   std::vector<SweepPoint> noise_sweep;       // filled by the runner on --noise-sweep
   FlownCounts flown;                         // with a recording: its source, the flight's pairs, the counts
   int frames_step = 1;                       // offline depth maps: every Nth evaluated frame
+  RigImus rig_imus = RigImus::kTwo;          // the evaluated rig's IMUs (sensor.yaml `imus`)
   nlohmann::json json;                       // what metrics.json holds
   std::string out_dir, report_path, metrics_path;
 };

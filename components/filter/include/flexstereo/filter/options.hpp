@@ -2,6 +2,7 @@
 // RelativeEkf parameters (defaults documented in bringup/params/filter.yaml and docs/filter.md).
 #include <string>
 
+#include "flexstereo/common/camera.hpp"
 #include "flexstereo/common/config.hpp"
 
 namespace flexstereo::filter {
@@ -12,6 +13,13 @@ namespace flexstereo::filter {
 enum class Mode { kFixed, kVisualPrior, kImuPrior, kFull, kImuOnly };
 const char* to_string(Mode m);
 Mode mode_from_string(const std::string& s);  // throws std::invalid_argument naming the value
+/// imu_prior, full and imu_only run on two IMUs, one on each camera rig.
+bool needs_two_imus(Mode m);
+/// What a mode fuses, for reports: "prior", "prior + vision", "prior + IMU 1 + IMU 2", ...
+const char* sources_of(Mode m);
+/// The mode a rig runs: `requested` ("auto": full with two IMUs, visual_prior otherwise). Throws
+/// ConfigError naming the mode and the rig's IMUs when the rig cannot feed it.
+Mode mode_for_rig(const std::string& requested, RigImus imus);
 
 struct RelativeEkfOptions {
   Mode mode = Mode::kFull;
