@@ -51,6 +51,10 @@ class Pipeline : public ::testing::Test {
     ASSERT_EQ(run(kBin + " sim --out " + dir_ + "/calibration --duration 60 --seed 11 --no-images"), 0);
     ASSERT_EQ(run(kBin + " calib --dataset " + dir_ + "/calibration --out " + dir_ + "/prior.yaml"), 0);
   }
+  // Each run holds ~300 MB of flights; set FLEXSTEREO_KEEP_TEST_DIRS=1 to look at them afterwards.
+  static void TearDownTestSuite() {
+    if (!std::getenv("FLEXSTEREO_KEEP_TEST_DIRS")) fs::remove_all(dir_);
+  }
   static std::string dir_;
 };
 std::string Pipeline::dir_;

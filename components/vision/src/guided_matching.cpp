@@ -6,7 +6,6 @@
 #include <cstring>
 #include <limits>
 
-
 namespace flexstereo::vision {
 namespace {
 
@@ -54,8 +53,10 @@ class Grid {
   std::vector<int> start_, items_;
 };
 
-// Descriptor distances without OpenCV's per-call instrumentation (the inner loop runs ~10^5 times).
-int hamming(const uchar* a, const uchar* b, int n) {
+// Descriptor distances, inlined (the inner loop runs ~10^5 times per pair; cv::hal::normHamming measured
+// slower here). On x86-64 the baseline ISA has no POPCNT, so __builtin_popcountll becomes a libgcc call:
+// the same loop compiled for POPCNT is 3x faster and is chosen once, at run time, where the CPU has it.
+__attribute__((always_inline)) inline int hamming_loop(const uchar* a, const uchar* b, int n) {
   int d = 0, k = 0;
   for (; k + 8 <= n; k += 8) {
     uint64_t x, y;
@@ -66,6 +67,18 @@ int hamming(const uchar* a, const uchar* b, int n) {
   for (; k < n; ++k) d += __builtin_popcount(static_cast<unsigned>(a[k] ^ b[k]));
   return d;
 }
+
+using HammingFn = int (*)(const uchar*, const uchar*, int);
+int hamming_portable(const uchar* a, const uchar* b, int n) { return hamming_loop(a, b, n); }
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("popcnt"))) int hamming_popcnt(const uchar* a, const uchar* b, int n) { return hamming_loop(a, b, n); }
+HammingFn pick_hamming() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("popcnt") ? hamming_popcnt : hamming_portable;
+}
+#else
+HammingFn pick_hamming() { return hamming_portable; }
+#endif
 
 float l2_squared(const float* a, const float* b, int n) {
   float d = 0.0f;
@@ -104,6 +117,7 @@ std::vector<cv::DMatch> match_in_epipolar_band(const cv::Mat& d1, const cv::Mat&
   const Mat3 Rt = prior.q_c1_c2.toRotationMatrix().transpose();
   const Vec3 b = -(Rt * prior.t_c1_c2);  // camera 1's centre in camera 2 (the epipole direction)
   const bool binary = norm == cv::NORM_HAMMING;
+  static const HammingFn hamming = pick_hamming();
   auto distance = [&](int i, int j) -> float {
     if (binary) return static_cast<float>(hamming(d1.ptr<uchar>(i), d2.ptr<uchar>(j), d1.cols));
     return std::sqrt(l2_squared(d1.ptr<float>(i), d2.ptr<float>(j), d1.cols));
