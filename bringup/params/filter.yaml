@@ -41,6 +41,7 @@ health:
   vision_rotation_nis_gate: 16.3  # chi^2(3) 99.9 %, rotation-only vision updates
   vision_use_direction: false # full mode: vision's 5-pt direction is biased beyond its covariance (docs/filter.md)
   max_consecutive_nis_rejects: 20
+  degraded_consecutive_rejects: 3  # DEGRADED after this many vision rejections in a row (one is an outlier gated out)
   divergence_prior_nis: 200.0
   max_sigma_rot_rad: 0.2      # covariance bounds: beyond = diverged, reset to the prior
   max_sigma_pos_m: 0.5

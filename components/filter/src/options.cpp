@@ -103,6 +103,7 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   o.vision_rotation_nis_gate = h.get_in_range("vision_rotation_nis_gate", o.vision_rotation_nis_gate, 0.0, 1e9);
   o.vision_use_direction = h.get<bool>("vision_use_direction", o.vision_use_direction);
   o.max_consecutive_nis_rejects = h.get_int_in_range("max_consecutive_nis_rejects", o.max_consecutive_nis_rejects, 0, 1000000);
+  o.degraded_consecutive_rejects = h.get_int_in_range("degraded_consecutive_rejects", o.degraded_consecutive_rejects, 1, 1000000);
   o.divergence_prior_nis = h.get_in_range("divergence_prior_nis", o.divergence_prior_nis, 1.0, 1e12);
   o.divergence_prior_hold_s = h.get_in_range("divergence_prior_hold_s", o.divergence_prior_hold_s, 0.0, 1e6);
   o.max_sigma_rot_rad = h.get_in_range("max_sigma_rot_rad", o.max_sigma_rot_rad, 1e-9, 10.0);
@@ -135,6 +136,8 @@ void RelativeEkfOptions::validate() const {
   if (history_s * imu_rate_hz * 2.5 > 1e6) fail("timing.history_s too long for the ring buffer");
   if (degraded_sigma_rot_rad > max_sigma_rot_rad || degraded_sigma_pos_m > max_sigma_pos_m)
     fail("health.degraded_sigma_* must not exceed health.max_sigma_*");
+  if (max_consecutive_nis_rejects > 0 && degraded_consecutive_rejects > max_consecutive_nis_rejects)
+    fail("health.degraded_consecutive_rejects must not exceed health.max_consecutive_nis_rejects");
 }
 
 std::string RelativeEkfOptions::to_string() const {
@@ -159,7 +162,7 @@ std::string RelativeEkfOptions::to_string() const {
      << " history_s=" << history_s << " max_pending_measurements=" << max_pending_measurements
      << "} health{vision_nis_gate=" << vision_nis_gate << " vision_rotation_nis_gate=" << vision_rotation_nis_gate
      << " vision_use_direction=" << vision_use_direction << " max_consecutive_nis_rejects="
-     << max_consecutive_nis_rejects << " divergence_prior_nis=" << divergence_prior_nis
+     << max_consecutive_nis_rejects << " degraded_consecutive_rejects=" << degraded_consecutive_rejects << " divergence_prior_nis=" << divergence_prior_nis
      << " divergence_prior_hold_s=" << divergence_prior_hold_s
      << " max_sigma_rot_rad=" << max_sigma_rot_rad << " max_sigma_pos_m=" << max_sigma_pos_m
      << " degraded_sigma_rot_rad=" << degraded_sigma_rot_rad << " degraded_sigma_pos_m=" << degraded_sigma_pos_m

@@ -296,7 +296,8 @@ Estimate RelativeEkf::make_estimate(int64_t t_ns, const EkfState& x, const ErrMa
   if (!initialized_) h.status = HealthStatus::kUninitialized;
   else if (reset_pending_output_) h.status = HealthStatus::kReset;
   else if (silent_[0] || silent_[1] || h.max_sigma_rot_rad > opt_.degraded_sigma_rot_rad ||
-           h.max_sigma_pos_m > opt_.degraded_sigma_pos_m || consecutive_nis_rejects_ > 0)
+           h.max_sigma_pos_m > opt_.degraded_sigma_pos_m ||
+           consecutive_nis_rejects_ >= opt_.degraded_consecutive_rejects)
     h.status = HealthStatus::kDegraded;
   else h.status = HealthStatus::kOk;
   return e;

@@ -93,6 +93,10 @@ struct RelativeEkfOptions {
   /// (docs/filter.md), so the default uses vision's rotation only; the scale/z come from IMUs + prior.
   bool vision_use_direction = false;
   int max_consecutive_nis_rejects = 20; // then the filter is assumed wrong: reset (0 = never)
+  /// This many vision measurements rejected in a row mark the estimate DEGRADED (until one is accepted).
+  /// One rejection is the 99.9 % gate removing an outlier, which it is for; a run of them says vision
+  /// and the filter disagree. With an outlier rate p, k in a row happen by chance with p^k.
+  int degraded_consecutive_rejects = 3;
   /// A prior NIS above divergence_prior_nis for longer than divergence_prior_hold_s means diverged
   /// (reset). A short excursion is a gust flexing the wing beyond the calm-day model, not divergence.
   double divergence_prior_nis = 200.0;
