@@ -16,8 +16,14 @@ using namespace flexstereo;
 
 namespace {
 
+BaselinePrior wing_prior() {
+  BaselinePrior p;
+  p.T_mu = Pose(Quat::Identity(), Vec3(0, -3, 0));
+  return p;
+}
+
 filter::RelativeEkf& ekf() {
-  static filter::RelativeEkf f(BaselinePrior{Pose(Quat::Identity(), Vec3(0, -3, 0))}, filter::RelativeEkfOptions{});
+  static filter::RelativeEkf f(wing_prior(), filter::RelativeEkfOptions{});
   return f;
 }
 
