@@ -23,9 +23,9 @@ class PriorPublisher : public core::Component {
     const BaselinePrior prior = stored.in_rig_frames(rig);
     pub_ = ctx.create_publisher<msg::BaselinePrior>("prior", "latched");
     pub_->publish(core::to_prior_msg(prior, rig, core::Context::now_ns()));
-    ctx.log().info("prior of {} published on {} for a rig of {} IMUs (sigma roll {:.3f} deg, z {:.1f} mm, in {})",
+    ctx.log().info("prior of {} published on {} for a rig of {} IMUs (sigma roll {:.3f} deg, z {:.1f} mm)",
                    to_string(stored.frames), pub_->ros_topic(), static_cast<int>(rig.imus),
-                   stored.sigma(0) * 180.0 / M_PI, stored.sigma(5) * 1e3, to_string(stored.frames));
+                   stored.sigma(0) * 180.0 / M_PI, stored.sigma(5) * 1e3);
   }
 
  private:
