@@ -259,11 +259,10 @@ BaselinePrior from_prior_msg(const msg::BaselinePrior& m) {
   if (std::any_of(corr.begin(), corr.end(), [](double c) { return c != 0.0; })) {
     for (int i = 0; i < 36; ++i) p.correlation(i / 6, i % 6) = corr[i];
   }
+  const RigImus imus = rig_from_prior_msg(m).imus;  // throws std::invalid_argument itself
   try {
     p.validate("baseline prior message");
-    p.validate_baseline("baseline prior message", rig_from_prior_msg(m).imus);
-  } catch (const std::invalid_argument&) {
-    throw;
+    p.validate_baseline("baseline prior message", imus);
   } catch (const std::exception& e) {
     throw std::invalid_argument(e.what());
   }

@@ -26,7 +26,7 @@ RigSource::RigSource(Context& ctx, ReadyFn on_ready, bool needs_cameras) : ctx_(
                                           " IMUs, the sensor file's " + std::to_string(static_cast<int>(rig_->imus)));
             }
             prior_ = prior;
-            extrinsics_ = geometry;
+            geometry_ = geometry;
             if (rig_ && !rig_from_file_) adopt_geometry(*rig_);
             if (!rig_ && !needs_cameras_) {
               StereoRig rig;  // intrinsics unused by this component
@@ -44,7 +44,7 @@ RigSource::RigSource(Context& ctx, ReadyFn on_ready, bool needs_cameras) : ctx_(
 }
 
 void RigSource::observe_pair(const msg::StereoImagePair& pair) {
-  if (rig_ || !extrinsics_) return;
+  if (rig_ || !geometry_) return;
   StereoRig rig;
   rig.cam1 = from_camera_info_msg(pair.left_info());
   rig.cam2 = from_camera_info_msg(pair.right_info());
@@ -65,10 +65,10 @@ bool RigSource::accept_pair(const msg::StereoImagePair& pair, Diagnostics& diag)
 }
 
 void RigSource::adopt_geometry(StereoRig& rig) const {
-  rig.T_i1_c1 = extrinsics_->T_i1_c1;
-  rig.T_i2_c2 = extrinsics_->T_i2_c2;
-  rig.T_i1_i2_nominal = extrinsics_->T_i1_i2_nominal;
-  rig.imus = extrinsics_->imus;
+  rig.T_i1_c1 = geometry_->T_i1_c1;
+  rig.T_i2_c2 = geometry_->T_i2_c2;
+  rig.T_i1_i2_nominal = geometry_->T_i1_i2_nominal;
+  rig.imus = geometry_->imus;
 }
 
 void RigSource::maybe_ready() {

@@ -106,7 +106,7 @@ std::string flown_markdown(const EvalResult& r) {
 }
 
 // Which inputs each configuration fuses, and which of them this rig has.
-static std::string sources_markdown(const EvalResult& r) {
+std::string sources_markdown(const EvalResult& r) {
   std::ostringstream s;
   s << "Sources:";
   const char* sep = " ";
@@ -115,14 +115,12 @@ static std::string sources_markdown(const EvalResult& r) {
     sep = "; ";
   }
   s << ". ";
-  switch (r.rig_imus) {
-    case RigImus::kTwo: s << "This rig has an IMU on each camera (sensor.yaml `imus: 2`): every source.\n\n"; break;
-    case RigImus::kOne:
-    case RigImus::kNone:
-      s << "This rig has " << (r.rig_imus == RigImus::kOne ? "one IMU, shared by both cameras" : "no IMU")
-        << " (sensor.yaml `imus: " << static_cast<int>(r.rig_imus)
-        << "`), which says nothing of the flex between the cameras: the configurations that need two IMUs are not run.\n\n";
-      break;
+  if (r.rig_imus == RigImus::kTwo) {
+    s << "This rig has an IMU on each camera (sensor.yaml `imus: 2`): every source.\n\n";
+  } else {
+    s << "This rig has " << (r.rig_imus == RigImus::kOne ? "one IMU, shared by both cameras" : "no IMU")
+      << " (sensor.yaml `imus: " << static_cast<int>(r.rig_imus)
+      << "`), which says nothing of the flex between the cameras: the configurations that need two IMUs are not run.\n\n";
   }
   return s.str();
 }

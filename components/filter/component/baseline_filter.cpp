@@ -21,11 +21,8 @@ namespace flexstereo::filter {
 namespace {
 
 RelativeEkfOptions load_options(const ConfigNode& p) {
-  RelativeEkfOptions o = p.has("ekf_file")
-                             ? RelativeEkfOptions::load(p.resolve_path(p.require<std::string>("ekf_file")))
-                             : RelativeEkfOptions::from_config(p.child("ekf"));
-  if (p.has("mode") && p.require<std::string>("mode") != "auto") o.mode = mode_from_string(p.require<std::string>("mode"));
-  return o;
+  return p.has("ekf_file") ? RelativeEkfOptions::load(p.resolve_path(p.require<std::string>("ekf_file")))
+                           : RelativeEkfOptions::from_config(p.child("ekf"));
 }
 
 class BaselineFilterComponent : public core::Component {
@@ -37,6 +34,7 @@ class BaselineFilterComponent : public core::Component {
         diag_period_s_(ctx.params().get_in_range("diagnostics_period_s", 0.5, 0.01, 60.0)),
         diag_(ctx, diag_period_s_) {
     const ConfigNode& p = ctx.params();
+    if (requested_mode_ != "auto") options_.mode = mode_from_string(requested_mode_);  // a bad name fails at start
     publish_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("publish_rate_hz", 1000.0, 0.1, 10000.0));
     const double tf_rate_hz = p.get_in_range("tf_rate_hz", 50.0, 0.0, 10000.0);  // 0: no /tf
     tf_period_ns_ = tf_rate_hz > 0.0 ? static_cast<int64_t>(1e9 / tf_rate_hz) : INT64_MAX;

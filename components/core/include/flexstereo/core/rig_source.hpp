@@ -36,7 +36,7 @@ class RigSource {
   ReadyFn on_ready_;
   std::optional<BaselinePrior> prior_;
   std::optional<StereoRig> rig_;
-  std::optional<StereoRig> extrinsics_;  // geometry from the prior message (no intrinsics)
+  std::optional<StereoRig> geometry_;  // from the prior message: extrinsics, nominal pose, imus (no intrinsics)
   bool rig_from_file_ = false;
   bool needs_cameras_ = true;
   std::unique_ptr<Subscription<msg::BaselinePrior>> prior_sub_;
