@@ -56,3 +56,9 @@ vision:
     direction_k: 2.0           # per_block: a position axis beyond this many sigma -> rotation only
     rotation_only: true        # unobservable direction (parallax, cheirality): publish the rotation only
     rotation_only_direction_sigma_rad: 1.0  # direction sigma of a rotation-only result (= no information)
+    # Matched to the day (docs/vision.md): the gate, the band and the fusion use alpha x the calm-day
+    # prior, alpha averaged from every good solution's deviation (gate passed or not).
+    adapt_time_s: 3.0          # alpha falls over this time (0: off, the calibration flight's prior always)
+    adapt_attack_time_s: 0.5   # and rises over this one
+    adapt_max_scale: 100.0     # alpha <= this
+    adapt_sample_clip: 16.0    # one solution counts as at most this x alpha (a wrong one widens by a step)

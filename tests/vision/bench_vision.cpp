@@ -95,7 +95,7 @@ void BM_Full(benchmark::State& st) {  // VisionRelativePose::process: all stages
   Fixture& f = fixture();
   VisionOptions o = f.options;
   o.solver = st.range(0) ? SolverType::kOpenCv : SolverType::kOpenGv;
-  const VisionRelativePose stage(o, f.rig, f.prior);
+  VisionRelativePose stage(o, f.rig, f.prior);
   StageTimings sum;
   int n = 0;
   for (auto _ : st) {

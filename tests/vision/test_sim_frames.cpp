@@ -53,7 +53,7 @@ SimFixture& fixture() {
 
 TEST(VisionSimFrames, RotationErrorOnRenderedFrames) {
   SimFixture& f = fixture();
-  const VisionRelativePose stage(seeded_options(), f.sim->rig(), f.prior);
+  VisionRelativePose stage(seeded_options(), f.sim->rig(), f.prior);
   std::vector<double> rot, roll_raw, roll_fused, roll_prior, nees, nees_roll;
   int accepted = 0, n = 0;
   for (size_t i = 10; i < f.frames.size(); i += f.frames.size() / 8) {
@@ -107,7 +107,7 @@ TEST(VisionSimFrames, InjectedOutliersAreGated) {
   const sim::Truth& a = f.frames[40];
   const sim::Truth& b = f.frames[f.frames.size() - 20];  // several seconds later: another view
   const sim::StereoFrame fa = f.sim->render(a), fb = f.sim->render(b);
-  const VisionRelativePose stage(seeded_options(), f.sim->rig(), f.prior);
+  VisionRelativePose stage(seeded_options(), f.sim->rig(), f.prior);
   // (1) Right image swapped with an unrelated frame.
   const VisionResult swapped = stage.process(fa.left, fb.right, fa.t_ns);
   std::printf("swapped right image: %s (%s)\n", to_string(swapped.status), swapped.message.c_str());

@@ -28,7 +28,7 @@ TEST(VisionSynthetic, RecoversRotationAndDirection) {
   const BaselinePrior prior = paper_prior(rig);
   std::mt19937 rng(1);
   for (SolverType solver : {SolverType::kOpenGv, SolverType::kOpenCv}) {
-    const VisionRelativePose stage(seeded_options(solver), rig, prior);
+    VisionRelativePose stage(seeded_options(solver), rig, prior);
     std::vector<double> rot_err, dir_err, roll_err;
     for (int trial = 0; trial < 6; ++trial) {
       const SyntheticScene scene = make_scene(rig.cam1, 100 + trial);
@@ -83,7 +83,7 @@ TEST(VisionSynthetic, CovarianceIsCalibrated) {
   // correspondences 1.0 calibrates this one (exact homographies, sharp texture); flexstereo_sim needs the
   // default 4.5 (see docs/vision.md).
   o.covariance_inflation = 1.0;
-  const VisionRelativePose stage(o, rig, prior);
+  VisionRelativePose stage(o, rig, prior);
   std::mt19937 rng(7);
   std::vector<double> nees_rot, nees_dir, nees_all;
   for (int trial = 0; trial < 30; ++trial) {
@@ -133,7 +133,7 @@ TEST(VisionSynthetic, SeedMakesRunsReproducible) {
   const BaselinePrior prior = paper_prior(rig);
   std::mt19937 rng(3);
   const RenderedPair pair = render_pair(make_scene(rig.cam1, 11), rig, prior.T_mu, 1.5, rng);
-  const VisionRelativePose a(seeded_options(), rig, prior), b(seeded_options(), rig, prior);
+  VisionRelativePose a(seeded_options(), rig, prior), b(seeded_options(), rig, prior);
   const VisionResult ra = a.process(pair.left, pair.right), rb = b.process(pair.left, pair.right);
   ASSERT_TRUE(ra.has_solution);
   EXPECT_EQ(ra.num_inliers, rb.num_inliers);
@@ -143,7 +143,7 @@ TEST(VisionSynthetic, SeedMakesRunsReproducible) {
 TEST(VisionSynthetic, FeaturePoorSkyIsReportedAndPriorSubstituted) {
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);
-  const VisionRelativePose stage(seeded_options(), rig, prior);
+  VisionRelativePose stage(seeded_options(), rig, prior);
   std::mt19937 rng(5);
   // Uniform sky with sensor noise only: FAST finds next to nothing repeatable.
   SyntheticScene sky;
@@ -167,7 +167,7 @@ TEST(VisionSynthetic, PointsAtInfinityGiveRotationOnly) {
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);
   VisionOptions o = seeded_options();
-  const VisionRelativePose stage(o, rig, prior);
+  VisionRelativePose stage(o, rig, prior);
   std::mt19937 rng(6);
   SyntheticScene scene = make_scene(rig.cam1, 21, 0, 40, 200, 5e4);
   const RenderedPair pair = render_pair(scene, rig, prior.T_mu, 1.5, rng);
@@ -199,7 +199,7 @@ TEST(VisionSynthetic, PointsAtInfinityGiveRotationOnly) {
 TEST(VisionSynthetic, UnrelatedRightImageIsRejected) {
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);
-  const VisionRelativePose stage(seeded_options(), rig, prior);
+  VisionRelativePose stage(seeded_options(), rig, prior);
   std::mt19937 rng(8);
   const RenderedPair a = render_pair(make_scene(rig.cam1, 31), rig, prior.T_mu, 1.5, rng);
   const RenderedPair b = render_pair(make_scene(rig.cam1, 42), rig, prior.T_mu, 1.5, rng);
@@ -217,7 +217,7 @@ TEST(VisionSynthetic, DeviationBeyondKSigmaIsGated) {
   VisionOptions o = seeded_options();
   o.gate_k = 2.0;
   o.prior_band = false;  // with the band on, the same frame may already fail earlier (also not accepted)
-  const VisionRelativePose stage(o, rig, prior);
+  VisionRelativePose stage(o, rig, prior);
   std::mt19937 rng(9);
   const Pose T_true = pose_perturb(prior.T_mu, (Vec6() << 4.0 * prior.sigma(0), 0, 0, 0, 0, 0).finished());
   const RenderedPair pair = render_pair(make_scene(rig.cam1, 51), rig, T_true, 1.5, rng);

@@ -70,7 +70,7 @@ TEST(VisionFusion, CameraToRigRoundTripAndScale) {
   const BaselinePrior prior = paper_prior(rig);
   // The prior mean mapped to camera frames and back is the prior mean: zero deviation.
   const CameraRelativePose c = prior_camera_pose(rig, prior);
-  const RigVisionEstimate e = to_rig_frame(c, Mat5::Identity() * 1e-8, rig, prior, 1e4);
+  const RigVisionEstimate e = to_rig_frame(c, Mat5::Identity() * 1e-8, rig, prior.T_mu, prior.covariance(), 1e4);
   EXPECT_LT(e.delta_v.norm(), 1e-12);
   // A rolled truth: its direction and rotation come back, its scale is the prior's.
   const Pose T_true = pose_perturb(prior.T_mu, (Vec6() << 0.03, 0, 0, 0, 0, 0.05).finished());
@@ -78,7 +78,7 @@ TEST(VisionFusion, CameraToRigRoundTripAndScale) {
   CameraRelativePose ct;
   ct.q_c1_c2 = T_c.q;
   ct.t_c1_c2 = T_c.p.normalized();
-  const RigVisionEstimate et = to_rig_frame(ct, Mat5::Identity() * 1e-8, rig, prior, 1e4);
+  const RigVisionEstimate et = to_rig_frame(ct, Mat5::Identity() * 1e-8, rig, prior.T_mu, prior.covariance(), 1e4);
   EXPECT_LT((et.delta_v.head<3>() - Vec3(0.03, 0, 0)).norm(), 1e-9);
   EXPECT_NEAR(et.T_i1_i2.p.norm(), prior.T_mu.p.norm(), 1e-9);
   EXPECT_NEAR(et.delta_v(5), 0.05, 1e-3);  // z offset survives (direction), up to the scale convention
@@ -126,7 +126,7 @@ TEST(VisionFusion, GateRejectsBeyondKSigmaOnAnyAxis) {
 TEST(VisionStage, InvalidInputIsReportedNotThrown) {
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);
-  const VisionRelativePose stage(seeded_options(), rig, prior);
+  VisionRelativePose stage(seeded_options(), rig, prior);
   const cv::Mat good(480, 720, CV_8UC1, cv::Scalar(100));
   for (const cv::Mat& bad : {cv::Mat(), cv::Mat(480, 720, CV_8UC3), cv::Mat(240, 360, CV_8UC1)}) {
     const VisionResult r = stage.process(good, bad, 5);

@@ -222,7 +222,7 @@ std::vector<PairOutcome> eval_sim(const VisionOptions& options, const BaselinePr
   const int last = e.first_pair + e.pairs * e.stride;
   o.duration_s = (last + 1) / o.camera.rate_hz;
   sim::FlightSimulator s(o);
-  const VisionRelativePose stage(options, s.rig(), prior);
+  VisionRelativePose stage(options, s.rig(), prior);
   std::vector<PairOutcome> out;
   sim::SimEvent ev;
   int frame = -1;

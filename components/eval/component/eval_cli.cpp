@@ -143,7 +143,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--filter-params", a->runner.filter_params, "filter.yaml");
   cmd->add_option("--calib-params", a->runner.calib_params, "calib.yaml");
   cmd->add_option("--eval-params", a->eval_params, "eval.yaml (names the depth.yaml it uses)");
-  cmd->add_option("--threads", a->runner.threads, "rendering / vision worker threads")->capture_default_str();
+  cmd->add_option("--threads", a->runner.threads, "simulator rendering threads (vision runs in time order, one pair after the other)")->capture_default_str();
   cmd->add_flag("--no-plots", a->no_plots, "skip tools/plot_eval.py");
   cmd->callback([a] { run(*a); });
 }

@@ -2,12 +2,10 @@
 #include "flexstereo/eval/runner.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
-#include <thread>
 
 #include "flexstereo/calib/wing_model.hpp"
 #include "flexstereo/filter/run.hpp"
@@ -67,29 +65,23 @@ double imu_rate_of(const std::vector<ImuSample>& imu) {
   return 1e9 / median(dt);
 }
 
-/// Vision once per frame, `threads` independent instances (one instance is not thread-safe).
+/// Vision once per frame, in time order: one stage sees the flight as the vision component does, so
+/// its prior is matched to the day by the pairs before each one (DayMatchedPrior).
 std::vector<RelativePoseMeasurement> run_vision(const dataset::Dataset& ds, const vision::VisionOptions& vo,
-                                                const BaselinePrior& prior, int threads) {
+                                                const BaselinePrior& prior) {
   const size_t n = ds.frames().size();
   std::vector<RelativePoseMeasurement> out(n);
-  std::atomic<size_t> next{0}, done{0};
-  std::atomic<int> accepted{0};
-  auto worker = [&] {
-    const vision::VisionRelativePose stage(vo, ds.rig(), prior);
-    for (size_t i = next++; i < n; i = next++) {
-      const vision::VisionResult r = stage.process(ds.load_left(i), ds.load_right(i), ds.frames()[i].t_ns);
-      out[i] = r.measurement;
-      out[i].t_ns = ds.frames()[i].t_ns;
-      accepted += r.status == VisionStatus::kAccepted;
-      const size_t d = ++done;
-      if (d % std::max<size_t>(1, n / 20) == 0 || d == n) std::fprintf(stderr, "eval: vision %zu/%zu frames\n", d, n);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < std::max(1, threads); ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  std::fprintf(stderr, "eval: vision accepted %d of %zu pairs\n", accepted.load(), n);
+  int accepted = 0;
+  vision::VisionRelativePose stage(vo, ds.rig(), prior);
+  for (size_t i = 0; i < n; ++i) {
+    const vision::VisionResult r = stage.process(ds.load_left(i), ds.load_right(i), ds.frames()[i].t_ns);
+    out[i] = r.measurement;
+    out[i].t_ns = ds.frames()[i].t_ns;
+    accepted += r.status == VisionStatus::kAccepted;
+    if ((i + 1) % std::max<size_t>(1, n / 20) == 0 || i + 1 == n) std::fprintf(stderr, "eval: vision %zu/%zu frames\n", i + 1, n);
+  }
+  std::fprintf(stderr, "eval: vision accepted %d of %zu pairs (prior matched to the day: x%.2g at the end)\n", accepted,
+               n, stage.day_prior().scale());
   return out;
 }
 
@@ -193,7 +185,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   const vision::VisionOptions vo = load_or_default<vision::VisionOptions>(params_or_default(ro.vision_params, "vision"));
   std::vector<RelativePoseMeasurement> meas;
   if (needs("visual_prior") || needs("full")) {
-    meas = run_vision(ds, vo, prior, ro.threads);
+    meas = run_vision(ds, vo, prior);
   } else {
     for (const dataset::FrameRecord& f : ds.frames()) {
       RelativePoseMeasurement m;

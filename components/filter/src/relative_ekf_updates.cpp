@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "flexstereo/common/attack_release.hpp"
 #include "relative_ekf_internal.hpp"
 
 namespace flexstereo::filter {
@@ -32,10 +33,7 @@ bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
     const double dt = pm.t_ns < 0 ? 0.0 : (t_ns - pm.t_ns) / kNsPerS;
     const double attack_s = opt_.prior_adapt_attack_time_s > 0.0 ? opt_.prior_adapt_attack_time_s : opt_.prior_adapt_time_s;
     const Vec6 r2 = r_u.cwiseAbs2();
-    for (int k = 0; k < 6; ++k) {  // rising: the attack time; falling: the (longer) release time
-      const double a = std::clamp(dt / (r2(k) > pm.ms_u(k) ? attack_s : opt_.prior_adapt_time_s), 0.0, 1.0);
-      pm.ms_u(k) += a * (r2(k) - pm.ms_u(k));
-    }
+    for (int k = 0; k < 6; ++k) attack_release_step(pm.ms_u(k), r2(k), dt, attack_s, opt_.prior_adapt_time_s);
     pm.t_ns = t_ns;
     pm.lambda = (pm.ms_u - P_u.diagonal()).cwiseMax(lambda_c).cwiseMin(lambda_c * opt_.prior_adapt_max_scale);
   }

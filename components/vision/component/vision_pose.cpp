@@ -31,7 +31,13 @@ class VisionPoseComponent : public core::Component {
   }
 
  private:
+  static bool same_model(const BaselinePrior& a, const BaselinePrior& b) {
+    return a.T_mu.p == b.T_mu.p && a.T_mu.q.coeffs() == b.T_mu.q.coeffs() && a.sigma == b.sigma &&
+           a.correlation == b.correlation;
+  }
+
   void init(const BaselinePrior& prior, const StereoRig& rig) {
+    if (vp_ && same_model(vp_->prior(), prior)) return;  // re-delivered: keep the day matched so far
     if (vp_) {
       vp_->set_prior(prior);
     } else {
@@ -76,6 +82,7 @@ class VisionPoseComponent : public core::Component {
               std::string(to_string(r.status)) + (r.message.empty() ? "" : ": " + r.message));
     diag_.value("last_inliers", static_cast<double>(r.num_inliers));
     diag_.value("last_total_ms", r.timings.total_ms);
+    diag_.value("prior_scale", r.prior_scale);  // the day-matched prior's widest variance ratio
     for (const auto& [s, n] : counts_) diag_.count(std::string("pairs_") + to_string(s), n);
     diag_.count("pairs_invalid", invalid_);
     diag_.count("pairs_waiting_for_prior", skipped_);

@@ -57,21 +57,34 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::nan("");
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return sum / v.size();
+}
+
+double rms(const std::vector<double>& v) {
+  std::vector<double> sq;
+  for (double x : v) sq.push_back(x * x);
+  return std::sqrt(mean(sq));
+}
+
 void run_dataset(const CliArgs& a, const VisionOptions& opts) {
   const BaselinePrior stored = BaselinePrior::load(a.prior);  // the cheap input first: its errors come first
   const dataset::Dataset ds = dataset::Dataset::open(a.dataset);
   stored.validate_baseline(a.prior, ds.rig().imus);
   const BaselinePrior prior = stored.in_rig_frames(ds.rig());
-  const VisionRelativePose stage(opts, ds.rig(), prior);
+  VisionRelativePose stage(opts, ds.rig(), prior);
   std::unique_ptr<std::ofstream> csv;
   if (!a.out.empty()) {
     csv = std::make_unique<std::ofstream>(a.out);
     if (!*csv) throw std::runtime_error("vision: cannot write --out '" + a.out + "'");
     *csv << "t_ns,status,features1,features2,matches,inliers,detect_ms,match_ms,ransac_ms,refine_ms,total_ms,"
-            "rot_err_raw_deg,rot_err_fused_deg,rot_err_prior_deg,gate_max_ratio,gate_axis,message\n";
+            "rot_err_raw_deg,rot_err_fused_deg,rot_err_prior_deg,gate_max_ratio,gate_axis,prior_scale,message\n";
   }
   const size_t n = a.max_frames > 0 ? std::min<size_t>(a.max_frames, ds.frames().size()) : ds.frames().size();
-  std::vector<double> err_raw, err_fused, err_prior, total_ms, nees, nees_roll;
+  std::vector<double> err_raw, err_fused, err_prior, total_ms, nees, nees_roll, nees_fused;
   int accepted = 0;
   for (size_t i = 0; i < n; ++i) {
     const int64_t t = ds.frames()[i].t_ns;
@@ -93,6 +106,9 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts) {
       }
       err_fused.push_back(e_fused);
       err_prior.push_back(e_prior);
+      // What the filter's visual_prior mode publishes, fused or fallen back, against its covariance.
+      const Vec6 ef = pose_error(r.measurement.T_i1_i2, *gt);
+      nees_fused.push_back(ef.transpose() * r.measurement.covariance.ldlt().solve(ef));
     }
     if (csv) {
       *csv << t << ',' << to_string(r.status) << ',' << r.num_features1 << ',' << r.num_features2 << ','
@@ -102,7 +118,7 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts) {
       int axis = 0;
       const double g = r.measurement.gate_ratio.maxCoeff(&axis);
       static const char* kAxes[] = {"roll", "pitch", "yaw", "x", "y", "z"};
-      *csv << g << ',' << kAxes[axis] << ",\"" << r.message << "\"\n";
+      *csv << g << ',' << kAxes[axis] << ',' << r.prior_scale << ",\"" << r.message << "\"\n";
     }
     if ((i + 1) % 10 == 0 || i + 1 == n) std::fprintf(stderr, "vision: %zu/%zu frames\n", i + 1, n);
   }
@@ -111,6 +127,10 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts) {
   s["accepted"] = accepted;
   s["median_rotation_error_raw_deg"] = median(err_raw);
   s["median_rotation_error_fused_deg"] = median(err_fused);
+  s["rms_rotation_error_fused_deg"] = rms(err_fused);
+  s["max_rotation_error_fused_deg"] = err_fused.empty() ? std::nan("") : *std::max_element(err_fused.begin(), err_fused.end());
+  s["mean_nees_fused"] = mean(nees_fused);  // chi^2_6 mean: 6
+  s["prior_scale_at_end"] = stage.day_prior().scale();
   s["median_rotation_error_prior_deg"] = median(err_prior);
   s["median_total_ms"] = median(total_ms);
   s["median_nees_sigma_v"] = median(nees);  // chi^2_6 median: 5.35
@@ -132,7 +152,7 @@ void run(const CliArgs& a) {
   }
   const StereoRig rig = StereoRig::load(a.sensor);  // distortion included: the stage undistorts points
   const BaselinePrior prior = BaselinePrior::load_for_rig(a.prior, rig);
-  const VisionRelativePose stage(opts, rig, prior);
+  VisionRelativePose stage(opts, rig, prior);
   const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE), r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
   if (l.empty()) throw std::runtime_error("vision: cannot read --left '" + a.left + "'");
   if (r.empty()) throw std::runtime_error("vision: cannot read --right '" + a.right + "'");

@@ -21,11 +21,11 @@ CameraRelativePose prior_camera_pose(const StereoRig& rig, const BaselinePrior& 
 }
 
 RigVisionEstimate to_rig_frame(const CameraRelativePose& pose, const Mat5& Sigma_cam, const StereoRig& rig,
-                               const BaselinePrior& prior, double scale_variance_factor) {
-  const double scale = rig.T_c1_c2(prior.T_mu).p.norm();
+                               const Pose& T_mu, const Mat6& Sigma_c, double scale_variance_factor) {
+  const double scale = rig.T_c1_c2(T_mu).p.norm();
   RigVisionEstimate out;
   out.T_i1_i2 = rig_pose(pose, scale, rig);
-  out.delta_v = pose_error(prior.T_mu, out.T_i1_i2);
+  out.delta_v = pose_error(T_mu, out.T_i1_i2);
 
   // G = d delta / d x (5-DOF camera perturbation), central differences; the map is smooth and cheap.
   constexpr double kStep = 1e-7;
@@ -33,14 +33,14 @@ RigVisionEstimate to_rig_frame(const CameraRelativePose& pose, const Mat5& Sigma
   for (int k = 0; k < 5; ++k) {
     Vec5 d = Vec5::Zero();
     d(k) = kStep;
-    const Vec6 a = pose_error(prior.T_mu, rig_pose(perturb(pose, d), scale, rig));
-    const Vec6 b = pose_error(prior.T_mu, rig_pose(perturb(pose, -d), scale, rig));
+    const Vec6 a = pose_error(T_mu, rig_pose(perturb(pose, d), scale, rig));
+    const Vec6 b = pose_error(T_mu, rig_pose(perturb(pose, -d), scale, rig));
     G.col(k) = (a - b) / (2.0 * kStep);
   }
   // Scale direction: d delta / d scale (only delta_p moves, along the camera baseline in rig axes).
   Vec6 u = Vec6::Zero();
   u.tail<3>() = (rig.T_i1_c1.q * pose.t_c1_c2).normalized();
-  const double prior_var_along = u.transpose() * prior.covariance() * u;
+  const double prior_var_along = u.transpose() * Sigma_c * u;
   out.Sigma_v = G * Sigma_cam * G.transpose() + scale_variance_factor * prior_var_along * u * u.transpose();
   out.Sigma_v = 0.5 * (out.Sigma_v + out.Sigma_v.transpose());
   return out;

@@ -55,17 +55,29 @@ double min_eigenvalue(const Eigen::Matrix<double, N, N>& m) {
 
 VisionRelativePose::VisionRelativePose(const VisionOptions& options, const StereoRig& rig,
                                        const BaselinePrior& prior)
-    : options_(options), rig_(rig), prior_(prior), extractor_(options), matcher_(options, extractor_.binary()) {
+    : options_(options),
+      rig_(rig),
+      prior_(prior),
+      day_((prior.validate("VisionRelativePose: prior"), prior.covariance()), options.gate_adapt),  // start_day()
+      extractor_(options),
+      matcher_(options, extractor_.binary()) {
   options_.validate("VisionRelativePose");
   rig_.cam1.validate("VisionRelativePose: rig cam0");
   rig_.cam2.validate("VisionRelativePose: rig cam1");
-  prior_.validate("VisionRelativePose: prior");
-  update_prior_epipolar();
+  start_day();
 }
 
 void VisionRelativePose::set_prior(const BaselinePrior& prior) {
   prior.validate("VisionRelativePose::set_prior");
   prior_ = prior;
+  start_day();
+}
+
+void VisionRelativePose::start_day() {
+  day_ = DayMatchedPrior(prior_.covariance(), options_.gate_adapt);
+  const Eigen::SelfAdjointEigenSolver<Mat6> es(prior_.covariance());
+  prior_axes_ = es.eigenvectors();
+  prior_lambda_ = es.eigenvalues().cwiseMax(0.0);
   update_prior_epipolar();
 }
 
@@ -77,8 +89,9 @@ void VisionRelativePose::update_prior_epipolar() {
   epi_.pose = prior_camera_pose(rig_, prior_);
   epi_.E0 = essential(epi_.pose);
   for (int k = 0; k < 6; ++k) {
-    Vec6 d = Vec6::Zero();
-    d(k) = kBandStep * prior_.sigma(k);  // the difference quotient is J_k * sigma_k directly
+    // Along sqrt(lambda_k) u_k the difference quotient is J sqrt(lambda_k) u_k, and the sum of their
+    // squares is J Sigma J^T.
+    const Vec6 d = kBandStep * std::sqrt(day_.scale() * prior_lambda_(k)) * prior_axes_.col(k);
     BaselinePrior p = prior_;
     p.T_mu = pose_perturb(prior_.T_mu, d);
     epi_.E_sigma[k] = essential(prior_camera_pose(rig_, p));
@@ -108,9 +121,9 @@ std::vector<int> VisionRelativePose::prior_band(const Bearings& f1, const Bearin
 }
 
 std::vector<cv::DMatch> VisionRelativePose::match(const FeatureSet& fs1, const FeatureSet& fs2, const Bearings& all1,
-                                                  const Bearings& all2) const {
+                                                  const Bearings& all2, bool by_prior) const {
   const VisionOptions& o = options_;
-  if (!o.guided) return matcher_.match(fs1, fs2);
+  if (!o.guided || !by_prior) return matcher_.match(fs1, fs2);
   // Band half-width of each keypoint from its point at infinity (where the translation has no effect),
   // widened by guided_margin for finite depth; sqrt(2): the Sampson error splits an offset in image 2
   // between both views. The exact band test runs on the matches afterwards.
@@ -132,7 +145,7 @@ void VisionRelativePose::finish_with_prior(VisionResult& r, VisionStatus status,
   r.status = status;
   r.message = why;
   r.measurement.T_i1_i2 = prior_.T_mu;
-  r.measurement.covariance = prior_.covariance();
+  r.measurement.covariance = day_.covariance();
   r.measurement.from_vision = false;
   r.measurement.status = status;
   r.measurement.num_matches = r.num_matches;
@@ -143,10 +156,12 @@ void VisionRelativePose::finish_with_prior(VisionResult& r, VisionStatus status,
   r.measurement.raw_vision_valid = false;
 }
 
-VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat& right_raw, int64_t t_ns) const {
+VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat& right_raw, int64_t t_ns) {
   const auto t_start = Clock::now();
   VisionResult r;
   r.measurement.t_ns = t_ns;
+  r.prior_scale = day_.scale();
+  const Mat6 Sigma_c = day_.covariance();
   auto done = [&](VisionStatus s, const std::string& why) {
     finish_with_prior(r, s, why);
     r.timings.total_ms = ms_since(t_start);
@@ -181,68 +196,81 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   const std::vector<cv::Point2f> px1 = points_of(fs1.keypoints);
   const Bearings all1 = undistorted_bearings(rig_.cam1, px1);
   const Bearings all2 = undistorted_bearings(rig_.cam2, points_of(fs2.keypoints));
-  const std::vector<cv::DMatch> matches = match(fs1, fs2, all1, all2);
-  r.timings.match_ms = ms_since(t0);
-
   Bearings f1, f2;
   std::vector<double> noise_scale;  // keypoint size relative to the finest: localisation noise grows with it
-  t0 = Clock::now();
-  if (o.subpixel && !matches.empty()) {
-    // Lucas-Kanade from each left keypoint to its match: the correspondence itself becomes subpixel
-    // (whatever pyramid level the keypoints came from), so every match has the finest level's noise.
-    std::vector<cv::Point2f> p1, p2;
-    for (const cv::DMatch& m : matches) {
-      p1.push_back(fs1.keypoints[m.queryIdx].pt);
-      p2.push_back(fs2.keypoints[m.trainIdx].pt);
-    }
-    std::vector<cv::Point2f> p2_refined = p2;
-    std::vector<uchar> ok;
-    std::vector<float> err;
-    cv::calcOpticalFlowPyrLK(left, right, p1, p2_refined, ok, err, cv::Size(o.subpixel_window_px, o.subpixel_window_px),
-                             0, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01),
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
-    std::vector<cv::Point2f> q2;
-    std::vector<int> kept;
-    for (size_t k = 0; k < matches.size(); ++k) {
-      const cv::Point2f d = p2_refined[k] - p2[k];
-      if (ok[k] && std::hypot(d.x, d.y) <= o.subpixel_max_shift_px) {
-        q2.push_back(p2_refined[k]);
-        kept.push_back(static_cast<int>(k));
+  // Correspondences f1 <-> f2, guided by and kept inside the prior's epipolar band, or without the prior.
+  auto correspond = [&](bool by_prior) {
+    const std::vector<cv::DMatch> matches = match(fs1, fs2, all1, all2, by_prior);
+    r.timings.match_ms += ms_since(t0);
+    f1.clear();
+    f2.clear();
+    noise_scale.clear();
+    t0 = Clock::now();
+    if (o.subpixel && !matches.empty()) {
+      // Lucas-Kanade from each left keypoint to its match: the correspondence itself becomes subpixel
+      // (whatever pyramid level the keypoints came from), so every match has the finest level's noise.
+      std::vector<cv::Point2f> p1, p2;
+      for (const cv::DMatch& m : matches) {
+        p1.push_back(fs1.keypoints[m.queryIdx].pt);
+        p2.push_back(fs2.keypoints[m.trainIdx].pt);
+      }
+      std::vector<cv::Point2f> p2_refined = p2;
+      std::vector<uchar> ok;
+      std::vector<float> err;
+      cv::calcOpticalFlowPyrLK(left, right, p1, p2_refined, ok, err, cv::Size(o.subpixel_window_px, o.subpixel_window_px),
+                               0, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01),
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+      std::vector<cv::Point2f> q2;
+      std::vector<int> kept;
+      for (size_t k = 0; k < matches.size(); ++k) {
+        const cv::Point2f d = p2_refined[k] - p2[k];
+        if (ok[k] && std::hypot(d.x, d.y) <= o.subpixel_max_shift_px) {
+          q2.push_back(p2_refined[k]);
+          kept.push_back(static_cast<int>(k));
+        }
+      }
+      r.num_subpixel_rejected = static_cast<int>(matches.size() - kept.size());
+      const Bearings b2 = undistorted_bearings(rig_.cam2, q2);
+      for (size_t k = 0; k < kept.size(); ++k) {
+        f1.push_back(all1[matches[kept[k]].queryIdx]);
+        f2.push_back(b2[k]);
+        noise_scale.push_back(1.0);
+      }
+    } else {
+      const double base1 = min_size(fs1.keypoints), base2 = min_size(fs2.keypoints);
+      for (const cv::DMatch& m : matches) {
+        f1.push_back(all1[m.queryIdx]);
+        f2.push_back(all2[m.trainIdx]);
+        noise_scale.push_back(std::max({1.0, fs1.keypoints[m.queryIdx].size / base1,
+                                        fs2.keypoints[m.trainIdx].size / base2}));
       }
     }
-    r.num_subpixel_rejected = static_cast<int>(matches.size() - kept.size());
-    const Bearings b2 = undistorted_bearings(rig_.cam2, q2);
-    for (size_t k = 0; k < kept.size(); ++k) {
-      f1.push_back(all1[matches[kept[k]].queryIdx]);
-      f2.push_back(b2[k]);
-      noise_scale.push_back(1.0);
+    r.timings.subpixel_ms += ms_since(t0);
+    t0 = Clock::now();
+    if (o.prior_band && by_prior) {
+      const std::vector<int> keep = prior_band(f1, f2);
+      r.num_band_rejected = static_cast<int>(f1.size() - keep.size());
+      Bearings k1, k2;
+      std::vector<double> ks;
+      for (int i : keep) {
+        k1.push_back(f1[i]);
+        k2.push_back(f2[i]);
+        ks.push_back(noise_scale[i]);
+      }
+      f1.swap(k1);
+      f2.swap(k2);
+      noise_scale.swap(ks);
     }
-  } else {
-    const double base1 = min_size(fs1.keypoints), base2 = min_size(fs2.keypoints);
-    for (const cv::DMatch& m : matches) {
-      f1.push_back(all1[m.queryIdx]);
-      f2.push_back(all2[m.trainIdx]);
-      noise_scale.push_back(std::max({1.0, fs1.keypoints[m.queryIdx].size / base1,
-                                      fs2.keypoints[m.trainIdx].size / base2}));
-    }
+    r.timings.match_ms += ms_since(t0);
+  };
+  correspond(true);
+  if (static_cast<int>(f1.size()) < o.min_matches && (o.guided || o.prior_band)) {
+    // Too few inside the band: the wing is further out than the day's prior allows (the first pairs of
+    // a gust). Matching once without the prior lets the solution, and the day's prior, catch up.
+    t0 = Clock::now();
+    correspond(false);
+    r.prior_free_matching = true;
   }
-  r.timings.subpixel_ms = ms_since(t0);
-  t0 = Clock::now();
-  if (o.prior_band) {
-    const std::vector<int> keep = prior_band(f1, f2);
-    r.num_band_rejected = static_cast<int>(f1.size() - keep.size());
-    Bearings k1, k2;
-    std::vector<double> ks;
-    for (int i : keep) {
-      k1.push_back(f1[i]);
-      k2.push_back(f2[i]);
-      ks.push_back(noise_scale[i]);
-    }
-    f1.swap(k1);
-    f2.swap(k2);
-    noise_scale.swap(ks);
-  }
-  r.timings.match_ms += ms_since(t0);
   r.num_matches = static_cast<int>(f1.size());
   if (r.num_matches < o.min_matches) {
     return done(VisionStatus::kFeaturePoor, "too few matches (" + std::to_string(r.num_matches) + ")");
@@ -325,8 +353,11 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   };
   Mat5 Sigma_cam = refined.covariance;
   if (!direction_problem.empty()) drop_direction(Sigma_cam);
-  RigVisionEstimate rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_, o.scale_variance_factor);
-  FusionResult fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, prior_.covariance(), o.gate_k, o.gate_mode);
+  RigVisionEstimate rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_.T_mu, Sigma_c, o.scale_variance_factor);
+  // What the day's spread learns from: the solution before any gate, so a deviation the calm-day gate
+  // refuses still widens it (the prior's direction gate below would otherwise hide every gust in z).
+  const RigVisionEstimate observed = rig_est;
+  FusionResult fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, Sigma_c, o.gate_k, o.gate_mode);
   if (o.gate_per_block) {
     // Rotation axes against gate.k, position axes against gate.direction_k. A direction beyond its gate
     // (a wrong direction branch, or a real deviation the prior cannot confirm) leaves the rotation.
@@ -338,8 +369,8 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
          << " > " << kd2;
       direction_problem = os.str();
       drop_direction(Sigma_cam);
-      rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_, o.scale_variance_factor);
-      fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, prior_.covariance(), o.gate_k, o.gate_mode);
+      rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_.T_mu, Sigma_c, o.scale_variance_factor);
+      fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, Sigma_c, o.gate_k, o.gate_mode);
     }
     const bool direction_passed = !direction_problem.empty() || fused.gate_ratio.tail<3>().maxCoeff() <= kd2;
     fused.gate_passed = rotation_passed && direction_passed && fused.delta_f.allFinite() && fused.Sigma_f.allFinite();
@@ -350,6 +381,9 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   r.rotation_only = !direction_problem.empty();
   r.direction_message = direction_problem;
   r.measurement.gate_ratio = fused.gate_ratio;
+  // This pair was judged by the day so far; the pairs after it also by what it saw.
+  day_.observe(t_ns, observed.delta_v, observed.Sigma_v);
+  update_prior_epipolar();
   if (!fused.gate_passed) {
     std::ostringstream os;
     os << "k-sigma gate: max (delta/sigma)^2 = " << fused.gate_ratio.maxCoeff() << " > " << o.gate_k * o.gate_k;

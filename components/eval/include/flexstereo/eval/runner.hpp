@@ -26,7 +26,7 @@ struct RunnerOptions {
   bool noise_sweep = false;
   std::vector<double> noise_multipliers = {1, 2, 4, 8, 16, 32};  // on the noise VARIANCES (paper's axis)
   std::vector<std::string> sweep_configs = {"imu_prior", "full"};
-  int threads = 2;                // simulator rendering and vision workers
+  int threads = 2;                // simulator rendering workers (vision runs in time order)
 };
 
 /// Runs everything and writes OUT (see evaluate.hpp). Throws std::runtime_error naming what failed.

@@ -17,10 +17,11 @@ struct RigVisionEstimate {
 };
 
 /// Maps the camera solution to rig frames. The unknown scale is fixed so that the camera baseline
-/// |t_c1_c2| equals the prior's; its variance along the baseline is `scale_variance_factor` times the
-/// prior's variance in that direction (vision carries no scale information, so fusion keeps the prior).
+/// |t_c1_c2| equals the prior mean T_mu's; its variance along the baseline is `scale_variance_factor`
+/// times the prior covariance Sigma_c's in that direction (vision carries no scale information, so
+/// fusion keeps the prior).
 RigVisionEstimate to_rig_frame(const CameraRelativePose& pose, const Mat5& Sigma_cam, const StereoRig& rig,
-                               const BaselinePrior& prior, double scale_variance_factor);
+                               const Pose& T_mu, const Mat6& Sigma_c, double scale_variance_factor);
 
 /// The prior mean mapped to the camera frames (direction only), used to predict epipolar geometry.
 CameraRelativePose prior_camera_pose(const StereoRig& rig, const BaselinePrior& prior);

@@ -14,6 +14,15 @@ enum class SolverType { kOpenGv, kOpenCv };
 /// How the k-sigma outlier gate reads the paper's formula (docs/vision.md, "Gate").
 enum class GateMode { kInnovation, kPrior };
 
+/// Covariance matching of the prior to the day (gate.adapt_*; DayMatchedPrior, docs/vision.md).
+struct DayMatchOptions {
+  double time_s = 3.0;         // the average falls over this time (0: off, the calm-day Sigma_c always)
+  double attack_time_s = 0.5;  // and rises over this one (a gust builds within a few pairs)
+  double max_scale = 100.0;    // lambda_k stays within [1, max_scale] x the calm day's
+  double sample_clip = 16.0;   // one sample counts at most this x the current lambda_k (a wrong solution
+                               // widens the prior by one step, not at once)
+};
+
 struct VisionOptions {
   // --- features ---
   FeatureType feature = FeatureType::kOrb;
@@ -80,6 +89,7 @@ struct VisionOptions {
                                    // direction failure) instead of all-or-nothing
   bool rotation_only = true;       // degenerate direction (points at infinity, bad cheirality): rotation only
   double rotation_only_direction_sigma_rad = 1.0;  // direction sigma written for a rotation-only result
+  DayMatchOptions gate_adapt;      // the gate, the band and the fusion use the day-matched prior
 
   /// Reads the `vision:` section layout of bringup/params/vision.yaml; every error names file + key.
   static VisionOptions from_config(const ConfigNode& c);

@@ -10,6 +10,7 @@
 #include "flexstereo/common/baseline_prior.hpp"
 #include "flexstereo/common/camera.hpp"
 #include "flexstereo/common/measurements.hpp"
+#include "flexstereo/vision/day_prior.hpp"
 #include "flexstereo/vision/features.hpp"
 #include "flexstereo/vision/fusion.hpp"
 #include "flexstereo/vision/options.hpp"
@@ -35,6 +36,9 @@ struct VisionResult {
   double residual_sigma_rad = 0.0;
   double cheirality_ratio = 0.0;
   bool prior_branch = false;          // the refinement started from the prior won (see prior_start)
+  bool prior_free_matching = false;   // too few matches inside the prior's band: matched without it
+  double prior_scale = 1.0;           // the day-matched prior this pair was judged by: largest variance
+                                      // ratio to the calm day's (DayMatchedPrior::scale)
   double parallax_rad = 0.0;          // median angle between f1 and R f2 over the inliers
   /// Accepted with the rotation only: the translation direction was unobservable or failed its gate.
   /// Sigma_cam's direction block is then rotation_only_direction_sigma_rad^2 (uncorrelated), so Sigma_v
@@ -60,35 +64,45 @@ class VisionRelativePose {
 
   /// Processes one synchronised pair (left = camera 1, right = camera 2, CV_8UC1 at the rig's sizes).
   /// Never throws on bad images: reports kInvalidInput with a message and the prior measurement.
-  VisionResult process(const cv::Mat& left, const cv::Mat& right, int64_t t_ns = 0) const;
+  /// Pairs go in time order: each good solution matches the prior to the day (DayMatchedPrior) for
+  /// the pairs after it; pairs with one stamp (t_ns = 0, single pairs) leave it at the calm day's.
+  VisionResult process(const cv::Mat& left, const cv::Mat& right, int64_t t_ns = 0);
 
-  /// A new prior (e.g. re-identified wing model) without rebuilding detectors.
+  /// A new prior (e.g. re-identified wing model) without rebuilding detectors; the day starts again.
   void set_prior(const BaselinePrior& prior);
+  /// The prior's covariance matched to the day so far.
+  const DayMatchedPrior& day_prior() const { return day_; }
   const VisionOptions& options() const { return options_; }
   const StereoRig& rig() const { return rig_; }
   const BaselinePrior& prior() const { return prior_; }
 
  private:
-  /// The prior's epipolar geometry: E under the prior mean and under the mean perturbed by one step of
-  /// each sigma (first-order spread of the epipolar error), recomputed when the prior changes.
+  /// The prior's epipolar geometry: E under the prior mean and under the mean perturbed by one step
+  /// along each principal direction of the day-matched covariance (the first-order spread of the
+  /// epipolar error, correlations included), recomputed when that covariance changes.
   struct PriorEpipolar {
     CameraRelativePose pose;
     Mat3 E0 = Mat3::Zero();
     Mat3 E_sigma[6];
   };
+  /// The calm-day prior again: its principal axes, the day matched from scratch, the band.
+  void start_day();
   void update_prior_epipolar();
   /// First-order sigma of the epipolar (Sampson) error of (f1, f2) under the prior's covariance.
   double band_sigma(const Vec3& f1, const Vec3& f2) const;
   /// Keeps matches consistent with the prior's epipolar geometry within prior_band_k sigma.
   std::vector<int> prior_band(const Bearings& f1, const Bearings& f2) const;
-  /// Descriptor matches: inside the prior's epipolar band (guided) or brute force.
+  /// Descriptor matches: inside the prior's epipolar band (guided, by_prior) or brute force.
   std::vector<cv::DMatch> match(const FeatureSet& fs1, const FeatureSet& fs2, const Bearings& all1,
-                                const Bearings& all2) const;
+                                const Bearings& all2, bool by_prior) const;
   void finish_with_prior(VisionResult& r, VisionStatus status, const std::string& why) const;
 
   VisionOptions options_;
   StereoRig rig_;
   BaselinePrior prior_;
+  DayMatchedPrior day_;
+  Mat6 prior_axes_ = Mat6::Identity();  // principal axes of Sigma_c (columns) and the variances along them
+  Vec6 prior_lambda_ = Vec6::Zero();
   FeatureExtractor extractor_;
   FeatureMatcher matcher_;
   PriorEpipolar epi_;
