@@ -2,7 +2,8 @@
 """Plots of a `flexstereo eval` output folder (called by the runner; also usable by hand):
     /usr/bin/python3 tools/plot_eval.py OUT_DIR
 Reads metrics.json, errors/<config>.csv, depth_errors.csv and depth/<name>/<t_ns>.tiff; writes
-OUT_DIR/plots/{pose_errors,nrmse_box,depth_box,noise_sweep,triptych_<t_ns>}.png."""
+OUT_DIR/plots/{pose_errors,consistency_<config>,nrmse_box,depth_box,noise_sweep,triptych_<t_ns>}.png
+(consistency_<config>: only with errors/<config>_sigma.csv, the covariances of a recording)."""
 import csv
 import json
 import os
@@ -52,6 +53,38 @@ def plot_pose_errors(out, errs):
     fig.tight_layout()
     fig.savefig(os.path.join(out, "plots", "pose_errors.png"), dpi=110)
     plt.close(fig)
+
+
+def plot_consistency(out, errs):
+    """Each configuration with published covariances (a recording scored with --mcap): its error per axis
+    inside the ±3σ it claimed, and the share of estimates inside."""
+    names = ["δθx [deg]", "δθy [deg]", "δθz [deg]", "Δpx [mm]", "Δpy [mm]", "Δpz [mm]"]
+    for c, a in errs.items():
+        p = os.path.join(out, "errors", c + "_sigma.csv")
+        if not os.path.exists(p):
+            continue
+        s = np.loadtxt(p, delimiter=",", comments="#", ndmin=2)
+        if not s.size:
+            continue
+        fig, axes = plt.subplots(6, 1, figsize=(10, 12), sharex=True)
+        t0 = a[0, 0]
+        step = max(1, len(a) // 4000)
+        t = (a[::step, 0] - t0) * 1e-9
+        for k in range(6):
+            sig = np.interp(a[::step, 0], s[:, 0], s[:, 1 + k])
+            e = a[::step, 1 + k]
+            inside = np.mean(np.abs(a[:, 1 + k]) <= 3 * np.interp(a[:, 0], s[:, 0], s[:, 1 + k])) * 100
+            axes[k].fill_between(t, -3 * sig, 3 * sig, color="C0", alpha=0.2, lw=0, label="±3σ published")
+            axes[k].plot(t, e, lw=0.7, color="C3", label="error")
+            axes[k].set_ylabel(names[k])
+            axes[k].set_title("%.1f %% inside ±3σ" % inside, fontsize=8, loc="right")
+            axes[k].grid(alpha=0.3)
+        axes[0].legend(loc="upper left", fontsize=8)
+        axes[-1].set_xlabel("time [s]")
+        fig.suptitle("%s: error and its published ±3σ per axis (Gaussian: 99.7 %% inside)" % LABEL.get(c, c))
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "plots", "consistency_%s.png" % c), dpi=110)
+        plt.close(fig)
 
 
 def plot_nrmse_box(out, errs, metrics):
@@ -190,6 +223,7 @@ def main():
     errs = load_errors(out)
     if errs:
         plot_pose_errors(out, errs)
+        plot_consistency(out, errs)
         plot_nrmse_box(out, errs, metrics)
         plot_imu_only(out, errs)
     plot_depth_box(out)

@@ -52,13 +52,13 @@ vision:
   gate:
     k: 4.0                     # rotation axes (all axes unless per_block); paper: 2, which rejects true gusts
     mode: innovation           # innovation: delta^2/(Sigma_c+Sigma_v) ; prior: delta^2/Sigma_c
-    per_block: true            # rotation (k) and translation direction (direction_k) gated separately
-    direction_k: 2.0           # per_block: a position axis beyond this many sigma -> rotation only
+    per_block: true            # rotation (k) and translation direction (direction_nis) gated separately
+    direction_nis: 8.0         # per_block: position NIS (3 dof) against the position the rotation implies
+                               #   beyond this (chi^2(3) 95.4 %, as 2 sigma) -> rotation only
     rotation_only: true        # unobservable direction (parallax, cheirality): publish the rotation only
     rotation_only_direction_sigma_rad: 1.0  # direction sigma of a rotation-only result (= no information)
     # Matched to the day (docs/vision.md): the gate, the band and the fusion use alpha x the calm-day
     # prior, alpha averaged from every good solution's deviation (gate passed or not).
     adapt_time_s: 3.0          # alpha falls over this time (0: off, the calibration flight's prior always)
     adapt_attack_time_s: 0.5   # and rises over this one
-    adapt_max_scale: 100.0     # alpha <= this
-    adapt_sample_clip: 16.0    # one solution counts as at most this x alpha (a wrong one widens by a step)
+    adapt_sample_clip: 16.0    # one solution counts as at most this x the calm-day variance (so alpha <= it)

@@ -102,6 +102,20 @@ void write_errors_csv(const std::string& path, const PoseErrorSeries& e, const s
   }
 }
 
+// The published sigma of each estimate, in the errors' units (plots/consistency_<config>.png).
+void write_sigma_csv(const std::string& path, const std::vector<StampedPose>& est, const std::vector<Mat6>& cov) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("eval: cannot write " + path);
+  f << "# timestamp_ns, sigma_theta_x_deg, sigma_theta_y_deg, sigma_theta_z_deg, sigma_p_x_mm, sigma_p_y_mm, sigma_p_z_mm\n";
+  char line[256];
+  for (size_t i = 0; i < est.size() && i < cov.size(); ++i) {
+    const Vec6 s = cov[i].diagonal().cwiseMax(0.0).cwiseSqrt();
+    std::snprintf(line, sizeof line, "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", (long long)est[i].t_ns, s[0] * 180 / M_PI,
+                  s[1] * 180 / M_PI, s[2] * 180 / M_PI, s[3] * 1e3, s[4] * 1e3, s[5] * 1e3);
+    f << line;
+  }
+}
+
 std::vector<StampedPose> to_c1_c2(const StereoRig& rig, const std::vector<StampedPose>& T_i1_i2) {
   std::vector<StampedPose> out;
   out.reserve(T_i1_i2.size());
@@ -198,7 +212,10 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
     dataset::write_pose_csv(out_dir + "/estimates/" + name + "_T_c1_c2.csv", to_c1_c2(ds.rig(), est));
     if (flown) {
       const auto cov = flown->cov_theta_p.find(name);
-      if (cov != flown->cov_theta_p.end()) m.nees_mean = mean_nees(truth, est, cov->second);
+      if (cov != flown->cov_theta_p.end()) {
+        m.nees_mean = mean_nees(truth, est, cov->second);
+        write_sigma_csv(out_dir + "/errors/" + name + "_sigma.csv", est, cov->second);
+      }
       const auto st = flown->status_counts.find(name);
       if (st != flown->status_counts.end()) m.status_counts = st->second;
     }

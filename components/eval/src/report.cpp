@@ -161,6 +161,10 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
     << " rad, " << f(r.sigma_floor_pos_m) << " m) per axis; \"unfloored\" uses σ itself (docs/evaluation.md). The paper does not define its "
        "normalisation, so compare the per-axis RMSE above (Table \"est\") first.\n"
     << "\n![error over time](plots/pose_errors.png)\n\n![normalised RMSE](plots/nrmse_box.png)\n\n";
+  if (r.flown.pairs > 0) {
+    s << "Each configuration's error inside the ±3σ it published: `plots/consistency_<config>.png`, e.g.\n\n"
+         "![full: error and published 3 sigma](plots/consistency_full.png)\n\n";
+  }
 
   s << "## Depth maps\n\nMean scene depth over the valid pixels of D(T): **" << f(r.scene_depth_mean_m, "%.1f")
     << " m** (paper " << paper::kSceneDepthM << " m; renderer ground truth of the same frames: " << f(r.scene_depth_mean_rendered_m, "%.1f") << " m).\n\n"

@@ -89,6 +89,7 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   o.prior_adapt_time_s = pr.get_in_range("adapt_time_s", o.prior_adapt_time_s, 0.0, 1e6);
   o.prior_adapt_attack_time_s = pr.get_in_range("adapt_attack_time_s", o.prior_adapt_attack_time_s, 0.0, 1e6);
   o.prior_adapt_max_scale = pr.get_in_range("adapt_max_scale", o.prior_adapt_max_scale, 1.0, 1e6);
+  o.visual_hold_s = c.child("visual_prior").get_in_range("hold_s", o.visual_hold_s, 0.0, 60.0);
   const ConfigNode tm = c.child("timing");
   o.merge_timeout_s = tm.get_in_range("merge_timeout_s", o.merge_timeout_s, 0.0, 10.0);
   o.imu_silent_timeout_s = tm.get_in_range("imu_silent_timeout_s", o.imu_silent_timeout_s, 1e-4, 100.0);
@@ -159,7 +160,7 @@ std::string RelativeEkfOptions::to_string() const {
      << "} timing{merge_timeout_s=" << merge_timeout_s << " imu_silent_timeout_s=" << imu_silent_timeout_s
      << " max_time_jump_s=" << max_time_jump_s << " resync_samples=" << resync_samples
      << " max_imu_gap_s=" << max_imu_gap_s << " max_propagation_step_s=" << max_propagation_step_s
-     << " history_s=" << history_s << " max_pending_measurements=" << max_pending_measurements
+     << " visual_prior.hold_s=" << visual_hold_s << " history_s=" << history_s << " max_pending_measurements=" << max_pending_measurements
      << "} health{vision_nis_gate=" << vision_nis_gate << " vision_rotation_nis_gate=" << vision_rotation_nis_gate
      << " vision_use_direction=" << vision_use_direction << " max_consecutive_nis_rejects="
      << max_consecutive_nis_rejects << " degraded_consecutive_rejects=" << degraded_consecutive_rejects << " divergence_prior_nis=" << divergence_prior_nis

@@ -84,10 +84,24 @@ void RelativeEkf::add_measurement(const RelativePoseMeasurement& m_in) {
         note(m.t_ns, "measurement not newer than the previous one: rejected");
         return;
       }
-      meas_history_.push_back(m);
+      RelativePoseMeasurement out = m;
+      if (m.from_vision) {
+        ++diag_.vision_applied;
+        last_vision_ns_ = m.t_ns;
+        last_vision_ = m;
+      } else if (last_vision_ && m.t_ns - last_vision_ns_ <= to_ns(opt_.visual_hold_s)) {
+        // The wing 50 ms ago is a better estimate of the wing now than its mean over the day.
+        out = *last_vision_;
+        out.t_ns = m.t_ns;
+        out.covariance += (m.t_ns - last_vision_ns_) / (opt_.visual_hold_s * kNsPerS) * m.covariance;
+        out.from_vision = false;
+        ++diag_.vision_held;
+      } else {
+        ++diag_.prior_applied;
+      }
+      meas_history_.push_back(out);
       while (meas_history_.front().t_ns < m.t_ns - to_ns(opt_.history_s)) meas_history_.pop_front();
-      if (m.from_vision) { ++diag_.vision_applied; last_vision_ns_ = m.t_ns; } else { ++diag_.prior_applied; }
-      emit(measurement_estimate(m));
+      emit(measurement_estimate(out));
       return;
     }
     case Mode::kFull:

@@ -15,13 +15,15 @@ void DayMatchedPrior::observe(int64_t t_ns, const Vec6& delta_v, const Mat6& Sig
   const double dt = t_ns_ < 0 || t_ns <= t_ns_ ? 0.0 : (t_ns - t_ns_) * 1e-9;
   if (t_ns > t_ns_) t_ns_ = t_ns;
   // (delta_i^2 - s_ii) / Sigma_c,ii has variance 2 (alpha + s_ii / Sigma_c,ii)^2: weigh each axis by its
-  // inverse, relative to an exact measurement.
+  // inverse, relative to an exact measurement. Only axes the solution resolves at least as well as the
+  // day's prior count. The clip is in calm-day units, not alpha's: a clip that grew with alpha would let
+  // vision's occasional wrong solutions (1-2 % of pairs) ratchet alpha up on a calm day.
   double sum_w = 0.0, sum_wa = 0.0, best_w = 0.0;
   for (int i = 0; i < 6; ++i) {
     const double c = Sigma_c_(i, i);
-    if (!(c > 0.0) || !(Sigma_v(i, i) >= 0.0)) continue;
+    if (!(c > 0.0) || !(Sigma_v(i, i) >= 0.0) || Sigma_v(i, i) > alpha_ * c) continue;
     const double w = std::pow(alpha_ * c / (alpha_ * c + Sigma_v(i, i)), 2);
-    const double a_i = std::min((delta_v(i) * delta_v(i) - Sigma_v(i, i)) / c, o_.sample_clip * alpha_);
+    const double a_i = std::min((delta_v(i) * delta_v(i) - Sigma_v(i, i)) / c, o_.sample_clip);
     sum_w += w;
     sum_wa += w * a_i;
     best_w = std::max(best_w, w);
@@ -30,7 +32,7 @@ void DayMatchedPrior::observe(int64_t t_ns, const Vec6& delta_v, const Mat6& Sig
   attack_release_step(avg_, sum_wa / sum_w, best_w * dt, o_.attack_time_s > 0.0 ? o_.attack_time_s : o_.time_s,
                       o_.time_s);
   avg_ = std::max(avg_, 1.0);  // never below the calm day, so a gust starts from it
-  alpha_ = std::min(avg_, o_.max_scale);
+  alpha_ = avg_;
   Sigma_day_ = alpha_ * Sigma_c_;
 }
 

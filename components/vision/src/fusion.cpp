@@ -65,4 +65,16 @@ FusionResult fuse_with_prior(const Vec6& delta_v, const Mat6& Sigma_v, const Mat
   return r;
 }
 
+PositionGate position_gate(const Vec6& delta_v, const Mat6& Sigma_v, const Mat6& Sigma_c) {
+  const Mat3 A = Sigma_c.topLeftCorner<3, 3>().ldlt().solve(Sigma_c.topRightCorner<3, 3>()).transpose();
+  Eigen::Matrix<double, 3, 6> B;  // nu = B delta
+  B << -A, Mat3::Identity();
+  const Vec3 nu = B * delta_v;
+  const Mat3 S = B * (Sigma_c + Sigma_v) * B.transpose();
+  PositionGate g;
+  g.ratio = nu.cwiseAbs2().cwiseQuotient(S.diagonal());
+  g.nis = nu.dot(S.ldlt().solve(nu));
+  return g;
+}
+
 }  // namespace flexstereo::vision

@@ -94,14 +94,13 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.gate_k = k.get_in_range("k", o.gate_k, 0.1, 100.0);
   o.gate_mode = parse_enum(k, "mode", o.gate_mode, {{"innovation", GateMode::kInnovation}, {"prior", GateMode::kPrior}});
   o.gate_per_block = k.get<bool>("per_block", o.gate_per_block);
-  o.gate_direction_k = k.get_in_range("direction_k", o.gate_direction_k, 0.1, 100.0);
+  o.gate_direction_nis = k.get_in_range("direction_nis", o.gate_direction_nis, 0.01, 1e6);
   o.rotation_only = k.get<bool>("rotation_only", o.rotation_only);
   o.rotation_only_direction_sigma_rad =
       k.get_in_range("rotation_only_direction_sigma_rad", o.rotation_only_direction_sigma_rad, 0.1, 100.0);
   DayMatchOptions& a = o.gate_adapt;
   a.time_s = k.get_in_range("adapt_time_s", a.time_s, 0.0, 1e6);
   a.attack_time_s = k.get_in_range("adapt_attack_time_s", a.attack_time_s, 0.0, 1e6);
-  a.max_scale = k.get_in_range("adapt_max_scale", a.max_scale, 1.0, 1e6);
   a.sample_clip = k.get_in_range("adapt_sample_clip", a.sample_clip, 1.0, 1e6);
 
   o.validate(c.source());
@@ -154,11 +153,11 @@ std::string VisionOptions::describe() const {
      << " max_rotation_sigma_rad=" << max_rotation_sigma_rad
      << " max_direction_sigma_rad=" << max_direction_sigma_rad
      << " min_cheirality_ratio=" << min_cheirality_ratio << " min_parallax_ratio=" << min_parallax_ratio << "\n"
-     << "  gate: k=" << gate_k << " mode=" << to_string(gate_mode) << " per_block=" << gate_per_block << " direction_k=" << gate_direction_k
+     << "  gate: k=" << gate_k << " mode=" << to_string(gate_mode) << " per_block=" << gate_per_block << " direction_nis=" << gate_direction_nis
      << " rotation_only=" << rotation_only
      << " rotation_only_direction_sigma_rad=" << rotation_only_direction_sigma_rad
      << " adapt(time_s=" << gate_adapt.time_s << " attack_time_s=" << gate_adapt.attack_time_s
-     << " max_scale=" << gate_adapt.max_scale << " sample_clip=" << gate_adapt.sample_clip << ")\n";
+     << " sample_clip=" << gate_adapt.sample_clip << ")\n";
   return os.str();
 }
 

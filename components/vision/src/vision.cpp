@@ -359,20 +359,21 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   const RigVisionEstimate observed = rig_est;
   FusionResult fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, Sigma_c, o.gate_k, o.gate_mode);
   if (o.gate_per_block) {
-    // Rotation axes against gate.k, position axes against gate.direction_k. A direction beyond its gate
-    // (a wrong direction branch, or a real deviation the prior cannot confirm) leaves the rotation.
-    const double kd2 = o.gate_direction_k * o.gate_direction_k;
+    // Rotation axes against gate.k; the position against the position the rotation implies
+    // (position_gate, its NIS against gate.direction_nis). A direction beyond its gate (a wrong
+    // direction branch, or a deviation the wing's geometry cannot confirm) leaves the rotation.
     const bool rotation_passed = fused.gate_ratio.head<3>().maxCoeff() <= o.gate_k * o.gate_k;
-    if (rotation_passed && direction_problem.empty() && o.rotation_only && fused.gate_ratio.tail<3>().maxCoeff() > kd2) {
+    const PositionGate position = position_gate(rig_est.delta_v, rig_est.Sigma_v, Sigma_c);
+    if (rotation_passed && direction_problem.empty() && o.rotation_only && !(position.nis <= o.gate_direction_nis)) {
       std::ostringstream os;
-      os << "direction beyond its k-sigma gate: max (delta/sigma)^2 = " << fused.gate_ratio.tail<3>().maxCoeff()
-         << " > " << kd2;
+      os << "direction disagrees with the rotation: position NIS " << position.nis << " > " << o.gate_direction_nis;
       direction_problem = os.str();
       drop_direction(Sigma_cam);
       rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_.T_mu, Sigma_c, o.scale_variance_factor);
       fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, Sigma_c, o.gate_k, o.gate_mode);
     }
-    const bool direction_passed = !direction_problem.empty() || fused.gate_ratio.tail<3>().maxCoeff() <= kd2;
+    const bool direction_passed = !direction_problem.empty() || position.nis <= o.gate_direction_nis;
+    fused.gate_ratio.tail<3>() = position.ratio;
     fused.gate_passed = rotation_passed && direction_passed && fused.delta_f.allFinite() && fused.Sigma_f.allFinite();
   }
   r.Sigma_cam = Sigma_cam;

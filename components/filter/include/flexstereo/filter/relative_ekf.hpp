@@ -58,6 +58,7 @@ struct Diagnostics {
   uint64_t imu_rejected_time_jump = 0, imu_resyncs = 0, imu_ignored_mode = 0;
   uint64_t imu1_silent_events = 0, imu2_silent_events = 0;
   uint64_t vision_applied = 0, vision_rejected_nis = 0, prior_applied = 0;
+  uint64_t vision_held = 0;  // visual_prior: pairs without a solution that held the last vision measurement
   uint64_t prior_downweighted = 0;  // prior updates with NIS > robust_nis: the wing outside its model
   uint64_t meas_rejected_invalid = 0, meas_rejected_too_old = 0, meas_rejected_time_jump = 0;
   uint64_t meas_ignored_mode = 0, meas_dropped_overflow = 0, meas_numerical_failures = 0;
@@ -153,6 +154,7 @@ class RelativeEkf {
   Mat6 prior_axes_ = Mat6::Identity();   // principal directions of Sigma_c (robust weighting)
   Vec6 prior_lambda_ = Vec6::Ones();
   PriorMatch prior_match_;
+  std::optional<RelativePoseMeasurement> last_vision_;  // visual_prior: the measurement a failed pair holds
   int64_t last_vision_ns_ = INT64_MIN / 2, last_sample_ns_[2] = {INT64_MIN / 2, INT64_MIN / 2};
   bool silent_[2] = {false, false};
   bool reset_pending_output_ = false;

@@ -21,15 +21,16 @@ class DayMatchedPrior {
   /// Sigma_c: the calm-day model (symmetric positive definite).
   DayMatchedPrior(const Mat6& Sigma_c, const DayMatchOptions& options);
 
-  /// Feeds one solution's deviation from the prior mean and its covariance, stamped t_ns. Axis i
-  /// weighs w_i = (alpha Sigma_c,ii / (alpha Sigma_c,ii + s_ii))^2, its information relative to an exact
-  /// measurement, and the solution as a whole its best-resolved axis: the along-baseline scale and a
-  /// rotation-only result's direction barely count, a solution that resolves nothing does not move it.
+  /// Feeds one solution's deviation from the prior mean and its covariance, stamped t_ns. Axis i counts
+  /// where the solution resolves it at least as well as the day's prior (s_ii <= alpha Sigma_c,ii), by
+  /// w_i = (alpha Sigma_c,ii / (alpha Sigma_c,ii + s_ii))^2, its information relative to an exact
+  /// measurement, and the solution as a whole by its best-resolved axis: the along-baseline scale and a
+  /// rotation-only result's direction do not count, a solution that resolves nothing does not move it.
   void observe(int64_t t_ns, const Vec6& delta_v, const Mat6& Sigma_v);
 
   /// The day's covariance alpha Sigma_c (Sigma_c until a solution has widened it).
   const Mat6& covariance() const { return Sigma_day_; }
-  /// alpha: 1 on a day like the calibration flight, at most max_scale.
+  /// alpha: 1 on a day like the calibration flight, at most sample_clip.
   double scale() const { return alpha_; }
 
  private:

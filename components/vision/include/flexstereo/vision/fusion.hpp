@@ -38,4 +38,18 @@ struct FusionResult {
 FusionResult fuse_with_prior(const Vec6& delta_v, const Mat6& Sigma_v, const Mat6& Sigma_c, double k,
                              GateMode mode);
 
+/// The position block judged by the rotation: the wing's geometry ties its position deviation to its
+/// rotation (z follows roll by the tip's lever arm), so given vision's rotation the prior predicts the
+/// position, E[delta_p | delta_theta_v] = A delta_theta_v with A = Sigma_p,theta Sigma_theta,theta^-1.
+/// nu = delta_p,v - A delta_theta,v has covariance S = [-A I] (Sigma_c + Sigma_v) [-A I]^T (the prior's
+/// conditional spread plus vision's own errors). A translation direction that disagrees with the
+/// rotation it came with is the stage's typical wrong solution, and it disagrees in a combination of
+/// axes (vision's position errors are strongly correlated), so the test is the 3-dof NIS; the per-axis
+/// ratios nu_i^2 / S_ii are for reading.
+struct PositionGate {
+  Vec3 ratio = Vec3::Zero();
+  double nis = 0.0;
+};
+PositionGate position_gate(const Vec6& delta_v, const Mat6& Sigma_v, const Mat6& Sigma_c);
+
 }  // namespace flexstereo::vision

@@ -18,9 +18,8 @@ enum class GateMode { kInnovation, kPrior };
 struct DayMatchOptions {
   double time_s = 3.0;         // the average falls over this time (0: off, the calm-day Sigma_c always)
   double attack_time_s = 0.5;  // and rises over this one (a gust builds within a few pairs)
-  double max_scale = 100.0;    // lambda_k stays within [1, max_scale] x the calm day's
-  double sample_clip = 16.0;   // one sample counts at most this x the current lambda_k (a wrong solution
-                               // widens the prior by one step, not at once)
+  double sample_clip = 16.0;   // one solution counts as at most this x the calm-day variance (a 4 sigma
+                               // deviation), so alpha <= sample_clip and a wrong solution widens by a step
 };
 
 struct VisionOptions {
@@ -83,7 +82,8 @@ struct VisionOptions {
 
   // --- fusion with the prior ---
   double gate_k = 4.0;             // reject when any rotation axis (any axis unless per-block) is beyond k sigma
-  double gate_direction_k = 2.0;   // per-block: a position axis beyond this many sigma -> rotation only
+  double gate_direction_nis = 8.0; // per-block: the position's 3-dof NIS against the one the rotation
+                                   // implies beyond this (chi^2(3) 95.4 %, i.e. 2 sigma) -> rotation only
   GateMode gate_mode = GateMode::kInnovation;
   bool gate_per_block = true;      // gate rotation and translation direction separately (rotation-only on a
                                    // direction failure) instead of all-or-nothing
