@@ -61,4 +61,4 @@ vision:
     # prior, alpha averaged from every good solution's deviation (gate passed or not).
     adapt_time_s: 3.0          # alpha falls over this time (0: off, the calibration flight's prior always)
     adapt_attack_time_s: 0.5   # and rises over this one
-    adapt_sample_clip: 16.0    # one solution counts as at most this x the calm-day variance (so alpha <= it)
+    adapt_sample_clip: 64.0    # one solution counts as at most this x the calm-day variance (so alpha <= it)

@@ -271,6 +271,38 @@ TEST_F(Fixture, ModesFixedAndVisualPrior) {
   EXPECT_EQ(df.prior_applied, di.prior_applied);
 }
 
+TEST_F(Fixture, VisualPriorHoldsTheLastVisionMeasurementOverAPairWithout) {
+  cfg.duration_s = 2.0;
+  const auto data = testing::make_data(flight, cfg);
+  ASSERT_GE(data.vision.size(), 6u);
+  auto meas = data.vision;
+  const auto fallback = [&](RelativePoseMeasurement& m) {
+    m.from_vision = false;
+    m.T_i1_i2 = prior.T_mu;
+    m.covariance = prior.covariance();
+  };
+  fallback(meas[3]);  // one failed pair right after a good one: held
+  const int64_t dt = meas[3].t_ns - meas[2].t_ns;
+  ASSERT_LT(dt, static_cast<int64_t>(opt.visual_hold_s * 1e9));
+  Diagnostics d;
+  const auto est = run_filter_on(prior, data.imu, meas, Mode::kVisualPrior, opt, &d);
+  ASSERT_EQ(est.size(), meas.size());
+  EXPECT_EQ(d.vision_held, 1u);
+  EXPECT_LT(pose_error(est[3].T_i1_i2, meas[2].T_i1_i2).norm(), 1e-12);
+  const Mat6 grown = meas[2].covariance + (dt / (opt.visual_hold_s * 1e9)) * prior.covariance();
+  EXPECT_LT((est[3].covariance - grown).norm(), 1e-9 * grown.norm());
+  EXPECT_EQ(est[3].sources, kSourcePrior);  // no vision in this pair
+  // Beyond the hold, and with the hold off, the prior.
+  RelativeEkfOptions off = opt;
+  off.visual_hold_s = 0.0;
+  const auto est_off = run_filter_on(prior, data.imu, meas, Mode::kVisualPrior, off);
+  EXPECT_LT(pose_error(est_off[3].T_i1_i2, prior.T_mu).norm(), 1e-12);
+  RelativeEkfOptions short_hold = opt;
+  short_hold.visual_hold_s = 0.5 * dt * 1e-9;
+  const auto est_short = run_filter_on(prior, data.imu, meas, Mode::kVisualPrior, short_hold);
+  EXPECT_LT(pose_error(est_short[3].T_i1_i2, prior.T_mu).norm(), 1e-12);
+}
+
 TEST(RelativeEkfOptions, LoadsTheBringupDefaultsAndRejectsTypos) {
   const std::string path = std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/filter.yaml";
   const RelativeEkfOptions o = RelativeEkfOptions::load(path);

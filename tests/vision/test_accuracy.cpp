@@ -24,10 +24,12 @@ TEST(VisionAccuracy, HeldOutSimulatedFlight) {
   e.reference = false;
   const Summary s = summarize("sim seed 11", eval_sim(shipped_options(), sim_prior(7), e));
   std::printf("%s", format_table({s}).c_str());
-  // Measured 70 % (the rest: raw rotations 0.8-1.5 deg off, rejected by the gate; docs/vision.md).
-  EXPECT_GE(s.contributing_fraction, 0.6);
+  // The visual + prior goals (docs/vision.md). Measured: 100 % contributing (10 % rotation only),
+  // fused roll 0.035 deg, z 3.6 mm, NEES / dof 0.67.
+  EXPECT_GE(s.contributing_fraction, 0.95);
   EXPECT_LT(s.rot_med_contrib, 0.3);          // total angle, dominated by the weakly observed yaw
-  EXPECT_LT(s.roll_rmse_fused_deg, 0.6);      // the prior alone: ~2 deg
+  EXPECT_LT(s.roll_rmse_fused_deg, 0.15);     // the prior alone: ~2 deg
+  EXPECT_LT(s.z_rmse_fused_mm, 25.0);         // the prior alone: ~50 mm
   EXPECT_GT(s.nees_med_over_dof, 0.5 / 2.0);  // the 0.5-2x target, with slack for 20 pairs
   EXPECT_LT(s.nees_med_over_dof, 2.0 * 2.0);
 }

@@ -238,6 +238,41 @@ TEST(VisionSynthetic, DeviationBeyondKSigmaIsGated) {
   EXPECT_LT(r2.measurement.covariance(0, 0), 0.01 * prior.covariance()(0, 0));  // roll well observed
 }
 
+TEST(VisionSynthetic, AGustierDayWidensTheGateWithinAFewPairs) {
+  // The wing held at 8 calm-day sigmas of roll, pairs at 20 Hz: beyond the prior's band (the first pair
+  // is matched without the prior) and its gate (refused), until the day-matched prior has caught up.
+  const StereoRig rig = paper_rig();
+  const BaselinePrior prior = paper_prior(rig);
+  VisionRelativePose stage(seeded_options(), rig, prior);
+  const Pose T_true = pose_perturb(prior.T_mu, (Vec6() << 8.0 * prior.sigma(0), 0, 0, 0, 0, 0).finished());
+  std::mt19937 rng(10);
+  int first_accepted = -1;
+  bool any_prior_free = false;  // some pair's band held too few matches (at 8 sigma, the band's edge)
+  for (int i = 0; i < 10 && first_accepted < 0; ++i) {
+    const RenderedPair pair = render_pair(make_scene(rig.cam1, 52 + i), rig, T_true, 1.5, rng);
+    const VisionResult r = stage.process(pair.left, pair.right, 1'000'000'000LL + i * 50'000'000LL);
+    std::printf("pair %d: %s, prior-free matching %d, alpha %.2f, roll deviation %.2f sigma\n", i, to_string(r.status),
+                r.prior_free_matching, r.prior_scale, r.delta_v(0) / prior.sigma(0));
+    any_prior_free = any_prior_free || r.prior_free_matching;
+    if (i == 0) {
+      ASSERT_TRUE(r.has_solution) << r.message;
+      EXPECT_EQ(r.status, VisionStatus::kRejectedGate) << r.message;
+    }
+    if (r.status == VisionStatus::kAccepted) {
+      first_accepted = i;
+      EXPECT_NEAR(pose_error(prior.T_mu, r.measurement.T_i1_i2)(0), 8.0 * prior.sigma(0), 0.5 * prior.sigma(0));
+    }
+  }
+  // Measured: refused at alpha 1.0-3.9, accepted at the 6th pair (alpha 4.6, 0.25 s after the first).
+  EXPECT_GE(first_accepted, 1);
+  EXPECT_LE(first_accepted, 7);
+  EXPECT_TRUE(any_prior_free);
+  EXPECT_GT(stage.day_prior().scale(), 2.0);
+  // A new prior starts the day again.
+  stage.set_prior(prior);
+  EXPECT_DOUBLE_EQ(stage.day_prior().scale(), 1.0);
+}
+
 TEST(VisionSynthetic, SiftAndAkazeWork) {
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);

@@ -195,5 +195,31 @@ TEST(VisionGeometry, CovarianceIsChiSquaredOnIdealBearings) {
   EXPECT_NEAR(sum_rot / trials, 3.0, 0.9);
 }
 
+TEST(PositionGate, JudgesThePositionByTheRotationItCameWith) {
+  // A tip whose z follows roll by a 1.45 m lever arm.
+  Vec6 sigma;
+  sigma << 0.035, 0.0002, 0.0002, 0.0002, 0.004, 0.05;
+  Mat6 corr = Mat6::Identity();
+  corr(0, 5) = corr(5, 0) = -0.99;
+  const Mat6 Sc = sigma.asDiagonal() * corr * sigma.asDiagonal();
+  const double slope = Sc(5, 0) / Sc(0, 0);  // E[z | roll] = slope * roll
+  Mat6 Sv = Mat6::Zero();
+  Sv.diagonal() << 1e-5, 1e-5, 1e-5, 1e-2, 1e-2, 1e-2;
+  Vec6 ok = Vec6::Zero();
+  ok(0) = 0.05;
+  ok(5) = slope * 0.05;  // the position the rotation implies
+  EXPECT_LT(position_gate(ok, Sv, Sc).nis, 0.01);
+  // A direction error correlated across axes: each axis alone is within 1 sigma of vision's, the
+  // combination is far outside.
+  Mat6 Sv_corr = Sv;
+  Sv_corr.bottomRightCorner<3, 3>() << 1.0, 0.9, -0.9, 0.9, 1.0, -0.9, -0.9, -0.9, 1.0;
+  Sv_corr.bottomRightCorner<3, 3>() *= 0.25;
+  Vec6 wrong = ok;
+  wrong.tail<3>() += Vec3(0.4, -0.4, 0.3);
+  const PositionGate g = position_gate(wrong, Sv_corr, Sc);
+  EXPECT_LT(g.ratio.maxCoeff(), 1.0);
+  EXPECT_GT(g.nis, 8.0);
+}
+
 }  // namespace
 }  // namespace flexstereo::vision::test

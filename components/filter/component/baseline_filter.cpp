@@ -238,6 +238,7 @@ class BaselineFilterComponent : public core::Component {
     diag_.count("imu2_silent_events", d.imu2_silent_events);
     diag_.count("imu_lost_on_network", lost_imu_);
     diag_.count("vision_applied", d.vision_applied);
+    diag_.count("vision_held", d.vision_held);  // visual_prior: pairs without a solution that held the last one
     diag_.count("prior_applied", d.prior_applied);
     // The wing flexed beyond the calm-day model (a gust): the prior is down-weighted, the IMUs carry it.
     diag_.count("prior_downweighted", d.prior_downweighted);

@@ -18,7 +18,7 @@ enum class GateMode { kInnovation, kPrior };
 struct DayMatchOptions {
   double time_s = 3.0;         // the average falls over this time (0: off, the calm-day Sigma_c always)
   double attack_time_s = 0.5;  // and rises over this one (a gust builds within a few pairs)
-  double sample_clip = 16.0;   // one solution counts as at most this x the calm-day variance (a 4 sigma
+  double sample_clip = 64.0;   // one solution counts as at most this x the calm-day variance (an 8 sigma
                                // deviation), so alpha <= sample_clip and a wrong solution widens by a step
 };
 
