@@ -263,9 +263,9 @@ TEST(VisionSynthetic, AGustierDayWidensTheGateWithinAFewPairs) {
       EXPECT_NEAR(pose_error(prior.T_mu, r.measurement.T_i1_i2)(0), 8.0 * prior.sigma(0), 0.5 * prior.sigma(0));
     }
   }
-  // Measured: refused at alpha 1.0-3.9, accepted at the 6th pair (alpha 4.6, 0.25 s after the first).
+  // Measured: refused at alpha 1.0, accepted at the 3rd pair (alpha 5.0, 0.1 s after the first).
   EXPECT_GE(first_accepted, 1);
-  EXPECT_LE(first_accepted, 7);
+  EXPECT_LE(first_accepted, 4);
   EXPECT_TRUE(any_prior_free);
   EXPECT_GT(stage.day_prior().scale(), 2.0);
   // A new prior starts the day again.

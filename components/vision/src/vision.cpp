@@ -51,14 +51,20 @@ double min_eigenvalue(const Eigen::Matrix<double, N, N>& m) {
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(m, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
+// The prior, checked before anything is built from it.
+const BaselinePrior& validated(const BaselinePrior& prior, const char* where) {
+  prior.validate(where);
+  return prior;
+}
+
 }  // namespace
 
 VisionRelativePose::VisionRelativePose(const VisionOptions& options, const StereoRig& rig,
                                        const BaselinePrior& prior)
     : options_(options),
       rig_(rig),
-      prior_(prior),
-      day_((prior.validate("VisionRelativePose: prior"), prior.covariance()), options.gate_adapt),  // start_day()
+      prior_(validated(prior, "VisionRelativePose: prior")),
+      day_(prior_.covariance(), options.gate_adapt),  // start_day() sets it up again with the axes
       extractor_(options),
       matcher_(options, extractor_.binary()) {
   options_.validate("VisionRelativePose");
