@@ -82,7 +82,7 @@ class VisionPoseComponent : public core::Component {
               std::string(to_string(r.status)) + (r.message.empty() ? "" : ": " + r.message));
     diag_.value("last_inliers", static_cast<double>(r.num_inliers));
     diag_.value("last_total_ms", r.timings.total_ms);
-    diag_.value("prior_scale", r.prior_scale);  // the day-matched prior's widest variance ratio
+    diag_.value("prior_scale", r.prior_scale);  // alpha: the day-matched prior is alpha x the calm day's
     for (const auto& [s, n] : counts_) diag_.count(std::string("pairs_") + to_string(s), n);
     diag_.count("pairs_invalid", invalid_);
     diag_.count("pairs_waiting_for_prior", skipped_);

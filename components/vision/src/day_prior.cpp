@@ -8,7 +8,7 @@
 namespace flexstereo::vision {
 
 DayMatchedPrior::DayMatchedPrior(const Mat6& Sigma_c, const DayMatchOptions& options)
-    : o_(options), Sigma_c_(0.5 * (Sigma_c + Sigma_c.transpose())), Sigma_day_(Sigma_c_) {}
+    : o_(options), Sigma_c_(0.5 * (Sigma_c + Sigma_c.transpose())) {}
 
 void DayMatchedPrior::observe(int64_t t_ns, const Vec6& delta_v, const Mat6& Sigma_v) {
   if (o_.time_s <= 0.0 || !delta_v.allFinite() || !Sigma_v.allFinite()) return;
@@ -29,11 +29,9 @@ void DayMatchedPrior::observe(int64_t t_ns, const Vec6& delta_v, const Mat6& Sig
     best_w = std::max(best_w, w);
   }
   if (!(sum_w > 0.0)) return;
-  attack_release_step(avg_, sum_wa / sum_w, best_w * dt, o_.attack_time_s > 0.0 ? o_.attack_time_s : o_.time_s,
+  attack_release_step(alpha_, sum_wa / sum_w, best_w * dt, o_.attack_time_s > 0.0 ? o_.attack_time_s : o_.time_s,
                       o_.time_s);
-  avg_ = std::max(avg_, 1.0);  // never below the calm day, so a gust starts from it
-  alpha_ = avg_;
-  Sigma_day_ = alpha_ * Sigma_c_;
+  alpha_ = std::max(alpha_, 1.0);  // never below the calm day, so a gust starts from it
 }
 
 }  // namespace flexstereo::vision

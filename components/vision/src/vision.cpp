@@ -64,26 +64,19 @@ VisionRelativePose::VisionRelativePose(const VisionOptions& options, const Stere
     : options_(options),
       rig_(rig),
       prior_(validated(prior, "VisionRelativePose: prior")),
-      day_(prior_.covariance(), options.gate_adapt),  // start_day() sets it up again with the axes
+      day_(prior_.covariance(), options.gate_adapt),
       extractor_(options),
       matcher_(options, extractor_.binary()) {
   options_.validate("VisionRelativePose");
   rig_.cam1.validate("VisionRelativePose: rig cam0");
   rig_.cam2.validate("VisionRelativePose: rig cam1");
-  start_day();
+  update_prior_epipolar();
 }
 
 void VisionRelativePose::set_prior(const BaselinePrior& prior) {
   prior.validate("VisionRelativePose::set_prior");
   prior_ = prior;
-  start_day();
-}
-
-void VisionRelativePose::start_day() {
   day_ = DayMatchedPrior(prior_.covariance(), options_.gate_adapt);
-  const Eigen::SelfAdjointEigenSolver<Mat6> es(prior_.covariance());
-  prior_axes_ = es.eigenvectors();
-  prior_lambda_ = es.eigenvalues().cwiseMax(0.0);
   update_prior_epipolar();
 }
 
@@ -94,10 +87,11 @@ constexpr double kBandStep = 1e-6;  // step of the prior perturbation, in sigma 
 void VisionRelativePose::update_prior_epipolar() {
   epi_.pose = prior_camera_pose(rig_, prior_);
   epi_.E0 = essential(epi_.pose);
+  const Eigen::SelfAdjointEigenSolver<Mat6> es(prior_.covariance());
   for (int k = 0; k < 6; ++k) {
     // Along sqrt(lambda_k) u_k the difference quotient is J sqrt(lambda_k) u_k, and the sum of their
-    // squares is J Sigma J^T.
-    const Vec6 d = kBandStep * std::sqrt(day_.scale() * prior_lambda_(k)) * prior_axes_.col(k);
+    // squares is J Sigma_c J^T.
+    const Vec6 d = kBandStep * std::sqrt(std::max(es.eigenvalues()(k), 0.0)) * es.eigenvectors().col(k);
     BaselinePrior p = prior_;
     p.T_mu = pose_perturb(prior_.T_mu, d);
     epi_.E_sigma[k] = essential(prior_camera_pose(rig_, p));
@@ -111,7 +105,7 @@ double VisionRelativePose::band_sigma(const Vec3& f1, const Vec3& f2) const {
     const double js = (sampson_angular_error(epi_.E_sigma[k], f1, f2) - r0) / kBandStep;
     var += js * js;
   }
-  return std::sqrt(var);
+  return std::sqrt(day_.scale() * var);  // the day's prior alpha Sigma_c spreads it sqrt(alpha) wider
 }
 
 std::vector<int> VisionRelativePose::prior_band(const Bearings& f1, const Bearings& f2) const {
@@ -390,7 +384,6 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   r.measurement.gate_ratio = fused.gate_ratio;
   // This pair was judged by the day so far; the pairs after it also by what it saw.
   day_.observe(t_ns, observed.delta_v, observed.Sigma_v);
-  update_prior_epipolar();
   if (!fused.gate_passed) {
     std::ostringstream os;
     os << "k-sigma gate: max (delta/sigma)^2 = " << fused.gate_ratio.maxCoeff() << " > " << o.gate_k * o.gate_k;

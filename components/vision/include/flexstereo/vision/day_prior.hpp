@@ -29,14 +29,14 @@ class DayMatchedPrior {
   void observe(int64_t t_ns, const Vec6& delta_v, const Mat6& Sigma_v);
 
   /// The day's covariance alpha Sigma_c (Sigma_c until a solution has widened it).
-  const Mat6& covariance() const { return Sigma_day_; }
+  Mat6 covariance() const { return alpha_ * Sigma_c_; }
   /// alpha: 1 on a day like the calibration flight, at most sample_clip.
   double scale() const { return alpha_; }
 
  private:
   DayMatchOptions o_;
-  Mat6 Sigma_c_ = Mat6::Identity(), Sigma_day_ = Mat6::Identity();
-  double avg_ = 1.0, alpha_ = 1.0;
+  Mat6 Sigma_c_ = Mat6::Identity();
+  double alpha_ = 1.0;  // the attack/release average itself, floored at 1
   int64_t t_ns_ = -1;
 };
 

@@ -37,8 +37,8 @@ struct VisionResult {
   double cheirality_ratio = 0.0;
   bool prior_branch = false;          // the refinement started from the prior won (see prior_start)
   bool prior_free_matching = false;   // too few matches inside the prior's band: matched without it
-  double prior_scale = 1.0;           // the day-matched prior this pair was judged by: largest variance
-                                      // ratio to the calm day's (DayMatchedPrior::scale)
+  double prior_scale = 1.0;           // alpha of the day-matched prior this pair was judged by
+                                      // (DayMatchedPrior::scale)
   double parallax_rad = 0.0;          // median angle between f1 and R f2 over the inliers
   /// Accepted with the rotation only: the translation direction was unobservable or failed its gate.
   /// Sigma_cam's direction block is then rotation_only_direction_sigma_rad^2 (uncorrelated), so Sigma_v
@@ -78,17 +78,15 @@ class VisionRelativePose {
 
  private:
   /// The prior's epipolar geometry: E under the prior mean and under the mean perturbed by one step
-  /// along each principal direction of the day-matched covariance (the first-order spread of the
-  /// epipolar error, correlations included), recomputed when that covariance changes.
+  /// along each principal direction of Sigma_c (the first-order spread of the epipolar error,
+  /// correlations included), recomputed when the prior changes; band_sigma scales it to the day.
   struct PriorEpipolar {
     CameraRelativePose pose;
     Mat3 E0 = Mat3::Zero();
     Mat3 E_sigma[6];
   };
-  /// The calm-day prior again: its principal axes, the day matched from scratch, the band.
-  void start_day();
   void update_prior_epipolar();
-  /// First-order sigma of the epipolar (Sampson) error of (f1, f2) under the prior's covariance.
+  /// First-order sigma of the epipolar (Sampson) error of (f1, f2) under the day's prior covariance.
   double band_sigma(const Vec3& f1, const Vec3& f2) const;
   /// Keeps matches consistent with the prior's epipolar geometry within prior_band_k sigma.
   std::vector<int> prior_band(const Bearings& f1, const Bearings& f2) const;
@@ -101,8 +99,6 @@ class VisionRelativePose {
   StereoRig rig_;
   BaselinePrior prior_;
   DayMatchedPrior day_;
-  Mat6 prior_axes_ = Mat6::Identity();  // principal axes of Sigma_c (columns) and the variances along them
-  Vec6 prior_lambda_ = Vec6::Zero();
   FeatureExtractor extractor_;
   FeatureMatcher matcher_;
   PriorEpipolar epi_;
