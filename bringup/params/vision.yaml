@@ -4,8 +4,9 @@ vision:
     type: orb                  # orb | sift | akaze (SURF is not in Debian's OpenCV)
     max_features: 1000         # per image; fewer (600) lose accuracy on the weak yaw axis (docs/vision.md)
     orb_scale_factor: 1.2
-    orb_levels: 2              # same range in both views: 2 scales suffice (4: 30 % slower, no better)
-    orb_fast_threshold: 12
+    orb_levels: 1              # same range in both views: one scale, the finest (docs/vision.md); 2+ for
+                               #   cameras of different focal lengths
+    orb_fast_threshold: 20     # on the equalised image
     orb_patch_size: 31
     sift_contrast_threshold: 0.04
     akaze_threshold: 0.001

@@ -68,6 +68,34 @@ TEST(VisionDistortion, UndistortedBearingsInvertTheProjection) {
   EXPECT_LT((b[0] - ideal.bearing({10.0, 20.0})).norm(), 1e-12);
 }
 
+// The stage's tabulated bearings against the exact undistortion, over every 3rd pixel of the image
+// and a step past its edges, for KITTI-strength radtan and a fisheye: within 0.01 px at f wherever the
+// lens has a ray (this radtan folds over in the image's corners; there the table must not invent one).
+TEST(VisionDistortion, BearingTableMatchesTheExactUndistortion) {
+  const PinholeCamera ideal = paper_rig().cam1;
+  for (DistortionModel m : {DistortionModel::kRadTan, DistortionModel::kEquidistant}) {
+    const PinholeCamera cam = with_distortion(ideal, m);
+    std::vector<cv::Point2f> px;
+    for (float v = -1.5f; v <= cam.height + 0.5f; v += 3.1f)
+      for (float u = -1.5f; u <= cam.width + 0.5f; u += 3.1f) px.emplace_back(u, v);
+    px.emplace_back(-50.f, 10.f);  // off the table: the exact path
+    const Bearings exact = undistorted_bearings(cam, px), table = BearingTable(cam)(px);
+    const std::vector<cv::Point2d> back = project_distorted(cam, exact);
+    ASSERT_EQ(exact.size(), table.size());
+    double worst = 0.0;
+    size_t at = 0, with_ray = 0;
+    for (size_t i = 0; i < exact.size(); ++i) {
+      if (std::hypot(back[i].x - px[i].x, back[i].y - px[i].y) > 1e-3) continue;
+      ++with_ray;
+      if ((exact[i] - table[i]).norm() > worst) worst = (exact[i] - table[i]).norm(), at = i;
+    }
+    EXPECT_GT(with_ray, 0.9 * px.size()) << to_string(m);
+    EXPECT_LT(worst * cam.fx, 0.01) << to_string(m) << " at pixel " << px[at].x << ", " << px[at].y;
+  }
+  const Bearings b = BearingTable(ideal)({cv::Point2f(10.f, 20.f)});
+  EXPECT_LT((b[0] - ideal.bearing({10.0, 20.0})).norm(), 1e-12);
+}
+
 TEST(VisionDistortion, DistortedRenderingGivesTheUndistortedPose) {
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);

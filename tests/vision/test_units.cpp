@@ -51,6 +51,31 @@ TEST(VisionGeometry, SampsonErrorIsZeroOnExactPairsAndAnAngle) {
   EXPECT_LE(r, 1.0001 * eps);
 }
 
+// The refinement's Jacobian and the epipolar band both use these derivatives; check them against
+// central differences of the error itself, on a pair off its epipolar line (the e/|g|^3 term counts).
+TEST(VisionGeometry, SampsonDerivativesMatchFiniteDifferences) {
+  CameraRelativePose T;
+  T.q_c1_c2 = exp_so3(Vec3(0.02, -0.15, 0.04));
+  T.t_c1_c2 = Vec3(1.0, 0.05, -0.2).normalized();
+  const Vec3 f2 = Vec3(0.1, -0.05, 1.0).normalized();
+  const Vec3 f1 = (T.q_c1_c2 * (25.0 * f2) + T.t_c1_c2 + Vec3(0.0, 0.3, 0.0)).normalized();
+  Mat3 dE[5];
+  for (int k = 0; k < 5; ++k) dE[k] = essential_derivative(T, k);
+  double d[5];
+  const double r = sampson_angular_error(essential(T), dE, 5, f1, f2, d);
+  EXPECT_DOUBLE_EQ(r, sampson_angular_error(essential(T), f1, f2));
+  EXPECT_GT(std::abs(r), 1e-3);
+  const double h = 1e-6;
+  for (int k = 0; k < 5; ++k) {
+    Vec5 x = Vec5::Zero();
+    x(k) = h;
+    const Mat3 Ep = essential(perturb(T, x)), Em = essential(perturb(T, -x));
+    EXPECT_LT(((Ep - Em) / (2.0 * h) - dE[k]).norm(), 1e-8) << "dE/dx_" << k;
+    const double fd = (sampson_angular_error(Ep, f1, f2) - sampson_angular_error(Em, f1, f2)) / (2.0 * h);
+    EXPECT_NEAR(d[k], fd, 1e-7 * std::max(1.0, std::abs(fd))) << "dr/dx_" << k;
+  }
+}
+
 TEST(VisionGeometry, PerturbationIsLocalAndKeepsUnitDirection) {
   CameraRelativePose T;
   T.t_c1_c2 = Vec3(0.3, 0.9, 0.1).normalized();

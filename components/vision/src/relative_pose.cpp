@@ -109,28 +109,18 @@ double huber_loss(double r, double c) {
   return a <= c ? 0.5 * r * r : c * (a - 0.5 * c);
 }
 
-// The 10 essential matrices of the central differences are shared by all correspondences, which
-// makes numerical Jacobians cheap (no per-point pose algebra).
+// The 5 derivatives of E are shared by all correspondences (no per-point pose algebra).
 Linearisation linearise(const Bearings& f1, const Bearings& f2, const std::vector<double>& s,
                         const std::vector<int>& idx, const CameraRelativePose& T, double huber) {
-  constexpr double kStep = 1e-6;
-  Mat3 E_plus[5], E_minus[5];
-  for (int k = 0; k < 5; ++k) {
-    Vec5 d = Vec5::Zero();
-    d(k) = kStep;
-    E_plus[k] = essential(perturb(T, d));
-    E_minus[k] = essential(perturb(T, -d));
-  }
+  const Mat3 dE[5] = {essential_derivative(T, 0), essential_derivative(T, 1), essential_derivative(T, 2),
+                      essential_derivative(T, 3), essential_derivative(T, 4)};
   const Mat3 E0 = essential(T);
   Linearisation L;
   for (int i : idx) {
     const double inv_s = 1.0 / s[i];
-    const double r = sampson_angular_error(E0, f1[i], f2[i]) * inv_s;
     Vec5 J;
-    for (int k = 0; k < 5; ++k) {
-      J(k) = (sampson_angular_error(E_plus[k], f1[i], f2[i]) - sampson_angular_error(E_minus[k], f1[i], f2[i])) /
-             (2.0 * kStep) * inv_s;
-    }
+    const double r = sampson_angular_error(E0, dE, 5, f1[i], f2[i], J.data()) * inv_s;
+    J *= inv_s;
     const double w = huber_weight(r, huber);
     L.H += w * J * J.transpose();
     L.g += w * J * r;
@@ -185,15 +175,40 @@ std::vector<int> select_inliers(const Bearings& f1, const Bearings& f2, const st
 
 Mat3 essential(const CameraRelativePose& T) { return skew(T.t_c1_c2) * T.q_c1_c2.toRotationMatrix(); }
 
+Mat3 essential_derivative(const CameraRelativePose& T, int k) {
+  const Mat3 R = T.q_c1_c2.toRotationMatrix();
+  if (k < 3) return skew(T.t_c1_c2) * R * skew(Vec3::Unit(k));
+  return skew(tangent_basis(T.t_c1_c2).col(k - 3)) * R;
+}
+
 double sampson_angular_error(const Mat3& E, const Vec3& f1, const Vec3& f2) {
+  return sampson_angular_error(E, nullptr, 0, f1, f2, nullptr);
+}
+
+double sampson_angular_error(const Mat3& E, const Mat3* dE, int n, const Vec3& f1, const Vec3& f2, double* d) {
   const Vec3 Ef2 = E * f2;
   const Vec3 Etf1 = E.transpose() * f1;
   const double e = f1.dot(Ef2);
   // Gradients restricted to the tangent planes of the two unit spheres.
-  const Vec3 g1 = Ef2 - f1 * f1.dot(Ef2);
+  const Vec3 g1 = Ef2 - f1 * e;
   const Vec3 g2 = Etf1 - f2 * f2.dot(Etf1);
-  const double n = std::sqrt(g1.squaredNorm() + g2.squaredNorm());
-  return n > 1e-15 ? e / n : 0.0;
+  const double norm = std::sqrt(g1.squaredNorm() + g2.squaredNorm());
+  if (!(norm > 1e-15)) {
+    for (int k = 0; k < n; ++k) d[k] = 0.0;
+    return 0.0;
+  }
+  // r = e / |g|: dr = de / |g| - e (g . dg) / |g|^3, with every term linear in dE.
+  const double inv = 1.0 / norm;
+  const double g1f1 = g1.dot(f1), g2f2 = g2.dot(f2);
+  for (int k = 0; k < n; ++k) {
+    const Vec3 dEf2 = dE[k] * f2;
+    const Vec3 dEtf1 = dE[k].transpose() * f1;
+    const double de = f1.dot(dEf2);
+    const double de2 = f2.dot(dEtf1);  // = de; kept separate to mirror g2's own projection
+    const double g_dg = g1.dot(dEf2) - g1f1 * de + g2.dot(dEtf1) - g2f2 * de2;
+    d[k] = de * inv - e * g_dg * inv * inv * inv;
+  }
+  return e * inv;
 }
 
 Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& t) {

@@ -1,5 +1,7 @@
 #include "flexstereo/vision/undistort.hpp"
 
+#include <cmath>
+
 #include <opencv2/calib3d.hpp>
 
 namespace flexstereo::vision {
@@ -33,18 +35,86 @@ Bearings undistorted_bearings(const PinholeCamera& cam, const std::vector<cv::Po
   return out;
 }
 
-bool project_distorted(const PinholeCamera& cam, const Vec3& x_c, Eigen::Vector2d& uv) {
-  if (x_c.z() <= 0.0) return false;
-  if (!cam.has_distortion()) return cam.project(x_c, uv);
-  const std::vector<cv::Point3d> obj{{x_c.x(), x_c.y(), x_c.z()}};
+BearingTable::BearingTable(const PinholeCamera& cam) : cam_(cam) {
+  if (!cam.has_distortion()) return;
+  // One node beyond each edge, so every pixel of the image (and a sub-pixel step past it) interpolates.
+  nx_ = cam.width / kGridPx + 3;
+  ny_ = cam.height / kGridPx + 3;
+  std::vector<cv::Point2f> px;
+  px.reserve(static_cast<size_t>(nx_) * ny_);
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) px.emplace_back(static_cast<float>(kGridPx * (i - 1)), static_cast<float>(kGridPx * (j - 1)));
+  }
+  nodes_ = undistorted_bearings(cam, px);
+  // Each cell is used only where its bilinear bearing at the centre is within kMaxErrorPx of the exact
+  // one, and its corners reproject to their pixels. Near where a strong lens folds over (its outer rim
+  // has no ray) the undistortion grows steep, then has no preimage: those cells take the exact path.
+  const std::vector<cv::Point2d> back = project_distorted(cam, nodes_);
+  std::vector<bool> node_ok(nodes_.size());
+  for (size_t k = 0; k < nodes_.size(); ++k) {
+    node_ok[k] = nodes_[k].allFinite() && std::hypot(back[k].x - px[k].x, back[k].y - px[k].y) < kMaxErrorPx;
+  }
+  std::vector<cv::Point2f> centres;
+  centres.reserve(static_cast<size_t>(nx_ - 1) * (ny_ - 1));
+  for (int j = 0; j + 1 < ny_; ++j) {
+    for (int i = 0; i + 1 < nx_; ++i) centres.push_back(px[static_cast<size_t>(j) * nx_ + i] + cv::Point2f(0.5f, 0.5f) * kGridPx);
+  }
+  const Bearings exact = undistorted_bearings(cam, centres);
+  cell_ok_.resize(centres.size());
+  for (int j = 0; j + 1 < ny_; ++j) {
+    for (int i = 0; i + 1 < nx_; ++i) {
+      const size_t c = static_cast<size_t>(j) * nx_ + i, cell = static_cast<size_t>(j) * (nx_ - 1) + i;
+      const Vec3 mid = (nodes_[c] + nodes_[c + 1] + nodes_[c + nx_] + nodes_[c + nx_ + 1]).normalized();
+      cell_ok_[cell] = node_ok[c] && node_ok[c + 1] && node_ok[c + nx_] && node_ok[c + nx_ + 1] &&
+                       (mid - exact[cell]).norm() * cam.fx < kMaxErrorPx;
+    }
+  }
+}
+
+Bearings BearingTable::operator()(const std::vector<cv::Point2f>& px) const {
+  if (nx_ == 0) return undistorted_bearings(cam_, px);
+  Bearings out(px.size());
+  std::vector<cv::Point2f> off_grid;
+  std::vector<size_t> off_index;
+  for (size_t k = 0; k < px.size(); ++k) {
+    const double u = px[k].x / kGridPx + 1.0, v = px[k].y / kGridPx + 1.0;
+    const int i = static_cast<int>(std::floor(u)), j = static_cast<int>(std::floor(v));
+    if (!(i >= 0 && j >= 0 && i + 1 < nx_ && j + 1 < ny_) || !cell_ok_[static_cast<size_t>(j) * (nx_ - 1) + i]) {
+      off_grid.push_back(px[k]);
+      off_index.push_back(k);
+      continue;
+    }
+    const double a = u - i, b = v - j;
+    const Vec3* n = &nodes_[static_cast<size_t>(j) * nx_ + i];
+    out[k] = ((1 - b) * ((1 - a) * n[0] + a * n[1]) + b * ((1 - a) * n[nx_] + a * n[nx_ + 1])).normalized();
+  }
+  if (!off_grid.empty()) {
+    const Bearings exact = undistorted_bearings(cam_, off_grid);
+    for (size_t k = 0; k < exact.size(); ++k) out[off_index[k]] = exact[k];
+  }
+  return out;
+}
+
+std::vector<cv::Point2d> project_distorted(const PinholeCamera& cam, const std::vector<Vec3>& x_c) {
   std::vector<cv::Point2d> img;
+  if (x_c.empty()) return img;
+  std::vector<cv::Point3d> obj;
+  obj.reserve(x_c.size());
+  for (const Vec3& x : x_c) obj.emplace_back(x.x(), x.y(), x.z());
   const cv::Mat K = camera_matrix(cam), D(cam.distortion, true), zero = cv::Mat::zeros(3, 1, CV_64F);
   if (cam.distortion_model == DistortionModel::kEquidistant) {
     cv::fisheye::projectPoints(obj, img, zero, zero, K, D);
   } else {
     cv::projectPoints(obj, zero, zero, K, D, img);
   }
-  uv = Eigen::Vector2d(img[0].x, img[0].y);
+  return img;
+}
+
+bool project_distorted(const PinholeCamera& cam, const Vec3& x_c, Eigen::Vector2d& uv) {
+  if (x_c.z() <= 0.0) return false;
+  if (!cam.has_distortion()) return cam.project(x_c, uv);
+  const cv::Point2d p = project_distorted(cam, std::vector<Vec3>{x_c})[0];
+  uv = Eigen::Vector2d(p.x, p.y);
   return true;
 }
 

@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "flexstereo/vision/guided_matching.hpp"
-#include "flexstereo/vision/undistort.hpp"
 
 namespace flexstereo::vision {
 namespace {
@@ -51,10 +50,14 @@ double min_eigenvalue(const Eigen::Matrix<double, N, N>& m) {
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(m, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
-// The prior, checked before anything is built from it.
+// The prior and the cameras, checked before anything is built from them.
 const BaselinePrior& validated(const BaselinePrior& prior, const char* where) {
   prior.validate(where);
   return prior;
+}
+const PinholeCamera& validated(const PinholeCamera& cam, const char* where) {
+  cam.validate(where);
+  return cam;
 }
 
 }  // namespace
@@ -66,10 +69,10 @@ VisionRelativePose::VisionRelativePose(const VisionOptions& options, const Stere
       prior_(validated(prior, "VisionRelativePose: prior")),
       day_(prior_.covariance(), options.gate_adapt),
       extractor_(options),
-      matcher_(options, extractor_.binary()) {
+      matcher_(options, extractor_.binary()),
+      bearings1_(validated(rig.cam1, "VisionRelativePose: rig cam0")),
+      bearings2_(validated(rig.cam2, "VisionRelativePose: rig cam1")) {
   options_.validate("VisionRelativePose");
-  rig_.cam1.validate("VisionRelativePose: rig cam0");
-  rig_.cam2.validate("VisionRelativePose: rig cam1");
   update_prior_epipolar();
 }
 
@@ -94,17 +97,15 @@ void VisionRelativePose::update_prior_epipolar() {
     const Vec6 d = kBandStep * std::sqrt(std::max(es.eigenvalues()(k), 0.0)) * es.eigenvectors().col(k);
     BaselinePrior p = prior_;
     p.T_mu = pose_perturb(prior_.T_mu, d);
-    epi_.E_sigma[k] = essential(prior_camera_pose(rig_, p));
+    epi_.dE_sigma[k] = (essential(prior_camera_pose(rig_, p)) - epi_.E0) / kBandStep;
   }
 }
 
 double VisionRelativePose::band_sigma(const Vec3& f1, const Vec3& f2) const {
-  const double r0 = sampson_angular_error(epi_.E0, f1, f2);
+  double js[6];
+  sampson_angular_error(epi_.E0, epi_.dE_sigma, 6, f1, f2, js);
   double var = 0.0;
-  for (int k = 0; k < 6; ++k) {
-    const double js = (sampson_angular_error(epi_.E_sigma[k], f1, f2) - r0) / kBandStep;
-    var += js * js;
-  }
+  for (double j : js) var += j * j;
   return std::sqrt(day_.scale() * var);  // the day's prior alpha Sigma_c spreads it sqrt(alpha) wider
 }
 
@@ -194,8 +195,8 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
 
   t0 = Clock::now();
   const std::vector<cv::Point2f> px1 = points_of(fs1.keypoints);
-  const Bearings all1 = undistorted_bearings(rig_.cam1, px1);
-  const Bearings all2 = undistorted_bearings(rig_.cam2, points_of(fs2.keypoints));
+  const Bearings all1 = bearings1_(px1);
+  const Bearings all2 = bearings2_(points_of(fs2.keypoints));
   Bearings f1, f2;
   std::vector<double> noise_scale;  // keypoint size relative to the finest: localisation noise grows with it
   // Correspondences f1 <-> f2, guided by and kept inside the prior's epipolar band, or without the prior.
@@ -230,7 +231,7 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
         }
       }
       r.num_subpixel_rejected = static_cast<int>(matches.size() - kept.size());
-      const Bearings b2 = undistorted_bearings(rig_.cam2, q2);
+      const Bearings b2 = bearings2_(q2);
       for (size_t k = 0; k < kept.size(); ++k) {
         f1.push_back(all1[matches[kept[k]].queryIdx]);
         f2.push_back(b2[k]);

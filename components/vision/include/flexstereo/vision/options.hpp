@@ -27,8 +27,8 @@ struct VisionOptions {
   FeatureType feature = FeatureType::kOrb;
   int max_features = 1000;         // ORB/SIFT keypoint budget per image (AKAZE: its threshold decides)
   double orb_scale_factor = 1.2;   // pyramid decimation
-  int orb_levels = 2;              // both views see the scene at the same range: little scale change
-  int orb_fast_threshold = 12;     // lower than OpenCV's 20: aerial texture is low contrast
+  int orb_levels = 1;              // both views see the scene at the same range: no scale change
+  int orb_fast_threshold = 20;     // on the equalised image (clahe_*), whose contrast is stretched
   int orb_patch_size = 31;         // also the edge threshold
   double sift_contrast_threshold = 0.04;
   double akaze_threshold = 1e-3;

@@ -24,12 +24,19 @@ Mat3 essential(const CameraRelativePose& T);
 /// First-order geometric (Sampson) error of a bearing pair on the unit sphere, in radians: the
 /// algebraic error over the norm of its gradient in the two tangent planes.
 double sampson_angular_error(const Mat3& E, const Vec3& f1, const Vec3& f2);
+/// The same error and, for k < n, its exact derivative along the direction dE[k] of the essential
+/// matrix (d/ds of the error at E + s dE[k], s = 0), written to d[k]. Refinement and the prior's
+/// epipolar band need these per correspondence; difference quotients would cost two errors each.
+double sampson_angular_error(const Mat3& E, const Mat3* dE, int n, const Vec3& f1, const Vec3& f2, double* d);
 
 /// Orthonormal basis of the plane perpendicular to the unit vector t (columns).
 Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& t);
 /// The 5-DOF local perturbation used for refinement and covariance:
 /// q = q_hat ⊗ Exp(x[0:3]) (rotation error in c2), t = normalise(t_hat + B x[3:5]), B = tangent_basis.
 CameraRelativePose perturb(const CameraRelativePose& T, const Vec5& x);
+/// d essential(perturb(T, x)) / d x_k at x = 0 (|t_c1_c2| = 1): [t]x R [e_k]x for the rotation
+/// (k < 3), [B e_(k-3)]x R for the direction.
+Mat3 essential_derivative(const CameraRelativePose& T, int k);
 
 struct RansacResult {
   bool ok = false;

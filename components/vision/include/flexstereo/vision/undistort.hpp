@@ -14,8 +14,28 @@ namespace flexstereo::vision {
 /// camera that passed PinholeCamera::validate.
 Bearings undistorted_bearings(const PinholeCamera& cam, const std::vector<cv::Point2f>& px);
 
+/// undistorted_bearings of one camera, tabulated once: OpenCV's iterative undistortion costs ~5 us
+/// per point (two images' keypoints every pair), a bilinear lookup of the bearing on a grid of
+/// kGridPx pixels costs ~50 ns and is within 0.01 px of it (the lens is smooth over a few pixels;
+/// each cell is checked when tabulated). Pixels off the grid, or in a cell that fails, take the exact path.
+class BearingTable {
+ public:
+  static constexpr int kGridPx = 4;
+  static constexpr double kMaxErrorPx = 5e-3;  // a cell interpolating worse takes the exact path
+  explicit BearingTable(const PinholeCamera& cam);
+  Bearings operator()(const std::vector<cv::Point2f>& px) const;
+
+ private:
+  PinholeCamera cam_;
+  int nx_ = 0, ny_ = 0;       // grid nodes; 0 = no table (a pinhole camera needs none)
+  std::vector<Vec3> nodes_;   // bearing at pixel (kGridPx i - kGridPx, kGridPx j - kGridPx), row-major
+  std::vector<bool> cell_ok_; // the cell interpolates within kMaxErrorPx, row-major (nx_ - 1 per row)
+};
+
 /// Raw pixel of a point in the camera frame, with the camera's distortion (the inverse of the above;
 /// used by tests and to render distorted images).
 bool project_distorted(const PinholeCamera& cam, const Vec3& x_c, Eigen::Vector2d& uv);
+/// The same for many points with the distortion model applied (points behind the camera included).
+std::vector<cv::Point2d> project_distorted(const PinholeCamera& cam, const std::vector<Vec3>& x_c);
 
 }  // namespace flexstereo::vision

@@ -15,6 +15,7 @@
 #include "flexstereo/vision/fusion.hpp"
 #include "flexstereo/vision/options.hpp"
 #include "flexstereo/vision/relative_pose.hpp"
+#include "flexstereo/vision/undistort.hpp"
 
 namespace flexstereo::vision {
 
@@ -77,13 +78,13 @@ class VisionRelativePose {
   const BaselinePrior& prior() const { return prior_; }
 
  private:
-  /// The prior's epipolar geometry: E under the prior mean and under the mean perturbed by one step
-  /// along each principal direction of Sigma_c (the first-order spread of the epipolar error,
-  /// correlations included), recomputed when the prior changes; band_sigma scales it to the day.
+  /// The prior's epipolar geometry: E under the prior mean and its derivative along each principal
+  /// direction of Sigma_c, scaled by that direction's sigma (the first-order spread of the epipolar
+  /// error, correlations included), recomputed when the prior changes; band_sigma scales it to the day.
   struct PriorEpipolar {
     CameraRelativePose pose;
     Mat3 E0 = Mat3::Zero();
-    Mat3 E_sigma[6];
+    Mat3 dE_sigma[6];
   };
   void update_prior_epipolar();
   /// First-order sigma of the epipolar (Sampson) error of (f1, f2) under the day's prior covariance.
@@ -101,6 +102,7 @@ class VisionRelativePose {
   DayMatchedPrior day_;
   FeatureExtractor extractor_;
   FeatureMatcher matcher_;
+  BearingTable bearings1_, bearings2_;  // raw pixel -> bearing of each camera
   PriorEpipolar epi_;
 };
 
