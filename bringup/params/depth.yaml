@@ -11,11 +11,13 @@ uniqueness_ratio: 50          # percent (stereo_image_proc: 15)
 speckle_size: 200             # px, 0 disables (stereo_image_proc: 100)
 speckle_range: 2              # px (stereo_image_proc: 4)
 disp12_max_diff: 1            # px, -1 disables the left-right check
+match_left_border: true       # also match the left disparity_range columns (pair padded with black; docs/depth.md)
 P1: 200                       # sgbm only
 P2: 400                       # sgbm only
 sgbm_mode: sgbm               # sgbm only: sgbm | hh | 3way
 
-rectify_alpha: 0.0            # stereoRectify alpha: 0 = only valid pixels (zoom in), 1 = keep all, -1 = OpenCV
+rectify_alpha: 0.5            # stereoRectify alpha: 0 = only valid pixels (zoom in), 1 = keep all, -1 = OpenCV;
+                              #   0.5: about the raw focal length, twice the coverage of 0 (docs/depth.md)
 rebuild_threshold_px: 0.1     # rebuild rectification maps when the pose moved this much (epipolar shift)
 
 outputs:

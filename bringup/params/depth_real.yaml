@@ -12,11 +12,12 @@ uniqueness_ratio: 8
 speckle_size: 100
 speckle_range: 2
 disp12_max_diff: 1
+match_left_border: true
 P1: 200                       # 8·5²
 P2: 2400                      # 3 × OpenCV's 32·5²
 sgbm_mode: hh                 # full 8-path SGBM
 
-rectify_alpha: 0.0
+rectify_alpha: 0.5
 rebuild_threshold_px: 0.1
 
 outputs:

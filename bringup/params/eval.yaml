@@ -11,6 +11,9 @@ min_true_sigma_pos_m: 1.0e-4
 preview:                      # colour range of the triptych (log depth)
   min_depth_m: 10.0
   max_depth_m: 400.0
+coverage:                     # depth coverage over the pixels that can have depth (docs/evaluation.md)
+  bands_m: [50.0, 150.0]      # upper edges of the near and middle bands of rendered depth
+  occlusion_tolerance: 0.01   # a point this much (relative) behind the right camera's nearest is occluded
 depth_params: depth.yaml      # the depth stage used for every map (relative to this file)
 recording:                    # flexstereo eval --mcap: the recording of bringup/eval_pipeline.yaml
   depth_image_topic: /flexstereo/depth/image

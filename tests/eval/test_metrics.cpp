@@ -77,6 +77,41 @@ TEST(Metrics, DepthAccuracyAndCompletenessByDefinition) {
   EXPECT_THROW(compare_depth(D, cv::Mat(1, 5, CV_32FC1)), std::invalid_argument);
 }
 
+// A wall at 20 m with a box at 5 m in front of it, seen by a rig with a 1.1 m baseline (f = 50 px): the
+// right camera sees the box shifted 11 px left and the wall 2.75 px (splatted to the nearest pixel), so
+// the 8 wall columns 32-39 are hidden behind the box, and the 3 leftmost columns fall out of its view.
+TEST(Metrics, PixelsThatCanHaveDepthExcludeOcclusionsTheRightViewAndSky) {
+  PinholeCamera cam;
+  cam.width = 100;
+  cam.height = 20;
+  cam.fx = cam.fy = 50.0;
+  cam.cx = 49.5;
+  cam.cy = 9.5;
+  cv::Mat rendered(cam.height, cam.width, CV_32FC1, cv::Scalar(20.f));
+  rendered(cv::Rect(40, 0, 10, cam.height)).setTo(5.f);
+  rendered.row(0).setTo(NAN);  // sky
+  const Pose T_c1_c2{Quat::Identity(), Vec3(1.1, 0.0, 0.0)};
+  const cv::Mat visible = stereo_visible_mask(rendered, cam, cam, T_c1_c2, 0.01);
+  EXPECT_EQ(cv::countNonZero(visible.row(0)), 0);
+  const cv::Mat row = visible.row(5);
+  for (int u = 0; u < cam.width; ++u) {
+    const bool out_of_view = u < 3, hidden = u >= 32 && u < 40;
+    EXPECT_EQ(row.at<uchar>(u) != 0, !out_of_view && !hidden) << "column " << u;
+  }
+  // An estimate on the box and on every other visible wall column: 1/2 of the wall band, all of the near.
+  cv::Mat est(rendered.size(), CV_32FC1, cv::Scalar(NAN));
+  rendered(cv::Rect(40, 0, 10, cam.height)).copyTo(est(cv::Rect(40, 0, 10, cam.height)));
+  for (int u = 50; u < cam.width; u += 2) est.col(u).setTo(21.f);
+  const DepthCoverage c = depth_coverage(rendered, visible, est, {10.0, 15.0});
+  ASSERT_EQ(c.can.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.coverage(0), 1.0);
+  EXPECT_TRUE(std::isnan(c.coverage(1)));
+  EXPECT_EQ(c.can[2], size_t(19 * (100 - 3 - 8 - 10)));
+  EXPECT_EQ(c.covered[2], size_t(19 * 25));
+  EXPECT_NEAR(c.dz_rms_m, std::sqrt(25.0 / 35.0), 1e-9);
+  EXPECT_THROW(depth_coverage(rendered, visible, est.colRange(0, 10), {10.0, 15.0}), std::invalid_argument);
+}
+
 TEST(EvalOptions, ShippedYamlLoadsWithItsDepthParameters) {
   const EvalOptions o = load_eval_options(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/eval.yaml");
   EXPECT_EQ(o.frames_step, 10);

@@ -190,6 +190,11 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
   f_rect_ = f;
   const MatcherOptions& m = opt_.matcher;
   roi_valid_ = cv::getValidDisparityROI(roi1, roi2, m.min_disparity, m.num_disparities, m.block_size);
+  if (m.match_left_border && roi_valid_.width > 0) {
+    // Matched up to the left image's own valid region (less the window's half width).
+    const int left = std::max(roi1.x + m.block_size / 2, 0);
+    roi_valid_ = cv::Rect(left, roi_valid_.y, roi_valid_.x + roi_valid_.width - left, roi_valid_.height);
+  }
   T_maps_ = T_c1_c2;
   have_maps_ = true;
   ++rebuilds_;
@@ -229,9 +234,25 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
     out.maps_rebuilt = true;
   }
 
+  const MatcherOptions& m = opt_.matcher;
+  const int pad = m.match_left_border ? m.min_disparity + m.num_disparities : 0;
+  if (pad > 0) {
+    // Remap into views of padded buffers whose left `pad` columns stay black.
+    const int W = rig_.cam1.width, H = rig_.cam1.height;
+    for (cv::Mat* p : {&padded_left_, &padded_right_}) {
+      if (p->rows != H || p->cols != W + pad) *p = cv::Mat::zeros(H, W + pad, CV_8UC1);
+    }
+    rect_left_ = padded_left_.colRange(pad, pad + W);
+    rect_right_ = padded_right_.colRange(pad, pad + W);
+  }
   cv::remap(left, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
   cv::remap(right, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
-  matcher_->compute(rect_left_, rect_right_, disp16_);
+  if (pad > 0) {
+    matcher_->compute(padded_left_, padded_right_, padded_disp_);
+    padded_disp_.colRange(pad, padded_disp_.cols).copyTo(disp16_);  // continuous: disparity_to_depth indexes it
+  } else {
+    matcher_->compute(rect_left_, rect_right_, disp16_);
+  }
 
   disparity_to_depth(b, out);
   if (opt_.output_disparity) {
@@ -240,7 +261,6 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   } else {
     out.disparity_px.release();
   }
-  const MatcherOptions& m = opt_.matcher;
   out.disparity_info = {float(f_rect_), float(b), float(m.min_disparity),
                         float(m.min_disparity + m.num_disparities - 1), 1.f / 16.f, roi_valid_};
   if (opt_.output_point_cloud) {

@@ -44,6 +44,13 @@ EvalOptions EvalOptions::from_config(const ConfigNode& c) {
     if (std::find(all_configs().begin(), all_configs().end(), o.recorded_depth_config) == all_configs().end())
       throw rec.error("depth_config", "unknown configuration '" + o.recorded_depth_config + "'");
   }
+  if (c.has("coverage")) {
+    const ConfigNode cv = c.child("coverage");
+    const std::vector<double> bands = cv.get_vector("bands_m", o.coverage_bands_m, 2);
+    if (!(bands[0] > 0.0 && bands[1] > bands[0])) throw cv.error("bands_m", "need 0 < near < far");
+    o.coverage_bands_m = bands;
+    o.occlusion_tolerance = cv.get_in_range("occlusion_tolerance", o.occlusion_tolerance, 0.0, 1.0);
+  }
   const std::string depth_params = c.get<std::string>("depth_params", "");
   if (!depth_params.empty()) {
     const ConfigNode d = ConfigNode::load_file(c.resolve_path(depth_params));
@@ -137,6 +144,7 @@ struct FrameDepthRow {
   int64_t t_ns;
   std::string config;
   DepthComparison vs_true, vs_rendered;
+  DepthCoverage coverage;
 };
 
 /// Mean of δᵀ Σ⁻¹ δ over the estimates inside the truth range (Σ from the recording, [δθ, p] order;
@@ -275,6 +283,12 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       }
     }
     std::map<std::string, cv::Mat> maps{{"true", f_true.depth_m}};
+    const cv::Mat visible = rendered.empty() ? cv::Mat()
+                                             : stereo_visible_mask(rendered, ds.rig().cam1, ds.rig().cam2,
+                                                                   *ds.gt_T_c1_c2_at(t), o.occlusion_tolerance);
+    auto coverage_of = [&](const cv::Mat& D) {
+      return rendered.empty() ? DepthCoverage{} : depth_coverage(rendered, visible, D, o.coverage_bands_m);
+    };
     for (const std::string& c : depth_configs) {
       cv::Mat D_hat;
       if (c == published) {
@@ -293,12 +307,15 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
         if (!f.ok()) throw std::runtime_error("eval: depth of '" + c + "' failed at t=" + std::to_string(t) + ": " + f.message);
         D_hat = f.depth_m;
       }
-      FrameDepthRow row{t, c, compare_depth(f_true.depth_m, D_hat), {}};
+      FrameDepthRow row{t, c, compare_depth(f_true.depth_m, D_hat), {}, coverage_of(D_hat)};
       if (!rendered.empty()) row.vs_rendered = compare_depth(rendered, D_hat);
       rows.push_back(row);
       maps[c] = D_hat;
     }
-    if (!rendered.empty()) rows.push_back({t, "true", compare_depth(rendered, f_true.depth_m), compare_depth(rendered, f_true.depth_m)});
+    if (!rendered.empty()) {
+      rows.push_back({t, "true", compare_depth(rendered, f_true.depth_m), compare_depth(rendered, f_true.depth_m),
+                      coverage_of(f_true.depth_m)});
+    }
     if (o.write_depth_maps) {
       for (const auto& [name, D] : maps) dataset::write_depth_tiff(out_dir + "/depth/" + name + "/" + std::to_string(t) + ".tiff", D);
     }
@@ -306,6 +323,7 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       std::fprintf(stderr, "eval: depth %zu/%zu frames\n", k + 1, frames.size());
     }
   }
+  r.coverage_bands_m = o.coverage_bands_m;
   r.scene_depth_mean_m = depth_n ? depth_sum / double(depth_n) : NAN;
   r.scene_depth_mean_rendered_m = rendered_n ? rendered_sum / double(rendered_n) : NAN;
 
@@ -322,16 +340,26 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       f << line;
     }
   }
-  for (const std::string& c : depth_configs) {
-    std::vector<double> dz, inc, dz_r, inc_r;
+  std::vector<std::string> with_true = depth_configs;
+  if (!depth_configs.empty()) with_true.push_back("true");
+  for (const std::string& c : with_true) {
+    std::vector<double> dz, inc, dz_r, inc_r, cov, dz_cov;
+    std::vector<std::vector<double>> cov_band(o.coverage_bands_m.size() + 1);
     for (const FrameDepthRow& row : rows) {
       if (row.config != c || !std::isfinite(row.vs_true.incomplete)) continue;
       dz.push_back(row.vs_true.dz_rms_m);
       inc.push_back(row.vs_true.incomplete);
       dz_r.push_back(row.vs_rendered.dz_rms_m);
       inc_r.push_back(row.vs_rendered.incomplete);
+      cov.push_back(row.coverage.coverage());
+      dz_cov.push_back(row.coverage.dz_rms_m);
+      for (size_t b = 0; b < row.coverage.can.size() && b < cov_band.size(); ++b) cov_band[b].push_back(row.coverage.coverage(b));
     }
-    DepthStats& s = r.configs[c].depth;
+    DepthStats& s = c == "true" ? r.true_pose_depth : r.configs[c].depth;
+    s.coverage_mean = mean(cov);
+    s.dz_covered_mean_m = mean(dz_cov);
+    s.coverage_band_mean.clear();
+    for (const auto& b : cov_band) s.coverage_band_mean.push_back(mean(b));
     s.present = !inc.empty();
     s.published = c == published;
     s.frames = inc.size();

@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+
+#include "flexstereo/vision/undistort.hpp"
 
 namespace flexstereo::eval {
 
@@ -111,6 +114,89 @@ DepthComparison compare_depth(const cv::Mat& D_ref, const cv::Mat& D_est) {
   }
   if (c.n_ref_valid) c.incomplete = double(c.n_missing) / double(c.n_ref_valid);
   if (c.n_both_valid) c.dz_rms_m = std::sqrt(sq / double(c.n_both_valid));
+  return c;
+}
+
+cv::Mat stereo_visible_mask(const cv::Mat& rendered_left, const PinholeCamera& cam1, const PinholeCamera& cam2,
+                            const Pose& T_c1_c2, double occlusion_tolerance) {
+  if (rendered_left.type() != CV_32FC1 || rendered_left.cols != cam1.width || rendered_left.rows != cam1.height) {
+    throw std::invalid_argument("stereo_visible_mask: need a CV_32FC1 depth map of camera 1's size");
+  }
+  std::vector<cv::Point2f> px;
+  std::vector<float> z1;
+  for (int v = 0; v < rendered_left.rows; ++v) {
+    const float* d = rendered_left.ptr<float>(v);
+    for (int u = 0; u < rendered_left.cols; ++u) {
+      if (std::isfinite(d[u]) && d[u] > 0.f) {
+        px.emplace_back(static_cast<float>(u), static_cast<float>(v));
+        z1.push_back(d[u]);
+      }
+    }
+  }
+  const vision::Bearings f1 = vision::BearingTable(cam1)(px);
+  const Pose T_c2_c1 = T_c1_c2.inverse();
+  std::vector<Vec3> X2(px.size());
+  for (size_t k = 0; k < px.size(); ++k) X2[k] = T_c2_c1.transform(f1[k] * (z1[k] / f1[k].z()));
+  std::vector<cv::Point2d> uv2;
+  if (cam2.has_distortion()) {
+    uv2 = vision::project_distorted(cam2, X2);
+  } else {
+    uv2.resize(X2.size());
+    for (size_t k = 0; k < X2.size(); ++k) {
+      uv2[k] = {cam2.fx * X2[k].x() / X2[k].z() + cam2.cx, cam2.fy * X2[k].y() / X2[k].z() + cam2.cy};
+    }
+  }
+  // Nearest-pixel z-buffer of the right view, then the visibility test of every left point.
+  cv::Mat zbuf(cam2.height, cam2.width, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
+  std::vector<int> at(X2.size(), -1);
+  for (size_t k = 0; k < X2.size(); ++k) {
+    if (!(X2[k].z() > 0.0)) continue;
+    const int u = static_cast<int>(std::lround(uv2[k].x)), v = static_cast<int>(std::lround(uv2[k].y));
+    if (u < 0 || v < 0 || u >= cam2.width || v >= cam2.height) continue;
+    at[k] = v * cam2.width + u;
+    float& z = zbuf.at<float>(v, u);
+    z = std::min(z, static_cast<float>(X2[k].z()));
+  }
+  cv::Mat mask(rendered_left.size(), CV_8UC1, cv::Scalar(0));
+  for (size_t k = 0; k < X2.size(); ++k) {
+    if (at[k] < 0) continue;
+    const float zn = zbuf.ptr<float>()[at[k]];
+    if (X2[k].z() <= zn * (1.0 + occlusion_tolerance)) {
+      mask.at<uchar>(static_cast<int>(px[k].y), static_cast<int>(px[k].x)) = 255;
+    }
+  }
+  return mask;
+}
+
+DepthCoverage depth_coverage(const cv::Mat& rendered_left, const cv::Mat& visible, const cv::Mat& D_est,
+                             const std::vector<double>& band_edges_m) {
+  if (rendered_left.type() != CV_32FC1 || D_est.type() != CV_32FC1 || visible.type() != CV_8UC1 ||
+      rendered_left.size() != D_est.size() || visible.size() != D_est.size()) {
+    throw std::invalid_argument("depth_coverage: need CV_32FC1 rendered and estimated depth and a CV_8UC1 mask of one size");
+  }
+  DepthCoverage c;
+  c.band_edges_m = band_edges_m;
+  c.can.assign(band_edges_m.size() + 1, 0);
+  c.covered.assign(band_edges_m.size() + 1, 0);
+  double sq = 0.0;
+  for (int v = 0; v < D_est.rows; ++v) {
+    const float* r = rendered_left.ptr<float>(v);
+    const float* e = D_est.ptr<float>(v);
+    const uchar* m = visible.ptr<uchar>(v);
+    for (int u = 0; u < D_est.cols; ++u) {
+      if (!m[u]) continue;
+      const size_t band = static_cast<size_t>(
+          std::upper_bound(band_edges_m.begin(), band_edges_m.end(), static_cast<double>(r[u])) - band_edges_m.begin());
+      ++c.can[band];
+      ++c.can_all;
+      if (std::isfinite(e[u]) && e[u] > 0.f) {
+        ++c.covered[band];
+        ++c.covered_all;
+        sq += (double(r[u]) - double(e[u])) * (double(r[u]) - double(e[u]));
+      }
+    }
+  }
+  if (c.covered_all) c.dz_rms_m = std::sqrt(sq / double(c.covered_all));
   return c;
 }
 

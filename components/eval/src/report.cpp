@@ -20,6 +20,15 @@ constexpr double kFloorIncompleteFull = 0.15, kFloorDzFraction = 0.03, kFloorInc
 nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 nlohmann::json vec(const Vec3& v) { return {num(v.x()), num(v.y()), num(v.z())}; }
 
+// Coverage over the pixels that can have depth (EvalResult::coverage_bands_m), beside the paper's Δ#.
+void add_coverage_json(nlohmann::json& j, const DepthStats& d) {
+  nlohmann::json bands = nlohmann::json::array();
+  for (double c : d.coverage_band_mean) bands.push_back(num(c));
+  j["coverage_mean"] = num(d.coverage_mean);
+  j["coverage_band_mean"] = bands;
+  j["dz_covered_mean_m"] = num(d.dz_covered_mean_m);
+}
+
 nlohmann::json config_json(const ConfigMetrics& m) {
   nlohmann::json j = {{"rmse_rot_deg", vec(m.rmse_rot_deg)}, {"rmse_pos_mm", vec(m.rmse_pos_mm)},
                       {"nrmse_median", num(m.nrmse_median)}, {"nrmse_mean", num(m.nrmse_mean)},
@@ -36,6 +45,7 @@ nlohmann::json config_json(const ConfigMetrics& m) {
                   {"incomplete_mean", num(d.incomplete_mean)}, {"incomplete_median", num(d.incomplete_median)},
                   {"frames", d.frames}, {"published", d.published}, {"dz_mean_vs_rendered_m", num(d.dz_mean_vs_rendered_m)},
                   {"incomplete_mean_vs_rendered", num(d.incomplete_mean_vs_rendered)}};
+    add_coverage_json(j["depth"], d);
   }
   return j;
 }
@@ -48,6 +58,29 @@ std::string f(double x, const char* fmt = "%.3g") {
 }
 
 std::string pct(double x) { return std::isfinite(x) ? f(100 * x, "%.1f") + " %" : "–"; }
+
+// How much of the scene gets depth at all: the share of the pixels that can have depth (rendered, in
+// the right camera's view, not occluded there) with an estimate, per band of rendered depth.
+std::string coverage_md(const EvalResult& r) {
+  if (!std::isfinite(r.true_pose_depth.coverage_mean) || r.coverage_bands_m.size() != 2) return "";
+  const std::string near = f(r.coverage_bands_m[0], "%.0f"), far = f(r.coverage_bands_m[1], "%.0f");
+  std::ostringstream s;
+  s << "\nCoverage of the pixels that can have depth (rendered depth exists, the point is in the right camera's view and not "
+       "occluded there), mean over frames, and the RMS error of the covered pixels against the rendered depth:\n\n"
+    << "| depth from | coverage | < " << near << " m | " << near << "–" << far << " m | > " << far << " m | Δz covered [m] (% of scene depth) |\n"
+    << "|---|---|---|---|---|---|\n";
+  auto row = [&](const std::string& name, const DepthStats& d) {
+    s << "| " << name << " | " << pct(d.coverage_mean);
+    for (size_t b = 0; b < 3; ++b) s << " | " << (b < d.coverage_band_mean.size() ? pct(d.coverage_band_mean[b]) : "–");
+    s << " | " << f(d.dz_covered_mean_m) << " (" << pct(d.dz_covered_mean_m / r.scene_depth_mean_rendered_m) << ") |\n";
+  };
+  row("true pose", r.true_pose_depth);
+  for (const std::string& c : all_configs()) {
+    const auto it = r.configs.find(c);
+    if (it != r.configs.end() && it->second.depth.present) row(c, it->second.depth);
+  }
+  return s.str();
+}
 
 nlohmann::json floors_json(const EvalResult& r, std::string& md) {
   nlohmann::json j = nlohmann::json::object();
@@ -182,6 +215,7 @@ std::string report_markdown(const EvalResult& r, const std::string& floors_md) {
     s << "| *paper " << name << "* | " << d.dz_mean_m << " | " << d.dz_median_m << " | " << pct(d.incomplete_mean) << " | "
       << pct(d.incomplete_median) << " | | |\n";
   }
+  s << coverage_md(r);
   s << "\nRelative to the scene depth: paper full Δz mean = "
     << f(100 * paper::kDepthFull.dz_mean_m / paper::kSceneDepthM, "%.1f") << " %, fixed "
     << f(100 * paper::kDepthFixed.dz_mean_m / paper::kSceneDepthM, "%.1f") << " %.\n\n" << floors_md << "\n"
@@ -213,6 +247,10 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   nlohmann::json j;
   j["scene_depth_mean_m"] = num(r.scene_depth_mean_m);
   j["scene_depth_mean_rendered_m"] = num(r.scene_depth_mean_rendered_m);
+  if (std::isfinite(r.true_pose_depth.coverage_mean)) {
+    j["coverage_bands_m"] = r.coverage_bands_m;
+    add_coverage_json(j["true_pose_depth"], r.true_pose_depth);
+  }
   j["true_sigma"] = {{"rot_deg", vec(r.true_sigma.head<3>() * 180 / M_PI)}, {"pos_mm", vec(r.true_sigma.tail<3>() * 1e3)}};
   j["rig_imus"] = static_cast<int>(r.rig_imus);
   j["configs"] = nlohmann::json::object();

@@ -39,6 +39,11 @@ struct MatcherOptions {
   int sgbm_p1 = 200;           // SGBM smoothness penalties (stereo_image_proc defaults)
   int sgbm_p2 = 400;
   std::string sgbm_mode = "sgbm";  // sgbm | hh | 3way
+  // OpenCV's matchers leave the left min_disparity + num_disparities columns invalid (the full search
+  // would leave the right image). With this, the rectified pair is padded on the left by that many black
+  // columns, so those pixels are matched over the disparities that stay inside the right image (black
+  // has no texture to match). Costs that share of width in matching time.
+  bool match_left_border = false;
 };
 
 /// Central region of interest for the obstacle summary, as fractions of the left image.
@@ -151,6 +156,7 @@ class StereoDepth {
   // has no inverse. Fixed by the calibration, computed once.
   std::vector<cv::Point2f> ray_xy_;
   cv::Mat rect_left_, rect_right_, disp16_;
+  cv::Mat padded_left_, padded_right_, padded_disp_;  // match_left_border: rect_* are views into padded_*
   int rebuilds_ = 0;
 };
 

@@ -44,6 +44,10 @@ struct EvalOptions {
   // component rectified with (its `baseline` input in bringup/eval_pipeline.yaml).
   std::string recorded_depth_topic = "/flexstereo/depth/image";
   std::string recorded_depth_config = "full";
+  // Coverage over the pixels that can have depth (stereo_visible_mask): bands of rendered depth (upper
+  // edges; near obstacles matter most) and the relative depth step that counts as occluded.
+  std::vector<double> coverage_bands_m = {50.0, 150.0};
+  double occlusion_tolerance = 0.01;
 
   static EvalOptions from_config(const ConfigNode& c);  // bringup/params/eval.yaml
   std::string summary() const;
@@ -56,6 +60,10 @@ struct DepthStats {
   double dz_mean_m = NAN, dz_median_m = NAN, incomplete_mean = NAN, incomplete_median = NAN;
   // Extras against the renderer's ground-truth depth instead of D(T).
   double dz_mean_vs_rendered_m = NAN, incomplete_mean_vs_rendered = NAN;
+  // Over the pixels that can have depth (EvalOptions::coverage_bands_m): mean over frames of each
+  // frame's covered fraction, overall and per band, and of its RMS error against the rendered depth.
+  double coverage_mean = NAN, dz_covered_mean_m = NAN;
+  std::vector<double> coverage_band_mean;
 };
 
 struct ConfigMetrics {
@@ -96,6 +104,8 @@ struct EvalResult {
   double sigma_floor_rot_rad = 0, sigma_floor_pos_m = 0;  // floors used for the NRMSE
   std::map<std::string, ConfigMetrics> configs;
   std::vector<int64_t> triptych_t_ns;
+  DepthStats true_pose_depth;                // the depth stage with the true pose (coverage of the matcher itself)
+  std::vector<double> coverage_bands_m;      // EvalOptions::coverage_bands_m of this evaluation
   struct SweepPoint {
     double multiplier = 1.0;
     std::map<std::string, ConfigMetrics> configs;  // pose metrics only

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "flexstereo/common/baseline_prior.hpp"
+#include "flexstereo/common/camera.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 
 namespace flexstereo::eval {
@@ -46,6 +47,28 @@ struct DepthComparison {
   size_t n_ref_valid = 0, n_both_valid = 0, n_missing = 0;
 };
 DepthComparison compare_depth(const cv::Mat& D_ref, const cv::Mat& D_est);
+
+/// The left pixels that can have depth at all: rendered depth exists (not sky), the point lies in the
+/// right camera's image, and it is the surface the right camera sees there. Occlusion: every left point
+/// is splatted into the right image (nearest pixel, z-buffer); one more than `occlusion_tolerance`
+/// (relative depth) behind the nearest there is hidden from the right camera. The cameras' distortion is
+/// applied. CV_8UC1, 255 = can have depth. T_c1_c2 maps camera-2 points into camera 1.
+cv::Mat stereo_visible_mask(const cv::Mat& rendered_left, const PinholeCamera& cam1, const PinholeCamera& cam2,
+                            const Pose& T_c1_c2, double occlusion_tolerance);
+
+/// Coverage of an estimated depth map over the pixels that can have depth (stereo_visible_mask), in
+/// bands of rendered depth [band_edges_m[k-1], band_edges_m[k]) (the first from 0, the last to
+/// infinity), and the RMS depth error of the covered pixels against the rendered depth.
+struct DepthCoverage {
+  std::vector<double> band_edges_m;    // upper edges of all bands but the last
+  std::vector<size_t> can, covered;    // per band (band_edges_m.size() + 1)
+  size_t can_all = 0, covered_all = 0;
+  double dz_rms_m = NAN;               // over the covered pixels
+  double coverage(size_t band) const { return can[band] ? double(covered[band]) / double(can[band]) : NAN; }
+  double coverage() const { return can_all ? double(covered_all) / double(can_all) : NAN; }
+};
+DepthCoverage depth_coverage(const cv::Mat& rendered_left, const cv::Mat& visible, const cv::Mat& D_est,
+                             const std::vector<double>& band_edges_m);
 
 /// Mean of the finite, positive pixels (NaN if none); *n gets their count.
 double mean_valid_depth(const cv::Mat& depth_m, size_t* n = nullptr);
