@@ -1,11 +1,14 @@
-// Floor (issue 5): rectify + StereoBM at 720x480, 128 disparities, through StereoDepth costs <= 1.1x the
-// bare OpenCV calls (remap x2 + StereoBM::compute with the same maps and parameters) on the same images.
+// Rectify + StereoBM at 720x480, 128 disparities, with the shipped bringup/params/depth.yaml, through
+// StereoDepth against the bare OpenCV calls (remap x2 + StereoBM::compute with the same maps and
+// parameters) on the same images. The bare calls do not match the left border (match_left_border), so
+// the ratio includes what that costs.
 // BM_Interleaved times both back to back in every iteration (robust to load on a shared machine) and
 // reports ratio = median(ours) / median(bare).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,6 +23,15 @@ using flexstereo::Pose;
 using flexstereo::StereoRig;
 
 namespace {
+
+const fd::DepthOptions& shipped() {
+  static const fd::DepthOptions o = [] {
+    const flexstereo::ConfigNode c =
+        flexstereo::ConfigNode::load_file(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/depth.yaml");
+    return fd::DepthOptions::from_config(c);
+  }();
+  return o;
+}
 
 struct Scene {
   StereoRig rig = StereoRig::paper_default();
@@ -39,7 +51,7 @@ struct Scene {
     cv::Mat R1, R2, P1, P2, Q;
     const cv::Size size(rig.cam1.width, rig.cam1.height);
     cv::stereoRectify(K1, cv::noArray(), K2, cv::noArray(), size, R, t, R1, R2, P1, P2, Q,
-                      cv::CALIB_ZERO_DISPARITY, fd::DepthOptions().rectify_alpha, size);
+                      cv::CALIB_ZERO_DISPARITY, shipped().rectify_alpha, size);
     cv::initUndistortRectifyMap(K1, cv::noArray(), R1, P1, size, CV_16SC2, m1x, m1y);
     cv::initUndistortRectifyMap(K2, cv::noArray(), R2, P2, size, CV_16SC2, m2x, m2y);
   }
@@ -51,7 +63,7 @@ const Scene& scene() {
 }
 
 struct Bare {
-  cv::Ptr<cv::StereoMatcher> bm = fd::create_matcher(fd::DepthOptions().matcher);
+  cv::Ptr<cv::StereoMatcher> bm = fd::create_matcher(shipped().matcher);
   cv::Mat rl, rr, disp;
   void run(const Scene& s) {
     cv::remap(s.left, rl, s.m1x, s.m1y, cv::INTER_LINEAR);
@@ -71,7 +83,7 @@ void BM_BareOpenCv(benchmark::State& state) {
 
 void BM_StereoDepth(benchmark::State& state) {
   const Scene& s = scene();
-  fd::StereoDepth stage(s.rig, fd::DepthOptions());
+  fd::StereoDepth stage(s.rig, shipped());
   fd::DepthFrame f;
   for (auto _ : state) {
     stage.process(s.left, s.right, s.T_c1_c2, f);
@@ -83,7 +95,7 @@ void BM_StereoDepth(benchmark::State& state) {
 void BM_Interleaved(benchmark::State& state) {
   const Scene& s = scene();
   Bare bare;
-  fd::StereoDepth stage(s.rig, fd::DepthOptions());
+  fd::StereoDepth stage(s.rig, shipped());
   fd::DepthFrame f;
   std::vector<double> t_bare, t_ours;
   using clock = std::chrono::steady_clock;
