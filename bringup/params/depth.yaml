@@ -12,6 +12,7 @@ speckle_size: 200             # px, 0 disables (stereo_image_proc: 100)
 speckle_range: 2              # px (stereo_image_proc: 4)
 disp12_max_diff: 1            # px, -1 disables the left-right check
 match_left_border: true       # also match the left disparity_range columns (pair padded with black; docs/depth.md)
+match_brightness: true        # scale the rectified right image to the left's mean (unequal exposure or gain)
 P1: 200                       # sgbm only
 P2: 400                       # sgbm only
 sgbm_mode: sgbm               # sgbm only: sgbm | hh | 3way

@@ -91,6 +91,56 @@ TEST(StereoDepth, RectifiedShiftedPlaneGivesMetricDepth) {
   EXPECT_EQ(f.preview_bgr.type(), CV_8UC3);
 }
 
+// Fraction of the left `cols` columns with a valid depth.
+double left_band_valid(const cv::Mat& depth, int cols) {
+  return double(cv::countNonZero(depth.colRange(0, cols) == depth.colRange(0, cols))) / (double(cols) * depth.rows);
+}
+
+// The left num_disparities columns: invalid with OpenCV's matcher alone, matched with the padding, at
+// the same depth.
+TEST(StereoDepth, LeftBorderIsMatchedWhenAsked) {
+  const StereoRig rig = small_rig();
+  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
+  const double Z = 8.0;  // d = 25 px of 64 searched
+  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  DepthOptions o = test_options();
+  const DepthFrame plain = StereoDepth(rig, o).process(left, right, T_c1_c2);
+  o.matcher.match_left_border = true;
+  const DepthFrame padded = StereoDepth(rig, o).process(left, right, T_c1_c2);
+  ASSERT_TRUE(plain.ok() && padded.ok());
+  const int band = o.matcher.num_disparities;
+  EXPECT_LT(left_band_valid(plain.depth_m, band), 0.01);
+  // Columns whose match (25 px to the left) is inside the right image, less the block's half width.
+  const int matchable = band - 25 - o.matcher.block_size / 2;
+  EXPECT_GT(left_band_valid(padded.depth_m, band), 0.8 * matchable / band);
+  const DepthStats s = stats(padded.depth_m.colRange(0, band), Z);
+  EXPECT_LT(s.mean_rel_err, 0.01);
+  EXPECT_EQ(s.zeros_or_negative, 0);
+}
+
+// The right camera 40 % darker: matching the brightness scales the rectified right image to the
+// left's mean over the pixels both show, and depth stays as with equal cameras.
+TEST(StereoDepth, BrightnessIsMatchedWhenAsked) {
+  const StereoRig rig = small_rig();
+  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
+  const double Z = 8.0;
+  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  cv::Mat darker;
+  right.convertTo(darker, -1, 0.6);
+  DepthOptions o = test_options();
+  const DepthStats equal = stats(StereoDepth(rig, o).process(left, right, T_c1_c2).depth_m, Z);
+  o.matcher.match_brightness = true;
+  StereoDepth stage(rig, o);
+  const DepthStats matched = stats(stage.process(left, darker, T_c1_c2).depth_m, Z);
+  const cv::Mat both = (stage.rectified_left() > 0) & (stage.rectified_right() > 0);
+  const double l = cv::mean(stage.rectified_left(), both)[0], r = cv::mean(stage.rectified_right(), both)[0];
+  EXPECT_NEAR(r / l, 1.0, 0.01);
+  EXPECT_GT(matched.valid_fraction, 0.95 * equal.valid_fraction);
+  EXPECT_LT(matched.mean_rel_err, 0.01);
+}
+
 // Verged, rolled, offset cameras: only a rectification that uses T_c1_c2 correctly (R, t inverted for
 // OpenCV) recovers the plane depth in the ORIGINAL left camera.
 TEST(StereoDepth, RectificationUsesThePose) {

@@ -91,7 +91,7 @@ TEST(Metrics, PixelsThatCanHaveDepthExcludeOcclusionsTheRightViewAndSky) {
   rendered(cv::Rect(40, 0, 10, cam.height)).setTo(5.f);
   rendered.row(0).setTo(NAN);  // sky
   const Pose T_c1_c2{Quat::Identity(), Vec3(1.1, 0.0, 0.0)};
-  const cv::Mat visible = stereo_visible_mask(rendered, cam, cam, T_c1_c2, 0.01);
+  const cv::Mat visible = StereoVisibility(cam, cam).mask(rendered, T_c1_c2, 0.01);
   EXPECT_EQ(cv::countNonZero(visible.row(0)), 0);
   const cv::Mat row = visible.row(5);
   for (int u = 0; u < cam.width; ++u) {

@@ -39,6 +39,7 @@ DepthOptions DepthOptions::from_config(const ConfigNode& c) {
   m.sgbm_p2 = c.get_int_in_range("P2", m.sgbm_p2, 0, 1 << 24);
   m.sgbm_mode = c.get<std::string>("sgbm_mode", m.sgbm_mode);
   m.match_left_border = c.get<bool>("match_left_border", m.match_left_border);
+  m.match_brightness = c.get<bool>("match_brightness", m.match_brightness);
 
   o.rectify_alpha = c.get_in_range("rectify_alpha", o.rectify_alpha, -1.0, 1.0);
   o.rebuild_threshold_px = c.get_in_range("rebuild_threshold_px", o.rebuild_threshold_px, 0.0, 1e3);
@@ -106,7 +107,8 @@ std::string DepthOptions::summary() const {
     << " disparity_range=" << m.num_disparities << " texture_threshold=" << m.texture_threshold
     << " uniqueness_ratio=" << m.uniqueness_ratio << " speckle_size=" << m.speckle_size
     << " speckle_range=" << m.speckle_range << " disp12_max_diff=" << m.disp12_max_diff
-    << " match_left_border=" << (m.match_left_border ? "true" : "false");
+    << " match_left_border=" << (m.match_left_border ? "true" : "false")
+    << " match_brightness=" << (m.match_brightness ? "true" : "false");
   if (m.type == MatcherType::kSGBM) s << " P1=" << m.sgbm_p1 << " P2=" << m.sgbm_p2 << " sgbm_mode=" << m.sgbm_mode;
   s << "\ndepth: rectify_alpha=" << rectify_alpha << " rebuild_threshold_px=" << rebuild_threshold_px
     << " outputs{disparity=" << output_disparity << " point_cloud=" << output_point_cloud

@@ -247,6 +247,13 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   }
   cv::remap(left, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
   cv::remap(right, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
+  if (m.match_brightness) {
+    // Means over the pixels both rectified images show (black = outside a camera's view).
+    cv::compare(rect_left_, 0, both_, cv::CMP_GT);
+    cv::bitwise_and(both_, rect_right_ > 0, both_);
+    const double l = cv::mean(rect_left_, both_)[0], r = cv::mean(rect_right_, both_)[0];
+    if (l > 0.0 && r > 0.0) rect_right_.convertTo(rect_right_, -1, l / r);
+  }
   if (pad > 0) {
     matcher_->compute(padded_left_, padded_right_, padded_disp_);
     padded_disp_.colRange(pad, padded_disp_.cols).copyTo(disp16_);  // continuous: disparity_to_depth indexes it

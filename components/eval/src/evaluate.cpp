@@ -263,6 +263,7 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
     for (const std::string& d : std::vector<std::string>{"true"}) fs::create_directories(out_dir + "/depth/" + d);
     for (const std::string& c : depth_configs) fs::create_directories(out_dir + "/depth/" + c);
   }
+  const StereoVisibility visibility(ds.rig().cam1, ds.rig().cam2);
   for (size_t k = 0; k < frames.size() && !depth_configs.empty(); ++k) {
     const size_t i = frames[k];
     const int64_t t = ds.frames()[i].t_ns;
@@ -283,9 +284,7 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       }
     }
     std::map<std::string, cv::Mat> maps{{"true", f_true.depth_m}};
-    const cv::Mat visible = rendered.empty() ? cv::Mat()
-                                             : stereo_visible_mask(rendered, ds.rig().cam1, ds.rig().cam2,
-                                                                   *ds.gt_T_c1_c2_at(t), o.occlusion_tolerance);
+    const cv::Mat visible = rendered.empty() ? cv::Mat() : visibility.mask(rendered, *ds.gt_T_c1_c2_at(t), o.occlusion_tolerance);
     auto coverage_of = [&](const cv::Mat& D) {
       return rendered.empty() ? DepthCoverage{} : depth_coverage(rendered, visible, D, o.coverage_bands_m);
     };

@@ -6,7 +6,6 @@
 #include <limits>
 #include <stdexcept>
 
-#include "flexstereo/vision/undistort.hpp"
 
 namespace flexstereo::eval {
 
@@ -117,10 +116,13 @@ DepthComparison compare_depth(const cv::Mat& D_ref, const cv::Mat& D_est) {
   return c;
 }
 
-cv::Mat stereo_visible_mask(const cv::Mat& rendered_left, const PinholeCamera& cam1, const PinholeCamera& cam2,
-                            const Pose& T_c1_c2, double occlusion_tolerance) {
+StereoVisibility::StereoVisibility(const PinholeCamera& cam1, const PinholeCamera& cam2)
+    : cam1_(cam1), cam2_(cam2), bearings1_(cam1) {}
+
+cv::Mat StereoVisibility::mask(const cv::Mat& rendered_left, const Pose& T_c1_c2, double occlusion_tolerance) const {
+  const PinholeCamera &cam1 = cam1_, &cam2 = cam2_;
   if (rendered_left.type() != CV_32FC1 || rendered_left.cols != cam1.width || rendered_left.rows != cam1.height) {
-    throw std::invalid_argument("stereo_visible_mask: need a CV_32FC1 depth map of camera 1's size");
+    throw std::invalid_argument("StereoVisibility: need a CV_32FC1 depth map of camera 1's size");
   }
   std::vector<cv::Point2f> px;
   std::vector<float> z1;
@@ -133,7 +135,7 @@ cv::Mat stereo_visible_mask(const cv::Mat& rendered_left, const PinholeCamera& c
       }
     }
   }
-  const vision::Bearings f1 = vision::BearingTable(cam1)(px);
+  const vision::Bearings f1 = bearings1_(px);
   const Pose T_c2_c1 = T_c1_c2.inverse();
   std::vector<Vec3> X2(px.size());
   for (size_t k = 0; k < px.size(); ++k) X2[k] = T_c2_c1.transform(f1[k] * (z1[k] / f1[k].z()));

@@ -44,6 +44,9 @@ struct MatcherOptions {
   // columns, so those pixels are matched over the disparities that stay inside the right image (black
   // has no texture to match). Costs that share of width in matching time.
   bool match_left_border = false;
+  // Scale the rectified right image so its mean brightness equals the left's (over the pixels both
+  // show): cameras that expose or amplify differently otherwise bias every block cost.
+  bool match_brightness = false;
 };
 
 /// Central region of interest for the obstacle summary, as fractions of the left image.
@@ -157,6 +160,7 @@ class StereoDepth {
   std::vector<cv::Point2f> ray_xy_;
   cv::Mat rect_left_, rect_right_, disp16_;
   cv::Mat padded_left_, padded_right_, padded_disp_;  // match_left_border: rect_* are views into padded_*
+  cv::Mat both_;                                       // match_brightness: pixels both images show
   int rebuilds_ = 0;
 };
 

@@ -44,7 +44,7 @@ struct EvalOptions {
   // component rectified with (its `baseline` input in bringup/eval_pipeline.yaml).
   std::string recorded_depth_topic = "/flexstereo/depth/image";
   std::string recorded_depth_config = "full";
-  // Coverage over the pixels that can have depth (stereo_visible_mask): bands of rendered depth (upper
+  // Coverage over the pixels that can have depth (StereoVisibility): bands of rendered depth (upper
   // edges; near obstacles matter most) and the relative depth step that counts as occluded.
   std::vector<double> coverage_bands_m = {50.0, 150.0};
   double occlusion_tolerance = 0.01;

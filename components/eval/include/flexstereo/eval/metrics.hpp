@@ -7,6 +7,7 @@
 
 #include "flexstereo/common/baseline_prior.hpp"
 #include "flexstereo/common/camera.hpp"
+#include "flexstereo/vision/undistort.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 
 namespace flexstereo::eval {
@@ -52,11 +53,19 @@ DepthComparison compare_depth(const cv::Mat& D_ref, const cv::Mat& D_est);
 /// right camera's image, and it is the surface the right camera sees there. Occlusion: every left point
 /// is splatted into the right image (nearest pixel, z-buffer); one more than `occlusion_tolerance`
 /// (relative depth) behind the nearest there is hidden from the right camera. The cameras' distortion is
-/// applied. CV_8UC1, 255 = can have depth. T_c1_c2 maps camera-2 points into camera 1.
-cv::Mat stereo_visible_mask(const cv::Mat& rendered_left, const PinholeCamera& cam1, const PinholeCamera& cam2,
-                            const Pose& T_c1_c2, double occlusion_tolerance);
+/// applied (camera 1's bearings tabulated once, for every frame of a rig).
+class StereoVisibility {
+ public:
+  StereoVisibility(const PinholeCamera& cam1, const PinholeCamera& cam2);
+  /// CV_8UC1, 255 = can have depth. T_c1_c2 maps camera-2 points into camera 1.
+  cv::Mat mask(const cv::Mat& rendered_left, const Pose& T_c1_c2, double occlusion_tolerance) const;
 
-/// Coverage of an estimated depth map over the pixels that can have depth (stereo_visible_mask), in
+ private:
+  PinholeCamera cam1_, cam2_;
+  vision::BearingTable bearings1_;
+};
+
+/// Coverage of an estimated depth map over the pixels that can have depth (StereoVisibility), in
 /// bands of rendered depth [band_edges_m[k-1], band_edges_m[k]) (the first from 0, the last to
 /// infinity), and the RMS depth error of the covered pixels against the rendered depth.
 struct DepthCoverage {
