@@ -49,6 +49,10 @@ const std::vector<Metric>& metrics() {
        }},
       {"incomplete_mean", "Δ# mean [%]", 100.0,
        [](const auto&, const auto& c) { return c.contains("depth") ? at(c.at("depth"), "incomplete_mean") : NAN; }},
+      {"coverage_mean", "coverage [%]", 100.0,
+       [](const auto&, const auto& c) { return c.contains("depth") ? at(c.at("depth"), "coverage_mean") : NAN; }},
+      {"coverage_near", "coverage, nearest band [%]", 100.0,
+       [](const auto&, const auto& c) { return c.contains("depth") ? at(c.at("depth"), "coverage_band_mean", 0) : NAN; }},
   };
   return m;
 }
