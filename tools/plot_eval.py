@@ -2,7 +2,7 @@
 """Plots of a `flexstereo eval` output folder (called by the runner; also usable by hand):
     /usr/bin/python3 tools/plot_eval.py OUT_DIR
 Reads metrics.json, errors/<config>.csv, depth_errors.csv and depth/<name>/<t_ns>.tiff; writes
-OUT_DIR/plots/{pose_errors,consistency_<config>,nrmse_box,depth_box,noise_sweep,triptych_<t_ns>}.png
+OUT_DIR/plots/{pose_errors,consistency_<config>,nrmse_box,depth_box,coverage,noise_sweep,triptych_<t_ns>}.png
 (consistency_<config>: only with errors/<config>_sigma.csv, the covariances of a recording)."""
 import csv
 import json
@@ -131,6 +131,32 @@ def plot_depth_box(out):
     plt.close(fig)
 
 
+def plot_coverage(out, metrics):
+    """Share of the pixels that can have depth that got one, per band of rendered depth."""
+    edges = metrics.get("coverage_bands_m")
+    rows = [("true pose", metrics.get("true_pose_depth"))]
+    rows += [(LABEL[c], metrics["configs"][c].get("depth")) for c in ORDER if c in metrics.get("configs", {})]
+    rows = [(n, d) for n, d in rows if d and d.get("coverage_band_mean") and d.get("coverage_mean") is not None]
+    if not edges or len(edges) != 2 or not rows:
+        return
+    bands = [f"< {edges[0]:.0f} m", f"{edges[0]:.0f}–{edges[1]:.0f} m", f"> {edges[1]:.0f} m", "all"]
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    width = 0.8 / len(rows)
+    x = np.arange(len(bands))
+    for k, (name, d) in enumerate(rows):
+        vals = [v if v is not None else np.nan for v in d["coverage_band_mean"]] + [d["coverage_mean"]]
+        ax.bar(x + (k - (len(rows) - 1) / 2) * width, 100 * np.array(vals, dtype=float), width, label=name)
+    ax.set_xticks(x)
+    ax.set_xticklabels(bands)
+    ax.set_ylabel("covered [% of the pixels that can have depth]")
+    ax.set_ylim(0, 100)
+    ax.legend(fontsize=8, ncol=3)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "plots", "coverage.png"), dpi=110)
+    plt.close(fig)
+
+
 def read_tiff(path):
     return np.array(Image.open(path), dtype=np.float32) if os.path.exists(path) else None
 
@@ -227,6 +253,7 @@ def main():
         plot_nrmse_box(out, errs, metrics)
         plot_imu_only(out, errs)
     plot_depth_box(out)
+    plot_coverage(out, metrics)
     plot_triptychs(out, metrics)
     plot_noise_sweep(out, metrics)
     print("plots written to " + os.path.join(out, "plots"), file=sys.stderr)

@@ -79,6 +79,7 @@ std::string coverage_md(const EvalResult& r) {
     const auto it = r.configs.find(c);
     if (it != r.configs.end() && it->second.depth.present) row(c, it->second.depth);
   }
+  s << "\n![depth coverage per band](plots/coverage.png)\n";
   return s.str();
 }
 
