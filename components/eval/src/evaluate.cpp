@@ -330,12 +330,19 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
   {
     std::ofstream f(out_dir + "/depth_errors.csv");
     if (!f) throw std::runtime_error("eval: cannot write " + out_dir + "/depth_errors.csv");
-    f << "# timestamp_ns, config, dz_rms_m, incomplete, n_ref_valid, dz_rms_vs_rendered_m, incomplete_vs_rendered\n";
+    f << "# timestamp_ns, config, dz_rms_m, incomplete, n_ref_valid, dz_rms_vs_rendered_m, incomplete_vs_rendered, "
+         "coverage, coverage per band (nearest first, coverage.bands_m), dz_rms_covered_m\n";
     for (const FrameDepthRow& row : rows) {
       char line[256];
-      std::snprintf(line, sizeof line, "%lld,%s,%.6g,%.6g,%zu,%.6g,%.6g\n", (long long)row.t_ns, row.config.c_str(),
+      std::snprintf(line, sizeof line, "%lld,%s,%.6g,%.6g,%zu,%.6g,%.6g,%.6g", (long long)row.t_ns, row.config.c_str(),
                     row.vs_true.dz_rms_m, row.vs_true.incomplete, row.vs_true.n_ref_valid, row.vs_rendered.dz_rms_m,
-                    row.vs_rendered.incomplete);
+                    row.vs_rendered.incomplete, row.coverage.coverage());
+      f << line;
+      for (size_t b = 0; b <= o.coverage_bands_m.size(); ++b) {
+        std::snprintf(line, sizeof line, ",%.6g", b < row.coverage.can.size() ? row.coverage.coverage(b) : NAN);
+        f << line;
+      }
+      std::snprintf(line, sizeof line, ",%.6g\n", row.coverage.dz_rms_m);
       f << line;
     }
   }
