@@ -139,20 +139,12 @@ cv::Mat StereoVisibility::mask(const cv::Mat& rendered_left, const Pose& T_c1_c2
   const Pose T_c2_c1 = T_c1_c2.inverse();
   std::vector<Vec3> X2(px.size());
   for (size_t k = 0; k < px.size(); ++k) X2[k] = T_c2_c1.transform(f1[k] * (z1[k] / f1[k].z()));
-  std::vector<cv::Point2d> uv2;
-  if (cam2.has_distortion()) {
-    uv2 = vision::project_distorted(cam2, X2);
-  } else {
-    uv2.resize(X2.size());
-    for (size_t k = 0; k < X2.size(); ++k) {
-      uv2[k] = {cam2.fx * X2[k].x() / X2[k].z() + cam2.cx, cam2.fy * X2[k].y() / X2[k].z() + cam2.cy};
-    }
-  }
+  const std::vector<cv::Point2d> uv2 = vision::project_distorted(cam2, X2);
   // Nearest-pixel z-buffer of the right view, then the visibility test of every left point.
   cv::Mat zbuf(cam2.height, cam2.width, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
   std::vector<int> at(X2.size(), -1);
   for (size_t k = 0; k < X2.size(); ++k) {
-    if (!(X2[k].z() > 0.0)) continue;
+    if (!(X2[k].z() > 0.0 && std::isfinite(uv2[k].x) && std::isfinite(uv2[k].y))) continue;
     const int u = static_cast<int>(std::lround(uv2[k].x)), v = static_cast<int>(std::lround(uv2[k].y));
     if (u < 0 || v < 0 || u >= cam2.width || v >= cam2.height) continue;
     at[k] = v * cam2.width + u;

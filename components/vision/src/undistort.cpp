@@ -1,6 +1,7 @@
 #include "flexstereo/vision/undistort.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <opencv2/calib3d.hpp>
 
@@ -98,6 +99,15 @@ Bearings BearingTable::operator()(const std::vector<cv::Point2f>& px) const {
 std::vector<cv::Point2d> project_distorted(const PinholeCamera& cam, const std::vector<Vec3>& x_c) {
   std::vector<cv::Point2d> img;
   if (x_c.empty()) return img;
+  if (!cam.has_distortion()) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    img.reserve(x_c.size());
+    for (const Vec3& x : x_c) {
+      Eigen::Vector2d uv;
+      img.push_back(cam.project(x, uv) ? cv::Point2d(uv.x(), uv.y()) : cv::Point2d(nan, nan));
+    }
+    return img;
+  }
   std::vector<cv::Point3d> obj;
   obj.reserve(x_c.size());
   for (const Vec3& x : x_c) obj.emplace_back(x.x(), x.y(), x.z());

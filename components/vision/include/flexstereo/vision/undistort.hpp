@@ -35,7 +35,8 @@ class BearingTable {
 /// Raw pixel of a point in the camera frame, with the camera's distortion (the inverse of the above;
 /// used by tests and to render distorted images).
 bool project_distorted(const PinholeCamera& cam, const Vec3& x_c, Eigen::Vector2d& uv);
-/// The same for many points with the distortion model applied (points behind the camera included).
+/// The same for many points. A distorted camera projects every point through its model (callers drop
+/// points behind the camera); a pinhole one gives NaN for them.
 std::vector<cv::Point2d> project_distorted(const PinholeCamera& cam, const std::vector<Vec3>& x_c);
 
 }  // namespace flexstereo::vision
