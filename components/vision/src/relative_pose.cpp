@@ -199,13 +199,12 @@ double sampson_angular_error(const Mat3& E, const Mat3* dE, int n, const Vec3& f
   }
   // r = e / |g|: dr = de / |g| - e (g . dg) / |g|^3, with every term linear in dE.
   const double inv = 1.0 / norm;
-  const double g1f1 = g1.dot(f1), g2f2 = g2.dot(f2);
+  const double gf = g1.dot(f1) + g2.dot(f2);  // the projections' share of g . dg, times de
   for (int k = 0; k < n; ++k) {
     const Vec3 dEf2 = dE[k] * f2;
     const Vec3 dEtf1 = dE[k].transpose() * f1;
-    const double de = f1.dot(dEf2);
-    const double de2 = f2.dot(dEtf1);  // = de; kept separate to mirror g2's own projection
-    const double g_dg = g1.dot(dEf2) - g1f1 * de + g2.dot(dEtf1) - g2f2 * de2;
+    const double de = f1.dot(dEf2);  // = f2 . dE^T f1
+    const double g_dg = g1.dot(dEf2) + g2.dot(dEtf1) - gf * de;
     d[k] = de * inv - e * g_dg * inv * inv * inv;
   }
   return e * inv;
