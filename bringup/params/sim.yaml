@@ -61,6 +61,9 @@ camera:
   write_depth: true
   pixel_noise_sigma: 1
   footprint_anisotropy: 0.5
+  exposure_s: [0, 0]              # per camera [s], stamped at mid-exposure; > 0 renders motion blur
+  motion_blur_samples_per_px: 1   # sub-exposure views per pixel of the longest streak
+  motion_blur_max_samples: 15     # at most this many views per image (cost)
 scene:
   terrain_half_extent_m: 2000
   terrain_cell_m: 10

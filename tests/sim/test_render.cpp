@@ -249,3 +249,50 @@ TEST(Render, CameraGainOffsetAndVignetting) {
   EXPECT_NEAR(cv::mean(vig(centre))[0] / cv::mean(ref(centre))[0], 1.0, 0.01);
   EXPECT_LT(cv::mean(vig(corner))[0] / cv::mean(ref(corner))[0], 0.7);
 }
+
+// Motion blur: a camera turning about its y axis during the exposure sweeps the image sideways by
+// f·ω·τ pixels, so in the image centre the blurred view is the stamp's view under a horizontal box of
+// that length. Depth stays the stamp's; a zero exposure renders the instant, bit for bit.
+TEST(Render, MotionBlurIsTheViewSweptOverTheExposure) {
+  Fixture f(3.0);
+  CameraOptions c = f.o.camera;
+  c.pixel_noise_sigma = 0.0;
+  Renderer r(f.sim->scene(), c);
+  const PinholeCamera& cam = f.sim->rig().cam1;
+  const double streak_px = 9.0;
+  CameraMotion m;
+  m.exposure_s = 0.01;
+  m.omega_c = Vec3(0.0, streak_px / (cam.fx * m.exposure_s), 0.0);
+  cv::Mat sharp, sharp_depth, blurred, blurred_depth, instant;
+  r.render(cam, f.truth.T_w_c1, 1, sharp, &sharp_depth);
+  r.render(cam, f.truth.T_w_c1, 1, blurred, &blurred_depth, nullptr, 0, &m);
+  CameraMotion still = m;
+  still.exposure_s = 0.0;
+  r.render(cam, f.truth.T_w_c1, 1, instant, nullptr, nullptr, 0, &still);
+  EXPECT_EQ(cv::norm(instant, sharp, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(blurred_depth, sharp_depth, cv::NORM_INF), 0.0) << "depth is the stamp's";
+  const int n = r.blur_samples(cam, m, sharp_depth);
+  EXPECT_EQ(n % 2, 1);
+  EXPECT_GE(n, int(streak_px));
+
+  cv::Mat boxed;
+  cv::blur(sharp, boxed, cv::Size(int(streak_px), 1), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  const cv::Rect centre(cam.width / 2 - 100, cam.height / 2 - 60, 200, 120);
+  const double err_box = cv::norm(blurred(centre), boxed(centre), cv::NORM_L1) / centre.area();
+  const double err_sharp = cv::norm(blurred(centre), sharp(centre), cv::NORM_L1) / centre.area();
+  EXPECT_LT(err_box, 1.5) << "grey levels";
+  EXPECT_LT(err_box, 0.25 * err_sharp) << "blur " << err_sharp;
+}
+
+// A camera on a turning rig: its own rate is the rig's in its frame, its centre moves with ω × p.
+TEST(Render, CameraMotionFollowsTheRig) {
+  const Pose T_w_i;  // identity
+  Pose T_i_c;
+  T_i_c.p = Vec3(0.0, 0.0, 1.0);
+  T_i_c.q = exp_so3(Vec3(0.0, 0.0, M_PI / 2));
+  const CameraMotion m = camera_motion(T_w_i, T_i_c, Vec3(1.0, 0.0, 0.0), Vec3(0.0, 0.2, 0.0), 0.005);
+  EXPECT_NEAR((m.omega_c - Vec3(0.2, 0.0, 0.0)).norm(), 0.0, 1e-12);  // rig y is camera x
+  // v_w = (1, 0, 0) + (0, 0.2, 0) × (0, 0, 1) = (1.2, 0, 0); in the camera frame: -y.
+  EXPECT_NEAR((m.v_c - Vec3(0.0, -1.2, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(m.exposure_s, 0.005);
+}

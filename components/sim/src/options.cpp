@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace flexstereo::sim {
@@ -159,6 +160,9 @@ void visit(V& v, SimOptions& o) {
     s.pair("gain", c.gain, 0.05, 20.0);
     s.pair("offset_grey", c.offset_grey, -255.0, 255.0);
     s.num("vignetting", c.vignetting, 0.0, 0.9);
+    s.pair("exposure_s", c.exposure_s, 0.0, 1.0);
+    s.num("motion_blur_samples_per_px", c.motion_blur_samples_per_px, 0.1, 10.0);
+    s.integer("motion_blur_max_samples", c.motion_blur_max_samples, 1, 255);
     s.text("distortion_model", c.distortion_model);
     s.list("distortion_coefficients", c.distortion_coefficients);
   });
@@ -196,6 +200,9 @@ SimOptions SimOptions::from_config(const ConfigNode& c, const SimOptions& base) 
   if (!ratio_ok(o.physics_rate_hz, o.imu.rate_hz)) throw c.child("imu").error("rate_hz", "must divide physics_rate_hz");
   if (!ratio_ok(o.physics_rate_hz, o.camera.rate_hz)) {
     throw c.child("camera").error("rate_hz", "must divide physics_rate_hz");
+  }
+  if (std::max(o.camera.exposure_s[0], o.camera.exposure_s[1]) >= 1.0 / o.camera.rate_hz) {
+    throw c.child("camera").error("exposure_s", "must be shorter than the frame period 1/rate_hz");
   }
   try {
     validate_distortion(distortion_model_from_string(o.camera.distortion_model), o.camera.distortion_coefficients,

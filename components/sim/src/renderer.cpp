@@ -133,23 +133,69 @@ double Renderer::shade(const Triangle& t, const Vec3& P, double fp) const {
   return std::clamp(albedo, 0.02, 1.0) * light;
 }
 
+int Renderer::blur_samples(const PinholeCamera& cam, const CameraMotion& m, const cv::Mat& depth) const {
+  if (!(m.exposure_s > 0.0)) return 1;
+  // Longest streak [px] over the image: rotation moves a pixel at radius r by |omega| (f + r^2 / f) at
+  // most; translation by f |v| / z, bounded with the nearest percent of the stamp's depths.
+  const double f = std::max(cam.fx, cam.fy);
+  const double r2 = std::max(cam.cx * cam.cx, (cam.width - cam.cx) * (cam.width - cam.cx)) +
+                    std::max(cam.cy * cam.cy, (cam.height - cam.cy) * (cam.height - cam.cy));
+  double streak_px = m.omega_c.norm() * (f + r2 / f);
+  std::vector<float> z;
+  for (int y = 0; y < depth.rows; y += 4) {
+    const float* d = depth.ptr<float>(y);
+    for (int x = 0; x < depth.cols; x += 4)
+      if (std::isfinite(d[x]) && d[x] > 0.f) z.push_back(d[x]);
+  }
+  if (!z.empty()) {
+    const auto near = z.begin() + static_cast<std::ptrdiff_t>(z.size() / 100);
+    std::nth_element(z.begin(), near, z.end());
+    streak_px += f * m.v_c.norm() / *near;
+  }
+  streak_px *= m.exposure_s;
+  const int n = static_cast<int>(std::ceil(streak_px * o_.motion_blur_samples_per_px));
+  const int cap = std::max(1, o_.motion_blur_max_samples - (o_.motion_blur_max_samples % 2 == 0 ? 1 : 0));
+  return std::clamp(n + (n % 2 == 0 ? 1 : 0), 1, cap);  // odd: the middle view is the stamp's
+}
+
 void Renderer::render(const PinholeCamera& cam, const Pose& T_w_c, uint64_t noise_seed, cv::Mat& image, cv::Mat* depth,
-                      cv::Mat* tri_ids, int camera) const {
+                      cv::Mat* tri_ids, int camera, const CameraMotion* motion) const {
+  // The stamp's view (pinhole, or the canvas a lens resamples), then the other sub-exposure views.
+  const std::shared_ptr<const LensMap> lens = cam.has_distortion() ? lens_map(cam) : nullptr;
+  const PinholeCamera& view = lens ? lens->canvas : cam;
+  const bool blur = motion && motion->exposure_s > 0.0;
+  cv::Mat img_v, depth_v, ids_v;
+  render_pinhole(view, T_w_c, img_v, (depth || blur) ? &depth_v : nullptr, ids_v);
+  const int n = blur ? blur_samples(view, *motion, depth_v) : 1;
+  if (n > 1) {
+    const Mat3 R_w_c = T_w_c.q.toRotationMatrix();
+    cv::Mat sum, sample, unused_ids;
+    img_v.convertTo(sum, CV_64FC1);
+    for (int k = 0; k < n; ++k) {
+      if (2 * k + 1 == n) continue;  // the middle view: already rendered
+      const double dt = motion->exposure_s * ((k + 0.5) / n - 0.5);
+      Pose T = T_w_c;
+      T.q = (T_w_c.q * exp_so3(motion->omega_c * dt)).normalized();
+      T.p = T_w_c.p + R_w_c * (motion->v_c * dt);
+      render_pinhole(view, T, sample, nullptr, unused_ids);
+      cv::accumulate(sample, sum);
+    }
+    sum.convertTo(img_v, CV_32FC1, 1.0 / n);
+  }
   cv::Mat img_f, ids;
-  if (!cam.has_distortion()) {
-    render_pinhole(cam, T_w_c, img_f, depth, ids);
+  if (!lens) {
+    img_f = img_v;
+    ids = ids_v;
+    if (depth) *depth = depth_v;
   } else {
-    const std::shared_ptr<const LensMap> lens = lens_map(cam);
-    cv::Mat img_c, depth_c, ids_c;
-    render_pinhole(lens->canvas, T_w_c, img_c, depth ? &depth_c : nullptr, ids_c);
-    cv::remap(img_c, img_f, lens->map_x, lens->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(img_v, img_f, lens->map_x, lens->map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     if (depth) {
-      cv::remap(depth_c, *depth, lens->map_x, lens->map_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
+      cv::remap(depth_v, *depth, lens->map_x, lens->map_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT,
                 cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
     }
     if (tri_ids) {  // remap has no 32-bit integer path: through float (exact below 2^24 triangles)
       cv::Mat ids_f, out_f;
-      ids_c.convertTo(ids_f, CV_32FC1);
+      ids_v.convertTo(ids_f, CV_32FC1);
       cv::remap(ids_f, out_f, lens->map_x, lens->map_y, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(-1));
       out_f.convertTo(ids, CV_32SC1);
     }

@@ -92,6 +92,10 @@ bool FlightSimulator::next(SimEvent& ev) {
   tr.T_c1_c2 = rig_.T_c1_c2(tr.T_i1_i2);
   tr.T_w_c1 = tr.T_w_i1 * rig_.T_i1_c1;
   tr.T_w_c2 = tr.T_w_i2 * rig_.T_i2_c2;
+  tr.v_w_i1 = ev.state.rig1.v_w;
+  tr.v_w_i2 = ev.state.rig2.v_w;
+  tr.omega_i1 = ev.state.rig1.omega_i;
+  tr.omega_i2 = ev.state.rig2.omega_i;
   ev.has_imu = k % imu_every_ == 0;
   ev.has_frame = cam_every_ > 0 && k % cam_every_ == 0;
   if (ev.has_imu) {
@@ -119,6 +123,16 @@ const Scene& FlightSimulator::scene() const {
   return *scene_;
 }
 
+CameraMotion camera_motion(const Pose& T_w_i, const Pose& T_i_c, const Vec3& v_w_i, const Vec3& omega_i, double exposure_s) {
+  CameraMotion m;
+  m.exposure_s = exposure_s;
+  const Mat3 R_i_c = T_i_c.q.toRotationMatrix();
+  const Mat3 R_w_c = T_w_i.q.toRotationMatrix() * R_i_c;
+  m.omega_c = R_i_c.transpose() * omega_i;
+  m.v_c = R_w_c.transpose() * (v_w_i + T_w_i.q.toRotationMatrix() * omega_i.cross(T_i_c.p));
+  return m;
+}
+
 StereoFrame FlightSimulator::render(const Truth& truth, bool two_threads) const {
   scene();
   StereoFrame f;
@@ -127,13 +141,15 @@ StereoFrame FlightSimulator::render(const Truth& truth, bool two_threads) const 
   // Noise seeds from the seed and the stamp: any rendering order gives the same images.
   const uint64_t base = o_.seed * 0x9E3779B97F4A7C15ULL ^ static_cast<uint64_t>(truth.t_ns);
   cv::Mat* depth = o_.camera.write_depth ? &f.depth : nullptr;
+  const CameraMotion m1 = camera_motion(truth.T_w_i1, rig_.T_i1_c1, truth.v_w_i1, truth.omega_i1, o_.camera.exposure_s[0]);
+  const CameraMotion m2 = camera_motion(truth.T_w_i2, rig_.T_i2_c2, truth.v_w_i2, truth.omega_i2, o_.camera.exposure_s[1]);
   if (two_threads) {
-    std::thread right([&] { renderer_->render(rig_.cam2, truth.T_w_c2, base * 2 + 1, f.right, nullptr, nullptr, 1); });
-    renderer_->render(rig_.cam1, truth.T_w_c1, base * 2, f.left, depth, nullptr, 0);
+    std::thread right([&] { renderer_->render(rig_.cam2, truth.T_w_c2, base * 2 + 1, f.right, nullptr, nullptr, 1, &m2); });
+    renderer_->render(rig_.cam1, truth.T_w_c1, base * 2, f.left, depth, nullptr, 0, &m1);
     right.join();
   } else {
-    renderer_->render(rig_.cam1, truth.T_w_c1, base * 2, f.left, depth, nullptr, 0);
-    renderer_->render(rig_.cam2, truth.T_w_c2, base * 2 + 1, f.right, nullptr, nullptr, 1);
+    renderer_->render(rig_.cam1, truth.T_w_c1, base * 2, f.left, depth, nullptr, 0, &m1);
+    renderer_->render(rig_.cam2, truth.T_w_c2, base * 2 + 1, f.right, nullptr, nullptr, 1, &m2);
   }
   return f;
 }

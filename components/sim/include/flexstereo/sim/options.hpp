@@ -86,6 +86,11 @@ struct CameraOptions {
   double gain[2] = {1.0, 1.0};         // per camera (left, right): exposure x gain relative to the scene
   double offset_grey[2] = {0.0, 0.0};  // per camera black-level offset [grey levels]
   double vignetting = 0.0;             // brightness lost at the image corners (quadratic in radius), 0..0.9
+  // Exposure time per camera [s], the frame stamped at its middle; > 0 blurs each image along the rig's
+  // true motion during it (Renderer, CameraMotion). 0: an instant.
+  double exposure_s[2] = {0.0, 0.0};
+  double motion_blur_samples_per_px = 1.0;  // sub-exposure views per pixel of the longest streak
+  int motion_blur_max_samples = 15;         // cost cap: at most this many views per image
   // Lens distortion rendered into both images (and written to sensor.yaml, so the pipeline must undo it).
   std::string distortion_model = "none";  // none | radtan | equidistant
   std::vector<double> distortion_coefficients;  // OpenCV order (radtan k1 k2 p1 p2 [k3]; equidistant k1..k4)

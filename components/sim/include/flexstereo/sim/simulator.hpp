@@ -20,16 +20,19 @@
 #include "flexstereo/common/measurements.hpp"
 #include "flexstereo/sim/flight.hpp"
 #include "flexstereo/sim/options.hpp"
+#include "flexstereo/sim/renderer.hpp"
 
 namespace flexstereo::sim {
 
 class Scene;
-class Renderer;
 
 /// Ground truth at one stamp.
 struct Truth {
   int64_t t_ns = 0;
   Pose T_w_i1, T_w_i2, T_i1_i2, T_c1_c2, T_w_c1, T_w_c2;
+  // Rig motion at the stamp (motion blur): velocity of each rig origin in w [m/s], angular rate in the
+  // rig's own frame [rad/s].
+  Vec3 v_w_i1 = Vec3::Zero(), v_w_i2 = Vec3::Zero(), omega_i1 = Vec3::Zero(), omega_i2 = Vec3::Zero();
 };
 
 struct SimEvent {
@@ -80,7 +83,8 @@ class FlightSimulator {
   /// Advances to the next IMU or camera stamp (t = 0 first, inclusive of end_ns()); false when done.
   bool next(SimEvent& ev);
   /// Renders left, right (and the left depth) for a truth; thread-safe, callable in any order.
-  /// Builds the scene on first use. With two_threads, left and right render concurrently.
+  /// Builds the scene on first use. With two_threads, left and right render concurrently. With an
+  /// exposure (camera.exposure_s), each image is blurred along its rig's motion in the truth.
   StereoFrame render(const Truth& truth, bool two_threads = true) const;
   const Scene& scene() const;
   /// The IMU noise models of rig 0 / 1 (their current biases are the truth for a bias estimate).
@@ -97,6 +101,10 @@ class FlightSimulator {
   mutable std::shared_ptr<Scene> scene_;
   mutable std::shared_ptr<Renderer> renderer_;
 };
+
+/// The motion of a camera rigidly mounted at T_i_c on a rig moving with v_w_i (its origin, in w) and
+/// omega_i (rig frame), over an exposure of exposure_s.
+CameraMotion camera_motion(const Pose& T_w_i, const Pose& T_i_c, const Vec3& v_w_i, const Vec3& omega_i, double exposure_s);
 
 /// Table "gt" of the paper: mean and sigma of the relative pose T_i1_i2 (roll, pitch, yaw in deg of
 /// the local error about the mean rotation; p in mm).
