@@ -80,3 +80,6 @@ scene:
   max_object_top_m: 36
   sun_azimuth_deg: 135
   sun_elevation_deg: 45
+  lake_radius_m: 0           # flat water of this radius (feature-poor frames); 0: none
+  lake_center_m: [0, 0]
+  lake_shore_m: 40

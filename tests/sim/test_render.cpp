@@ -296,3 +296,54 @@ TEST(Render, CameraMotionFollowsTheRig) {
   EXPECT_NEAR((m.v_c - Vec3(0.0, -1.2, 0.0)).norm(), 0.0, 1e-12);
   EXPECT_EQ(m.exposure_s, 0.005);
 }
+
+// A lake: flat water at the level of its centre, no object standing in it, and almost no texture in
+// the image where the camera sees it (what makes the frames feature-poor), against textured land.
+TEST(Render, LakeIsFlatFeaturelessWaterWithNothingInIt) {
+  Fixture f(3.0);
+  SceneOptions so = f.o.scene;
+  const Vec3 c1 = f.truth.T_w_c1.p;
+  so.lake_radius_m = 150.0;
+  so.lake_center_m[0] = c1.x() + 90.0;  // ahead of the camera (the flight heads along +x)
+  so.lake_center_m[1] = c1.y();
+  const Scene lake = Scene::build(so, f.o.seed);
+  const double level = lake.terrain_height(so.lake_center_m[0], so.lake_center_m[1]);
+  int wet = 0;
+  for (const Triangle& t : lake.triangles()) {
+    const Eigen::Vector3f m = (t.v[0] + t.v[1] + t.v[2]) / 3.0f;
+    const bool inside = lake.in_lake(m.x(), m.y(), 0.0);
+    if (t.material == Material::kWater) {
+      ++wet;
+      for (const auto& v : t.v) EXPECT_NEAR(v.z(), level, 1e-3);
+    } else if (t.material != Material::kTerrain && t.material != Material::kFarTerrain) {
+      EXPECT_FALSE(inside) << "an object stands in the lake";
+    }
+  }
+  EXPECT_GT(wet, 500);
+  EXPECT_FALSE(f.sim->scene().in_lake(so.lake_center_m[0], so.lake_center_m[1], 0.0)) << "no lake by default";
+
+  CameraOptions c = f.o.camera;
+  c.pixel_noise_sigma = 0.0;
+  Renderer r(lake, c);
+  cv::Mat img, depth, ids;
+  r.render(f.sim->rig().cam1, f.truth.T_w_c1, 1, img, &depth, &ids);
+  cv::Mat water(img.size(), CV_8UC1, cv::Scalar(0)), land(img.size(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const int id = ids.at<int>(y, x);
+      if (id < 0) continue;
+      const Material m = lake.triangles()[id].material;
+      if (m == Material::kWater) water.at<uchar>(y, x) = 255;
+      if (m == Material::kTerrain) land.at<uchar>(y, x) = 255;
+    }
+  // Texture: mean absolute Laplacian away from the shore and from object edges.
+  cv::Mat lap;
+  cv::Laplacian(img, lap, CV_32F);
+  lap = cv::abs(lap);
+  cv::erode(water, water, cv::Mat::ones(7, 7, CV_8U));
+  cv::erode(land, land, cv::Mat::ones(7, 7, CV_8U));
+  ASSERT_GT(cv::countNonZero(water), 20000);
+  ASSERT_GT(cv::countNonZero(land), 5000);
+  const double tex_water = cv::mean(lap, water)[0], tex_land = cv::mean(lap, land)[0];
+  EXPECT_LT(tex_water, 0.2 * tex_land) << "water " << tex_water << " land " << tex_land;
+}

@@ -183,6 +183,9 @@ void visit(V& v, SimOptions& o) {
     s.num("max_object_top_m", c.max_object_top_m, 0.0, 1e4);
     s.num("sun_azimuth_deg", c.sun_azimuth_deg, -360.0, 360.0);
     s.num("sun_elevation_deg", c.sun_elevation_deg, 1.0, 90.0);
+    s.num("lake_radius_m", c.lake_radius_m, 0.0, 1e5);
+    s.pair("lake_center_m", c.lake_center_m, -1e5, 1e5);
+    s.num("lake_shore_m", c.lake_shore_m, 1.0, 1e4);
   });
 }
 

@@ -79,8 +79,18 @@ double Renderer::sky(const Vec3& d) const {
   return 0.86 - 0.25 * std::max(e, 0.0);
 }
 
-double Renderer::shade(const Triangle& t, const Vec3& P, double fp) const {
+double Renderer::shade(const Triangle& t, const Vec3& P, double fp, const Vec3& dir) const {
   const Vec3 n = t.n.cast<double>();
+  if (t.material == Material::kWater) {
+    // Still water: a dark body under the sky's reflection, weighted by Fresnel (Schlick, n = 1.33),
+    // and faint ripples: hardly any texture, and what there is depends on the view.
+    const double cos_i = std::clamp(std::abs(n.dot(dir)) / dir.norm(), 0.0, 1.0);
+    const double fresnel = 0.02 + 0.98 * std::pow(1.0 - cos_i, 5.0);
+    const Vec3 reflected = dir - 2.0 * n.dot(dir) * n;
+    const double body = (0.06 + 0.02 * fbm(P.x(), P.y(), 6.0, 0.3, 0.6, fp, 110u)) *
+                        (0.55 + 0.65 * std::max(0.0, n.dot(sun_w_)));
+    return (1.0 - fresnel) * body + fresnel * sky(reflected);
+  }
   double albedo = 0.4;
   switch (t.material) {
     case Material::kTerrain:
@@ -127,6 +137,8 @@ double Renderer::shade(const Triangle& t, const Vec3& P, double fp) const {
     case Material::kCrown:
       albedo = 0.16 + 0.10 * unit_hash(t.object, 4) +
                0.16 * fbm(P.x() + 0.7 * P.y(), P.z() + 0.3 * P.x(), 3.0, 0.05, 0.85, fp, 90u);
+      break;
+    case Material::kWater:  // shaded above
       break;
   }
   const double light = 0.55 + 0.65 * std::max(0.0, n.dot(sun_w_));
@@ -408,7 +420,7 @@ void Renderer::render_pinhole(const PinholeCamera& cam, const Pose& T_w_c, cv::M
       const double cosi = std::max(std::abs(nd) / dir.norm(), 0.02);
       const double stretch = a == 0.5 ? 1.0 / std::sqrt(cosi) : (a == 0.0 ? 1.0 : std::pow(cosi, -a));
       const double fp = z * dir.norm() / fx * stretch;
-      out[x] = float(255.0 * shade(t, P, fp));
+      out[x] = float(255.0 * shade(t, P, fp, dir));
       if (dr) dr[x] = float(z);
     }
   }

@@ -102,6 +102,23 @@ std::vector<Vec3> ngon(double cx, double cy, double r, int n, double phase) {
 }  // namespace
 
 double Scene::terrain_height(double x, double y) const {
+  const double h = relief(x, y);
+  if (!(o_.lake_radius_m > 0.0)) return h;
+  // Flat water at the centre's level, the terrain rising back to the relief across the shore.
+  const double level = relief(o_.lake_center_m[0], o_.lake_center_m[1]);
+  const double t = std::clamp((lake_distance(x, y) - o_.lake_radius_m) / o_.lake_shore_m, 0.0, 1.0);
+  return level + (h - level) * t * t * (3.0 - 2.0 * t);
+}
+
+double Scene::lake_distance(double x, double y) const {
+  return std::hypot(x - o_.lake_center_m[0], y - o_.lake_center_m[1]);
+}
+
+bool Scene::in_lake(double x, double y, double margin) const {
+  return o_.lake_radius_m > 0.0 && lake_distance(x, y) < o_.lake_radius_m + margin;
+}
+
+double Scene::relief(double x, double y) const {
   const double L = o_.relief_wavelength_m, A = o_.relief_amplitude_m;
   double h = 0.0, amp = A, f = 1.0 / L;
   for (uint32_t oct = 0; oct < 4; ++oct) {
@@ -159,8 +176,13 @@ Scene Scene::build(const SceneOptions& o, uint64_t seed) {
       const double x0 = -e + i * c, y0 = -e + j * c;
       const Vec3 p00(x0, y0, H[j * (n + 1) + i]), p10(x0 + c, y0, H[j * (n + 1) + i + 1]);
       const Vec3 p01(x0, y0 + c, H[(j + 1) * (n + 1) + i]), p11(x0 + c, y0 + c, H[(j + 1) * (n + 1) + i + 1]);
-      b.tri(p00, p10, p11, Material::kTerrain, 0);
-      b.tri(p00, p11, p01, Material::kTerrain, 0);
+      // Water where a triangle lies wholly inside the lake.
+      auto surface = [&](const Vec3& a, const Vec3& q, const Vec3& r) {
+        const bool wet = s.in_lake(a.x(), a.y(), 0.0) && s.in_lake(q.x(), q.y(), 0.0) && s.in_lake(r.x(), r.y(), 0.0);
+        return wet ? Material::kWater : Material::kTerrain;
+      };
+      b.tri(p00, p10, p11, surface(p00, p10, p11), 0);
+      b.tri(p00, p11, p01, surface(p00, p11, p01), 0);
       flush(bucket_of(x0 + 0.5 * c, y0 + 0.5 * c));
     }
   }
@@ -200,6 +222,7 @@ Scene Scene::build(const SceneOptions& o, uint64_t seed) {
       const double hw = 4.0 + 8.0 * U(rng), hd = 4.0 + 6.0 * U(rng);
       const double ht = 5.0 + (U(rng) < 0.2 ? 22.0 : 8.0) * U(rng);
       const double yaw = street_yaw + (U(rng) < 0.7 ? 0.0 : M_PI / 2) + 0.05 * (U(rng) - 0.5);
+      if (s.in_lake(bx, by, hw + hd)) continue;
       const auto base = rect(bx, by, hw, hd, yaw);
       const double z0 = min_ground(base) - 1.0;
       const double z1 = std::max(z0 + 3.0, std::min(z0 + 1.0 + ht, o.max_object_top_m - 0.6 * hd));
@@ -231,6 +254,7 @@ Scene Scene::build(const SceneOptions& o, uint64_t seed) {
     in_disk(R, x, y);
     const double w = 1.0 + 1.5 * U(rng), ht = 15.0 + 22.0 * U(rng);
     const auto base = rect(x, y, w, w, U(rng) * M_PI);
+    if (s.in_lake(x, y, w)) continue;
     const double z0 = min_ground(base) - 0.5;
     b.prism(base, z0, std::min(z0 + ht, o.max_object_top_m), Material::kTower, obj, true);
     flush(bucket_of(x, y));
@@ -242,6 +266,7 @@ Scene Scene::build(const SceneOptions& o, uint64_t seed) {
       lyaw = U(rng) * 2.0 * M_PI;
     }
     const double x = lx + std::cos(lyaw) * 40.0 * (k % 12), y = ly + std::sin(lyaw) * 40.0 * (k % 12);
+    if (s.in_lake(x, y, 1.0)) continue;
     const auto base = rect(x, y, 0.15, 0.15, lyaw);
     const double z0 = min_ground(base) - 0.5;
     b.prism(base, z0, z0 + 9.0 + 0.5, Material::kPole, obj, true);
@@ -258,9 +283,11 @@ Scene Scene::build(const SceneOptions& o, uint64_t seed) {
       x += fx;
       y += fy;
       const double ht = 6.0 + 12.0 * U(rng), cr = 1.2 + 1.8 * U(rng);
+      const double phase = U(rng);
+      if (s.in_lake(x, y, cr)) continue;
       const double zg = s.terrain_mesh_height(x, y) - 0.3;
       b.prism(rect(x, y, 0.2, 0.2, 0.0), zg, zg + 0.3 * ht, Material::kTrunk, obj, false);
-      const auto ring = ngon(x, y, cr, 6, U(rng));
+      const auto ring = ngon(x, y, cr, 6, phase);
       const Vec3 apex(x, y, zg + ht);
       const double zb = zg + 0.25 * ht;
       for (size_t i = 0; i < ring.size(); ++i) {

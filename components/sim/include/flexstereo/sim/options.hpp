@@ -111,6 +111,12 @@ struct SceneOptions {
   double scatter_radius_m = 900.0;  // objects are placed within this radius of the track centre
   double max_object_top_m = 36.0;   // no object reaches above this height: the aircraft never hits one
   double sun_azimuth_deg = 135.0, sun_elevation_deg = 45.0;
+  // A lake (feature-poor frames): flat water of this radius around lake_center_m (x, y in w), its
+  // level the relief's at the centre, the terrain rising back to the relief over lake_shore_m; no
+  // objects stand in it. 0: no lake.
+  double lake_radius_m = 0.0;
+  double lake_center_m[2] = {0.0, 0.0};
+  double lake_shore_m = 40.0;
 };
 
 struct SimOptions {

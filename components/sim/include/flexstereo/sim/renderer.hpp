@@ -58,7 +58,7 @@ class Renderer {
   };
   void render_pinhole(const PinholeCamera& cam, const Pose& T_w_c, cv::Mat& img_f, cv::Mat* depth, cv::Mat& ids) const;
   std::shared_ptr<const LensMap> lens_map(const PinholeCamera& cam) const;
-  double shade(const Triangle& t, const Vec3& P, double footprint) const;
+  double shade(const Triangle& t, const Vec3& P, double footprint, const Vec3& dir) const;  // dir: the view ray
   double sky(const Vec3& dir_w) const;
 
   const Scene& scene_;

@@ -11,7 +11,7 @@
 
 namespace flexstereo::sim {
 
-enum class Material : uint8_t { kTerrain, kFarTerrain, kWall, kRoof, kTower, kPole, kTrunk, kCrown };
+enum class Material : uint8_t { kTerrain, kFarTerrain, kWall, kRoof, kTower, kPole, kTrunk, kCrown, kWater };
 
 struct Triangle {
   Eigen::Vector3f v[3];  // world, counter-clockwise seen from outside
@@ -32,6 +32,8 @@ class Scene {
 
   /// Smooth terrain height function [m] (the mesh interpolates it linearly per cell).
   double terrain_height(double x, double y) const;
+  /// Whether (x, y) lies within `margin` of the lake (SceneOptions::lake_radius_m; never without one).
+  bool in_lake(double x, double y, double margin) const;
   /// Height of the terrain mesh itself at (x, y) (piecewise-linear), inside the detailed square.
   double terrain_mesh_height(double x, double y) const;
   const std::vector<Triangle>& triangles() const { return tris_; }
@@ -41,6 +43,8 @@ class Scene {
   const std::vector<Vec3>& landmarks() const { return landmarks_; }
 
  private:
+  double relief(double x, double y) const;  // the hills, before the lake flattens them
+  double lake_distance(double x, double y) const;
   SceneOptions o_;
   uint64_t seed_ = 0;
   std::vector<Triangle> tris_;
