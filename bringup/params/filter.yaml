@@ -12,6 +12,7 @@ bias:                         # relative bias states: IMU 2's readings relative 
   estimate: auto              # auto: on in full mode (vision makes them observable), off otherwise; true | false (false: the paper's 22 states)
   init_sigma_gyro: 0.01       # rad/s, turn-on bias difference of the two gyros (1 sigma)
   init_sigma_accel: 0.1       # m/s^2, turn-on bias difference of the two accelerometers
+  hold_without_vision_s: 1.0  # full mode: no vision for this long holds the bias estimate (Schmidt) until it returns; 0: never
 process_noise:                # random walks of omega and a: wing/aircraft dynamics, NOT sensor noise
   omega_random_walk: 0.3      # rad/s/sqrt(s); chosen on tuning flights 101-103 at 100 and 200 Hz (docs/filter.md)
   accel_random_walk: 2.0      # m/s^2/sqrt(s)

@@ -192,6 +192,59 @@ TEST(EkfCore, ImuUpdateEqualsDenseJoseph) {
   }
 }
 
+// Holding the biases (Schmidt): the IMU and pose updates leave the bias estimate as it is and give the
+// Joseph-form covariance (I-KH)P(I-KH)^T + KRK^T of the optimal gain with its bias rows zeroed, which
+// is what makes the held filter's covariance exact rather than optimistic.
+TEST(EkfCore, HeldBiasUpdatesAreTheSchmidtJosephForm) {
+  for (int which = 0; which < 2; ++which) {
+    EkfState x = sample_state();
+    x.b_gyro = Vec3(1e-3, -2e-3, 5e-4);
+    x.b_accel = Vec3(0.02, 0.01, -0.03);
+    Eigen::Matrix<double, kErrorDim, kErrorDim> A = Eigen::Matrix<double, kErrorDim, kErrorDim>::Random();
+    ErrMat P = 0.01 * A * A.transpose() + 0.01 * ErrMat::Identity();
+    const int m = which == 0 ? 3 : 6;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, kErrorDim), R;
+    Eigen::VectorXd innov;
+    Eigen::Matrix<double, 6, 1> r_pose;
+    Eigen::Matrix<double, 6, 6> R_pose;
+    const Vec3 z(0.25, -0.35, 0.2);
+    if (which == 0) {  // IMU 2's gyro: H = [I at omega2, I at the gyro bias]
+      H.block<3, 3>(0, kOmega2).setIdentity();
+      H.block<3, 3>(0, kBiasGyro).setIdentity();
+      R = 1e-3 * Eigen::MatrixXd::Identity(3, 3);
+      innov = z - (x.omega_i2 + x.b_gyro);
+    } else {  // a pose pseudo-measurement: H = I over [theta, p]
+      H.block<3, 3>(0, kTheta).setIdentity();
+      H.block<3, 3>(3, kPos).setIdentity();
+      const Pose T_meas{exp_so3(Vec3(0.31, -0.18, 0.16)), Vec3(0.07, -2.95, 0.05)};
+      pose_residual(x, T_meas, 1e-3 * Eigen::Matrix<double, 6, 6>::Identity(), r_pose, R_pose);
+      R = R_pose;
+      innov = r_pose;
+    }
+    const Eigen::MatrixXd K_opt = P * H.transpose() * (H * P * H.transpose() + R).inverse();
+    const Eigen::MatrixXd P_opt = P - K_opt * H * P;
+    Eigen::MatrixXd K = K_opt;
+    K.middleRows(kBiasGyro, 6).setZero();
+    const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(kErrorDim, kErrorDim) - K * H;
+    const Eigen::MatrixXd P_ref = IKH * P * IKH.transpose() + K * R * K.transpose();
+    const EkfState x_ref = x.boxplus(ErrVec(K * innov));
+    const Vec3 b_gyro = x.b_gyro, b_accel = x.b_accel;
+    if (which == 0) {
+      ASSERT_TRUE(update_imu(x, P, kOmega2, kBiasGyro, z, 1e-3, true));
+    } else {
+      ASSERT_GE(update_pose(x, P, r_pose, R_pose, true), 0.0);
+    }
+    EXPECT_EQ(x.b_gyro, b_gyro);
+    EXPECT_EQ(x.b_accel, b_accel);
+    EXPECT_LT((P - P_ref).cwiseAbs().maxCoeff(), 1e-12) << (which == 0 ? "imu" : "pose");
+    EXPECT_LT(x.boxminus(x_ref).norm(), 1e-12);
+    EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+    // The held update is sub-optimal, never optimistic: each variance at least the optimal update's.
+    EXPECT_GE((P.diagonal() - P_opt.diagonal()).minCoeff(), -1e-12);
+    EXPECT_GT((P.diagonal() - P_opt.diagonal()).segment<6>(kBiasGyro).maxCoeff(), 1e-9) << "the biases learn nothing";
+  }
+}
+
 // The vision residual r(x) = z - h(x): dr/d(dx) = -H over [delta_theta, delta_p] (central differences
 // through boxplus), and zero for every other state.
 // A vision measurement near sample_state() with isotropic covariance `var`, and its residual there.

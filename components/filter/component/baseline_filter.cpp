@@ -239,6 +239,7 @@ class BaselineFilterComponent : public core::Component {
     diag_.count("imu_lost_on_network", lost_imu_);
     diag_.count("vision_applied", d.vision_applied);
     diag_.count("vision_held", d.vision_held);  // visual_prior: pairs without a solution that held the last one
+    diag_.count("bias_hold_events", d.bias_hold_events);  // full: vision lost long enough to hold the biases
     diag_.count("prior_applied", d.prior_applied);
     // The wing flexed beyond the calm-day model (a gust): the prior is down-weighted, the IMUs carry it.
     diag_.count("prior_downweighted", d.prior_downweighted);

@@ -167,7 +167,24 @@ void propagate(EkfState& x, ErrMat& P, double dt, const ProcessNoise& noise) {
   x.v_i1 += v_dot * dt + 0.5 * v_ddot * dt * dt;
 }
 
-bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3& z, double r) {
+namespace {
+// P after an update with gain K (U = P H^T, S = H P H^T + R). With the optimal K that is P - K U^T.
+// Holding the biases (Schmidt, "consider" states) zeroes their rows of K: their estimate stays and
+// P = P - K U^T - U K^T + K S K^T keeps their covariance and correlations exact for that gain.
+template <int M>
+void correct_covariance(ErrMat& P, Eigen::Matrix<double, kErrorDim, M>& K, const Eigen::Matrix<double, kErrorDim, M>& U,
+                        const Eigen::Matrix<double, M, M>& S, bool hold_bias) {
+  if (!hold_bias) {
+    P.noalias() -= K * U.transpose();
+    return;
+  }
+  K.template middleRows<6>(kBiasGyro).setZero();
+  const Eigen::Matrix<double, kErrorDim, M> KS = K * S;
+  P.noalias() -= K * U.transpose() + U * K.transpose() - KS * K.transpose();
+}
+}  // namespace
+
+bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3& z, double r, bool hold_bias) {
   // H = [I at offset, I at bias_offset]: P H^T and H P H^T from those column blocks only.
   Cols U = P.block<kErrorDim, 3>(0, offset);
   if (bias_offset != kNoBias) U += P.block<kErrorDim, 3>(0, bias_offset);
@@ -176,7 +193,7 @@ bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3&
   S.diagonal().array() += r;
   Eigen::LLT<Mat3> llt(S);
   if (llt.info() != Eigen::Success) return false;
-  const Cols K = U * llt.solve(Mat3::Identity());
+  Cols K = U * llt.solve(Mat3::Identity());
   Vec3 z_hat;
   switch (offset) {
     case kOmega1: z_hat = x.omega_i1; break;
@@ -186,10 +203,10 @@ bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3&
   }
   if (bias_offset == kBiasGyro) z_hat += x.b_gyro;
   if (bias_offset == kBiasAccel) z_hat += x.b_accel;
-  const ErrVec dx = K * (z - z_hat);
   // With the exact gain K = U S^-1 the Joseph form (I-KH)P(I-KH)^T + KRK^T equals P - U S^-1 U^T;
   // written as K U^T and symmetrised it stays symmetric PSD up to round-off.
-  P.noalias() -= K * U.transpose();  // symmetrised once per step in propagate()
+  correct_covariance<3>(P, K, U, S, hold_bias);  // symmetrised once per step in propagate()
+  const ErrVec dx = K * (z - z_hat);
   // The selected states change most; the small rotation increment needs no covariance reset.
   x = x.boxplus(dx);
   return true;
@@ -201,7 +218,8 @@ Eigen::Matrix<double, 6, 6> pose_block(const ErrMat& P) {
   return B;
 }
 
-double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r, const Eigen::Matrix<double, 6, 6>& R) {
+double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r, const Eigen::Matrix<double, 6, 6>& R,
+                   bool hold_bias) {
   using Mat6x = Eigen::Matrix<double, 6, 6>;
   Eigen::Matrix<double, kErrorDim, 6> U;
   U << P.block<kErrorDim, 3>(0, kTheta), P.block<kErrorDim, 3>(0, kPos);
@@ -210,8 +228,8 @@ double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r,
   if (llt.info() != Eigen::Success) return -1.0;
   const double nis = r.dot(llt.solve(r));
   if (!std::isfinite(nis)) return -1.0;
-  const Eigen::Matrix<double, kErrorDim, 6> K = llt.solve(U.transpose()).transpose();
-  P.noalias() -= K * U.transpose();
+  Eigen::Matrix<double, kErrorDim, 6> K = llt.solve(U.transpose()).transpose();
+  correct_covariance<6>(P, K, U, S, hold_bias);
   P = 0.5 * (P + P.transpose()).eval();
   x = x.boxplus(K * r);  // a small correction: no covariance reset needed (as for the IMU update)
   return nis;

@@ -74,6 +74,7 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   else throw bias.error("estimate", "'" + est + "' is not one of auto, true, false");
   o.init_sigma_gyro_bias = bias.get_in_range("init_sigma_gyro", o.init_sigma_gyro_bias, 0.0, 10.0);
   o.init_sigma_accel_bias = bias.get_in_range("init_sigma_accel", o.init_sigma_accel_bias, 0.0, 100.0);
+  o.bias_hold_without_vision_s = bias.get_in_range("hold_without_vision_s", o.bias_hold_without_vision_s, 0.0, 3600.0);
   const ConfigNode pn = c.child("process_noise");
   o.omega_random_walk = pn.get_in_range("omega_random_walk", o.omega_random_walk, 1e-9, 1e4);
   o.accel_random_walk = pn.get_in_range("accel_random_walk", o.accel_random_walk, 1e-9, 1e5);
@@ -150,7 +151,7 @@ std::string RelativeEkfOptions::to_string() const {
      << "} bias{estimate="
      << (bias_estimation == BiasEstimation::kAuto ? "auto" : bias_estimation == BiasEstimation::kOn ? "true" : "false")
      << " (" << (biases_estimated() ? "on" : "off") << ") init_sigma_gyro=" << init_sigma_gyro_bias
-     << " init_sigma_accel=" << init_sigma_accel_bias << "}"
+     << " init_sigma_accel=" << init_sigma_accel_bias << " hold_without_vision_s=" << bias_hold_without_vision_s << "}"
      << " process_noise{omega_random_walk=" << omega_random_walk << " accel_random_walk=" << accel_random_walk
      << "} init{sigma_omega=" << init_sigma_omega << " sigma_velocity=" << init_sigma_velocity
      << " sigma_accel=" << init_sigma_accel << "} prior{rate_hz=" << prior_rate_hz << " every_sample=" << prior_every_sample

@@ -207,11 +207,22 @@ void RelativeEkf::propagate_to(int64_t t_ns) {
   t_ns_ = t_ns;
 }
 
+bool RelativeEkf::bias_held(int64_t t_ns) const {
+  return opt_.mode == Mode::kFull && opt_.biases_estimated() && opt_.bias_hold_without_vision_s > 0.0 &&
+         t_ns - last_vision_ns_ > to_ns(opt_.bias_hold_without_vision_s);
+}
+
 void RelativeEkf::imu_update(const ImuSample& s, double r_gyro, double r_accel) {
   const int r = rig_index(s.rig);
   // IMU 1's biases are absorbed by omega_i1, a_i1; IMU 2's readings carry the relative biases.
-  const bool ok = update_imu(x_, P_, omega_offset(r), r == 0 ? kNoBias : kBiasGyro, s.omega, r_gyro) &&
-                  update_imu(x_, P_, accel_offset(r), r == 0 ? kNoBias : kBiasAccel, s.specific_force, r_accel);
+  const bool hold = bias_held(s.t_ns);
+  if (hold != bias_hold_active_ && !replaying_) {
+    if (hold) ++diag_.bias_hold_events;
+    note(s.t_ns, hold ? "no vision: relative IMU biases held until it returns" : "vision back: biases estimated again");
+    bias_hold_active_ = hold;
+  }
+  const bool ok = update_imu(x_, P_, omega_offset(r), r == 0 ? kNoBias : kBiasGyro, s.omega, r_gyro, hold) &&
+                  update_imu(x_, P_, accel_offset(r), r == 0 ? kNoBias : kBiasAccel, s.specific_force, r_accel, hold);
   if (!ok && !replaying_) {
     ++diag_.meas_numerical_failures;
     note(s.t_ns, "IMU update skipped: innovation covariance not positive definite");

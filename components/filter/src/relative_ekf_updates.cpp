@@ -56,7 +56,7 @@ bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
     }
   }
   R = U * lambda.asDiagonal() * U.transpose();
-  const double nis = update_pose(x_, P_, r, R) >= 0.0 ? nis0 : -1.0;
+  const double nis = update_pose(x_, P_, r, R, bias_held(t_ns)) >= 0.0 ? nis0 : -1.0;
   last_prior_ns_ = t_ns;
   if (replaying_) return nis >= 0.0;
   ++diag_.prior_applied;

@@ -71,13 +71,16 @@ void propagate(EkfState& x, ErrMat& P, double dt, const ProcessNoise& noise);
 /// IMU reading z = x[offset] + x[bias_offset] + n with isotropic variance r: offset is kOmega1,
 /// kOmega2, kAcc1 or kAcc2, bias_offset kBiasGyro, kBiasAccel or kNoBias. Only those 3 (or 6) columns
 /// of P enter. Returns false (nothing changed) if the innovation covariance is not positive definite.
-bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3& z, double r);
+/// hold_bias: the bias states are considered, not estimated (Schmidt): their estimate is left as it
+/// is, their covariance and correlations are updated exactly for that gain (update_pose alike).
+bool update_imu(EkfState& x, ErrMat& P, int offset, int bias_offset, const Vec3& z, double r, bool hold_bias = false);
 
 /// Update with a direct pose measurement (H selects theta and p): residual r = [log(q_hat^-1 q_meas),
 /// p_meas - p_hat] (pose_residual), noise R. Touches the 6 columns U = P H^T only: K = U S^-1,
 /// P -= K U^T (equal to the Joseph form with this exact gain). Returns the NIS, negative (nothing
 /// changed) if S is not positive definite. For the frequent, small prior corrections.
-double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r, const Eigen::Matrix<double, 6, 6>& R);
+double update_pose(EkfState& x, ErrMat& P, const Eigen::Matrix<double, 6, 1>& r, const Eigen::Matrix<double, 6, 6>& R,
+                   bool hold_bias = false);
 /// H P H^T of update_pose's H: the theta/p blocks of P.
 Eigen::Matrix<double, 6, 6> pose_block(const ErrMat& P);
 

@@ -47,6 +47,11 @@ struct RelativeEkfOptions {
   }
   double init_sigma_gyro_bias = 0.01;   // rad/s, turn-on bias difference of the two gyros (1 sigma)
   double init_sigma_accel_bias = 0.1;   // m/s^2, turn-on bias difference of the two accelerometers
+  // Full mode without vision for longer than this (a lake, haze, a blinded camera): the bias states
+  // are held (Schmidt "consider" states: estimate kept, covariance exact) until vision returns, since
+  // only vision makes them observable; the prior alone would pull them after the wing's slow flex.
+  // 0 never holds them.
+  double bias_hold_without_vision_s = 1.0;
 
   // Random walks of omega and a: how fast the wing/aircraft motion changes, NOT sensor noise.
   double omega_random_walk = 0.3;   // rad/s/sqrt(s)

@@ -59,6 +59,7 @@ struct Diagnostics {
   uint64_t imu1_silent_events = 0, imu2_silent_events = 0;
   uint64_t vision_applied = 0, vision_rejected_nis = 0, prior_applied = 0;
   uint64_t vision_held = 0;  // visual_prior: pairs without a solution that held the last vision measurement
+  uint64_t bias_hold_events = 0;  // full mode: vision absent for bias_hold_without_vision_s, biases held
   uint64_t prior_downweighted = 0;  // prior updates with NIS > robust_nis: the wing outside its model
   uint64_t meas_rejected_invalid = 0, meas_rejected_too_old = 0, meas_rejected_time_jump = 0;
   uint64_t meas_ignored_mode = 0, meas_dropped_overflow = 0, meas_numerical_failures = 0;
@@ -127,6 +128,7 @@ class RelativeEkf {
   void reset_to_prior(int64_t t_ns, const std::string& why);
   void propagate_to(int64_t t_ns);
   void imu_update(const ImuSample& s, double r_gyro, double r_accel);
+  bool bias_held(int64_t t_ns) const;  // full mode without vision for bias_hold_without_vision_s
   bool apply_prior(int64_t t_ns, double r_scale);
   bool apply_vision(const RelativePoseMeasurement& m);
   bool apply_measurement_at(const RelativePoseMeasurement& m);
@@ -155,6 +157,7 @@ class RelativeEkf {
   Vec6 prior_lambda_ = Vec6::Ones();
   PriorMatch prior_match_;
   std::optional<RelativePoseMeasurement> last_vision_;  // visual_prior: the measurement a failed pair holds
+  bool bias_hold_active_ = false;  // last IMU update held the biases (for the diagnostics' transitions)
   int64_t last_vision_ns_ = INT64_MIN / 2, last_sample_ns_[2] = {INT64_MIN / 2, INT64_MIN / 2};
   bool silent_[2] = {false, false};
   bool reset_pending_output_ = false;
