@@ -11,6 +11,9 @@ qos: qos/flexstereo_qos.xml
 qos_overlays: [qos/telemetry_qos.xml, qos/secure_qos.xml]
 participant_profile: ${participant:-flexstereo_link}
 namespace: /flexstereo
+# Processes start 0.5 s apart: under DDS-Security, Fast DDS 2.9.1 can lose the handshake of two
+# participants that discover a third at the same instant (docs/deployment.md).
+start_interval_s: 0.5
 topic_roles:
   /flexstereo/baseline: telemetry_state
   /flexstereo/depth/summary: telemetry_state

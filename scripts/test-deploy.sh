@@ -212,7 +212,11 @@ if [ -z "$ONLY" ] || [ "$ONLY" = C ]; then
   "$ROOT/scripts/make-test-ca.sh" "$WORK/sec" >/dev/null
   "$ROOT/scripts/make-test-ca.sh" "$WORK/rogue" --ca-name "rogue CA" >/dev/null
   onboard C flexstereo_link_secure --sec "$WORK/sec"
-  capture C-secure 12 &   # from the start (discovery included), before the other probes join
+  # The ground joins the running aircraft, as in operation. Started together, a secure participant
+  # that discovers two new ones at once can lose a handshake in Fast DDS 2.9.1 (docs/deployment.md):
+  # 1 in 10 to 6 in 9 such runs lost a topic (by start timing and load), 0 of 8 with the ground 3 s later.
+  sleep 3
+  capture C-secure 12 &   # from the ground's start (its discovery and handshake included)
   P2=$!
   probe C-gs gs 32 flexstereo_ground_secure baseline,summary,preview,prior,pair --sec "$WORK/sec" &
   P1=$!

@@ -113,6 +113,8 @@ TEST(LinkProfiles, LaunchFilesLoadTheOverlays) {
     EXPECT_EQ(spec.topic_roles.at("/flexstereo/depth/preview/compressed"), "telemetry_preview");
   }
   EXPECT_EQ(core::LaunchSpec::load(kBringup + "onboard.yaml", args).participant_profile, "flexstereo_link");
+  // Secure boot: onboard participants meet one new peer at a time (docs/deployment.md).
+  EXPECT_GE(core::LaunchSpec::load(kBringup + "onboard.yaml", args).start_interval_s, 0.3);
   auto secure = args;
   secure["participant"] = "flexstereo_ground_secure";
   EXPECT_EQ(core::LaunchSpec::load(kBringup + "ground.yaml", secure).participant_profile, "flexstereo_ground_secure");

@@ -81,6 +81,7 @@ LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string,
   spec.participant_profile = r.get<std::string>("participant_profile", "");
   spec.ns = r.get<std::string>("namespace", spec.ns);
   spec.domain_id = r.get_int_in_range("domain_id", 0, 0, 232);
+  spec.start_interval_s = r.get_in_range("start_interval_s", 0.0, 0.0, 10.0);
   const ConfigNode roles = r.child("topic_roles");
   for (const std::string& topic : roles.keys()) {
     spec.topic_roles[topic] = roles.require<std::string>(topic);
@@ -204,7 +205,12 @@ int launch(const LaunchSpec& spec, bool single_process, const std::string& self_
     return run_process(spec, all, std::filesystem::path(spec.file).stem().string());
   }
   std::map<pid_t, const ProcessSpec*> running;
-  for (const auto& p : spec.processes) running[spawn_process(self_exe, spec, p)] = &p;
+  for (const auto& p : spec.processes) {
+    if (!running.empty() && spec.start_interval_s > 0.0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(spec.start_interval_s));
+    }
+    running[spawn_process(self_exe, spec, p)] = &p;
+  }
   int first_error = 0;
   bool stopping = false;
   auto stop_all = [&] {

@@ -33,6 +33,10 @@ struct LaunchSpec {
   std::string ns = "/flexstereo";
   int domain_id = 0;  // ROS_DOMAIN_ID, when set, overrides
   std::map<std::string, std::string> topic_roles;
+  // `start_interval_s`: processes start this far apart, in file order. Fast DDS 2.9.1's security
+  // plugin can lose a handshake when one participant discovers two new secure participants at once
+  // (docs/deployment.md); staggered starts keep them apart. Respawns are single joins already.
+  double start_interval_s = 0.0;
   std::vector<ProcessSpec> processes;
   ConfigNode root;
 
