@@ -15,7 +15,8 @@ std::string write_run(const std::string& dir, double roll_deg, double z_mm, doub
   nlohmann::json j = {{"scene_depth_mean_m", 100.0}, {"configs", nlohmann::json::object()}};
   j["configs"]["full"] = {{"rmse_rot_deg", {roll_deg, 0.01, 0.01}}, {"rmse_pos_mm", {0.1, 1.0, z_mm}},
                           {"nrmse_median", 0.2}, {"nees_mean", 6.0},
-                          {"depth", {{"dz_mean_m", dz_m}, {"incomplete_mean", incomplete}}}};
+                          {"depth", {{"dz_mean_m", dz_m}, {"incomplete_mean", incomplete}, {"coverage_mean", 0.7},
+                                     {"coverage_band_mean", {0.4, 0.8, 0.6}}}}};
   j["configs"]["imu_only"] = {{"rmse_rot_deg", {0.5, 0.4, 0.1}}, {"rmse_pos_mm", {5e4, 5e4, 1e4}}, {"nrmse_median", nullptr}};
   std::ofstream(dir + "/metrics.json") << j.dump();
   return dir;
@@ -53,6 +54,8 @@ TEST(Summary, ScenarioTableHasOneRowPerLabelledRun) {
   EXPECT_NEAR(s.json.at("gusts_x2").at("full").at("z_rmse_mm").get<double>(), 2.5, 1e-12);
   EXPECT_NEAR(s.json.at("none").at("full").at("dz_fraction").get<double>(), 1.2, 1e-9);
   EXPECT_TRUE(s.json.at("none").at("fixed").at("roll_rmse_deg").is_null());  // no fixed configuration in these runs
+  EXPECT_NEAR(s.json.at("none").at("full").at("coverage_mean").get<double>(), 70.0, 1e-9);
+  EXPECT_NEAR(s.json.at("none").at("full").at("coverage_near").get<double>(), 40.0, 1e-9);  // the nearest band
   EXPECT_TRUE(fs::exists(root + "/out/scenarios.md"));
   EXPECT_LT(s.markdown.find("| [none]"), s.markdown.find("| [gusts_x2]")) << "rows keep the order given";
   EXPECT_THROW(compare_evaluations({{"x", root + "/missing"}}, root + "/out"), std::runtime_error);

@@ -119,7 +119,8 @@ Summary compare_evaluations(const std::vector<std::pair<std::string, std::string
   md << "# flexstereo: scenarios\n\nEach row is one flight scored from the recording of the path that flies. "
         "Full's metrics, then the fixed baseline's for scale.\n\n"
      << "| scenario | full roll RMSE [deg] | full z RMSE [mm] | full NEES | full Δz [% of scene] | full Δ# [%] | "
-        "depth maps published | fixed roll [deg] | fixed z [mm] |\n|---|---|---|---|---|---|---|---|---|\n";
+        "full coverage [%] | nearest band [%] | depth maps published | fixed roll [deg] | fixed z [mm] |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, dir] : runs) {
     const nlohmann::json run = load(dir);
     const nlohmann::json& configs = run.at("configs");
@@ -135,13 +136,15 @@ Summary compare_evaluations(const std::vector<std::pair<std::string, std::string
     const double published = run.contains("flown") ? at(run.at("flown"), "depth_maps") / at(run.at("flown"), "pairs") : NAN;
     auto value = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
     nlohmann::json row = {{"dir", dir}};
-    for (const char* k : {"roll_rmse_deg", "z_rmse_mm", "nees_mean", "dz_fraction", "incomplete_mean"}) row["full"][k] = value(get(k, full));
+    for (const char* k : {"roll_rmse_deg", "z_rmse_mm", "nees_mean", "dz_fraction", "incomplete_mean", "coverage_mean", "coverage_near"})
+      row["full"][k] = value(get(k, full));
     for (const char* k : {"roll_rmse_deg", "z_rmse_mm"}) row["fixed"][k] = value(get(k, fixed));
     row["depth_maps_published_fraction"] = value(published);
     out.json[name] = row;
     md << "| [" << name << "](" << dir << "/report.md) | " << fmt(get("roll_rmse_deg", full)) << " | "
        << fmt(get("z_rmse_mm", full)) << " | " << fmt(get("nees_mean", full)) << " | " << fmt(get("dz_fraction", full))
-       << " | " << fmt(get("incomplete_mean", full)) << " | " << (std::isfinite(published) ? fmt(100 * published) + " %" : "–")
+       << " | " << fmt(get("incomplete_mean", full)) << " | " << fmt(get("coverage_mean", full)) << " | "
+       << fmt(get("coverage_near", full)) << " | " << (std::isfinite(published) ? fmt(100 * published) + " %" : "–")
        << " | " << fmt(get("roll_rmse_deg", fixed)) << " | " << fmt(get("z_rmse_mm", fixed)) << " |\n";
   }
   out.markdown = md.str();
