@@ -23,7 +23,7 @@ if(FLEXSTEREO_SANITIZE STREQUAL "ON" OR (FLEXSTEREO_FUZZ AND NOT FLEXSTEREO_SANI
 endif()
 
 # No -march=native / AVX anywhere: Debian's OpenGV is built without it and crashes when our Eigen objects
-# use 32-byte alignment (design notes §3). SSE2 (x86-64 baseline) is what every target gets.
+# use 32-byte alignment (the two builds then disagree on fixed-size Eigen layouts). SSE2 (x86-64 baseline) is what every target gets.
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
 if(FLEXSTEREO_SANITIZE)
   # Any report aborts the process, so a test or a fuzz run fails on it instead of logging and going on.

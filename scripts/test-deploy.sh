@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Networked-deployment suite (issue 7, docs/deployment.md): the onboard stack (bringup/onboard.yaml)
+# Networked-deployment suite (docs/deployment.md): the onboard stack (bringup/onboard.yaml)
 # and the ground side in podman containers (runc, explicit ulimits) on network namespaces this script
 # creates (10.213.7.0/24 on a bridge inside its own namespace; nothing touches the host network).
 # Containers run the installed binaries over a minimal rootfs with the host /usr read-only, so no image

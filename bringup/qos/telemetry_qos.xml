@@ -6,7 +6,7 @@
   matched reader; with DDS-Security the ground's permissions also forbid the raw streams). The launch
   files map those topics to the roles below:
     telemetry_state    estimates, summaries: RELIABLE, 20 ms heartbeats so a lost sample is repaired
-                       in tens of ms (the 3 s default gives p50 ~ 5 s at 20 % loss, notes §7).
+                       in tens of ms (the 3 s default gives p50 ~ 5 s at 20 % loss, docs/deployment.md).
     telemetry_preview  JPEG depth previews: RELIABLE KEEP_LAST 2 (fragments are repaired; a newer
                        preview replaces an old one, so under loss the rate drops but what arrives is
                        whole and fresh), sent asynchronously through the writer's own flow controller:

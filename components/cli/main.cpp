@@ -1,5 +1,6 @@
 // `flexstereo`: the one command line. Subcommands run stages offline (sim, calib, eval, ...) or start
 // DDS components (launch, run). Every error ends in a message naming the input and a non-zero exit.
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
@@ -57,7 +58,10 @@ void add_launch_commands(CLI::App& app, const std::string& exe) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  core::install_signal_handling();
+  // Every log line goes to stderr: stdout carries results (JSON, tables) that callers parse.
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("", std::make_shared<spdlog::sinks::stderr_color_sink_mt>()));
+  // SIGINT/SIGTERM keep their default action (stop now, non-zero exit) in the offline commands; the
+  // component runtime (launch, run_process) turns them into an orderly shutdown.
   cli::register_all_components();
   CLI::App app{"flexstereo: baseline estimation and depth for flexible wide-baseline stereo on fixed-wing UAVs"};
   app.require_subcommand(1);

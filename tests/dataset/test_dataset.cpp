@@ -250,3 +250,21 @@ TEST(Dataset, ReadsRealEurocLayout) {
   EXPECT_EQ(ds.distortion(0).size(), 4u);
   EXPECT_GE(ds.unavailable().size(), 3u);
 }
+
+// A writer that does not finish (killed, or left by an exception) leaves a dataset that is refused
+// with a message, not a shorter one that reads as whole; a finished one holds no marker.
+TEST(Dataset, UnfinishedWriterLeavesARefusedDataset) {
+  const std::string dir = fresh_dir("unfinished");
+  try {
+    DatasetWriter w(dir, StereoRig::paper_default());
+    const cv::Mat img(40, 60, CV_8UC1, cv::Scalar(100));
+    w.add_frame(0, img, img, cv::Mat());
+    throw std::runtime_error("rendering failed");
+  } catch (const std::runtime_error&) {
+  }
+  const std::string msg = error_of([&] { Dataset::open(dir); });
+  EXPECT_NE(msg.find("incomplete"), std::string::npos) << msg;
+  EXPECT_NE(error_of([&] { DatasetWriter w(dir, StereoRig::paper_default()); }).find("incomplete"), std::string::npos);
+  const std::string whole = make_dataset("finished", 1);
+  EXPECT_FALSE(std::filesystem::exists(whole + "/" + kIncompleteMarker));
+}

@@ -1,4 +1,4 @@
-# Networked deployment (issue 7). The network suite (podman containers on network namespaces: plain,
+# Networked deployment (docs/deployment.md). The network suite (podman containers on network namespaces: plain,
 # Discovery Server, 20 % loss, restarts, DDS-Security) is scripts/test-deploy.sh, run by scripts/test.sh
 # as its own suite, alone, since its latency and recovery checks should not share the CPU with ctest -j2.
 # It uses the probe below. The unit test checks the link profiles as Fast DDS parses them.

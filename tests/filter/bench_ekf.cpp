@@ -1,4 +1,4 @@
-// EKF IMU step (issue 4 floor: <= 5 us): propagate + IMU update of one rig (omega and a), on the core
+// EKF IMU step (target: <= 5 us, docs/performance.md): propagate + IMU update of one rig (omega and a), on the core
 // math and through RelativeEkf::add_imu (merge buffer, gating, history ring, estimate output).
 #include <benchmark/benchmark.h>
 

@@ -138,7 +138,7 @@ TEST_F(HeldOut, WithoutThePriorTheImusDiverge) {
 
 TEST(FilterOnSimulator, NoiselessImuSatisfiesRelativeKinematics) {
   // The paper's model: p_dot = v - w1 x p, v_dot = C a2 - a1 - w1 x v with the IMU readings (design
-  // notes §2). Checked by central differences of the ground truth at the IMU stamps.
+  // docs/conventions.md). Checked by central differences of the ground truth at the IMU stamps.
   sim::SimOptions so;
   so.duration_s = 6.0;
   sim::FlightSimulator simulator(so);

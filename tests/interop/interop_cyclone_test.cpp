@@ -21,7 +21,7 @@ using std::chrono::milliseconds;
 
 constexpr milliseconds kMatchTimeout{15000};
 constexpr milliseconds kSampleTimeout{10000};
-constexpr uint32_t kSocketBuffer = 4u << 20;  // 690 KB samples: design notes §7 (capped by rmem_max)
+constexpr uint32_t kSocketBuffer = 4u << 20;  // 690 KB samples: docs/performance.md (capped by rmem_max)
 constexpr long kFromCycloneSeed = 1, kToCycloneSeed = 2;  // as in cyclone_peer.c
 
 struct World {

@@ -26,7 +26,7 @@ using Clock = std::chrono::steady_clock;
 struct ParticipantOptions {
   int domain = 0;
   bool loopback_only = false;       // interop: UDP on 127.0.0.1 only, unicast peers on 127.0.0.1
-  uint32_t socket_buffer_bytes = 0; // 0 = OS default; large samples need ~4 MiB (design notes §7)
+  uint32_t socket_buffer_bytes = 0; // 0 = OS default; large samples need ~4 MiB (docs/performance.md)
 };
 
 /// Owns a participant and every entity it creates (deleted on destruction).

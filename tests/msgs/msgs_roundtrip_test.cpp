@@ -20,7 +20,7 @@ namespace {
 using namespace msgs_test;
 using std::chrono::milliseconds;
 
-constexpr milliseconds kMatchTimeout{15000};  // discovery is 0.02-2.6 s here (design notes §7)
+constexpr milliseconds kMatchTimeout{15000};  // discovery is 0.02-2.6 s here (measured on the development machine)
 constexpr milliseconds kEchoTimeout{10000};
 
 // One peer process and one participant for the whole run; a random domain and a per-run topic prefix

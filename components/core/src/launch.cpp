@@ -135,6 +135,7 @@ const ProcessSpec& LaunchSpec::process(const std::string& name) const {
 
 int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>& components,
                 const std::string& process_name) {
+  install_signal_handling();  // before any DDS thread exists, so none of them takes SIGINT/SIGTERM
   auto qos = std::make_shared<QosLibrary>();
   qos->load(spec.qos_file);
   for (const auto& f : spec.qos_overlays) qos->load(f);
@@ -198,6 +199,7 @@ pid_t spawn_process(const std::string& self, const LaunchSpec& spec, const Proce
 }  // namespace
 
 int launch(const LaunchSpec& spec, bool single_process, const std::string& self_exe) {
+  install_signal_handling();  // SIGINT/SIGTERM stop the children in order
   if (single_process) {
     std::vector<const ComponentSpec*> all;
     for (const auto& p : spec.processes)

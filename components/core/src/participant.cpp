@@ -41,7 +41,7 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
     }
   }
   pqos.name(options_.name);
-  // ROS 2 tools look for the security enclave in USER_DATA (design notes §4).
+  // ROS 2 tools look for the security enclave in USER_DATA (docs/runtime.md).
   const std::string enclave = "enclave=/;";
   pqos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(enclave.begin(), enclave.end()));
   // Discovery callbacks only (StatusMask::none): data statuses stay with the readers' own listeners.
@@ -54,7 +54,7 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
   // rmw's QoS for ros_discovery_info, a protocol constant rather than tuning: reliable, transient local,
-  // keep last 1 (design notes §4).
+  // keep last 1 (docs/runtime.md).
   dds::DataWriterQos gq = dds::DATAWRITER_QOS_DEFAULT;
   gq.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   gq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;

@@ -38,17 +38,18 @@ int wait_for_shutdown() {
 }
 
 void install_signal_handling() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);  // inherited by every thread created later
-  std::thread([set] {
-    int sig = 0;
-    while (sigwait(&set, &sig) == 0) {
-      request_shutdown(0);
-    }
-  }).detach();
+  static std::once_flag once;
+  std::call_once(once, [] {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);  // inherited by every thread created later
+    std::thread([set] {
+      int sig = 0;
+      while (sigwait(&set, &sig) == 0) request_shutdown(0);
+    }).detach();
+  });
 }
 
 }  // namespace flexstereo::core

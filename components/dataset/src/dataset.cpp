@@ -126,6 +126,9 @@ Dataset Dataset::open(const std::string& dir) {
   Dataset ds;
   ds.dir_ = dir;
   if (!fs::is_directory(dir)) throw DatasetError(dir + ": dataset directory not found");
+  if (fs::exists(join(dir, kIncompleteMarker))) {
+    throw DatasetError(dir + ": incomplete dataset: its writer did not finish (interrupted or failed); write it again");
+  }
   if (fs::exists(join(dir, "sensor.yaml"))) {
     ds.open_flexstereo();
   } else if (fs::exists(join(dir, "mav0/cam0/sensor.yaml"))) {
@@ -246,6 +249,7 @@ cv::Mat Dataset::load_depth(size_t i) const {
 
 // ------------------------------------------------------------------------------------------------
 struct DatasetWriter::Impl {
+  int uncaught_at_start = std::uncaught_exceptions();  // unwinding past the writer: do not finish it
   std::mutex mu;
   std::vector<ImuSample> imu[2];
   std::vector<int64_t> frames, depth_frames;
@@ -255,6 +259,9 @@ struct DatasetWriter::Impl {
 
 DatasetWriter::DatasetWriter(const std::string& dir, const StereoRig& rig)
     : dir_(dir), rig_(rig), impl_(std::make_unique<Impl>()) {
+  if (fs::exists(join(dir, kIncompleteMarker))) {
+    throw DatasetError(dir + ": holds an incomplete dataset (its writer did not finish); delete it first");
+  }
   if (fs::exists(join(dir, "sensor.yaml")) || fs::exists(join(dir, "mav0"))) {
     throw DatasetError(dir + ": already holds a dataset; choose an empty or new directory");
   }
@@ -264,6 +271,7 @@ DatasetWriter::DatasetWriter(const std::string& dir, const StereoRig& rig)
     fs::create_directories(join(dir, sub), ec);
     if (ec) throw DatasetError(join(dir, sub) + ": cannot create directory: " + ec.message());
   }
+  detail::write_text(join(dir, kIncompleteMarker), "written by DatasetWriter; removed when it finishes\n");
   try {
     rig.save(join(dir, "sensor.yaml"));
   } catch (const ConfigError& e) {
@@ -272,7 +280,8 @@ DatasetWriter::DatasetWriter(const std::string& dir, const StereoRig& rig)
 }
 
 DatasetWriter::~DatasetWriter() {
-  if (impl_ && !impl_->closed) {
+  // Left by an exception: the marker stays, so the partial dataset is refused, not taken as whole.
+  if (impl_ && !impl_->closed && std::uncaught_exceptions() == impl_->uncaught_at_start) {
     try {
       close();
     } catch (const std::exception& e) {
@@ -342,6 +351,9 @@ void DatasetWriter::close() {
   write_pose_csv(gt + "T_w_i2.csv", impl_->T_w_i2);
   write_pose_csv(gt + "T_i1_i2.csv", impl_->T_i1_i2);
   write_pose_csv(gt + "T_c1_c2.csv", impl_->T_c1_c2);
+  std::error_code ec;
+  fs::remove(join(dir_, kIncompleteMarker), ec);  // last: the dataset is whole
+  if (ec) throw DatasetError(join(dir_, kIncompleteMarker) + ": cannot remove: " + ec.message());
 }
 
 }  // namespace flexstereo::dataset

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "flexstereo/depth/middlebury.hpp"
+#include <spdlog/spdlog.h>
 
 namespace flexstereo::depth {
 namespace {
@@ -38,7 +39,7 @@ void run(const MiddleburyArgs& a) {
   if (a.disparity_range > 0) o.matcher.num_disparities = a.disparity_range;
   if (a.window > 0) o.matcher.block_size = a.window;
   o.validate();
-  std::fprintf(stderr, "%s\n", o.summary().c_str());
+  spdlog::info("depth: options\n{}", o.summary());
   nlohmann::json out = nlohmann::json::object();
   char head[64];
   std::snprintf(head, sizeof head, "ours bad>%.1fpx / dense", a.threshold_px);

@@ -19,6 +19,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "flexstereo/depth/cli.hpp"
+#include <spdlog/spdlog.h>
 
 namespace fs = std::filesystem;
 
@@ -419,7 +420,7 @@ void run_realdata(const RealDataArgs& a) {
   }
   nlohmann::json out = nlohmann::json::object();
   for (const auto& d : dirs) {
-    std::fprintf(stderr, "realdata: %s ...\n", d.string().c_str());
+    spdlog::info("realdata: {} ...", d.string());
     const SequenceResult r = evaluate_real_sequence(d.string(), o);
     nlohmann::json j_official;
     std::printf("\n== %s: %zu pairs ==\n", r.name.c_str(), r.n_pairs);

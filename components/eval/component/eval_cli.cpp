@@ -12,6 +12,7 @@
 #include "flexstereo/eval/runner.hpp"
 #include "flexstereo/eval/summary.hpp"
 #include "flown_recording.hpp"
+#include <spdlog/spdlog.h>
 
 namespace flexstereo::eval {
 namespace {
@@ -47,12 +48,12 @@ EvalResult evaluate_recorded(const EvalArgs& a, const EvalOptions& eo) {
       throw std::runtime_error("eval: " + a.mcap + " has no estimates of '" + c + "'");
     }
     estimates[c] = std::move(it->second);
-    std::fprintf(stderr, "eval: %zu recorded estimates for %s\n", estimates[c].size(), c.c_str());
+    spdlog::info("eval: {} recorded estimates for {}", estimates[c].size(), c);
   }
   if (estimates.empty()) throw std::runtime_error("eval: " + a.mcap + " has none of the requested configurations");
   if (flown.dropped_out_of_order)
-    std::fprintf(stderr, "eval: %zu recorded estimates were not after their predecessor (left out)\n", flown.dropped_out_of_order);
-  std::fprintf(stderr, "eval: %zu recorded depth maps of %zu pairs\n", flown.record.depth_stamps.size(), ds.frames().size());
+    spdlog::warn("eval: {} recorded estimates were not after their predecessor (left out)", flown.dropped_out_of_order);
+  spdlog::info("eval: {} recorded depth maps of {} pairs", flown.record.depth_stamps.size(), ds.frames().size());
   EvalOptions o = eo;
   o.depth_configs.erase(std::remove_if(o.depth_configs.begin(), o.depth_configs.end(),
                                        [&](const std::string& c) { return !estimates.count(c); }),
@@ -89,7 +90,7 @@ void run(EvalArgs a) {
   if (a.frames_step > 0) eo.frames_step = a.frames_step;
   if (a.max_depth_frames >= 0) eo.max_depth_frames = a.max_depth_frames;
   if (a.no_plots) eo.make_plots = false;
-  std::fprintf(stderr, "%s\n", eo.summary().c_str());
+  spdlog::info("eval: options\n{}", eo.summary());
   const EvalResult r = a.mcap.empty() ? run_offline_evaluation(a.runner, eo) : evaluate_recorded(a, eo);
   std::printf("scene depth mean %.1f m\n", r.scene_depth_mean_m);
   for (const auto& [c, m] : r.configs) {

@@ -10,6 +10,7 @@
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/filter/relative_ekf.hpp"
 #include "flexstereo/record/mcap.hpp"
+#include <spdlog/spdlog.h>
 
 namespace flexstereo::eval {
 namespace {
@@ -41,7 +42,7 @@ FlownRecording read_flown_recording(const std::string& path, const EvalOptions& 
   auto reader = std::make_shared<record::Reader>(path);
   if (reader->chunks().empty() && reader->statistics().message_count > 0)
     throw std::runtime_error("eval: " + path + " has messages outside chunks, which this reader does not index");
-  if (reader->truncated()) std::fprintf(stderr, "eval: %s was cut short: read to its last complete chunk\n", path.c_str());
+  if (reader->truncated()) spdlog::warn("eval: {} was cut short: read to its last complete chunk", path);
   const std::string what = "eval: " + path + ": ";
 
   FlownRecording out;
@@ -114,8 +115,8 @@ FlownRecording read_flown_recording(const std::string& path, const EvalOptions& 
     index->emplace(t, w);
   }
   if (!depth_topic_seen) {
-    std::fprintf(stderr, "eval: %s has no %s on %s: depth is recomputed offline for every configuration\n", path.c_str(),
-                 kImageType, o.recorded_depth_topic.c_str());
+    spdlog::warn("eval: {} has no {} on {}: depth is recomputed offline for every configuration", path, kImageType,
+                 o.recorded_depth_topic);
   }
   const std::string topic = o.recorded_depth_topic;
   rec.load_depth = [reader, index, topic, what](int64_t t) {

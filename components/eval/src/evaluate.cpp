@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "flexstereo/eval/metrics.hpp"
+#include <spdlog/spdlog.h>
 
 namespace flexstereo::eval {
 namespace fs = std::filesystem;
@@ -228,7 +229,7 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       if (st != flown->status_counts.end()) m.status_counts = st->second;
     }
     r.configs[name] = m;
-    std::fprintf(stderr, "eval: %-12s %zu estimates, nrmse median %.3f\n", name.c_str(), m.num_estimates, m.nrmse_median);
+    spdlog::info("eval: {:<12} {} estimates, nrmse median {:.3f}", name, m.num_estimates, m.nrmse_median);
   }
 
   // ---- Depth: D(T) from the true pose, D(T̂) per configuration, on every Nth frame. ----
@@ -319,7 +320,7 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       for (const auto& [name, D] : maps) dataset::write_depth_tiff(out_dir + "/depth/" + name + "/" + std::to_string(t) + ".tiff", D);
     }
     if ((k + 1) % std::max<size_t>(1, frames.size() / 10) == 0 || k + 1 == frames.size()) {
-      std::fprintf(stderr, "eval: depth %zu/%zu frames\n", k + 1, frames.size());
+      spdlog::info("eval: depth {}/{} frames", k + 1, frames.size());
     }
   }
   r.coverage_bands_m = o.coverage_bands_m;

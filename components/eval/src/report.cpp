@@ -1,4 +1,4 @@
-// metrics.json, report.md (tables next to the paper's numbers, design notes §1) and the plot script.
+// metrics.json, report.md (tables next to the paper's numbers, docs/evaluation.md) and the plot script.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -10,11 +10,12 @@
 #include "flexstereo/eval/evaluate.hpp"
 #include "flexstereo/filter/options.hpp"
 #include "paper.hpp"
+#include <spdlog/spdlog.h>
 
 namespace flexstereo::eval {
 namespace {
 
-// Floors of issue 5 on the default simulated flight.
+// The depth floors the report checks on the simulated flights (docs/evaluation.md).
 constexpr double kFloorIncompleteFull = 0.15, kFloorDzFraction = 0.03, kFloorIncompleteFixed = 0.5;
 
 nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
@@ -90,7 +91,7 @@ nlohmann::json floors_json(const EvalResult& r, std::string& md) {
     j[name] = {{"available", available}, {"pass", available && pass}};
     s << "| " << text << " | " << (available ? (pass ? "**pass**" : "**FAIL**") : "not evaluated") << " |\n";
   };
-  s << "| floor (issue 5) | result |\n|---|---|\n";
+  s << "| floor | result |\n|---|---|\n";
   const auto full = r.configs.find("full"), fixed = r.configs.find("fixed");
   const bool has_full = full != r.configs.end() && full->second.depth.present;
   const bool has_fixed = fixed != r.configs.end() && fixed->second.depth.present;
@@ -289,13 +290,12 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   if (!o.make_plots) return;
   const std::string script = o.plot_script.empty() ? std::string(FLEXSTEREO_EVAL_SOURCE_DIR) + "/tools/plot_eval.py" : o.plot_script;
   if (!std::filesystem::exists(script)) {
-    std::fprintf(stderr, "eval: WARNING: plot script %s not found: no PNG plots\n", script.c_str());
+    spdlog::warn("eval: plot script {} not found: no PNG plots", script);
   } else if (!python_has_matplotlib(o.python)) {
-    std::fprintf(stderr, "eval: WARNING: %s with matplotlib/numpy/PIL not available: no PNG plots (data files are written)\n",
-                 o.python.c_str());
+    spdlog::warn("eval: {} with matplotlib/numpy/PIL not available: no PNG plots (data files are written)", o.python);
   } else {
     const std::string cmd = "'" + o.python + "' '" + script + "' '" + r.out_dir + "'";
-    if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "eval: WARNING: plotting failed: %s\n", cmd.c_str());
+    if (std::system(cmd.c_str()) != 0) spdlog::warn("eval: plotting failed: {}", cmd);
   }
 }
 

@@ -11,6 +11,7 @@
 #include "flexstereo/filter/run.hpp"
 #include "flexstereo/sim/run.hpp"
 #include "flexstereo/vision/vision.hpp"
+#include <spdlog/spdlog.h>
 
 namespace flexstereo::eval {
 namespace fs = std::filesystem;
@@ -32,7 +33,7 @@ namespace {
 std::string params_or_default(const std::string& given, const std::string& stage) {
   const std::string p = given.empty() ? default_params_file(stage) : given;
   if (!given.empty() && !fs::exists(given)) throw std::runtime_error("eval: parameter file not found: " + given);
-  std::fprintf(stderr, "eval: %s parameters: %s\n", stage.c_str(), p.empty() ? "built-in defaults" : p.c_str());
+  spdlog::info("eval: {} parameters: {}", stage, p.empty() ? "built-in defaults" : p);
   return p;
 }
 
@@ -78,10 +79,10 @@ std::vector<RelativePoseMeasurement> run_vision(const dataset::Dataset& ds, cons
     out[i] = r.measurement;
     out[i].t_ns = ds.frames()[i].t_ns;
     accepted += r.status == VisionStatus::kAccepted;
-    if ((i + 1) % std::max<size_t>(1, n / 20) == 0 || i + 1 == n) std::fprintf(stderr, "eval: vision %zu/%zu frames\n", i + 1, n);
+    if ((i + 1) % std::max<size_t>(1, n / 20) == 0 || i + 1 == n) spdlog::info("eval: vision {}/{} frames", i + 1, n);
   }
-  std::fprintf(stderr, "eval: vision accepted %d of %zu pairs (prior matched to the day: x%.2g at the end)\n", accepted,
-               n, stage.day_prior().scale());
+  spdlog::info("eval: vision accepted {} of {} pairs (prior matched to the day: x{:.2g} at the end)", accepted, n,
+               stage.day_prior().scale());
   return out;
 }
 
@@ -101,8 +102,8 @@ std::map<std::string, std::vector<StampedPose>> run_filters(const dataset::Datas
                                                                                                    : std::vector<RelativePoseMeasurement>{},
                                          mode, fo, &diag);
     est[c] = to_series(e);
-    std::fprintf(stderr, "eval: filter %-12s %zu estimates, %llu resets, %llu vision applied\n", c.c_str(), est[c].size(),
-                 (unsigned long long)diag.resets(), (unsigned long long)diag.vision_applied);
+    spdlog::info("eval: filter {:<12} {} estimates, {} resets, {} vision applied", c, est[c].size(), diag.resets(),
+                 diag.vision_applied);
     if (est[c].empty()) throw std::runtime_error("eval: filter mode '" + c + "' produced no estimate");
   }
   return est;
@@ -135,12 +136,12 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
     if (ro.sim_seed >= 0) so.seed = static_cast<uint64_t>(ro.sim_seed);
     data_dir = ro.out_dir + "/dataset";
     if (fs::exists(data_dir + "/sensor.yaml")) {
-      std::fprintf(stderr, "eval: reusing the simulated dataset in %s (delete it to re-simulate)\n", data_dir.c_str());
+      spdlog::info("eval: reusing the simulated dataset in {} (delete it to re-simulate)", data_dir);
     } else {
-      std::fprintf(stderr, "eval: simulating %.0f s into %s\n", so.duration_s, data_dir.c_str());
+      spdlog::info("eval: simulating {:.0f} s into {}", so.duration_s, data_dir);
       sim::run_to_dataset(so, data_dir, ro.threads, [](int done, int total) {
         if (total > 0 && (done % std::max(1, total / 20) == 0 || done == total)) {
-          std::fprintf(stderr, "eval: rendering %d/%d frames\n", done, total);
+          spdlog::info("eval: rendering {}/{} frames", done, total);
         }
       });
     }
@@ -154,7 +155,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   BaselinePrior prior;
   if (!ro.prior_file.empty()) {
     prior = BaselinePrior::load_for_rig(ro.prior_file, ds.rig());
-    std::fprintf(stderr, "eval: wing prior from %s\n", ro.prior_file.c_str());
+    spdlog::info("eval: wing prior from {}", ro.prior_file);
   } else {
     sim::SimOptions co = load_or_default<sim::SimOptions>(sim_path);
     co.seed = static_cast<uint64_t>(ro.calib_seed);
@@ -166,17 +167,16 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
     std::vector<Pose> samples;
     for (const StampedPose& s : calib_ds.gt_T_i1_i2()) samples.push_back(s.T);
     prior = calib::identify_prior(samples, load_calib(params_or_default(ro.calib_params, "calib")));
-    std::fprintf(stderr, "eval: wing prior from the calibration flight (seed %lld, %.0f s)\n", ro.calib_seed,
-                 ro.calib_duration_s);
+    spdlog::info("eval: wing prior from the calibration flight (seed {}, {:.0f} s)", ro.calib_seed, ro.calib_duration_s);
   }
-  std::fprintf(stderr, "%s\n", calib::format_prior_table(prior).c_str());
+  spdlog::info("eval: wing prior\n{}", calib::format_prior_table(prior));
 
   // ---- Vision once (shared by visual_prior and full); the prior substitute otherwise. ----
   // A rig with fewer than two IMUs cannot feed the IMU configurations; the report says which ran.
   std::vector<std::string> configs;
   for (const std::string& c : ro.configs) {
     if (filter::needs_two_imus(filter::mode_from_string(c)) && ds.rig().imus != RigImus::kTwo) {
-      std::fprintf(stderr, "eval: %s needs two IMUs; this rig has %d: not run\n", c.c_str(), static_cast<int>(ds.rig().imus));
+      spdlog::warn("eval: {} needs two IMUs; this rig has {}: not run", c, static_cast<int>(ds.rig().imus));
       continue;
     }
     configs.push_back(c);
@@ -201,7 +201,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   if (!ds.imu1().empty()) {
     const double rate = imu_rate_of(ds.imu1());
     if (std::abs(rate - fo.imu_rate_hz) > 0.01 * fo.imu_rate_hz) {
-      std::fprintf(stderr, "eval: filter imu_rate_hz %.1f -> %.1f (measured in the dataset)\n", fo.imu_rate_hz, rate);
+      spdlog::info("eval: filter imu_rate_hz {:.1f} -> {:.1f} (measured in the dataset)", fo.imu_rate_hz, rate);
       fo.imu_rate_hz = rate;
     }
   }
@@ -235,7 +235,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
       EvalResult::SweepPoint p;
       p.multiplier = m;
       for (const auto& [c, series] : run_filters(dm, prior, meas, fm, cs)) p.configs[c] = evaluate_pose(dm.gt_T_i1_i2(), series, sigma);
-      for (const auto& [c, cm] : p.configs) std::fprintf(stderr, "eval: noise x%g %s nrmse median %.3f\n", m, c.c_str(), cm.nrmse_median);
+      for (const auto& [c, cm] : p.configs) spdlog::info("eval: noise x{} {} nrmse median {:.3f}", m, c, cm.nrmse_median);
       r.noise_sweep.push_back(p);
     }
     write_outputs(r, eo);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "flexstereo/sim/run.hpp"
+#include <spdlog/spdlog.h>
 
 namespace flexstereo::sim {
 
@@ -50,17 +51,15 @@ void add_sim_command(CLI::App& app) {
       o.imu.noise_scale = args->noise_scale;
     }
     if (args->no_images) o.camera.enabled = false;
-    if (args->verbose) std::fprintf(stderr, "flexstereo sim: configuration\n%s\n", o.to_yaml().c_str());
-    std::fprintf(stderr, "flexstereo sim: seed %llu, %.1f s, IMU %.0f Hz%s -> %s (configuration in sim_config.yaml)\n",
-                 static_cast<unsigned long long>(o.seed), o.duration_s, o.imu.rate_hz,
-                 o.camera.enabled ? "" : ", no images", args->out.c_str());
+    if (args->verbose) spdlog::info("flexstereo sim: configuration\n{}", o.to_yaml());
+    spdlog::info("flexstereo sim: seed {}, {:.1f} s, IMU {:.0f} Hz{} -> {} (configuration in sim_config.yaml)", o.seed, o.duration_s,
+                 o.imu.rate_hz, o.camera.enabled ? "" : ", no images", args->out);
     int last = -1;
     const RunSummary s = run_to_dataset(o, args->out, args->threads, [&last](int done, int total) {
       const int pct = 100 * done / std::max(total, 1);
       if (pct / 5 != last / 5 || done == total) {
         last = pct;
-        std::fprintf(stderr, "\rrendering %d/%d frames (%d%%)", done, total, pct);
-        if (done == total) std::fprintf(stderr, "\n");
+        spdlog::info("flexstereo sim: rendering {}/{} frames ({}%)", done, total, pct);
       }
     });
     std::printf("%s", format_table_gt(s.table_gt).c_str());

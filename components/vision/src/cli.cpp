@@ -12,6 +12,7 @@
 
 #include "flexstereo/dataset/dataset.hpp"
 #include "flexstereo/vision/vision.hpp"
+#include <spdlog/spdlog.h>
 
 namespace flexstereo::vision {
 namespace {
@@ -120,7 +121,7 @@ void run_dataset(const CliArgs& a, const VisionOptions& opts) {
       static const char* kAxes[] = {"roll", "pitch", "yaw", "x", "y", "z"};
       *csv << g << ',' << kAxes[axis] << ',' << r.prior_scale << ",\"" << r.message << "\"\n";
     }
-    if ((i + 1) % 10 == 0 || i + 1 == n) std::fprintf(stderr, "vision: %zu/%zu frames\n", i + 1, n);
+    if ((i + 1) % 10 == 0 || i + 1 == n) spdlog::info("vision: {}/{} frames", i + 1, n);
   }
   nlohmann::json s;
   s["frames"] = n;

@@ -4,7 +4,7 @@
   a data_reader profile below. Launch files may map single topics to other roles (topic_roles).
   Data-sharing is OFF everywhere: with automatic data-sharing on bounded types we measured lost
   samples right after matching (tests/msgs); SHM already gives sub-millisecond pairs (docs/performance.md).
-  Compatibility with ROS 2 tools (design notes §4): a RELIABLE writer serves both reliable and
+  Compatibility with ROS 2 tools (docs/messages.md): a RELIABLE writer serves both reliable and
   best-effort readers; a best-effort writer serves only best-effort readers (sensor_data QoS);
   a TRANSIENT_LOCAL writer serves volatile and transient-local readers.
 -->
@@ -12,7 +12,7 @@
   <profiles>
     <transport_descriptors>
       <!-- 690 KB stereo pairs: the default 512 KiB segment drops them into UDP fallback/resends.
-           4 MiB segments hold several pairs (design notes §7: p50 0.27 ms). -->
+           4 MiB segments hold several pairs (docs/performance.md, image-pair transport: p50 0.23 ms). -->
       <transport_descriptor>
         <transport_id>flexstereo_shm</transport_id>
         <type>SHM</type>
@@ -71,7 +71,7 @@
     </data_reader>
 
     <!-- state: estimates, measurements, summaries, diagnostics. ROS default QoS: KEEP_LAST 10,
-         RELIABLE, VOLATILE; 50 ms heartbeats bound the latency of a repair under loss (notes §7). -->
+         RELIABLE, VOLATILE; 50 ms heartbeats bound the latency of a repair under loss (docs/deployment.md). -->
     <data_writer profile_name="state">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>10000000</nanosec></max_blocking_time></reliability>
@@ -123,7 +123,7 @@
     <!-- image_pair: 690 KB synchronized stereo pairs on board. RELIABLE so ROS tools with default QoS
          match and the on-board consumers see every pair (SHM: no loss in practice); a short history
          and a bounded blocking time keep a stalled reader from stalling the camera. Unbounded types
-         need the dynamic memory policy (notes §7). -->
+         need the dynamic memory policy (docs/deployment.md). -->
     <data_writer profile_name="image_pair">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>20000000</nanosec></max_blocking_time></reliability>

@@ -3,7 +3,7 @@
 // Frames: camera frames c1 (left rig) and c2 (right rig) are optical (x right, y down, z forward);
 // rig/IMU frames i1, i2 are body-aligned at rest (x forward, y left, z up). The toe-in lives in the
 // fixed extrinsics T_i1_c1, T_i2_c2; the time-varying part is T_i1_i2 (the filter's state), and
-//   T_c1_c2 = T_c1_i1 · T_i1_i2 · T_i2_c2   (design notes §2).
+//   T_c1_c2 = T_c1_i1 · T_i1_i2 · T_i2_c2   (docs/conventions.md).
 #include <string>
 #include <vector>
 

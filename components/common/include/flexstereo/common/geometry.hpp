@@ -1,5 +1,5 @@
 #pragma once
-// Rotation and pose conventions used everywhere in flexstereo (design notes §2), written once:
+// Rotation and pose conventions used everywhere in flexstereo (docs/conventions.md), written once:
 //  - Quaternions are Hamilton, Eigen storage; q_a_b rotates frame-b vectors into frame a (C = R_a_b).
 //  - Errors are local (right) perturbations: q = q_hat ⊗ Exp(delta_theta).
 //  - Pose T_a_b = {q_a_b, p_a_b}: x_a = R_a_b x_b + p_a_b (p_a_b is b's origin in frame a).

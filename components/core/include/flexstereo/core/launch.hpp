@@ -57,6 +57,7 @@ int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>&
 int launch(const LaunchSpec& spec, bool single_process, const std::string& self_exe);
 
 /// Blocks SIGINT/SIGTERM in every thread and turns them into request_shutdown() on a dedicated thread.
+/// Idempotent; run_process() and launch() call it first, offline commands keep the default action.
 /// Call first thing in main(), before any DDS thread exists.
 void install_signal_handling();
 /// Blocks until request_shutdown() or a signal; returns the requested exit code.

@@ -42,7 +42,7 @@ const std::set<std::string>& default_large_types();
 
 /// Reader roles (profiles of bringup/qos) for topics whose writers are known only from discovery or a
 /// recording: a reliable reader never matches a best-effort writer and a transient-local one never a
-/// volatile writer (design notes §4), so the reader asks for no more than every writer offers.
+/// volatile writer (docs/messages.md), so the reader asks for no more than every writer offers.
 struct ReaderRoles {
   std::string latched = "latched";            // every writer reliable and transient local
   std::string reliable = "state";             // every writer reliable

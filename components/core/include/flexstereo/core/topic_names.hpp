@@ -1,5 +1,5 @@
 #pragma once
-// ROS 2 topic naming on the DDS wire: ROS `/a/b` is DDS `rt/a/b` (design notes §4).
+// ROS 2 topic naming on the DDS wire: ROS `/a/b` is DDS `rt/a/b` (docs/messages.md).
 #include <string>
 
 namespace flexstereo::core {

@@ -109,11 +109,17 @@ class Dataset {
 /// Writes a flexstereo dataset. Images are written immediately (add_frame is safe to call from several
 /// threads for different stamps); CSVs are sorted by stamp and written by close(), so output is
 /// byte-identical whatever the thread interleaving.
+/// Present while a DatasetWriter writes the directory; Dataset::open refuses a directory holding it.
+inline constexpr const char* kIncompleteMarker = "INCOMPLETE";
+
 class DatasetWriter {
  public:
   /// Creates the directory layout (DIR may exist but must not already hold a dataset) and sensor.yaml.
+  /// Until close() finishes, the directory holds kIncompleteMarker: a writer killed or left by an
+  /// exception (its destructor then does not finish it) leaves a dataset that is refused, not a
+  /// shorter one that looks whole.
   DatasetWriter(const std::string& dir, const StereoRig& rig);
-  ~DatasetWriter();  // calls close() if needed (errors then only logged)
+  ~DatasetWriter();  // calls close() if needed (errors then only logged), except during an exception
   DatasetWriter(const DatasetWriter&) = delete;
   DatasetWriter& operator=(const DatasetWriter&) = delete;
 

@@ -1,5 +1,5 @@
 #pragma once
-// The relative EKF's math (paper: "State Vector" ... "State Prediction", design notes §2), free of
+// The relative EKF's math (paper: "State Vector" ... "State Prediction"; conventions in docs/conventions.md), free of
 // time handling. State x = [q_i1_i2, omega_i1, omega_i2, p_i1_i2, v, a_i1, a_i2] (22), error state
 // [delta_theta, d_omega1, d_omega2, d_p, d_v, d_a1, d_a2] (21) with q = q_hat ⊗ Exp(delta_theta).
 // p, v are in frame i1; a1, a2 are the specific forces each IMU measures in its own frame.
