@@ -4,7 +4,8 @@
 #   1. real time (20 Hz pairs, 200 Hz IMU): latency capture -> published depth map and -> published
 #      estimate, p50/p90/p99/max;
 #   2. as fast as the pair readers acknowledge (player rate 0): real-time factor = flight seconds
-#      turned into depth maps per wall second (and the share of pairs that got one).
+#      turned into depth maps per wall second (and the share of pairs that got one);
+#   both: CPU seconds and cores of each process (the launcher's report when it ends).
 # Usage: scripts/bench-pipeline.sh [OUT_DIR]        (default results/bench-pipeline)
 #   env: BUILD_DIR (build), DATASET / PRIOR (reuse an existing flight and prior; else a DURATION s flight,
 #        default 30, is simulated), SKIP_BUILD=1, ROS_DOMAIN_ID (default 77)
@@ -44,6 +45,8 @@ run() {  # run NAME RATE
   wait $tp || true
   echo "== $1 (rate $2): launch ran $(python3 -c "print(round($t1 - $t0, 1))") s, load $(cut -d' ' -f1-3 /proc/loadavg)"
   cat "$OUT/trace_$1.txt"
+  # CPU per process, as the launcher reports it when each one ends.
+  sed -n "s/.*launch: process '\([a-z_]*\)' ended.* CPU \(.*\)/CPU \1: \2/p" "$OUT/launch_$1.log"
 }
 
 FRAMES=$(($(wc -l <"$DATASET/mav0/cam0/data.csv") - 1))

@@ -2,6 +2,7 @@
 
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -207,11 +208,17 @@ int launch(const LaunchSpec& spec, bool single_process, const std::string& self_
     return run_process(spec, all, std::filesystem::path(spec.file).stem().string());
   }
   std::map<pid_t, const ProcessSpec*> running;
+  std::map<pid_t, std::chrono::steady_clock::time_point> started;  // for the CPU share at exit
+  auto start = [&](const ProcessSpec& p) {
+    const pid_t pid = spawn_process(self_exe, spec, p);
+    running[pid] = &p;
+    started[pid] = std::chrono::steady_clock::now();
+  };
   for (const auto& p : spec.processes) {
     if (!running.empty() && spec.start_interval_s > 0.0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(spec.start_interval_s));
     }
-    running[spawn_process(self_exe, spec, p)] = &p;
+    start(p);
   }
   int first_error = 0;
   bool stopping = false;
@@ -223,17 +230,24 @@ int launch(const LaunchSpec& spec, bool single_process, const std::string& self_
   auto deadline = std::chrono::steady_clock::time_point::max();
   while (!running.empty()) {
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    rusage ru{};
+    const pid_t pid = wait4(-1, &status, WNOHANG, &ru);
     if (pid > 0 && running.count(pid)) {
       const ProcessSpec* p = running[pid];
       running.erase(pid);
+      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
+      started.erase(pid);
+      const double cpu_s = ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
       const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      spdlog::log(clean ? spdlog::level::info : spdlog::level::warn, "launch: process '{}' ended ({}{})", p->name,
-                  WIFEXITED(status) ? "exit " : "signal ", WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status));
+      // The CPU it used, so a deployment can see what each stage costs beside the flight software.
+      spdlog::log(clean ? spdlog::level::info : spdlog::level::warn,
+                  "launch: process '{}' ended ({}{}) after {:.1f} s, CPU {:.1f} s ({:.2f} cores)", p->name,
+                  WIFEXITED(status) ? "exit " : "signal ", WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status),
+                  wall_s, cpu_s, wall_s > 0.0 ? cpu_s / wall_s : 0.0);
       if (!stopping && p->respawn && !clean) {
         std::this_thread::sleep_for(std::chrono::duration<double>(p->respawn_delay_s));
-        running[spawn_process(self_exe, spec, *p)] = p;
+        start(*p);
         continue;
       }
       if (!clean && !stopping && first_error == 0) first_error = code;
