@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "../depth/synthetic_scene.hpp"
 #include "flexstereo/eval/evaluate.hpp"
@@ -66,7 +67,15 @@ TEST(Evaluate, WritesEverythingAndShowsTheFixedBaselineFailure) {
   o.make_plots = false;
   const std::string out = root + "/out";
   fs::remove_all(out);
+  fs::create_directories(out);
+  std::ofstream(out + "/report.md") << "an earlier run's report\n";
   const EvalResult r = evaluate_estimates(ds, est, o, out);
+  // Written whole under temporary names, then renamed over whatever was there.
+  EXPECT_FALSE(fs::exists(out + "/report.md.tmp"));
+  EXPECT_FALSE(fs::exists(out + "/metrics.json.tmp"));
+  std::stringstream report;
+  report << std::ifstream(out + "/report.md").rdbuf();
+  EXPECT_EQ(report.str().find("an earlier run"), std::string::npos);
 
   // Stable keys.
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));

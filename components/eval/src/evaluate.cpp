@@ -200,6 +200,11 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
     fs::create_directories(out_dir + dir, ec);
     if (ec) throw std::runtime_error("eval: cannot create " + out_dir + dir + ": " + ec.message());
   }
+  // An earlier run's report would look like this one's if this run stops before writing its own.
+  for (const char* stale : {"/report.md", "/metrics.json"}) {
+    std::error_code ec;
+    fs::remove(out_dir + stale, ec);
+  }
 
   EvalResult r;
   r.out_dir = out_dir;

@@ -279,14 +279,19 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   r.json = j;
   r.metrics_path = r.out_dir + "/metrics.json";
   r.report_path = r.out_dir + "/report.md";
-  {
-    std::ofstream mf(r.metrics_path);
-    if (!mf) throw std::runtime_error("eval: cannot write " + r.metrics_path);
-    mf << j.dump(2) << "\n";
-    std::ofstream rf(r.report_path);
-    if (!rf) throw std::runtime_error("eval: cannot write " + r.report_path);
-    rf << report_markdown(r, floors_md);
-  }
+  // Each written whole under a temporary name, then renamed: a report is there only if it is complete.
+  auto write_whole = [](const std::string& path, const std::string& text) {
+    const std::string tmp = path + ".tmp";
+    {
+      std::ofstream f(tmp);
+      if (!(f << text)) throw std::runtime_error("eval: cannot write " + tmp);
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) throw std::runtime_error("eval: cannot write " + path + ": " + ec.message());
+  };
+  write_whole(r.metrics_path, j.dump(2) + "\n");
+  write_whole(r.report_path, report_markdown(r, floors_md));
   if (!o.make_plots) return;
   const std::string script = o.plot_script.empty() ? std::string(FLEXSTEREO_EVAL_SOURCE_DIR) + "/tools/plot_eval.py" : o.plot_script;
   if (!std::filesystem::exists(script)) {
