@@ -9,3 +9,6 @@ target_link_libraries(flexstereo PRIVATE
   flexstereo_sim flexstereo_calib flexstereo_vision flexstereo_depth flexstereo_eval flexstereo_record)
 set_target_properties(flexstereo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS flexstereo RUNTIME DESTINATION bin)
+# The data the binary finds at run time (flexstereo/common/data_dir.hpp): <prefix>/share/flexstereo.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/bringup DESTINATION share/flexstereo)
+install(FILES ${PROJECT_SOURCE_DIR}/tools/plot_eval.py DESTINATION share/flexstereo/tools)

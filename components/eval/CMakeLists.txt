@@ -3,4 +3,3 @@ flexstereo_add_library(flexstereo_eval
   SOURCES src/metrics.cpp src/evaluate.cpp src/report.cpp src/runner.cpp src/summary.cpp
   DEPS flexstereo_common flexstereo_dataset flexstereo_depth flexstereo_sim flexstereo_vision flexstereo_filter
        flexstereo_calib nlohmann_json::nlohmann_json ${OpenCV_LIBS})
-target_compile_definitions(flexstereo_eval PRIVATE FLEXSTEREO_EVAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -9,6 +9,7 @@
 
 #include "flexstereo/eval/evaluate.hpp"
 #include "flexstereo/filter/options.hpp"
+#include "flexstereo/common/data_dir.hpp"
 #include "paper.hpp"
 #include <spdlog/spdlog.h>
 
@@ -293,7 +294,15 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   write_whole(r.metrics_path, j.dump(2) + "\n");
   write_whole(r.report_path, report_markdown(r, floors_md));
   if (!o.make_plots) return;
-  const std::string script = o.plot_script.empty() ? std::string(FLEXSTEREO_EVAL_SOURCE_DIR) + "/tools/plot_eval.py" : o.plot_script;
+  std::string script = o.plot_script;
+  if (script.empty()) {
+    try {
+      script = find_data("tools/plot_eval.py");
+    } catch (const std::runtime_error& e) {
+      spdlog::warn("eval: no PNG plots: {}", e.what());
+      return;
+    }
+  }
   if (!std::filesystem::exists(script)) {
     spdlog::warn("eval: plot script {} not found: no PNG plots", script);
   } else if (!python_has_matplotlib(o.python)) {

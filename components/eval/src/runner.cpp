@@ -13,19 +13,22 @@
 #include "flexstereo/vision/vision.hpp"
 #include <spdlog/spdlog.h>
 
+#include "flexstereo/common/data_dir.hpp"
+
 namespace flexstereo::eval {
 namespace fs = std::filesystem;
 
 std::string default_params_file(const std::string& stage) {
-  const std::string p = std::string(FLEXSTEREO_EVAL_SOURCE_DIR) + "/bringup/params/" + stage + ".yaml";
-  return fs::exists(p) ? p : "";
+  return find_data("bringup/params/" + stage + ".yaml");
 }
 
 std::string scenario_file(const std::string& s) {
   if (fs::exists(s)) return s;
-  const std::string p = std::string(FLEXSTEREO_EVAL_SOURCE_DIR) + "/bringup/scenarios/" + s + ".yaml";
-  if (fs::exists(p)) return p;
-  throw std::runtime_error("eval: scenario '" + s + "' is neither a file nor a name in bringup/scenarios/");
+  try {
+    return find_data("bringup/scenarios/" + s + ".yaml");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("eval: scenario '" + s + "' is neither a file nor a name in bringup/scenarios/: " + e.what());
+  }
 }
 
 namespace {
@@ -33,7 +36,7 @@ namespace {
 std::string params_or_default(const std::string& given, const std::string& stage) {
   const std::string p = given.empty() ? default_params_file(stage) : given;
   if (!given.empty() && !fs::exists(given)) throw std::runtime_error("eval: parameter file not found: " + given);
-  spdlog::info("eval: {} parameters: {}", stage, p.empty() ? "built-in defaults" : p);
+  spdlog::info("eval: {} parameters: {}", stage, p);
   return p;
 }
 

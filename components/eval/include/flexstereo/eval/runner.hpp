@@ -32,12 +32,13 @@ struct RunnerOptions {
 /// Runs everything and writes OUT (see evaluate.hpp). Throws std::runtime_error naming what failed.
 EvalResult run_offline_evaluation(const RunnerOptions& options, const EvalOptions& eval_options);
 
-/// EvalOptions from a file ("" = default_params_file("eval") or built-in defaults); unknown keys fail.
+/// EvalOptions from a file ("" = default_params_file("eval")); unknown keys fail.
 EvalOptions load_eval_options(const std::string& path);
 
-/// The default parameter file of a stage in the source tree ("" if it does not exist).
+/// The shipped parameter file of a stage, bringup/params/STAGE.yaml under find_data()'s roots; throws
+/// naming the roots searched when it is missing (never a silent fall-back to built-in defaults).
 std::string default_params_file(const std::string& stage);
-/// A scenario overlay: an existing file, or NAME of <source>/bringup/scenarios/NAME.yaml; throws naming it.
+/// A scenario overlay: an existing file, or NAME of bringup/scenarios/NAME.yaml (find_data); throws naming it.
 std::string scenario_file(const std::string& name_or_path);
 
 }  // namespace flexstereo::eval
