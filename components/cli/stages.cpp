@@ -5,43 +5,18 @@
 #include "flexstereo/record/cli.hpp"
 #include "flexstereo/sim/cli.hpp"
 #include "flexstereo/vision/cli.hpp"
+#include "flexstereo/bridge/components.hpp"
+#include "flexstereo/calib/components.hpp"
+#include "flexstereo/depth/components.hpp"
+#include "flexstereo/eval/components.hpp"
+#include "flexstereo/filter/components.hpp"
+#include "flexstereo/monitor/components.hpp"
+#include "flexstereo/record/components.hpp"
+#include "flexstereo/sim/components.hpp"
+#include "flexstereo/sync/components.hpp"
+#include "flexstereo/vision/components.hpp"
 
-namespace flexstereo {
-namespace sim {
-void register_player_component();
-void register_live_sim_component();
-}  // namespace sim
-namespace vision {
-void register_vision_components();
-}
-namespace filter {
-void register_filter_components();
-}
-namespace depth {
-void register_depth_components();
-}
-namespace calib {
-void register_calib_components();
-}
-namespace eval {
-void add_eval_command(CLI::App& app);  // --mcap decodes DDS samples: in flexstereo_eval_components
-}
-namespace record {
-void register_record_components();
-void add_mcap_play_command(CLI::App& app);  // needs the DDS runtime: in flexstereo_record_components
-}
-namespace bridge {
-void register_bridge_components();
-}
-namespace monitor {
-void register_monitor_components();
-void add_monitor_command(CLI::App& app);
-}
-namespace sync {
-void register_sync_components();
-}
-
-namespace cli {
+namespace flexstereo::cli {
 
 void register_all_components() {
   sim::register_player_component();
@@ -68,5 +43,4 @@ void add_stage_commands(CLI::App& app) {
   monitor::add_monitor_command(app);
 }
 
-}  // namespace cli
-}  // namespace flexstereo
+}  // namespace flexstereo::cli

@@ -1,4 +1,4 @@
 # flexstereo_monitor: statistics and rendering of `flexstereo monitor` (no DDS). docs/monitor.md
 flexstereo_add_library(flexstereo_monitor
   SOURCES src/stats.cpp src/render.cpp
-  DEPS flexstereo_common flexstereo_eval nlohmann_json::nlohmann_json)
+  DEPS flexstereo_common nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "flexstereo/bridge/server.hpp"
+#include "flexstereo/bridge/components.hpp"
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo_msgs/ros2msg_schemas.hpp"

@@ -1,2 +1,3 @@
 add_library(flexstereo_calib_components STATIC prior_publisher.cpp)
 target_link_libraries(flexstereo_calib_components PUBLIC flexstereo_core flexstereo_dataset)
+target_include_directories(flexstereo_calib_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,6 +4,7 @@
 // flexstereo or EuRoC layout, whose calibration is read as the player reads it). A T_c1_c2 model is
 // published in rig frames.
 #include "flexstereo/core/component.hpp"
+#include "flexstereo/calib/components.hpp"
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 

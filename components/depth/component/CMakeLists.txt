@@ -1,2 +1,3 @@
 add_library(flexstereo_depth_components STATIC depth_component.cpp)
 target_link_libraries(flexstereo_depth_components PUBLIC flexstereo_core flexstereo_depth)
+target_include_directories(flexstereo_depth_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

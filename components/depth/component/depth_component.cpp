@@ -12,6 +12,7 @@
 #include <deque>
 
 #include "flexstereo/core/convert.hpp"
+#include "flexstereo/depth/components.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/rig_source.hpp"
 #include "flexstereo/depth/stamp_decimator.hpp"

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "flexstereo/eval/runner.hpp"
+#include "flexstereo/eval/components.hpp"
 #include "flexstereo/eval/summary.hpp"
 #include "flown_recording.hpp"
 #include <spdlog/spdlog.h>

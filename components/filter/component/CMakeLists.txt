@@ -1,2 +1,3 @@
 add_library(flexstereo_filter_components STATIC baseline_filter.cpp)
 target_link_libraries(flexstereo_filter_components PUBLIC flexstereo_core flexstereo_filter)
+target_include_directories(flexstereo_filter_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -12,6 +12,7 @@
 #include <algorithm>
 
 #include "flexstereo/core/convert.hpp"
+#include "flexstereo/filter/components.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/rig_source.hpp"
 #include "flexstereo/filter/frames.hpp"

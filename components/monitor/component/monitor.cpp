@@ -11,6 +11,7 @@
 #include <set>
 
 #include "flexstereo/core/component.hpp"
+#include "flexstereo/monitor/components.hpp"
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"

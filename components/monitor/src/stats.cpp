@@ -4,7 +4,7 @@
 #include <cmath>
 #include <set>
 
-#include "flexstereo/eval/metrics.hpp"
+#include "flexstereo/common/stats.hpp"
 
 namespace flexstereo::monitor {
 
@@ -46,8 +46,8 @@ Percentiles TopicStats::summarise(const std::deque<double>& v) const {
   p.n = v.size();
   if (v.empty()) return p;
   const std::vector<double> all(v.begin(), v.end());
-  p.p50_ms = eval::percentile(all, 0.50);
-  p.p99_ms = eval::percentile(all, 0.99);
+  p.p50_ms = percentile(all, 0.50);
+  p.p99_ms = percentile(all, 0.99);
   return p;
 }
 

@@ -3,3 +3,4 @@ add_library(flexstereo_record_components STATIC mcap_recorder.cpp mcap_player.cp
 target_link_libraries(flexstereo_record_components PUBLIC flexstereo_core flexstereo_record CLI11::CLI11)
 target_compile_definitions(flexstereo_record_components PRIVATE
   FLEXSTEREO_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/bringup/qos/flexstereo_qos.xml")
+target_include_directories(flexstereo_record_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "flexstereo/core/component.hpp"
+#include "flexstereo/record/components.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/record/player.hpp"
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "flexstereo/core/component.hpp"
+#include "flexstereo/record/components.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/record/ros2.hpp"
 
@@ -93,7 +94,6 @@ class McapRecorder : public core::Component {
 
 }  // namespace
 
-void register_player_component();  // mcap_player.cpp
 
 void register_record_components() {
   register_player_component();

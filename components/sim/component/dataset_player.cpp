@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/sim/components.hpp"
 #include "sensor_publishers.hpp"
 
 namespace flexstereo::sim {

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "flexstereo/sim/options.hpp"
+#include "flexstereo/sim/components.hpp"
 #include "flexstereo/sim/simulator.hpp"
 #include "sensor_publishers.hpp"
 

@@ -1,2 +1,3 @@
 add_library(flexstereo_sync_components STATIC stereo_sync.cpp)
 target_link_libraries(flexstereo_sync_components PUBLIC flexstereo_core flexstereo_sync)
+target_include_directories(flexstereo_sync_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "flexstereo/core/convert.hpp"
+#include "flexstereo/sync/components.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/sync/encoding.hpp"
 #include "flexstereo/sync/pairing.hpp"

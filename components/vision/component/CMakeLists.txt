@@ -1,2 +1,3 @@
 add_library(flexstereo_vision_components STATIC vision_pose.cpp)
 target_link_libraries(flexstereo_vision_components PUBLIC flexstereo_core flexstereo_vision)
+target_include_directories(flexstereo_vision_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "flexstereo/core/convert.hpp"
+#include "flexstereo/vision/components.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/rig_source.hpp"
 #include "flexstereo/vision/vision.hpp"

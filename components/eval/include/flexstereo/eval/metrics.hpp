@@ -7,6 +7,7 @@
 
 #include "flexstereo/common/baseline_prior.hpp"
 #include "flexstereo/common/camera.hpp"
+#include "flexstereo/common/stats.hpp"
 #include "flexstereo/vision/undistort.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 
@@ -34,9 +35,9 @@ Vec6 deviation_sigma(const std::vector<StampedPose>& truth, const Pose& T_mu);
 /// deviation's σ). A fixed baseline gives mean(e²) = 1; the paper's box plot shows the e_i distribution.
 std::vector<double> normalised_errors(const std::vector<Vec6>& delta, const Vec6& sigma);
 
-double mean(const std::vector<double>& v);    // NaN if empty (NaN entries skipped)
-double median(std::vector<double> v);         // NaN if empty (NaN entries skipped)
-double percentile(std::vector<double> v, double q);
+using flexstereo::mean;  // flexstereo/common/stats.hpp: NaN if empty, non-finite entries skipped
+using flexstereo::median;
+using flexstereo::percentile;
 
 /// One depth map against a reference (both CV_32FC1, same size, NaN = invalid):
 ///  dz_rms_m   = sqrt(mean over pixels valid in BOTH of (D - D̂)²)   (paper: "RMS error ... valid pixels")
