@@ -1,6 +1,6 @@
 # The ground station: records what comes over the radio link from bringup/onboard.yaml — estimates,
 # depth summaries and previews, the wing prior, diagnostics — to one MCAP file (Foxglove, rosbag2), and
-# serves the same topics live to Foxglove (ws://GROUND_HOST:8765, docs/bridge.md; it subscribes over the
+# serves the same topics live to Foxglove (ws://localhost:8765 on this host, docs/bridge.md; it subscribes over the
 # link only to what a Foxglove client opens). `flexstereo monitor` works beside it (docs/monitor.md).
 # UDP only, telemetry reader profiles (qos/telemetry_qos.xml).
 #   flexstereo launch bringup/ground.yaml --arg out=/abs/ground.mcap [--arg bridge_port=8765]

@@ -1,6 +1,6 @@
 # foxglove_bridge (components/bridge, docs/bridge.md): Foxglove WebSocket server for the ground station.
 # Use in a launch file: {type: foxglove_bridge, name: foxglove_bridge, params_file: params/bridge.yaml}
-address: 0.0.0.0          # all interfaces (the ground station connects over the network); 127.0.0.1: local only
+address: 127.0.0.1        # this host only (no authentication in the protocol); an interface's address or 0.0.0.0 serves the ground network
 port: 8765                # Foxglove's default
 ros_distro: jazzy         # serverInfo metadata ROS_DISTRO
 topics: ['/flexstereo/.*', '/tf', '/tf_static', '/diagnostics']   # whitelist: ECMAScript regexes, whole ROS name must match

@@ -66,8 +66,9 @@ class FoxgloveBridge : public core::Component {
 
     ServerOptions o = server_options(p, ctx.log());
     o.on_demand = [this](uint32_t, bool) { ctx_.executor().post([this] { sync_readers(); }); };
+    const std::string address = o.address;
     server_ = std::make_unique<Server>(std::move(o));
-    ctx.log().info("Foxglove WebSocket server on ws://{}:{}", p.get<std::string>("address", "0.0.0.0"), server_->port());
+    ctx.log().info("Foxglove WebSocket server on ws://{}:{}", address, server_->port());
     ctx.create_timer(std::chrono::nanoseconds(int64_t(poll * 1e9)), [this] { refresh_graph(); });
     ctx.executor().post([this] { refresh_graph(); });
   }

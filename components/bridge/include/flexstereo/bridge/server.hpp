@@ -30,8 +30,9 @@ struct RateLimit {
 };
 
 struct ServerOptions {
-  /// Bind address: all interfaces by default, since the ground station connects over the network.
-  std::string address = "0.0.0.0";
+  /// Bind address: this host only by default (the protocol has no authentication); an interface's
+  /// address, or 0.0.0.0, serves Foxglove on other hosts of the ground network.
+  std::string address = "127.0.0.1";
   uint16_t port = 8765;  // Foxglove's default; 0 picks a free port (see Server::port())
   std::string name = "flexstereo";
   /// serverInfo metadata (the component sets ROS_DISTRO, which Foxglove shows and uses for ROS 2 types).
