@@ -81,16 +81,7 @@ double Renderer::sky(const Vec3& d) const {
 
 double Renderer::shade(const Triangle& t, const Vec3& P, double fp, const Vec3& dir) const {
   const Vec3 n = t.n.cast<double>();
-  if (t.material == Material::kWater) {
-    // Still water: a dark body under the sky's reflection, weighted by Fresnel (Schlick, n = 1.33),
-    // and faint ripples: hardly any texture, and what there is depends on the view.
-    const double cos_i = std::clamp(std::abs(n.dot(dir)) / dir.norm(), 0.0, 1.0);
-    const double fresnel = 0.02 + 0.98 * std::pow(1.0 - cos_i, 5.0);
-    const Vec3 reflected = dir - 2.0 * n.dot(dir) * n;
-    const double body = (0.06 + 0.02 * fbm(P.x(), P.y(), 6.0, 0.3, 0.6, fp, 110u)) *
-                        (0.55 + 0.65 * std::max(0.0, n.dot(sun_w_)));
-    return (1.0 - fresnel) * body + fresnel * sky(reflected);
-  }
+  const double light = 0.55 + 0.65 * std::max(0.0, n.dot(sun_w_));  // Lambertian sun + ambient
   double albedo = 0.4;
   switch (t.material) {
     case Material::kTerrain:
@@ -138,10 +129,16 @@ double Renderer::shade(const Triangle& t, const Vec3& P, double fp, const Vec3& 
       albedo = 0.16 + 0.10 * unit_hash(t.object, 4) +
                0.16 * fbm(P.x() + 0.7 * P.y(), P.z() + 0.3 * P.x(), 3.0, 0.05, 0.85, fp, 90u);
       break;
-    case Material::kWater:  // shaded above
-      break;
+    case Material::kWater: {
+      // Still water: a dark body under the sky's reflection, weighted by Fresnel (Schlick, n = 1.33),
+      // and faint ripples: hardly any texture, and what there is depends on the view.
+      const double cos_i = std::clamp(std::abs(n.dot(dir)) / dir.norm(), 0.0, 1.0);
+      const double fresnel = 0.02 + 0.98 * std::pow(1.0 - cos_i, 5.0);
+      const Vec3 reflected = dir - 2.0 * n.dot(dir) * n;
+      const double body = (0.06 + 0.02 * fbm(P.x(), P.y(), 6.0, 0.3, 0.6, fp, 110u)) * light;
+      return (1.0 - fresnel) * body + fresnel * sky(reflected);
+    }
   }
-  const double light = 0.55 + 0.65 * std::max(0.0, n.dot(sun_w_));
   return std::clamp(albedo, 0.02, 1.0) * light;
 }
 

@@ -105,9 +105,8 @@ double Scene::terrain_height(double x, double y) const {
   const double h = relief(x, y);
   if (!(o_.lake_radius_m > 0.0)) return h;
   // Flat water at the centre's level, the terrain rising back to the relief across the shore.
-  const double level = relief(o_.lake_center_m[0], o_.lake_center_m[1]);
   const double t = std::clamp((lake_distance(x, y) - o_.lake_radius_m) / o_.lake_shore_m, 0.0, 1.0);
-  return level + (h - level) * t * t * (3.0 - 2.0 * t);
+  return lake_level_ + (h - lake_level_) * t * t * (3.0 - 2.0 * t);
 }
 
 double Scene::lake_distance(double x, double y) const {
@@ -149,6 +148,7 @@ Scene Scene::build(const SceneOptions& o, uint64_t seed) {
   Scene s;
   s.o_ = o;
   s.seed_ = seed;
+  s.lake_level_ = s.relief(o.lake_center_m[0], o.lake_center_m[1]);  // once, not per terrain vertex
   Builder b;
   b.tris.reserve(1024);
   const double e = o.terrain_half_extent_m, c = o.terrain_cell_m;

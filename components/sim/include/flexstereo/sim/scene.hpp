@@ -47,6 +47,7 @@ class Scene {
   double lake_distance(double x, double y) const;
   SceneOptions o_;
   uint64_t seed_ = 0;
+  double lake_level_ = 0.0;  // the water's height: the relief at the lake's centre
   std::vector<Triangle> tris_;
   std::vector<Chunk> chunks_;
   std::vector<Vec3> landmarks_;
