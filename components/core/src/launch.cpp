@@ -207,13 +207,12 @@ int launch(const LaunchSpec& spec, bool single_process, const std::string& self_
       for (const auto& c : p.components) all.push_back(&c);
     return run_process(spec, all, std::filesystem::path(spec.file).stem().string());
   }
-  std::map<pid_t, const ProcessSpec*> running;
-  std::map<pid_t, std::chrono::steady_clock::time_point> started;  // for the CPU share at exit
-  auto start = [&](const ProcessSpec& p) {
-    const pid_t pid = spawn_process(self_exe, spec, p);
-    running[pid] = &p;
-    started[pid] = std::chrono::steady_clock::now();
+  struct Child {
+    const ProcessSpec* spec;
+    std::chrono::steady_clock::time_point started;  // for its CPU share at exit
   };
+  std::map<pid_t, Child> running;
+  auto start = [&](const ProcessSpec& p) { running[spawn_process(self_exe, spec, p)] = {&p, std::chrono::steady_clock::now()}; };
   for (const auto& p : spec.processes) {
     if (!running.empty() && spec.start_interval_s > 0.0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(spec.start_interval_s));
@@ -233,10 +232,10 @@ int launch(const LaunchSpec& spec, bool single_process, const std::string& self_
     rusage ru{};
     const pid_t pid = wait4(-1, &status, WNOHANG, &ru);
     if (pid > 0 && running.count(pid)) {
-      const ProcessSpec* p = running[pid];
+      const Child child = running[pid];
       running.erase(pid);
-      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[pid]).count();
-      started.erase(pid);
+      const ProcessSpec* p = child.spec;
+      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - child.started).count();
       const double cpu_s = ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
       const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -261,7 +260,7 @@ int launch(const LaunchSpec& spec, bool single_process, const std::string& self_
     }
     if (std::chrono::steady_clock::now() > deadline) {
       for (const auto& kv : running) {
-        spdlog::warn("launch: process '{}' ignored SIGTERM, killing", kv.second->name);
+        spdlog::warn("launch: process '{}' ignored SIGTERM, killing", kv.second.spec->name);
         kill(kv.first, SIGKILL);
       }
       deadline = std::chrono::steady_clock::time_point::max();
