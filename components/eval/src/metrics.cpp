@@ -6,7 +6,6 @@
 #include <limits>
 #include <stdexcept>
 
-
 namespace flexstereo::eval {
 
 PoseErrorSeries pose_errors(const std::vector<StampedPose>& truth, const std::vector<StampedPose>& estimates) {

@@ -40,15 +40,6 @@ std::string params_or_default(const std::string& given, const std::string& stage
   return p;
 }
 
-template <typename T>
-T load_or_default(const std::string& path) {
-  return path.empty() ? T{} : T::load(path);
-}
-
-calib::CalibOptions load_calib(const std::string& path) {
-  return path.empty() ? calib::CalibOptions{} : calib::CalibOptions::load(path);
-}
-
 std::vector<StampedPose> to_series(const std::vector<filter::Estimate>& est) {
   std::vector<StampedPose> out;
   out.reserve(est.size());
@@ -116,7 +107,6 @@ std::map<std::string, std::vector<StampedPose>> run_filters(const dataset::Datas
 
 EvalOptions load_eval_options(const std::string& path_in) {
   const std::string path = params_or_default(path_in, "eval");
-  if (path.empty()) return EvalOptions{};
   const ConfigNode c = ConfigNode::load_file(path);
   EvalOptions o = EvalOptions::from_config(c);
   c.check_all_used();
@@ -133,7 +123,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   sim::SimOptions so;
   const std::string sim_path = params_or_default(ro.sim_params, "sim");
   if (data_dir.empty()) {
-    so = load_or_default<sim::SimOptions>(sim_path);
+    so = sim::SimOptions::load(sim_path);
     for (const std::string& s : ro.scenarios) so = so.overlay(scenario_file(s));
     if (ro.sim_duration_s > 0) so.duration_s = ro.sim_duration_s;
     if (ro.sim_seed >= 0) so.seed = static_cast<uint64_t>(ro.sim_seed);
@@ -160,7 +150,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
     prior = BaselinePrior::load_for_rig(ro.prior_file, ds.rig());
     spdlog::info("eval: wing prior from {}", ro.prior_file);
   } else {
-    sim::SimOptions co = load_or_default<sim::SimOptions>(sim_path);
+    sim::SimOptions co = sim::SimOptions::load(sim_path);
     co.seed = static_cast<uint64_t>(ro.calib_seed);
     co.duration_s = ro.calib_duration_s;
     co.camera.enabled = false;
@@ -169,7 +159,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
     const dataset::Dataset calib_ds = dataset::Dataset::open(calib_dir);  // named: the range below refers into it
     std::vector<Pose> samples;
     for (const StampedPose& s : calib_ds.gt_T_i1_i2()) samples.push_back(s.T);
-    prior = calib::identify_prior(samples, load_calib(params_or_default(ro.calib_params, "calib")));
+    prior = calib::identify_prior(samples, calib::CalibOptions::load(params_or_default(ro.calib_params, "calib")));
     spdlog::info("eval: wing prior from the calibration flight (seed {}, {:.0f} s)", ro.calib_seed, ro.calib_duration_s);
   }
   spdlog::info("eval: wing prior\n{}", calib::format_prior_table(prior));
@@ -185,7 +175,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
     configs.push_back(c);
   }
   const auto needs = [&](const char* c) { return std::find(configs.begin(), configs.end(), c) != configs.end(); };
-  const vision::VisionOptions vo = load_or_default<vision::VisionOptions>(params_or_default(ro.vision_params, "vision"));
+  const vision::VisionOptions vo = vision::VisionOptions::load(params_or_default(ro.vision_params, "vision"));
   std::vector<RelativePoseMeasurement> meas;
   if (needs("visual_prior") || needs("full")) {
     meas = run_vision(ds, vo, prior);
@@ -200,7 +190,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   }
 
   // ---- EKF per configuration. ----
-  filter::RelativeEkfOptions fo = load_or_default<filter::RelativeEkfOptions>(params_or_default(ro.filter_params, "filter"));
+  filter::RelativeEkfOptions fo = filter::RelativeEkfOptions::load(params_or_default(ro.filter_params, "filter"));
   if (!ds.imu1().empty()) {
     const double rate = imu_rate_of(ds.imu1());
     if (std::abs(rate - fo.imu_rate_hz) > 0.01 * fo.imu_rate_hz) {
