@@ -126,10 +126,10 @@ const Scene& FlightSimulator::scene() const {
 CameraMotion camera_motion(const Pose& T_w_i, const Pose& T_i_c, const Vec3& v_w_i, const Vec3& omega_i, double exposure_s) {
   CameraMotion m;
   m.exposure_s = exposure_s;
-  const Mat3 R_i_c = T_i_c.q.toRotationMatrix();
-  const Mat3 R_w_c = T_w_i.q.toRotationMatrix() * R_i_c;
-  m.omega_c = R_i_c.transpose() * omega_i;
-  m.v_c = R_w_c.transpose() * (v_w_i + T_w_i.q.toRotationMatrix() * omega_i.cross(T_i_c.p));
+  // In the rig frame first: the rig's velocity plus omega x the camera's lever arm, then into the camera.
+  const Mat3 R_c_i = T_i_c.q.conjugate().toRotationMatrix();
+  m.omega_c = R_c_i * omega_i;
+  m.v_c = R_c_i * (T_w_i.q.conjugate() * v_w_i + omega_i.cross(T_i_c.p));
   return m;
 }
 
