@@ -31,7 +31,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 
 TEST(Qos, LoadsBringupProfiles) {
   auto q = test::load_qos();
-  for (const char* role : {"sensor", "state", "latched", "image_pair", "image"}) {
+  for (const char* role : {"sensor", "state", "latched", "image_pair", "image", "camera", "clock"}) {
     EXPECT_NO_THROW(q->check_role(role, true)) << role;
     EXPECT_NO_THROW(q->check_role(role, false)) << role;
   }
@@ -101,6 +101,44 @@ TEST(Runtime, RemapParameterRenamesTopic) {
   EXPECT_EQ(c.topic("imu"), "/other/imu");
   EXPECT_EQ(c.topic("depth"), "/flexstereo_test/depth");
   EXPECT_THROW(c.topic("bad//name"), std::invalid_argument);
+}
+
+TEST(Runtime, FramesCarryTheNamespaceOrTheGivenPrefix) {
+  EXPECT_EQ(core::Frames::make("/flexstereo").cam1(), "flexstereo/c1_optical_frame");
+  EXPECT_EQ(core::Frames::make("/").rig1(), "i1");
+  const std::string wing = "left_wing", bare = "";
+  EXPECT_EQ(core::Frames::make("/flexstereo", &wing).rect1(), "left_wing/c1_rect");
+  EXPECT_EQ(core::Frames::make("/flexstereo", &bare).base(), "base_link");
+  const std::string bad = "/abs";
+  EXPECT_THROW(core::Frames::make("/flexstereo", &bad), std::invalid_argument);
+  auto participant = test::test_participant(test_domain(), "flexstereo");
+  core::Context c("c", "/uav7", participant, ConfigNode());
+  EXPECT_EQ(c.frames().rig2(), "uav7/i2");
+}
+
+// use_sim_time: the node's stamps follow /clock (0 before the first sample, as in ROS 2); without it,
+// the wall clock.
+TEST(Runtime, SimTimeFollowsClock) {
+  auto participant = test::test_participant(test_domain(), "flexstereo");
+  core::Context wall("wall", "/flexstereo_test", participant, ConfigNode());
+  const int64_t before = core::Context::now_ns();
+  EXPECT_GE(wall.ros_now_ns(), before);
+  core::Context sim("sim", "/flexstereo_test", participant, ConfigNode(), /*default_use_sim_time=*/true);
+  ASSERT_TRUE(sim.use_sim_time());
+  EXPECT_EQ(sim.ros_now_ns(), 0);
+  core::Context src("src", "/flexstereo_test", participant, ConfigNode());
+  auto clock = src.create_publisher<msg::Clock>("/clock", "clock");
+  msg::Clock m;
+  m.clock(msg::to_time(42'500'000'000LL));
+  for (int i = 0; i < 200 && sim.ros_now_ns() != 42'500'000'000LL; ++i) {
+    clock->publish(m);
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(sim.ros_now_ns(), 42'500'000'000LL);
+  // The parameter overrides the launch file's default.
+  const ConfigNode off = ConfigNode::from_node(YAML::Load("use_sim_time: false"), "inline");
+  core::Context own("own", "/flexstereo_test", participant, off, true);
+  EXPECT_FALSE(own.use_sim_time());
 }
 
 TEST(Stamps, TimeConversionRoundTrips) {

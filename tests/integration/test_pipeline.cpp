@@ -11,7 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -66,6 +68,94 @@ std::shared_ptr<core::Participant> listener_on(int domain) {
   return test::test_participant(domain, "integration_listener");
 }
 
+/// Listens like rviz2/Foxglove with fixed frame base_link: /tf and /tf_static, the depth image's
+/// camera_info, the rectified views (subscribing is what makes the depth stage publish them), /clock.
+struct RosView {
+  std::mutex m;
+  std::map<std::string, std::set<std::string>> parents;  // child -> every parent it was given
+  std::set<std::string> static_children, dynamic_children;
+  std::set<std::string> data_frames;                     // frame_ids the data topics carried
+  int rect_left = 0, rect_right_info = 0, depth_info = 0;
+  double rect_tx_over_f = 0.0;  // -P[3]/P[0] of the right rectified camera_info: the baseline [m]
+  std::vector<int64_t> clock_ns;
+
+  std::vector<std::shared_ptr<void>> subscribe(core::Context& ctx) {
+    auto edges = [this](bool is_static) {
+      return [this, is_static](const msg::TFMessage& tf, const core::MessageInfo&) {
+        std::lock_guard<std::mutex> l(m);
+        for (const auto& t : tf.transforms()) {
+          parents[t.child_frame_id()].insert(t.header().frame_id());
+          (is_static ? static_children : dynamic_children).insert(t.child_frame_id());
+        }
+      };
+    };
+    std::vector<std::shared_ptr<void>> subs;
+    subs.emplace_back(ctx.create_subscription<msg::TFMessage>("/tf", "state", edges(false)));
+    subs.emplace_back(ctx.create_subscription<msg::TFMessage>("/tf_static", "latched", edges(true)));
+    subs.emplace_back(ctx.create_subscription<msg::CameraInfo>(
+        "depth/camera_info", "image", [this](const msg::CameraInfo& i, const core::MessageInfo&) {
+          std::lock_guard<std::mutex> l(m);
+          data_frames.insert(i.header().frame_id());
+          ++depth_info;
+        }));
+    subs.emplace_back(ctx.create_subscription<msg::Image>(
+        "depth/left/image_rect", "image", [this](const msg::Image& i, const core::MessageInfo&) {
+          std::lock_guard<std::mutex> l(m);
+          data_frames.insert(i.header().frame_id());
+          ++rect_left;
+        }));
+    subs.emplace_back(ctx.create_subscription<msg::CameraInfo>(
+        "depth/right/camera_info", "image", [this](const msg::CameraInfo& i, const core::MessageInfo&) {
+          std::lock_guard<std::mutex> l(m);
+          data_frames.insert(i.header().frame_id());
+          rect_tx_over_f = -i.p()[3] / i.p()[0];
+          ++rect_right_info;
+        }));
+    subs.emplace_back(ctx.create_subscription<msg::DisparityImage>(
+        "depth/disparity", "image", [this](const msg::DisparityImage& d, const core::MessageInfo&) {
+          std::lock_guard<std::mutex> l(m);
+          data_frames.insert(d.header().frame_id());
+        }));
+    subs.emplace_back(ctx.create_subscription<msg::Clock>("/clock", "clock", [this](const msg::Clock& c, const core::MessageInfo&) {
+      std::lock_guard<std::mutex> l(m);
+      clock_ns.push_back(msg::to_ns(c.clock()));
+    }));
+    return subs;
+  }
+
+  void check(const dataset::Dataset& ds) {
+    std::lock_guard<std::mutex> l(m);
+    const std::string root = "flexstereo/base_link";
+    // A tree: every frame has exactly one parent, and every frame reaches the root.
+    for (const auto& [child, ps] : parents) EXPECT_EQ(ps.size(), 1u) << child << " has several parents";
+    auto reaches_root = [&](std::string f) {
+      for (int hops = 0; hops < 16; ++hops) {
+        if (f == root) return true;
+        const auto it = parents.find(f);
+        if (it == parents.end()) return false;
+        f = *it->second.begin();
+      }
+      return false;
+    };
+    const std::set<std::string> want_static = {"flexstereo/i1", "flexstereo/c1_optical_frame", "flexstereo/c2_optical_frame"};
+    const std::set<std::string> want_dynamic = {"flexstereo/i2", "flexstereo/c1_rect", "flexstereo/c2_rect"};
+    for (const auto& f : want_static) EXPECT_TRUE(static_children.count(f)) << f << " not on /tf_static";
+    for (const auto& f : want_dynamic) EXPECT_TRUE(dynamic_children.count(f)) << f << " not on /tf";
+    for (const auto& f : want_static) EXPECT_TRUE(reaches_root(f)) << f;
+    for (const auto& f : want_dynamic) EXPECT_TRUE(reaches_root(f)) << f;
+    for (const auto& f : data_frames) EXPECT_TRUE(reaches_root(f)) << "data in frame '" << f << "' outside the TF tree";
+    EXPECT_GT(depth_info, 0);
+    EXPECT_GT(rect_left, 0) << "a subscribed depth/left/image_rect must be published";
+    ASSERT_GT(rect_right_info, 0);
+    EXPECT_NEAR(rect_tx_over_f, ds.rig().T_i1_i2_nominal.p.norm(), 0.2) << "right P's Tx is -f * baseline";
+    // /clock runs with the data: never backwards, within the flight's stamps.
+    ASSERT_GT(clock_ns.size(), 10u);
+    for (size_t i = 1; i < clock_ns.size(); ++i) ASSERT_GE(clock_ns[i], clock_ns[i - 1]);
+    EXPECT_GE(clock_ns.front(), ds.imu1().front().t_ns - 1000000000LL);
+    EXPECT_LE(clock_ns.back(), ds.frames().back().t_ns + 1000000000LL);
+  }
+};
+
 }  // namespace
 
 TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
@@ -92,6 +182,9 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
       "baseline", "state", [&](const msg::BaselineEstimate& e, const core::MessageInfo&) {
         if (e.mode() == "full") ++estimates;
       });
+  // What a ROS 2 viewer binds to: the TF tree, the camera topics, /clock.
+  RosView view;
+  auto tf_subs = view.subscribe(ctx);
 
   std::string out;
   const std::string mcap = dir_ + "/flight.mcap";
@@ -140,6 +233,8 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
   // Every recorded map is scored, but for frames whose true-pose map has no valid pixel (all sky).
   EXPECT_GE(depth.at("frames").get<double>(), 0.9 * m.at("flown").at("depth_maps").get<double>());
   EXPECT_LT(depth.at("incomplete_mean").get<double>(), c.at("fixed").at("depth").at("incomplete_mean").get<double>());
+
+  view.check(ds);
 }
 
 // A real-sensor rig shape: both cameras share one IMU, the lens distorts, the recording is in the

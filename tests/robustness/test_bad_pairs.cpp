@@ -17,10 +17,10 @@ msg::StereoImagePair make_pair(const cv::Mat& left, const cv::Mat& right, int64_
   p.header().stamp(msg::to_time(t_left));
   p.stamp_left(msg::to_time(t_left));
   p.stamp_right(msg::to_time(t_right));
-  p.left(core::to_image_msg(left, t_left, core::kFrameCam1));
-  p.right(core::to_image_msg(right, t_right, core::kFrameCam2));
-  p.left_info(core::to_camera_info_msg(rig.cam1, t_left, core::kFrameCam1));
-  p.right_info(core::to_camera_info_msg(rig.cam2, t_right, core::kFrameCam2));
+  p.left(core::to_image_msg(left, t_left, "c1_optical_frame"));
+  p.right(core::to_image_msg(right, t_right, "c2_optical_frame"));
+  p.left_info(core::to_camera_info_msg(rig.cam1, t_left, "c1_optical_frame"));
+  p.right_info(core::to_camera_info_msg(rig.cam2, t_right, "c2_optical_frame"));
   return p;
 }
 

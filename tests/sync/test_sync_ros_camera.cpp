@@ -216,8 +216,8 @@ TEST(SyncRosCamera, CycloneCameraDriverToPairsAndDepth) {
     const size_t i = frame_of[tl];
     EXPECT_NE(i % kDropRightEvery, size_t(kDropRightEvery - 1)) << "a pair for a frame whose right image was lost";
     EXPECT_EQ(p.left().encoding(), "mono8");
-    EXPECT_EQ(p.left().header().frame_id(), "c1");
-    EXPECT_EQ(p.right_info().header().frame_id(), "c2");
+    EXPECT_EQ(p.left().header().frame_id(), "flexstereo/c1_optical_frame");  // namespaced TF frames
+    EXPECT_EQ(p.right_info().header().frame_id(), "flexstereo/c2_optical_frame");
     EXPECT_DOUBLE_EQ(p.left_info().k()[0], ds.rig().cam1.fx);
     // mono16 (value * 257) comes back exactly; the Bayer mosaic of a grey scene debayers to nearly it.
     const cv::Mat left = core::view_image_msg(p.left()), right = core::view_image_msg(p.right());

@@ -143,6 +143,7 @@ StereoRig StereoRig::paper_default(double baseline_m, double toe_in_rad) {
   rig.T_i1_c1 = Pose(exp_so3(Vec3(0, 0, -toe_in_rad)) * q_rig_optical(), Vec3::Zero());
   rig.T_i2_c2 = Pose(exp_so3(Vec3(0, 0, toe_in_rad)) * q_rig_optical(), Vec3::Zero());
   rig.T_i1_i2_nominal = Pose(Quat::Identity(), Vec3(0.0, -baseline_m, 0.0));
+  rig.T_b_i1 = Pose(Quat::Identity(), Vec3(0.0, 0.5 * baseline_m, 0.0));
   return rig;
 }
 
@@ -176,6 +177,7 @@ StereoRig StereoRig::from_config(const ConfigNode& c) {
   }
   rig.timeshift_c1_i1_s = shift[0];
   rig.timeshift_c2_i2_s = shift[1];
+  if (c.has("T_b_i1")) rig.T_b_i1 = pose_from_config(c.child("T_b_i1"));
   const int imus = c.get<int>("imus", 2);
   if (imus < 0 || imus > 2) throw c.error("imus", "must be 2 (one per camera), 1 (shared by both cameras) or 0");
   rig.imus = static_cast<RigImus>(imus);
@@ -234,6 +236,10 @@ void StereoRig::to_yaml(YAML::Emitter& out) const {
   if (timeshift_c1_i1_s != 0.0 || timeshift_c2_i2_s != 0.0) {
     out << YAML::Key << "timeshift_cam_imu_s" << YAML::Value << YAML::Flow
         << std::vector<double>{timeshift_c1_i1_s, timeshift_c2_i2_s};
+  }
+  if (T_b_i1) {
+    out << YAML::Key << "T_b_i1" << YAML::Value;
+    pose_to_yaml(out, *T_b_i1);
   }
   out << YAML::EndMap;
 }

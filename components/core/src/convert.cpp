@@ -137,6 +137,24 @@ cv::Mat view_image_msg(const msg::Image& m) {
                  m.step());
 }
 
+msg::TransformStamped to_transform_stamped(const Pose& T_parent_child, const std::string& parent,
+                                           const std::string& child, int64_t t_ns) {
+  msg::TransformStamped t;
+  t.header().stamp(msg::to_time(t_ns));
+  t.header().frame_id(parent);
+  t.child_frame_id(child);
+  t.transform(to_transform_msg(T_parent_child));
+  return t;
+}
+
+msg::TFMessage static_transforms(const StereoRig& rig, const Frames& f, int64_t t_ns) {
+  msg::TFMessage m;
+  if (rig.T_b_i1) m.transforms().push_back(to_transform_stamped(*rig.T_b_i1, f.base(), f.rig1(), t_ns));
+  m.transforms().push_back(to_transform_stamped(rig.T_i1_c1, f.rig1(), f.cam1(), t_ns));
+  m.transforms().push_back(to_transform_stamped(rig.T_i2_c2, f.rig2(), f.cam2(), t_ns));
+  return m;
+}
+
 msg::CameraInfo to_camera_info_msg(const PinholeCamera& cam, int64_t t_ns, const std::string& frame_id) {
   msg::CameraInfo m;
   m.header().stamp(msg::to_time(t_ns));
@@ -223,13 +241,13 @@ ImuSample from_imu_msg(const msg::Imu& m, RigId rig) {
   return s;  // plausibility (NaN, saturation, stamps) is the filter's to judge and count
 }
 
-msg::BaselinePrior to_prior_msg(const BaselinePrior& p_any, const StereoRig& rig, int64_t t_ns) {
+msg::BaselinePrior to_prior_msg(const BaselinePrior& p_any, const StereoRig& rig, int64_t t_ns, const Frames& frames) {
   const BaselinePrior p = p_any.in_rig_frames(rig);
   msg::BaselinePrior m;
   m.header().stamp(msg::to_time(t_ns));
-  m.header().frame_id(kFrameRig1);
-  m.parent_frame(kFrameRig1);
-  m.child_frame(kFrameRig2);
+  m.header().frame_id(frames.rig1());
+  m.parent_frame(frames.rig1());
+  m.child_frame(frames.rig2());
   m.mean_i1_i2(to_transform_msg(p.T_mu));
   m.sigma_rot_rad({p.sigma(0), p.sigma(1), p.sigma(2)});
   m.sigma_pos_m({p.sigma(3), p.sigma(4), p.sigma(5)});

@@ -30,7 +30,7 @@ void Diagnostics::value(const std::string& key, double v) {
 
 void Diagnostics::publish_now() {
   msg::DiagnosticArray arr;
-  arr.header().stamp(msg::to_time(Context::now_ns()));
+  arr.header().stamp(msg::to_time(ctx_.ros_now_ns()));
   msg::DiagnosticStatus st;
   {
     std::lock_guard<std::mutex> lock(m_);

@@ -83,6 +83,7 @@ LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string,
   spec.ns = r.get<std::string>("namespace", spec.ns);
   spec.domain_id = r.get_int_in_range("domain_id", 0, 0, 232);
   spec.start_interval_s = r.get_in_range("start_interval_s", 0.0, 0.0, 10.0);
+  spec.use_sim_time = r.get<bool>("use_sim_time", false);
   const ConfigNode roles = r.child("topic_roles");
   for (const std::string& topic : roles.keys()) {
     spec.topic_roles[topic] = roles.require<std::string>(topic);
@@ -153,7 +154,7 @@ int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>&
   std::vector<std::unique_ptr<Component>> instances;
   for (const ComponentSpec* cs : components) {
     try {
-      contexts.push_back(std::make_unique<Context>(cs->name, spec.ns, participant, cs->params));
+      contexts.push_back(std::make_unique<Context>(cs->name, spec.ns, participant, cs->params, spec.use_sim_time));
       instances.push_back(ComponentRegistry::instance().create(cs->type, *contexts.back()));
       cs->params.check_all_used();
     } catch (const std::exception& e) {

@@ -60,6 +60,7 @@ const std::map<std::string, Support>& table() {
       {"geometry_msgs/msg/PoseWithCovarianceStamped", support<msg::PoseWithCovarianceStamped>()},
       {"geometry_msgs/msg/TransformStamped", support<msg::TransformStamped>()},
       {"rmw_dds_common/msg/ParticipantEntitiesInfo", support<msg::ParticipantEntitiesInfo>()},
+      {"rosgraph_msgs/msg/Clock", support<msg::Clock>()},
       {"sensor_msgs/msg/CameraInfo", support<msg::CameraInfo>()},
       {"sensor_msgs/msg/CompressedImage", support<msg::CompressedImage>()},
       {"sensor_msgs/msg/Image", support<msg::Image>()},

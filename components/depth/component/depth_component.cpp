@@ -4,7 +4,11 @@
 //   in:  stereo/pair [image_pair], baseline [state], prior [latched] (or `prior`+`sensor` files)
 //   out: depth/image (sensor_msgs/Image 32FC1, NaN invalid) [image], depth/disparity [image],
 //        depth/points (PointCloud2, optional) [image], depth/preview/compressed (JPEG) [image],
-//        depth/summary (flexstereo_msgs/DepthSummary) [state], /diagnostics
+//        depth/summary (flexstereo_msgs/DepthSummary) [state], depth/camera_info (the raw left camera:
+//        depth/image is on its grid) [image], /tf [state] (c1 -> c1_rect -> c2_rect: the rectification
+//        of each frame, publish_tf), and only while someone subscribes, at most rect_image_rate_hz:
+//        depth/left|right/image_rect (mono8, frames c1_rect/c2_rect) with depth/left|right/camera_info
+//        (the rectified pinhole: no distortion, R = I, P with the right camera's -f·B), /diagnostics
 #include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
@@ -60,6 +64,16 @@ class DepthComponent : public core::Component {
     if (publish_preview_)
       preview_pub_ = ctx.create_publisher<msg::CompressedImage>("depth/preview/compressed", "image");
     summary_pub_ = ctx.create_publisher<msg::DepthSummary>("depth/summary", "state");
+    info_pub_ = ctx.create_publisher<msg::CameraInfo>("depth/camera_info", "image");
+    if (p.get<bool>("publish_tf", true)) tf_pub_ = ctx.create_publisher<msg::TFMessage>("/tf", "state");
+    // Rectified views for viewers and image_geometry consumers: created always, written only while a
+    // reader is matched (a matched-count check per frame), so they cost nothing on board when unused.
+    rect_gate_ = StampDecimator(p.get_in_range("rect_image_rate_hz", 0.0, 0.0, 1000.0));
+    for (int k = 0; k < 2; ++k) {
+      const std::string side = k == 0 ? "left" : "right";
+      rect_pub_[k] = ctx.create_publisher<msg::Image>("depth/" + side + "/image_rect", "image");
+      rect_info_pub_[k] = ctx.create_publisher<msg::CameraInfo>("depth/" + side + "/camera_info", "image");
+    }
     est_sub_ = ctx.create_subscription<msg::BaselineEstimate>(
         "baseline", "state", [this](const msg::BaselineEstimate& m, const core::MessageInfo&) { on_estimate(m); });
     pair_sub_ = ctx.create_subscription<msg::StereoImagePair>(
@@ -183,11 +197,11 @@ class DepthComponent : public core::Component {
 
   void publish(const msg::StereoImagePair& m, double ms) {
     const int64_t t = msg::to_ns(m.header().stamp());
-    depth_pub_->publish(core::to_image_msg(frame_.depth_m, t, core::kFrameCam1));
+    depth_pub_->publish(core::to_image_msg(frame_.depth_m, t, ctx_.frames().cam1()));
     msg::DisparityImage d;
     d.header().stamp(msg::to_time(t));
-    d.header().frame_id("c1_rect");
-    d.image(core::to_image_msg(frame_.disparity_px, t, "c1_rect"));
+    d.header().frame_id(ctx_.frames().rect1());
+    d.image(core::to_image_msg(frame_.disparity_px, t, ctx_.frames().rect1()));
     d.f(frame_.disparity_info.f);
     d.t(frame_.disparity_info.t);
     d.min_disparity(frame_.disparity_info.min_disparity);
@@ -202,7 +216,7 @@ class DepthComponent : public core::Component {
     if (preview_pub_ && preview_gate_.pass(t)) {
       msg::CompressedImage c;
       c.header().stamp(msg::to_time(t));
-      c.header().frame_id(core::kFrameCam1);
+      c.header().frame_id(ctx_.frames().cam1());
       c.format("jpeg");
       std::vector<uint8_t> buf;
       const cv::Mat bgr = colorize_depth(frame_.depth_m, options_.preview_min_depth_m, options_.preview_max_depth_m);
@@ -210,10 +224,16 @@ class DepthComponent : public core::Component {
       c.data(std::move(buf));
       preview_pub_->publish(c);
     }
+    msg::CameraInfo info = m.left_info();  // the calibration this pair came with, distortion included
+    info.header().stamp(msg::to_time(t));
+    info.header().frame_id(ctx_.frames().cam1());
+    info_pub_->publish(info);
+    if (tf_pub_) tf_pub_->publish(rectified_transforms(t));
+    publish_rectified(t);
     const ObstacleSummary& o = frame_.obstacle;
     msg::DepthSummary s;
     s.header().stamp(msg::to_time(t));
-    s.header().frame_id(core::kFrameCam1);
+    s.header().frame_id(ctx_.frames().cam1());
     s.valid(o.valid);
     s.nearest_depth_m(static_cast<float>(o.nearest_depth_m));
     s.nearest_bearing_azimuth_rad(static_cast<float>(o.azimuth_rad));
@@ -230,10 +250,46 @@ class DepthComponent : public core::Component {
     summary_pub_->publish(s);
   }
 
-  static msg::PointCloud2 to_cloud(const cv::Mat& xyz, int64_t t) {
+  /// c1 -> c1_rect (the rotation the maps of this frame rectified with) -> c2_rect (the baseline).
+  msg::TFMessage rectified_transforms(int64_t t) const {
+    const cv::Matx33d& R1 = depth_->R1();  // x_rect = R1 x_c1
+    Mat3 R_c1_rect;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R_c1_rect(r, c) = R1(c, r);
+    const core::Frames& f = ctx_.frames();
+    msg::TFMessage tf;
+    tf.transforms().push_back(core::to_transform_stamped(Pose(Quat(R_c1_rect), Vec3::Zero()), f.cam1(), f.rect1(), t));
+    const Vec3 p_rect(frame_.disparity_info.t, 0.0, 0.0);
+    tf.transforms().push_back(core::to_transform_stamped(Pose(Quat::Identity(), p_rect), f.rect1(), f.rect2(), t));
+    return tf;
+  }
+
+  void publish_rectified(int64_t t) {
+    const bool wanted = rect_pub_[0]->matched() + rect_pub_[1]->matched() + rect_info_pub_[0]->matched() +
+                            rect_info_pub_[1]->matched() > 0;
+    if (!wanted || !rect_gate_.pass(t)) return;
+    const cv::Matx34d& P1 = depth_->P1();
+    for (int k = 0; k < 2; ++k) {
+      const std::string frame = k == 0 ? ctx_.frames().rect1() : ctx_.frames().rect2();
+      const cv::Mat& img = k == 0 ? depth_->rectified_left() : depth_->rectified_right();
+      PinholeCamera cam;
+      cam.width = img.cols;
+      cam.height = img.rows;
+      cam.fx = P1(0, 0);
+      cam.fy = P1(1, 1);
+      cam.cx = P1(0, 2);
+      cam.cy = P1(1, 2);
+      msg::CameraInfo info = core::to_camera_info_msg(cam, t, frame);
+      if (k == 1) info.p()[3] = -cam.fx * frame_.disparity_info.t;  // ROS stereo: Tx = -fx' * B
+      if (rect_pub_[k]->matched() > 0) rect_pub_[k]->publish(core::to_image_msg(img, t, frame));
+      rect_info_pub_[k]->publish(info);
+    }
+  }
+
+  msg::PointCloud2 to_cloud(const cv::Mat& xyz, int64_t t) {
     msg::PointCloud2 c;
     c.header().stamp(msg::to_time(t));
-    c.header().frame_id(core::kFrameCam1);
+    c.header().frame_id(ctx_.frames().cam1());
     c.height(xyz.rows);
     c.width(xyz.cols);
     const char* names[3] = {"x", "y", "z"};
@@ -274,6 +330,11 @@ class DepthComponent : public core::Component {
   std::unique_ptr<core::Publisher<msg::PointCloud2>> cloud_pub_;
   std::unique_ptr<core::Publisher<msg::CompressedImage>> preview_pub_;
   std::unique_ptr<core::Publisher<msg::DepthSummary>> summary_pub_;
+  std::unique_ptr<core::Publisher<msg::CameraInfo>> info_pub_;
+  std::unique_ptr<core::Publisher<msg::TFMessage>> tf_pub_;
+  std::unique_ptr<core::Publisher<msg::Image>> rect_pub_[2];
+  std::unique_ptr<core::Publisher<msg::CameraInfo>> rect_info_pub_[2];
+  StampDecimator rect_gate_;
   std::unique_ptr<core::Subscription<msg::BaselineEstimate>> est_sub_;
   std::unique_ptr<core::Subscription<msg::StereoImagePair>> pair_sub_;
 };

@@ -3,7 +3,8 @@
 //        set, covariance honoured when set, stamps shifted to camera time by timeshift_cam_imuK_s),
 //        vision/relative_pose [state], prior [latched] (or `prior`+`sensor` files)
 //   out: baseline [state] (flexstereo_msgs/BaselineEstimate at IMU rate, or publish_rate_hz),
-//        /tf [state] (i1->i2 and c1->c2 at tf_rate_hz), /diagnostics (every diagnostics_period_s,
+//        /tf [state] (the estimated i1->i2 at tf_rate_hz; the rest of the tree is prior_publisher's
+//        /tf_static and stereo_depth's rectified frames), /diagnostics (every diagnostics_period_s,
 //        default 0.5 s: status, every rejection counter by reason, silent IMUs by arrival time)
 // Several instances with different `mode`s can run side by side (remap `baseline`), as the
 // evaluation does for the paper's four configurations. `mode: auto` runs full on a rig with two IMUs
@@ -140,16 +141,7 @@ class BaselineFilterComponent : public core::Component {
     if (tf_ && e.t_ns - last_tf_ns_ >= tf_period_ns_) {
       last_tf_ns_ = e.t_ns;
       msg::TFMessage tf;
-      msg::TransformStamped t;
-      t.header().stamp(msg::to_time(e.t_ns));
-      t.header().frame_id(core::kFrameRig1);
-      t.child_frame_id(core::kFrameRig2);
-      t.transform(core::to_transform_msg(e.T_i1_i2));
-      tf.transforms().push_back(t);
-      t.header().frame_id(core::kFrameCam1);
-      t.child_frame_id(core::kFrameCam2);
-      t.transform(core::to_transform_msg(rig_.T_c1_c2(e.T_i1_i2)));
-      tf.transforms().push_back(t);
+      tf.transforms().push_back(core::to_transform_stamped(e.T_i1_i2, ctx_.frames().rig1(), ctx_.frames().rig2(), e.t_ns));
       tf_->publish(tf);
     }
   }
@@ -157,7 +149,7 @@ class BaselineFilterComponent : public core::Component {
   msg::BaselineEstimate to_msg(const Estimate& e) const {
     msg::BaselineEstimate m;
     m.header().stamp(msg::to_time(e.t_ns));
-    m.header().frame_id(core::kFrameCam1);
+    m.header().frame_id(ctx_.frames().cam1());
     m.pose_i1_i2().pose(core::to_pose_msg(e.T_i1_i2));
     m.pose_i1_i2().covariance(core::to_ros_covariance(e.covariance));
     m.pose_c1_c2().pose(core::to_pose_msg(rig_.T_c1_c2(e.T_i1_i2)));

@@ -5,6 +5,12 @@
 //   stereo/pair                 flexstereo_msgs/StereoImagePair  image_pair (c1/c2, both CameraInfos)
 //   ground_truth/pose_i1_i2     geometry_msgs/PoseWithCovarianceStamped  state (simulated data only)
 //   ground_truth/pose_c1_c2     geometry_msgs/PoseWithCovarianceStamped  state
+//   /clock                      rosgraph_msgs/Clock        clock        (the data's time, for use_sim_time)
+// Parameters of the source component read here: `publish_clock` (true), `clock_rate_hz` (100: /clock
+// advances at most this often, and with every sample when slower), `stamps`: `source` (as recorded or
+// simulated: a simulated flight starts at t = 0, i.e. 1970) or `wall` (every stamp shifted by one
+// offset so the first sample is stamped with the wall clock: time-windowed plots of a replay show it).
+// Calls come from one thread (the source's playback thread).
 #include <memory>
 #include <opencv2/core.hpp>
 
@@ -28,7 +34,14 @@ class SensorPublishers {
   bool wait_pair_acknowledged(std::chrono::milliseconds timeout) { return pair_->wait_for_acknowledgments(timeout); }
 
  private:
+  /// The published stamp of source time t; also advances /clock.
+  int64_t stamp(int64_t t_ns);
+
   StereoRig rig_;
+  core::Frames frames_;
+  bool wall_stamps_ = false, have_offset_ = false, have_clock_ = false;
+  int64_t offset_ns_ = 0, clock_period_ns_ = 0, last_clock_ns_ = 0;
+  std::unique_ptr<core::Publisher<msg::Clock>> clock_;
   std::unique_ptr<core::Publisher<msg::Imu>> imu1_, imu2_;
   std::unique_ptr<core::Publisher<msg::StereoImagePair>> pair_;
   std::unique_ptr<core::Publisher<msg::PoseWithCovarianceStamped>> gt_i_, gt_c_;

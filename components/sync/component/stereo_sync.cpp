@@ -129,17 +129,17 @@ class StereoSyncComponent : public core::Component {
   void publish(const FramePair<Frame>& p) {
     msg::StereoImagePair m;
     m.header().stamp(msg::to_time(p.left.t_ns));
-    m.header().frame_id(core::kFrameCam1);
+    m.header().frame_id(ctx_.frames().cam1());
     m.stamp_left(msg::to_time(p.left.t_ns));
     m.stamp_right(msg::to_time(p.right.t_ns));
-    m.left(core::to_image_msg(p.left.payload.mono8, p.left.t_ns, core::kFrameCam1));
-    m.right(core::to_image_msg(p.right.payload.mono8, p.right.t_ns, core::kFrameCam2));
+    m.left(core::to_image_msg(p.left.payload.mono8, p.left.t_ns, ctx_.frames().cam1()));
+    m.right(core::to_image_msg(p.right.payload.mono8, p.right.t_ns, ctx_.frames().cam2()));
     // The drivers' calibration as sent (distortion included), in flexstereo's frames.
     msg::CameraInfo li = *p.left.payload.info, ri = *p.right.payload.info;
     li.header().stamp(msg::to_time(p.left.t_ns));
-    li.header().frame_id(core::kFrameCam1);
+    li.header().frame_id(ctx_.frames().cam1());
     ri.header().stamp(msg::to_time(p.right.t_ns));
-    ri.header().frame_id(core::kFrameCam2);
+    ri.header().frame_id(ctx_.frames().cam2());
     m.left_info(std::move(li));
     m.right_info(std::move(ri));
     pair_pub_->publish(m);

@@ -92,7 +92,7 @@ class VisionPoseComponent : public core::Component {
   void publish(const msg::StereoImagePair& m, const VisionResult& r) {
     msg::VisualRelativePose out;
     out.header().stamp(msg::to_time(core::Context::now_ns()));
-    out.header().frame_id(core::kFrameCam1);
+    out.header().frame_id(ctx_.frames().cam1());
     out.stamp_pair(m.header().stamp());
     const Pose cam(r.q_c1_c2, r.t_dir_c1_c2);
     const auto pm = core::to_pose_msg(cam);

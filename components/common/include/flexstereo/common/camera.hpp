@@ -4,6 +4,7 @@
 // rig/IMU frames i1, i2 are body-aligned at rest (x forward, y left, z up). The toe-in lives in the
 // fixed extrinsics T_i1_c1, T_i2_c2; the time-varying part is T_i1_i2 (the filter's state), and
 //   T_c1_c2 = T_c1_i1 · T_i1_i2 · T_i2_c2   (docs/conventions.md).
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,12 +65,16 @@ struct StereoRig {
   /// Camera-IMU clock offsets as Kalibr's timeshift_cam_imu: t_imu = t_cam + shift [s] (0: same clock).
   /// sensor.yaml key `timeshift_cam_imu_s: [cam0, cam1]`, written only when non-zero.
   double timeshift_c1_i1_s = 0.0, timeshift_c2_i2_s = 0.0;
+  /// Rig 1's unflexed mount on the aircraft body (REP-105 base_link: x forward, y left, z up), only
+  /// for the TF tree (base_link -> i1 on /tf_static); nothing estimates the wing's flex against the
+  /// body. sensor.yaml key `T_b_i1`, optional: without it the tree is rooted at i1.
+  std::optional<Pose> T_b_i1;
 
   Pose T_c1_c2(const Pose& T_i1_i2) const { return T_i1_c1.inverse() * T_i1_i2 * T_i2_c2; }
   Pose T_i1_i2(const Pose& T_c1_c2) const { return T_i1_c1 * T_c1_c2 * T_i2_c2.inverse(); }
 
   /// The paper's rig: 3 m baseline along -y of rig 1, each camera toed in by `toe_in_rad` towards the
-  /// other, f = 500 px at 720x480.
+  /// other, f = 500 px at 720x480; the rigs sit symmetrically about the body's centre line.
   static StereoRig paper_default(double baseline_m = 3.0, double toe_in_rad = 8.0 * M_PI / 180.0);
   /// Throws ConfigError (naming `where`) when the frames contradict `imus`: two IMUs at one place
   /// (T_i1_i2_nominal without baseline), one IMU with T_i1_i2_nominal != I, no IMU with T_i1_c1 or

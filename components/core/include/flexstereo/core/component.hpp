@@ -5,6 +5,7 @@
 // constructor; callbacks run on the component's own executor thread.
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -14,6 +15,7 @@
 
 #include "flexstereo/common/config.hpp"
 #include "flexstereo/core/executor.hpp"
+#include "flexstereo/core/frames.hpp"
 #include "flexstereo/core/participant.hpp"
 #include "flexstereo/core/publisher.hpp"
 #include "flexstereo/core/subscription.hpp"
@@ -25,7 +27,9 @@ void request_shutdown(int exit_code = 0);
 
 class Context {
  public:
-  Context(std::string name, std::string ns, std::shared_ptr<Participant> participant, ConfigNode params);
+  /// `default_use_sim_time`: the launch file's `use_sim_time`, overridden by the parameter of that name.
+  Context(std::string name, std::string ns, std::shared_ptr<Participant> participant, ConfigNode params,
+          bool default_use_sim_time = false);
   ~Context();
 
   const std::string& name() const { return name_; }
@@ -36,8 +40,16 @@ class Context {
   spdlog::logger& log() { return *logger_; }
   Participant& participant() { return *participant_; }
   Executor& executor() { return *executor_; }
-  /// Wall clock in ns since the Unix epoch (stamps of live data).
+  /// Wall clock in ns since the Unix epoch: arrival times, waits, stamps of live data.
   static int64_t now_ns();
+  /// The node's ROS time, for the stamps a component makes itself (diagnostics, /tf_static, the
+  /// prior): with parameter `use_sim_time: true` the newest `/clock` sample (0 until one arrived, as
+  /// in ROS 2), else now_ns(). Timers and waits stay on the steady clock: they supervise the process,
+  /// and a replay at any rate must still see a silent input.
+  int64_t ros_now_ns() const;
+  bool use_sim_time() const { return use_sim_time_; }
+  /// TF frame ids under the parameter `frame_prefix` (default: the namespace), core/frames.hpp.
+  const Frames& frames() const { return frames_; }
 
   /// A topic name as given (absolute) or relative to the namespace; a `remap.<name>` parameter wins.
   std::string topic(const std::string& name) const;
@@ -70,6 +82,10 @@ class Context {
   std::shared_ptr<spdlog::logger> logger_;
   std::unique_ptr<Executor> executor_;
   std::map<std::string, std::string> remaps_;
+  Frames frames_;
+  bool use_sim_time_ = false;
+  std::atomic<int64_t> sim_now_ns_{0};
+  std::unique_ptr<SubscriptionBase> clock_sub_;
 };
 
 class Component {

@@ -8,6 +8,7 @@
 #include "flexstereo/common/baseline_prior.hpp"
 #include "flexstereo/common/camera.hpp"
 #include "flexstereo/common/measurements.hpp"
+#include "flexstereo/core/frames.hpp"
 #include "flexstereo/core/messages.hpp"
 
 namespace flexstereo::core {
@@ -15,6 +16,12 @@ namespace flexstereo::core {
 geometry_msgs::msg::dds_::Pose_ to_pose_msg(const Pose& T);
 Pose from_pose_msg(const geometry_msgs::msg::dds_::Pose_& m);
 geometry_msgs::msg::dds_::Transform_ to_transform_msg(const Pose& T);
+/// One TF edge: frame `child` in frame `parent` (T_parent_child), stamped t_ns.
+msg::TransformStamped to_transform_stamped(const Pose& T_parent_child, const std::string& parent,
+                                           const std::string& child, int64_t t_ns);
+/// The rig's fixed edges for /tf_static: base_link -> i1 (when the rig has T_b_i1), i1 -> c1 and
+/// i2 -> c2 optical frames (core/frames.hpp draws the whole tree).
+msg::TFMessage static_transforms(const StereoRig& rig, const Frames& frames, int64_t t_ns);
 Pose from_transform_msg(const geometry_msgs::msg::dds_::Transform_& m);
 
 /// Our covariances are over [delta_theta, delta_p]; ROS orders PoseWithCovariance as [x y z rx ry rz].
@@ -39,18 +46,13 @@ msg::Imu to_imu_msg(const ImuSample& s, const std::string& frame_id);
 ImuSample from_imu_msg(const msg::Imu& m, RigId rig);
 
 /// The message carries the model in rig frames: a T_c1_c2 model is re-expressed with `rig` first.
-msg::BaselinePrior to_prior_msg(const BaselinePrior& p, const StereoRig& rig, int64_t t_ns);
+/// parent_frame/child_frame are `frames`' i1/i2.
+msg::BaselinePrior to_prior_msg(const BaselinePrior& p, const StereoRig& rig, int64_t t_ns, const Frames& frames = {});
 /// Throws std::invalid_argument when the model is malformed or has no baseline where the rig needs one.
 BaselinePrior from_prior_msg(const msg::BaselinePrior& m);
 /// The rig geometry the prior message carries: T_i1_c1, T_i2_c2, imus and T_i1_i2_nominal (the
 /// identity for a shared IMU, else the prior's mean); the intrinsics are left default. Throws
 /// std::invalid_argument on an `imus` other than 0, 1, 2.
 StereoRig rig_from_prior_msg(const msg::BaselinePrior& m);
-
-/// Frame ids used on every topic (docs/conventions.md).
-inline constexpr const char* kFrameRig1 = "i1";
-inline constexpr const char* kFrameRig2 = "i2";
-inline constexpr const char* kFrameCam1 = "c1";
-inline constexpr const char* kFrameCam2 = "c2";
 
 }  // namespace flexstereo::core

@@ -37,6 +37,9 @@ struct LaunchSpec {
   // plugin can lose a handshake when one participant discovers two new secure participants at once
   // (docs/deployment.md); staggered starts keep them apart. Respawns are single joins already.
   double start_interval_s = 0.0;
+  // `use_sim_time`: every component's default for its own `use_sim_time` parameter (ROS 2 launch's
+  // global use_sim_time): their stamps follow /clock (Context::ros_now_ns()).
+  bool use_sim_time = false;
   std::vector<ProcessSpec> processes;
   ConfigNode root;
 

@@ -14,6 +14,7 @@
 #include "geometry_msgs/msg/dds_/PoseWithCovarianceStamped_PubSubTypes.h"
 #include "geometry_msgs/msg/dds_/TransformStamped_PubSubTypes.h"
 #include "rmw_dds_common/msg/dds_/ParticipantEntitiesInfo_PubSubTypes.h"
+#include "rosgraph_msgs/msg/dds_/Clock_PubSubTypes.h"
 #include "sensor_msgs/msg/dds_/CameraInfo_PubSubTypes.h"
 #include "sensor_msgs/msg/dds_/CompressedImage_PubSubTypes.h"
 #include "sensor_msgs/msg/dds_/Image_PubSubTypes.h"
@@ -38,6 +39,7 @@ FLEXSTEREO_TYPE_SUPPORT(flexstereo_msgs::msg::dds_, VisualRelativePose_)
 FLEXSTEREO_TYPE_SUPPORT(geometry_msgs::msg::dds_, PoseWithCovarianceStamped_)
 FLEXSTEREO_TYPE_SUPPORT(geometry_msgs::msg::dds_, TransformStamped_)
 FLEXSTEREO_TYPE_SUPPORT(rmw_dds_common::msg::dds_, ParticipantEntitiesInfo_)
+FLEXSTEREO_TYPE_SUPPORT(rosgraph_msgs::msg::dds_, Clock_)
 FLEXSTEREO_TYPE_SUPPORT(sensor_msgs::msg::dds_, CameraInfo_)
 FLEXSTEREO_TYPE_SUPPORT(sensor_msgs::msg::dds_, CompressedImage_)
 FLEXSTEREO_TYPE_SUPPORT(sensor_msgs::msg::dds_, Image_)
@@ -59,6 +61,7 @@ using VisualRelativePose = flexstereo_msgs::msg::dds_::VisualRelativePose_;
 using PoseWithCovarianceStamped = geometry_msgs::msg::dds_::PoseWithCovarianceStamped_;
 using TransformStamped = geometry_msgs::msg::dds_::TransformStamped_;
 using ParticipantEntitiesInfo = rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_;
+using Clock = rosgraph_msgs::msg::dds_::Clock_;
 using CameraInfo = sensor_msgs::msg::dds_::CameraInfo_;
 using CompressedImage = sensor_msgs::msg::dds_::CompressedImage_;
 using Image = sensor_msgs::msg::dds_::Image_;
