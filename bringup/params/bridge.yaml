@@ -3,7 +3,7 @@
 address: 127.0.0.1        # this host only (no authentication in the protocol); an interface's address or 0.0.0.0 serves the ground network
 port: 8765                # Foxglove's default
 ros_distro: jazzy         # serverInfo metadata ROS_DISTRO
-topics: ['/flexstereo/.*', '/tf', '/tf_static', '/diagnostics']   # whitelist: ECMAScript regexes, whole ROS name must match
+topics: ['/flexstereo/.*', '/tf', '/tf_static', '/clock', '/diagnostics']   # whitelist (or topic_whitelist): ECMAScript regexes, whole ROS name must match
 max_rate_hz:              # per client, first matching pattern wins; other topics at their publish rate
   '/flexstereo/stereo/.*': 2.0      # raw stereo pairs (2 x 720x480)
   '/flexstereo/depth/(image|disparity|points)': 5.0

@@ -158,3 +158,53 @@ TEST_F(FoxgloveBridgeJs, ReferenceClientDecodesEstimateAndImageWithAdvertisedSch
   EXPECT_EQ(im["data"]["sum"].get<uint64_t>(), sum);
   EXPECT_EQ(im["data"]["head"], nlohmann::json::array({0, 1, 2, 3, 4, 5, 6, 7}));
 }
+
+// use_sim_time: the bridge advertises `time` and forwards /clock; message frames carry that time too.
+TEST_F(FoxgloveBridgeJs, SimTimeBridgeSendsClockAsTime) {
+  const int domain = flexstereo::test::test_domain(150, 40);
+  const uint16_t port = bridge::test::free_port();
+  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
+  auto talker_dds = flexstereo::test::test_participant(domain, "talker_test");
+  bridge::register_bridge_components();
+  core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds, bridge::test::bridge_params(port),
+                           /*default_use_sim_time=*/true);
+  auto bridge = core::ComponentRegistry::instance().create("foxglove_bridge", bridge_ctx);
+  core::Context talker("talker", "/bridge_test", talker_dds, ConfigNode());
+  auto clock_pub = talker.create_publisher<msg::Clock>("/clock", "clock");
+  auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
+  constexpr int64_t kT0 = 12'000'000'000;  // a replay 12 s into its flight (1970)
+  std::atomic<bool> stop{false};
+  std::thread pub([&] {
+    for (int i = 0; !stop; ++i) {
+      msg::Clock c;
+      c.clock(msg::to_time(kT0 + i * 10'000'000LL));
+      clock_pub->publish(c);
+      if (i > 20) est_pub->publish(estimate(i));
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  int rc = 0;
+  const std::string out = test::run_command("node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) +
+                                                "/foxglove_client.mjs' ws://127.0.0.1:" + std::to_string(port) +
+                                                " /bridge_test/estimate",
+                                            &rc);
+  stop = true;
+  pub.join();
+  bridge_ctx.stop();
+  bridge.reset();
+  ASSERT_EQ(rc, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["serverInfo"]["capabilities"], nlohmann::json::array({"time"}));
+  ASSERT_GT(j["times"].size(), 0u) << out;
+  uint64_t last = 0;
+  for (const auto& t : j["times"]) {
+    const uint64_t ns = std::stoull(t.get<std::string>());
+    EXPECT_GE(ns, uint64_t(kT0));
+    EXPECT_LT(ns, uint64_t(kT0 + 600'000'000'000LL));
+    EXPECT_GE(ns, last);
+    last = ns;
+  }
+  const uint64_t frame_t = std::stoull(j["timestamps"]["/bridge_test/estimate"].get<std::string>());
+  EXPECT_GE(frame_t, uint64_t(kT0)) << "frames carry the /clock time, not the wall clock";
+  EXPECT_LT(frame_t, uint64_t(kT0 + 600'000'000'000LL));
+}

@@ -4,6 +4,7 @@
 // exists only while some client subscribes (lazy, as ROS's foxglove_bridge). CDR payloads are forwarded
 // unchanged. All DDS work runs on this component's executor; the server's io thread only posts here.
 //   parameters: see bringup/params/bridge.yaml
+#include <algorithm>
 #include <map>
 #include <regex>
 #include <set>
@@ -11,20 +12,29 @@
 #include "flexstereo/bridge/server.hpp"
 #include "flexstereo/bridge/components.hpp"
 #include "flexstereo/core/component.hpp"
+#include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
 
 namespace flexstereo::bridge {
 namespace {
 
-ServerOptions server_options(const ConfigNode& p, spdlog::logger& log) {
+/// foxglove_bridge's own parameter names are accepted beside ours (`topic_whitelist` for `topics`,
+/// `send_buffer_limit` for `send_limit_bytes`); giving both is an error.
+std::string key_of(const ConfigNode& p, const std::string& ours, const std::string& reference) {
+  if (p.has(ours) && p.has(reference)) throw p.error(reference, "give `" + ours + "` or `" + reference + "`, not both");
+  return p.has(reference) ? reference : ours;
+}
+
+ServerOptions server_options(const ConfigNode& p, bool use_sim_time, spdlog::logger& log) {
   ServerOptions o;
+  o.time_capability = use_sim_time;
   o.address = p.get<std::string>("address", o.address);
   o.port = static_cast<uint16_t>(p.get_int_in_range("port", o.port, 0, 65535));
   o.name = p.get<std::string>("server_name", o.name);
   o.metadata["ROS_DISTRO"] = p.get<std::string>("ros_distro", "jazzy");
   o.send_budget_bytes = std::size_t(p.get_in_range("send_budget_bytes", double(o.send_budget_bytes), 1024, 1e10));
-  o.send_limit_bytes = std::size_t(p.get_in_range("send_limit_bytes", double(o.send_limit_bytes), 1024, 1e10));
+  o.send_limit_bytes = std::size_t(p.get_in_range(key_of(p, "send_limit_bytes", "send_buffer_limit"), double(o.send_limit_bytes), 1024, 1e10));
   o.large_frame_bytes = std::size_t(p.get_in_range("large_frame_bytes", double(o.large_frame_bytes), 1, 1e10));
   if (o.send_limit_bytes < o.send_budget_bytes) throw p.error("send_limit_bytes", "must be >= send_budget_bytes");
   if (p.has("max_rate_hz")) {
@@ -43,11 +53,12 @@ class FoxgloveBridge : public core::Component {
  public:
   explicit FoxgloveBridge(core::Context& ctx) : Component(ctx) {
     const ConfigNode& p = ctx.params();
-    for (const auto& pattern : p.get<std::vector<std::string>>("topics", {".*"})) {
+    const std::string topics_key = key_of(p, "topics", "topic_whitelist");
+    for (const auto& pattern : p.get<std::vector<std::string>>(topics_key, {".*"})) {
       try {
         whitelist_.emplace_back(pattern, std::regex::ECMAScript);
       } catch (const std::regex_error& e) {
-        throw p.error("topics", "'" + pattern + "' is not a valid regex: " + e.what());
+        throw p.error(topics_key, "'" + pattern + "' is not a valid regex: " + e.what());
       }
     }
     const auto& defaults = core::default_large_types();
@@ -64,15 +75,22 @@ class FoxgloveBridge : public core::Component {
       ctx.participant().qos().check_role(*role, false);
     const double poll = p.get_in_range("graph_poll_period_s", 0.5, 0.01, 60.0);
 
-    ServerOptions o = server_options(p, ctx.log());
+    ServerOptions o = server_options(p, ctx.use_sim_time(), ctx.log());
     o.on_demand = [this](uint32_t, bool) { ctx_.executor().post([this] { sync_readers(); }); };
     const std::string address = o.address;
     server_ = std::make_unique<Server>(std::move(o));
     ctx.log().info("Foxglove WebSocket server on ws://{}:{}", address, server_->port());
+    if (ctx.use_sim_time()) {
+      // Capability `time`: clients follow the data's /clock (each sample, rclcpp's ClockQoS).
+      clock_sub_ = ctx.create_subscription<msg::Clock>("/clock", "clock", [this](const msg::Clock& c, const core::MessageInfo&) {
+        server_->broadcast_time(static_cast<uint64_t>(std::max<int64_t>(0, msg::to_ns(c.clock()))));
+      });
+    }
     ctx.create_timer(std::chrono::nanoseconds(int64_t(poll * 1e9)), [this] { refresh_graph(); });
     ctx.executor().post([this] { refresh_graph(); });
   }
   ~FoxgloveBridge() override {
+    clock_sub_.reset();
     server_.reset();  // no more demand callbacks
     channels_.clear();
   }
@@ -154,7 +172,11 @@ class FoxgloveBridge : public core::Component {
           const uint32_t id = e.id;
           e.reader = core::create_raw_subscription(
               ctx_, key.second, key.first, e.role, [this, id](const uint8_t* d, std::size_t n, const core::MessageInfo& i) {
-                const int64_t t = i.source_timestamp_ns > 0 ? i.source_timestamp_ns : i.reception_timestamp_ns;
+                // With use_sim_time, frames carry the data's time (receipt on /clock, as foxglove_bridge
+                // stamps with its ROS clock), so they line up with the `time` the clients follow.
+                const int64_t t = ctx_.use_sim_time()        ? ctx_.ros_now_ns()
+                                  : i.source_timestamp_ns > 0 ? i.source_timestamp_ns
+                                                              : i.reception_timestamp_ns;
                 server_->publish(id, uint64_t(t), d, n);
               });
           ctx_.log().debug("reading {} [{}]", key.first, e.role);
@@ -173,6 +195,7 @@ class FoxgloveBridge : public core::Component {
   std::set<std::string> large_types_, unsupported_;
   core::ReaderRoles roles_;
   std::unique_ptr<Server> server_;
+  std::unique_ptr<core::Subscription<msg::Clock>> clock_sub_;
   std::map<Key, Entry> channels_;
   uint64_t graph_version_ = ~uint64_t(0);
 };

@@ -7,12 +7,11 @@ namespace flexstereo::bridge::protocol {
 using nlohmann::json;
 
 std::string server_info(const std::string& name, const std::map<std::string, std::string>& metadata,
-                        const std::string& session_id) {
-  // No optional capabilities: we only stream server channels (no clientPublish, parameters, services,
-  // time), so supportedEncodings is omitted as the spec allows.
+                        const std::string& session_id, const std::vector<std::string>& capabilities) {
+  // Only read-side capabilities (time): no clientPublish, so supportedEncodings is omitted as the spec allows.
   json j = {{"op", "serverInfo"},
             {"name", name},
-            {"capabilities", json::array()},
+            {"capabilities", capabilities},
             {"metadata", metadata},
             {"sessionId", session_id}};
   return j.dump();
@@ -44,6 +43,13 @@ std::string message_data(uint32_t subscription_id, uint64_t timestamp_ns, const 
   for (int i = 0; i < 4; ++i) f[1 + i] = char((subscription_id >> (8 * i)) & 0xff);
   for (int i = 0; i < 8; ++i) f[5 + i] = char((timestamp_ns >> (8 * i)) & 0xff);
   if (size) std::copy(data, data + size, f.begin() + kMessageHeaderBytes);
+  return f;
+}
+
+std::string time(uint64_t timestamp_ns) {
+  std::string f(1 + 8, '\0');
+  f[0] = char(kOpTime);
+  for (int i = 0; i < 8; ++i) f[1 + i] = char((timestamp_ns >> (8 * i)) & 0xff);
   return f;
 }
 

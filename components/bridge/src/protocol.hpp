@@ -16,16 +16,20 @@ namespace flexstereo::bridge::protocol {
 inline constexpr const char* kSubprotocolV1 = "foxglove.websocket.v1";
 inline constexpr const char* kSubprotocolSdk = "foxglove.sdk.v1";  // newer clients offer this one
 inline constexpr uint8_t kOpMessageData = 0x01;
+inline constexpr uint8_t kOpTime = 0x02;
 inline constexpr std::size_t kMessageHeaderBytes = 1 + 4 + 8;
 enum StatusLevel { kInfo = 0, kWarning = 1, kError = 2 };
 
 std::string server_info(const std::string& name, const std::map<std::string, std::string>& metadata,
-                        const std::string& session_id);
+                        const std::string& session_id, const std::vector<std::string>& capabilities);
 std::string advertise(const std::vector<std::pair<uint32_t, const ChannelInfo*>>& channels);
 std::string unadvertise(const std::vector<uint32_t>& channel_ids);
 std::string status(int level, const std::string& message);
 /// 0x01 | u32 subscription id LE | u64 timestamp ns LE | payload.
 std::string message_data(uint32_t subscription_id, uint64_t timestamp_ns, const uint8_t* data, std::size_t size);
+
+/// 0x02 | u64 timestamp ns LE: the server's time (capability `time`, the data's /clock).
+std::string time(uint64_t timestamp_ns);
 
 /// A client request, validated; `errors` lists what was wrong with it (each becomes a status message).
 struct Request {

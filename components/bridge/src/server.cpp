@@ -138,7 +138,9 @@ struct Server::Impl {
     c.con = ws.get_con_from_hdl(h);
     c.remote = c.con->get_remote_endpoint();
     c.subprotocol = c.con->get_subprotocol();
-    post_send(c, protocol::server_info(opt.name, opt.metadata, session_id), websocketpp::frame::opcode::text);
+    std::vector<std::string> capabilities;
+    if (opt.time_capability) capabilities.push_back("time");
+    post_send(c, protocol::server_info(opt.name, opt.metadata, session_id, capabilities), websocketpp::frame::opcode::text);
     post_send(c, advertise_all(), websocketpp::frame::opcode::text);
     log(0, "client " + c.remote + " connected (" + c.subprotocol + ")");
     clients.emplace(h, std::move(c));
@@ -362,6 +364,16 @@ void Server::broadcast_status(int level, const std::string& message) {
   Impl& d = *impl_;
   std::lock_guard<std::mutex> lock(d.mutex);
   for (const auto& [h, c] : d.clients) d.status(c, level, message);
+}
+
+void Server::broadcast_time(uint64_t timestamp_ns) {
+  Impl& d = *impl_;
+  if (!d.opt.time_capability) return;
+  std::lock_guard<std::mutex> lock(d.mutex);
+  for (const auto& [h, c] : d.clients) {
+    if (c.backlog->total() > d.opt.send_limit_bytes) continue;  // a client that stopped reading
+    d.post_send(c, protocol::time(timestamp_ns), websocketpp::frame::opcode::binary);
+  }
 }
 
 std::size_t Server::subscribers(uint32_t channel_id) const {

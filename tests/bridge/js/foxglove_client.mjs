@@ -12,7 +12,7 @@ const { FoxgloveClient } = wsProtocol, { parse } = rosmsg, { MessageReader } = r
 
 const [url, ...topics] = process.argv.slice(2);
 const timeoutMs = 30000;
-const out = { subprotocol: "", serverInfo: null, channels: {}, messages: {}, timestamps: {}, statuses: [] };
+const out = { subprotocol: "", serverInfo: null, channels: {}, messages: {}, timestamps: {}, statuses: [], times: [] };
 const channelsByTopic = new Map(), readers = new Map(), topicOfSub = new Map();
 
 function summary(key, value) {
@@ -38,6 +38,7 @@ client.on("open", () => { out.subprotocol = ws.protocol; });
 client.on("error", (e) => finish(`client error: ${e?.message ?? e}`));
 client.on("serverInfo", (info) => { out.serverInfo = info; });
 client.on("status", (s) => out.statuses.push(s));
+client.on("time", ({ timestamp }) => { if (out.times.length < 1000) out.times.push(timestamp); });
 client.on("advertise", (channels) => {
   for (const c of channels) {
     if (!topics.includes(c.topic) || channelsByTopic.has(c.topic)) continue;

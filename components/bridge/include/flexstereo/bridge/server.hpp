@@ -45,6 +45,9 @@ struct ServerOptions {
   std::size_t large_frame_bytes = 64u << 10;
   /// Backlog above which every frame (also small ones) is dropped: bounds memory per client.
   std::size_t send_limit_bytes = 32u << 20;
+  /// Advertise the `time` capability: clients follow broadcast_time() (the data's /clock) instead of
+  /// their wall clock, so a replay's time-windowed plots show it.
+  bool time_capability = false;
   /// Diagnostics sink (level 0 info, 1 warning, 2 error); default: silent.
   std::function<void(int level, const std::string& text)> log;
   /// Called on the io thread when a channel's subscriber count changes between zero and non-zero.
@@ -79,6 +82,8 @@ class Server {
   /// Forwards one payload to every client subscribed to the channel (rate limits and budgets applied).
   /// Thread-safe, non-blocking. Unknown channel ids are ignored.
   void publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* data, std::size_t size);
+  /// Sends the server time to every client (only with options.time_capability). Thread-safe.
+  void broadcast_time(uint64_t timestamp_ns);
   /// Sends a status message (0 info, 1 warning, 2 error) to every client.
   void broadcast_status(int level, const std::string& message);
 
