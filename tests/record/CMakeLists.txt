@@ -1,7 +1,8 @@
-# MCAP writer/reader: round trip per compression, truncation recovery, CRC errors, and @mcap/core (Node.js)
-# reading our files. The JS test copies js/ to the build tree and runs npm install there at test time.
+# MCAP writer/reader: round trip per compression, truncation recovery, CRC errors, the streaming reader
+# (overlapping chunks, summary-less files, messages outside chunks, bounded memory), rosbag2's metadata
+# record, and @mcap/core (Node.js) reading our files. The JS test copies js/ to the build tree and runs npm install there at test time.
 flexstereo_add_gtest(test_record
-  SOURCES test_mcap.cpp test_mcap_js.cpp
+  SOURCES test_mcap.cpp test_mcap_stream.cpp test_mcap_js.cpp
   DEPS flexstereo_record flexstereo_test_support nlohmann_json::nlohmann_json
   TIMEOUT 240)
 target_compile_definitions(test_record PRIVATE
@@ -15,3 +16,4 @@ if(TARGET flexstereo_record_components)
     DEPS flexstereo_record_components flexstereo_test_support
     TIMEOUT 60)
 endif()
+

@@ -158,19 +158,22 @@ TEST(Crc, CorruptedChunkIsDetectedAndNamesTheFile) {
   fs::remove(path);
 }
 
-TEST(Crc, CorruptedSummaryIsDetected) {
+TEST(Crc, CorruptedSummaryFallsBackToTheScanWithAWarning) {
   const std::string path = test::temp_path("crc_summary");
-  test::write_sample(path, {}, 200, false);
+  const Written w = test::write_sample(path, {}, 200, false);
   auto bytes = slurp(path);
   bytes[bytes.size() - 8 - 29 - 40] ^= 0x01;  // a summary offset record, just before the footer
   dump(path, bytes, bytes.size());
-  try {
-    Reader r(path);
-    FAIL() << "expected a summary CRC error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("summary CRC mismatch"), std::string::npos) << e.what();
-  }
+  Reader r(path);
+  EXPECT_FALSE(r.has_summary());
+  EXPECT_FALSE(r.truncated()) << "the data section is complete";
+  ASSERT_EQ(r.warnings().size(), 1u);
+  EXPECT_NE(r.warnings()[0].find(path), std::string::npos) << r.warnings()[0];
+  EXPECT_NE(r.warnings()[0].find("summary CRC mismatch"), std::string::npos) << r.warnings()[0];
+  EXPECT_EQ(r.channels().size(), w.topics.size());
+  expect_same(r.read_messages(), w.sorted());
+  ASSERT_EQ(r.metadata_indexes().size(), 1u) << "found by the scan";
+  EXPECT_EQ(r.metadata_indexes()[0].name, "rosbag2");
   fs::remove(path);
 }
 

@@ -61,7 +61,12 @@ TEST_P(McapJs, IndexedAndStreamReadersSeeOurChannelsAndMessages) {
       EXPECT_NE(c.at("qos").get<std::string>().find("history: 1"), std::string::npos);
       EXPECT_EQ(c.at("messages").get<uint64_t>(), counts[uint16_t(id)]);
     }
+    // rosbag2's Metadata record: through the summary's metadata index, and in the data section.
+    const auto& md = r.at("metadata").at("rosbag2");
+    EXPECT_EQ(md.at("keys"), nlohmann::json::array({"ROS_DISTRO", "serialized_metadata"}));
+    EXPECT_GT(md.at("serializedLength").get<int>(), 500);
   }
+  EXPECT_EQ(j.at("indexed").at("metadataIndexCount").get<int>(), 1);
   const auto& ix = j.at("indexed");
   EXPECT_EQ(ix.at("statisticsMessageCount").get<std::size_t>(), w.messages.size());
   EXPECT_GT(ix.at("chunkCount").get<int>(), 1);

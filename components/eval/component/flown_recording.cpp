@@ -40,9 +40,7 @@ std::string status_name(uint8_t code) {
 
 FlownRecording read_flown_recording(const std::string& path, const EvalOptions& o) {
   auto reader = std::make_shared<record::Reader>(path);
-  if (reader->chunks().empty() && reader->statistics().message_count > 0)
-    throw std::runtime_error("eval: " + path + " has messages outside chunks, which this reader does not index");
-  if (reader->truncated()) spdlog::warn("eval: {} was cut short: read to its last complete chunk", path);
+  for (const std::string& w : reader->warnings()) spdlog::warn("eval: {}", w);  // cut short, summary missing
   const std::string what = "eval: " + path + ": ";
 
   FlownRecording out;

@@ -69,8 +69,7 @@ class McapPlayer : public core::Component {
     } catch (const std::invalid_argument& e) {
       throw p.error("topics", e.what());
     }
-    if (playback_->reader().truncated())
-      ctx.log().warn("{} was cut short: replaying its {} complete chunks", o_.file, playback_->reader().chunks().size());
+    for (const std::string& w : playback_->reader().warnings()) ctx.log().warn("{}", w);  // cut short, no summary
     for (const auto& c : playback_->channels()) {
       if (!c.selected) continue;
       if (!core::has_raw_type_support(c.ros_type)) {

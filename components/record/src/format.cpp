@@ -1,10 +1,15 @@
 #include "format.hpp"
 
+#include <fcntl.h>
 #include <lz4frame.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 #include <zstd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <memory>
 
 namespace flexstereo::record {
@@ -49,6 +54,53 @@ std::map<std::string, std::string> In::map() {
   std::map<std::string, std::string> m;
   while (body.left() > 0) { auto k = body.str(); m[k] = body.str(); }
   return m;
+}
+
+File::File(const std::string& path) : path_(path) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw std::runtime_error("mcap: cannot open " + path + ": " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const int e = errno;
+    ::close(fd_);
+    throw std::runtime_error("mcap: cannot open " + path + ": " + (e ? std::strerror(e) : "not a regular file"));
+  }
+  size_ = uint64_t(st.st_size);
+  ::posix_fadvise(fd_, 0, 0, POSIX_FADV_SEQUENTIAL);  // chunks are read front to back; a hint only
+}
+
+File::~File() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void File::read(uint64_t offset, void* out, std::size_t n) const {
+  auto* p = static_cast<uint8_t*>(out);
+  while (n > 0) {
+    const ssize_t k = ::pread(fd_, p, n, off_t(offset));
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0) throw std::runtime_error("mcap: " + path_ + ": read at offset " + std::to_string(offset) + ": " + std::strerror(errno));
+    if (k == 0) throw std::runtime_error("mcap: " + path_ + ": file shrank while reading (offset " + std::to_string(offset) + ")");
+    p += k;
+    offset += uint64_t(k);
+    n -= std::size_t(k);
+  }
+}
+
+std::vector<uint8_t> File::read(uint64_t offset, std::size_t n) const {
+  std::vector<uint8_t> out(n);
+  read(offset, out.data(), n);
+  return out;
+}
+
+const uint8_t* Window::at(uint64_t offset, std::size_t n) {
+  if (offset >= start_ && offset + n <= start_ + buf_.size()) return buf_.data() + (offset - start_);
+  const std::size_t want = std::max(n, cap_);
+  const std::size_t k = std::size_t(std::min<uint64_t>(want, f_.size() - offset));
+  if (k < n) throw std::runtime_error("mcap: " + f_.path() + ": read past the end of the file");
+  buf_.resize(k);
+  f_.read(offset, buf_.data(), k);
+  start_ = offset;
+  return buf_.data();
 }
 
 std::vector<uint8_t> record(uint8_t op, const std::vector<uint8_t>& content) {

@@ -39,6 +39,7 @@ struct Writer::Impl {
   std::vector<Schema> schemas;
   std::vector<Channel> channels;
   std::vector<std::vector<uint8_t>> chunk_indexes;  // ChunkIndex records for the summary
+  std::vector<std::vector<uint8_t>> metadata_indexes;  // MetadataIndex records for the summary
   Statistics stats;
   // Open chunk.
   Out chunk;
@@ -167,6 +168,26 @@ void Writer::flush_chunk() {
   if (!impl_->closed) impl_->flush_chunk();
 }
 
+void Writer::add_metadata(const std::string& name, const std::map<std::string, std::string>& metadata) {
+  auto& d = *impl_;
+  if (d.closed) throw std::runtime_error("mcap: " + path_ + ": metadata after close");
+  // Metadata records belong to the data section, never inside a chunk: written directly (the open chunk,
+  // still in memory, follows it).
+  Out m;
+  m.str(name);
+  m.map(metadata);
+  const uint64_t offset = d.offset;
+  d.put(record(kMetadata, m.b));
+  Out ix;
+  ix.u<uint64_t>(offset);
+  ix.u<uint64_t>(d.offset - offset);
+  ix.str(name);
+  d.metadata_indexes.push_back(record(kMetadataIndex, ix.b));
+  ++d.stats.metadata_count;
+}
+
+const Statistics& Writer::statistics() const { return impl_->stats; }
+
 void Writer::close() {
   auto& d = *impl_;
   if (d.closed) return;
@@ -175,7 +196,7 @@ void Writer::close() {
   Out de;
   de.u<uint32_t>(d.data_crc);
   d.put(record(kDataEnd, de.b), false);
-  // Summary: schemas, channels, chunk indexes, statistics, then one summary offset per group.
+  // Summary: schemas, channels, chunk indexes, statistics, metadata indexes, then one summary offset per group.
   const uint64_t summary_start = d.offset;
   uint32_t summary_crc = 0;
   auto put_summary = [&](const std::vector<uint8_t>& r) {
@@ -202,8 +223,8 @@ void Writer::close() {
   st.u<uint64_t>(s.message_count);
   st.u<uint16_t>(uint16_t(d.schemas.size()));
   st.u<uint32_t>(uint32_t(d.channels.size()));
-  st.u<uint32_t>(0);
-  st.u<uint32_t>(0);
+  st.u<uint32_t>(0);  // attachments
+  st.u<uint32_t>(s.metadata_count);
   st.u<uint32_t>(s.chunk_count);
   st.u<uint64_t>(s.message_start_time);
   st.u<uint64_t>(s.message_end_time);
@@ -212,6 +233,7 @@ void Writer::close() {
   st.u<uint32_t>(uint32_t(counts.b.size()));
   st.raw(counts.b.data(), counts.b.size());
   group(kStatistics, {record(kStatistics, st.b)});
+  group(kMetadataIndex, d.metadata_indexes);
   const uint64_t summary_offset_start = d.offset;
   for (const auto& g : groups) {
     Out so;

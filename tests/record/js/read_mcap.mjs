@@ -1,6 +1,7 @@
 // Usage: node read_mcap.mjs FILE.mcap [--stream-only]   (--stream-only: for files cut short, no footer)
 // Reads FILE with @mcap/core's McapIndexedReader and McapStreamReader; prints per-reader channel topics,
-// schema names, encodings and message counts as JSON on stdout.
+// schema names, encodings, message counts and Metadata records (name -> keys, serialized_metadata length)
+// as JSON on stdout.
 import { readFile } from "node:fs/promises";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import * as fzstd from "fzstd";
@@ -26,6 +27,10 @@ function describe(channels, schemas, counts) {
   }));
 }
 
+function describeMetadata(m) {
+  return { keys: [...m.metadata.keys()].sort(), serializedLength: (m.metadata.get("serialized_metadata") ?? "").length };
+}
+
 async function indexed() {
   const readable = {
     size: async () => BigInt(bytes.length),
@@ -40,7 +45,11 @@ async function indexed() {
     last = m.logTime;
     if (firstBytes.length === 0) firstBytes = [...m.data.subarray(0, 4)];
   }
+  const metadata = {};
+  for await (const m of reader.readMetadata({ name: "rosbag2" })) metadata[m.name] = describeMetadata(m);
   return {
+    metadata,
+    metadataIndexCount: reader.metadataIndexes.length,
     profile: reader.header.profile,
     channels: describe(reader.channelsById, reader.schemasById, counts),
     statisticsMessageCount: Number(reader.statistics?.messageCount ?? -1n),
@@ -53,16 +62,17 @@ async function indexed() {
 function stream() {
   const reader = new McapStreamReader({ decompressHandlers, validateCrcs: true });
   reader.append(bytes);
-  const channels = new Map(), schemas = new Map(), counts = new Map();
+  const channels = new Map(), schemas = new Map(), counts = new Map(), metadata = {};
   let profile = "", footer = false;
   for (let rec; (rec = reader.nextRecord()); ) {
     if (rec.type === "Header") profile = rec.profile;
     else if (rec.type === "Schema") schemas.set(rec.id, rec);
     else if (rec.type === "Channel") channels.set(rec.id, rec);
     else if (rec.type === "Message") counts.set(rec.channelId, (counts.get(rec.channelId) ?? 0) + 1);
+    else if (rec.type === "Metadata") metadata[rec.name] = describeMetadata(rec);
     else if (rec.type === "Footer") footer = true;
   }
-  return { profile, footer, done: reader.done(), channels: describe(channels, schemas, counts) };
+  return { profile, footer, done: reader.done(), metadata, channels: describe(channels, schemas, counts) };
 }
 
 if (process.argv[3] === "--stream-only") console.log(JSON.stringify({ stream: stream() }));
