@@ -133,8 +133,15 @@ std::vector<uint8_t> compress(Compression c, const std::vector<uint8_t>& in, int
 namespace {
 // The output grows with what the data really decompresses to, up to the declared size, instead of being
 // allocated at the declared size up front: a chunk header declaring terabytes costs nothing unless the
-// compressed data really holds that much (found by tests/fuzz/fuzz_mcap).
+// compressed data really holds that much (found by tests/fuzz/fuzz_mcap). A declared size within what the
+// compressed bytes can plausibly expand to (kPlausibleRatio, which real chunks stay far below) is allocated
+// at once, so ordinary chunks decompress in one pass without regrowing.
 constexpr std::size_t kFirstOutputBytes = 64 * 1024;
+constexpr uint64_t kPlausibleRatio = 128;
+
+uint64_t first_output(std::size_t compressed, uint64_t declared) {
+  return std::min<uint64_t>(declared, std::max<uint64_t>(kFirstOutputBytes, kPlausibleRatio * compressed));
+}
 
 bool grow(std::vector<uint8_t>& out, uint64_t limit) {
   if (out.size() >= limit) return false;
@@ -144,10 +151,24 @@ bool grow(std::vector<uint8_t>& out, uint64_t limit) {
 }
 
 std::vector<uint8_t> unzstd(const uint8_t* in, std::size_t size, uint64_t uncompressed_size) {
+  std::vector<uint8_t> out;
+  if (first_output(size, uncompressed_size) == uncompressed_size) {
+    // One pass into the final buffer with this thread's reused context (no window buffer, no copy).
+    thread_local std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> dctx(ZSTD_createDCtx(), &ZSTD_freeDCtx);
+    if (!dctx) throw std::runtime_error("zstd: cannot create a decompression context");
+    out.resize(static_cast<std::size_t>(uncompressed_size));
+    const size_t n = ZSTD_decompressDCtx(dctx.get(), out.data(), out.size(), in, size);
+    if (ZSTD_isError(n))
+      throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n) + " (chunk declares " +
+                               std::to_string(uncompressed_size) + " bytes)");
+    if (n != uncompressed_size)
+      throw std::runtime_error("zstd chunk does not decompress to its declared " + std::to_string(uncompressed_size) +
+                               " bytes");
+    return out;
+  }
   std::unique_ptr<ZSTD_DStream, size_t (*)(ZSTD_DStream*)> ds(ZSTD_createDStream(), &ZSTD_freeDStream);
   if (!ds) throw std::runtime_error("zstd: cannot create a decompression stream");
   ZSTD_initDStream(ds.get());
-  std::vector<uint8_t> out;
   ZSTD_inBuffer ib{in, size, 0};
   std::size_t pos = 0;
   for (;;) {
@@ -169,7 +190,7 @@ std::vector<uint8_t> unlz4(const uint8_t* in, std::size_t size, uint64_t uncompr
   if (LZ4F_isError(LZ4F_createDecompressionContext(&raw, LZ4F_VERSION)))
     throw std::runtime_error("lz4: cannot create context");
   std::unique_ptr<LZ4F_dctx, LZ4F_errorCode_t (*)(LZ4F_dctx*)> ctx(raw, &LZ4F_freeDecompressionContext);
-  std::vector<uint8_t> out;
+  std::vector<uint8_t> out(static_cast<std::size_t>(first_output(size, uncompressed_size)));
   std::size_t in_pos = 0, out_pos = 0;
   size_t ret = 1;
   while (ret != 0 && in_pos < size) {

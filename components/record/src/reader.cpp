@@ -276,7 +276,11 @@ std::vector<uint8_t> Reader::chunk_records(const ChunkInfo& c) const {
   if (c.offset > f.size() || c.length > f.size() - c.offset || c.length < kRecordPrefix)
     throw std::runtime_error(where + "lies outside the file");
   if (c.loose_messages) return f.read(c.offset, std::size_t(c.length));
-  std::vector<uint8_t> buf = f.read(c.offset, std::size_t(c.length));
+  // The record is read into this thread's buffer, kept for the next chunk (it only grows, to the largest
+  // chunk): no allocation and page faults per chunk for bytes that are decompressed and dropped.
+  thread_local std::vector<uint8_t> buf;
+  if (buf.size() < c.length) buf.resize(std::size_t(c.length));
+  f.read(c.offset, buf.data(), std::size_t(c.length));
   if (buf[0] != kChunk || le64(buf.data() + 1) > c.length - kRecordPrefix)
     throw std::runtime_error(where + "no chunk record there");
   In in{buf.data() + kRecordPrefix, std::size_t(le64(buf.data() + 1))};
@@ -291,17 +295,13 @@ std::vector<uint8_t> Reader::chunk_records(const ChunkInfo& c) const {
     std::vector<uint8_t> out;
     if (compression.empty()) {
       if (n != size) throw std::runtime_error(where + "uncompressed chunk size mismatch");
-      const std::size_t start = kRecordPrefix + in.pos;
-      buf.erase(buf.begin(), buf.begin() + std::ptrdiff_t(start));  // the records, in place
-      buf.resize(std::size_t(n));
-      out = std::move(buf);
+      out.assign(in.p + in.pos, in.p + in.pos + n);
     } else {
       try {
         out = decompress(compression, in.p + in.pos, std::size_t(n), size);
       } catch (const std::runtime_error& e) {
         throw std::runtime_error(where + e.what());
       }
-      std::vector<uint8_t>().swap(buf);  // the compressed bytes are not needed any more
     }
     if (crc != 0 && crc32(out.data(), out.size()) != crc)
       throw std::runtime_error(where + "CRC mismatch (corrupted data)");
