@@ -17,3 +17,7 @@ if(TARGET flexstereo_record_components)
     TIMEOUT 60)
 endif()
 
+# Streaming benchmark (scripts/bench-mcap.sh): writes a multi-GB recording, replays it, reports peak RSS.
+if(TARGET flexstereo_core)
+  flexstereo_add_benchmark(bench_mcap SOURCES bench_mcap.cpp DEPS flexstereo_record flexstereo_core opencv_imgproc CLI11::CLI11)
+endif()
