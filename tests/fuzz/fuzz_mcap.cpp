@@ -1,5 +1,6 @@
 // MCAP reader (components/record): summary/index path and the scan that recovers cut-short files,
-// chunk decompression (zstd, lz4) and CRCs. Errors are std::runtime_error naming the file.
+// chunk decompression (zstd, lz4), CRCs, messages outside chunks, Metadata records. Errors are
+// std::runtime_error naming the file.
 #include <stdexcept>
 
 #include "flexstereo/record/mcap.hpp"
@@ -10,6 +11,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     flexstereo::record::Reader r(path);
     size_t bytes = 0;
+    for (const auto& ix : r.metadata_indexes()) bytes += r.read_metadata(ix).metadata.size();
     r.for_each([&](const flexstereo::record::MessageView& v) { bytes += v.message.data.size(); });
     (void)r.read_messages();
     (void)bytes;

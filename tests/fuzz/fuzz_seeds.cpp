@@ -9,6 +9,7 @@
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 #include "flexstereo/record/mcap.hpp"
+#include "flexstereo/record/ros2.hpp"
 #include "fuzz_util.hpp"
 
 using namespace flexstereo;
@@ -154,6 +155,22 @@ int main(int argc, char** argv) {
     const std::string name = c == record::Compression::none ? "none" : record::to_string(c);
     put("fuzz_mcap", name + ".mcap", bytes);
     if (c == record::Compression::zstd) put("fuzz_mcap", "cut_short.mcap", bytes.substr(0, bytes.size() * 2 / 3));
+  }
+  {  // A ros2 recording: full schema text, QoS metadata and rosbag2's Metadata record (indexed in the summary).
+    const std::string path = tmp + "/seed.mcap";
+    fs::remove(path);
+    {
+      record::WriterOptions o;
+      o.chunk_size = 256;
+      record::Ros2Writer w(path, o);
+      const uint16_t ch = w.add_topic("/flexstereo/imu1", "sensor_msgs/msg/Imu", {false, false, 5});
+      for (uint32_t k = 0; k < 6; ++k) {
+        const std::string payload = std::string("\x00\x01\x00\x00", 4) + std::string(40 + k, char('a' + k));
+        w.write(ch, 1000 + k, reinterpret_cast<const uint8_t*>(payload.data()), payload.size());
+      }
+      w.close();
+    }
+    put("fuzz_mcap", "rosbag2.mcap", slurp(path));
   }
   fs::remove_all(tmp);
   std::printf("seeds written to %s\n", out_dir.c_str());
