@@ -190,6 +190,33 @@ TEST_F(PlayerTest, CutShortFileReplaysUpToLastCompleteChunk) {
   std::filesystem::remove(file);
 }
 
+// Like `ros2 bag play --clock`: /clock follows the replayed log times (1.000 ... 1.059 s here).
+TEST_F(PlayerTest, PublishesClockFromTheReplayedLogTimes) {
+  const std::string file = path("clock");
+  write_chunked(file);
+  core::Context listener("clock_listener", "/", participant_, ConfigNode());
+  std::mutex m;
+  std::vector<int64_t> clock;
+  auto sub = listener.create_subscription<msg::Clock>("/clock", "clock", [&](const msg::Clock& c, const core::MessageInfo&) {
+    std::lock_guard<std::mutex> l(m);
+    clock.push_back(msg::to_ns(c.clock()));
+  });
+  Received got;
+  play(file, "rate: 0.5\nclock_rate_hz: 1000\n", "/flexstereo_test/replay_imu", "state", 60, got);
+  ASSERT_EQ(got.size(), 60u);
+  std::lock_guard<std::mutex> l(m);
+  ASSERT_GT(clock.size(), 5u);
+  for (size_t i = 0; i < clock.size(); ++i) {
+    EXPECT_GE(clock[i], 1'000'000'000LL);
+    EXPECT_LE(clock[i], 1'059'000'000LL);
+    if (i > 0) {
+      EXPECT_GE(clock[i], clock[i - 1]);
+    }
+  }
+  listener.stop();
+  std::filesystem::remove(file);
+}
+
 TEST_F(PlayerTest, CorruptChunkStopsAfterEverythingBeforeIt) {
   const std::string file = path("corrupt");
   write_chunked(file);

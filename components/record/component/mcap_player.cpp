@@ -1,6 +1,8 @@
 // mcap_player: replays an MCAP recording onto DDS. Each recorded channel is advertised with its ROS type
 // (core/raw_topic.hpp) and a QoS role chosen from its offered_qos_profiles; messages leave in log-time
-// order at the recorded spacing × 1/rate (rate 0: as fast as reliable readers acknowledge).
+// order at the recorded spacing × 1/rate (rate 0: as fast as reliable readers acknowledge). Like
+// `ros2 bag play --clock`, it publishes /clock with the log time of what it replays (publish_clock,
+// clock_rate_hz), unless the recording has a /clock channel of its own, which is then replayed as is.
 // Parameters: docs/record.md ("Component mcap_player").
 #include <unistd.h>
 
@@ -11,6 +13,7 @@
 
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/record/components.hpp"
+#include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/record/player.hpp"
 
@@ -27,6 +30,8 @@ struct PlayerOptions {
   double ack_timeout_s = 5.0;    // rate 0: longest wait for a reliable reader's acknowledgment
   bool shutdown_when_done = true;
   double drain_s = 1.0;          // time given to reliable readers after the last message
+  bool publish_clock = true;
+  double clock_rate_hz = 100.0;
 };
 
 /// The role whose profile offers what the recording says the original writer offered.
@@ -62,6 +67,8 @@ class McapPlayer : public core::Component {
     o_.ack_timeout_s = p.get_in_range("ack_timeout_s", o_.ack_timeout_s, 0.0, 60.0);
     o_.shutdown_when_done = p.get<bool>("shutdown_when_done", o_.shutdown_when_done);
     o_.drain_s = p.get_in_range("drain_s", o_.drain_s, 0.0, 60.0);
+    o_.publish_clock = p.get<bool>("publish_clock", o_.publish_clock);
+    o_.clock_rate_hz = p.get_in_range("clock_rate_hz", o_.clock_rate_hz, 0.1, 10000.0);
     const ConfigNode roles = p.child("roles");
 
     try {
@@ -83,6 +90,9 @@ class McapPlayer : public core::Component {
                      pubs_[c.channel->id]->base().role(), c.ros_type);
     }
     if (pubs_.empty()) throw p.error("file", o_.file + " holds no channel this build can replay");
+    bool recorded_clock = false;
+    for (const auto& [id, pub] : pubs_) recorded_clock = recorded_clock || pub->base().ros_topic() == "/clock";
+    if (o_.publish_clock && !recorded_clock) clock_ = ctx.create_publisher<msg::Clock>("/clock", "clock");
     if (o_.start_paused) start_keyboard();
     thread_ = std::thread([this] { play(); });
   }
@@ -166,6 +176,7 @@ class McapPlayer : public core::Component {
         const auto it = pubs_.find(item.channel->id);
         if (it == pubs_.end()) continue;  // skipped channel (unsupported type)
         if (!wait_until(wall0_ + std::chrono::nanoseconds(item.due_ns))) return;
+        tick_clock(item.message.log_time);
         core::RawPublisher& pub = *it->second;
         try {
           pub.publish(item.message.data.data(), item.message.data.size());
@@ -188,7 +199,20 @@ class McapPlayer : public core::Component {
     if (o_.shutdown_when_done || code != 0) core::request_shutdown(code);
   }
 
+  void tick_clock(uint64_t log_time_ns) {
+    const auto period = static_cast<uint64_t>(1e9 / o_.clock_rate_hz);
+    if (!clock_ || (clock_sent_ && log_time_ns < last_clock_ns_ + period && log_time_ns >= last_clock_ns_)) return;
+    clock_sent_ = true;  // a loop's restart (time going back) is published at once
+    last_clock_ns_ = log_time_ns;
+    msg::Clock c;
+    c.clock(msg::to_time(static_cast<int64_t>(log_time_ns)));
+    clock_->publish(c);
+  }
+
   PlayerOptions o_;
+  std::unique_ptr<core::Publisher<msg::Clock>> clock_;
+  bool clock_sent_ = false;
+  uint64_t last_clock_ns_ = 0;
   std::unique_ptr<Playback> playback_;
   std::map<uint16_t, std::unique_ptr<core::RawPublisher>> pubs_;
   std::shared_ptr<PauseState> pause_;
