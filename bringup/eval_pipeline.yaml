@@ -3,7 +3,7 @@
 # configuration's estimate, the depth maps and summaries, vision's measurements, /diagnostics) is recorded
 # to one MCAP, which `flexstereo eval --dataset DIR --mcap FILE` scores.
 #   flexstereo launch bringup/eval_pipeline.yaml --arg dataset=/abs/dir --arg prior=/abs/prior.yaml \
-#                                              --arg out=/abs/flight.mcap
+#                                              --arg out=/abs/flight.mcap [--arg points=true]
 # Relative paths below are relative to this file; pass absolute paths as args.
 qos: qos/flexstereo_qos.xml
 namespace: /flexstereo
@@ -48,7 +48,7 @@ processes:
     components:
       - type: stereo_depth
         name: depth
-        parameters: {depth_file: params/depth.yaml, publish_preview: true}
+        parameters: {depth_file: params/depth.yaml, publish_preview: true, publish_point_cloud: ${points:-false}}
   - name: recorder
     components:
       - type: mcap_recorder

@@ -24,6 +24,7 @@
 #include "flexstereo/dataset/dataset.hpp"
 #include "dds_participant.hpp"
 #include "euroc_export.hpp"
+#include "viewer_configs.hpp"
 
 namespace fs = std::filesystem;
 using namespace flexstereo;
@@ -78,8 +79,16 @@ struct RosView {
   int rect_left = 0, rect_right_info = 0, depth_info = 0;
   double rect_tx_over_f = 0.0;  // -P[3]/P[0] of the right rectified camera_info: the baseline [m]
   std::vector<int64_t> clock_ns;
+  std::map<std::string, std::set<std::string>> graph;  // ROS topic -> ROS types of its remote writers
+  core::Participant* participant = nullptr;
+
+  void snapshot_graph() {  // caller holds m
+    for (const auto& e : participant->topic_graph().endpoints())
+      if (e.writer && !e.local && !e.ros_topic.empty()) graph[e.ros_topic].insert(e.ros_type);
+  }
 
   std::vector<std::shared_ptr<void>> subscribe(core::Context& ctx) {
+    participant = &ctx.participant();
     auto edges = [this](bool is_static) {
       return [this, is_static](const msg::TFMessage& tf, const core::MessageInfo&) {
         std::lock_guard<std::mutex> l(m);
@@ -96,7 +105,7 @@ struct RosView {
         "depth/camera_info", "image", [this](const msg::CameraInfo& i, const core::MessageInfo&) {
           std::lock_guard<std::mutex> l(m);
           data_frames.insert(i.header().frame_id());
-          ++depth_info;
+          if (++depth_info % 5 == 1) snapshot_graph();  // every stage is up once depth flows
         }));
     subs.emplace_back(ctx.create_subscription<msg::Image>(
         "depth/left/image_rect", "image", [this](const msg::Image& i, const core::MessageInfo&) {
@@ -153,6 +162,35 @@ struct RosView {
     for (size_t i = 1; i < clock_ns.size(); ++i) ASSERT_GE(clock_ns[i], clock_ns[i - 1]);
     EXPECT_GE(clock_ns.front(), ds.imu1().front().t_ns - 1000000000LL);
     EXPECT_LE(clock_ns.back(), ds.frames().back().t_ns + 1000000000LL);
+    for (const char* file : {"/bringup/viewers/foxglove_layout.json", "/bringup/viewers/flexstereo.rviz"}) {
+      SCOPED_TRACE(file);
+      const std::string path = kSrc + file;
+      const test::ViewerRefs refs = path.size() > 5 && path.substr(path.size() - 5) == ".json" ? test::foxglove_layout_refs(path)
+                                                                                                : test::rviz_refs(path);
+      for (const auto& e : refs.errors) ADD_FAILURE() << e;
+      for (const auto& f : refs.frames) EXPECT_TRUE(reaches_root(f)) << "the view follows '" << f << "', not in the TF tree";
+      for (const auto& [topic, allowed] : refs.topics) {
+        const auto it = graph.find(topic);
+        if (it == graph.end()) {
+          ADD_FAILURE() << topic << " is shown but nothing published it";
+          continue;
+        }
+        bool ok = allowed.empty();
+        for (const auto& t : it->second) ok = ok || allowed.count(t);
+        EXPECT_TRUE(ok) << topic << " has type " << *it->second.begin() << ", which its panel does not draw";
+      }
+      for (const auto& p : refs.plot_paths) {
+        std::string topic;
+        for (const auto& [t, types] : graph)
+          if (p.rfind(t + ".", 0) == 0 && t.size() > topic.size()) topic = t;
+        if (topic.empty()) {
+          ADD_FAILURE() << "plot path " << p << " names no published topic";
+          continue;
+        }
+        std::string why;
+        EXPECT_TRUE(test::numeric_path(*graph[topic].begin(), p.substr(topic.size()), why)) << p << ": " << why;
+      }
+    }
   }
 };
 
@@ -189,7 +227,7 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
   std::string out;
   const std::string mcap = dir_ + "/flight.mcap";
   const int rc = run(kBin + " launch " + kSrc + "/bringup/eval_pipeline.yaml --arg dataset=" + dir_ +
-                         "/dataset --arg prior=" + dir_ + "/prior.yaml --arg out=" + mcap + " --arg rate=0.25",
+                         "/dataset --arg prior=" + dir_ + "/prior.yaml --arg out=" + mcap + " --arg rate=0.25 --arg points=true",
                      &out);
   ctx.stop();
   ASSERT_EQ(rc, 0) << out;
@@ -420,4 +458,22 @@ TEST_F(Pipeline, BadPairsGiveDiagnosticsNotCrashes) {
   for (const auto& e : errors) all += e + "\n";
   EXPECT_NE(all.find("/flexstereo/depth"), std::string::npos) << all;
   EXPECT_NE(all.find("/flexstereo/vision"), std::string::npos) << all;
+}
+
+// The viewer-config check itself finds what it is there to find (the pipeline test above relies on it).
+TEST(ViewerConfigs, CheckerFindsBrokenReferences) {
+  std::string why;
+  EXPECT_TRUE(test::numeric_path("flexstereo_msgs/msg/BaselineEstimate", ".pose_i1_i2.pose.position.z", why)) << why;
+  EXPECT_TRUE(test::numeric_path("flexstereo_msgs/msg/BaselineEstimate", ".pose_i1_i2.covariance[0]", why)) << why;
+  EXPECT_FALSE(test::numeric_path("flexstereo_msgs/msg/BaselineEstimate", ".pose_i1_i2.pose.position.w", why));
+  EXPECT_FALSE(test::numeric_path("flexstereo_msgs/msg/BaselineEstimate", ".pose_i1_i2.pose", why));
+  EXPECT_FALSE(test::numeric_path("flexstereo_msgs/msg/BaselineEstimate", ".pose_i1_i2.covariance", why));
+  const std::string bad = ::testing::TempDir() + "broken_layout.json";
+  std::ofstream(bad) << R"({"configById": {"Plot!a": {"paths": []}, "Nonsense!b": {}},
+    "layout": {"direction": "row", "first": "Plot!a", "second": "Image!missing"},
+    "globalVariables": {}, "userNodes": {}})";
+  const auto refs = test::foxglove_layout_refs(bad);
+  // no playbackConfig, Image!missing unconfigured, Nonsense!b unknown and not in the layout
+  EXPECT_EQ(refs.errors.size(), 4u);
+  std::remove(bad.c_str());
 }
