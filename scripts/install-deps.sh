@@ -8,7 +8,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libopencv-dev libopencv-contrib-dev libopengv-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
-  libwebsocketpp-dev libboost-system-dev libasio-dev libzstd-dev liblz4-dev libtiff-dev
+  libwebsocketpp-dev libboost-system-dev libasio-dev libssl-dev libzstd-dev liblz4-dev libtiff-dev
   libtinyxml2-dev libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools libcycloneddsidl0 
   python3-numpy python3-matplotlib

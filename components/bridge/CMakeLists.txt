@@ -2,6 +2,7 @@
 # docs/bridge.md
 find_package(Boost REQUIRED COMPONENTS system)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # wss:// (Boost.Asio SSL under websocketpp's asio_tls config)
 flexstereo_add_library(flexstereo_bridge
   SOURCES src/server.cpp src/protocol.cpp
-  DEPS nlohmann_json::nlohmann_json Boost::system Threads::Threads)
+  DEPS nlohmann_json::nlohmann_json Boost::system OpenSSL::SSL OpenSSL::Crypto Threads::Threads)

@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <future>
+#include <mutex>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -59,7 +63,7 @@ class FoxgloveBridgeJs : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     pkg_ = test::install_node_package(FLEXSTEREO_BRIDGE_JS_DIR, FLEXSTEREO_BRIDGE_JS_WORK,
-                                      {"package.json", "package-lock.json", "foxglove_client.mjs", "parse_schemas.mjs"},
+                                      {"package.json", "package-lock.json", "foxglove_client.mjs", "parse_schemas.mjs", "secure_client.mjs"},
                                       "@foxglove/ws-protocol");
   }
   void SetUp() override {
@@ -207,4 +211,225 @@ TEST_F(FoxgloveBridgeJs, SimTimeBridgeSendsClockAsTime) {
   const uint64_t frame_t = std::stoull(j["timestamps"]["/bridge_test/estimate"].get<std::string>());
   EXPECT_GE(frame_t, uint64_t(kT0)) << "frames carry the /clock time, not the wall clock";
   EXPECT_LT(frame_t, uint64_t(kT0 + 600'000'000'000LL));
+}
+
+namespace {
+
+/// A throw-away server identity for 127.0.0.1 (self-signed: the client trusts exactly this certificate)
+/// and a 32-character token, in the test's temporary directory.
+struct SecureFiles {
+  std::string dir, cert, key, token;
+  SecureFiles() {
+    dir = ::testing::TempDir() + "bridge_tls_" + std::to_string(::getpid());
+    std::filesystem::create_directories(dir);
+    cert = dir + "/cert.pem";
+    key = dir + "/key.pem";
+    token = dir + "/token";
+    int rc = 0;
+    const std::string out = test::run_command(
+        "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 -addext subjectAltName=IP:127.0.0.1 "
+        "-keyout '" + key + "' -out '" + cert + "' 2>&1", &rc);
+    EXPECT_EQ(rc, 0) << out;
+    std::ofstream(token) << "flexstereo-test-token-0123456789abcdef\n";
+  }
+  ~SecureFiles() { std::filesystem::remove_all(dir); }
+  std::string params(uint16_t port) const {
+    return "tls: true\ncertfile: " + cert + "\nkeyfile: " + key + "\nauth_token_file: " + token +
+           "\ncapabilities: [clientPublish]\nclient_topic_whitelist: ['/bridge_test/cmd']\n";
+  }
+};
+
+std::string hex_cdr(const msg::TransformStamped& m) {
+  geometry_msgs::msg::dds_::TransformStamped_PubSubType ts;
+  eprosima::fastrtps::rtps::SerializedPayload_t p(ts.getSerializedSizeProvider(const_cast<msg::TransformStamped*>(&m))());
+  EXPECT_TRUE(ts.serialize(const_cast<msg::TransformStamped*>(&m), &p));
+  std::string hex;
+  for (uint32_t i = 0; i < p.length; ++i) {
+    char b[3];
+    std::snprintf(b, sizeof b, "%02x", p.data[i]);
+    hex += b;
+  }
+  return hex;
+}
+
+}  // namespace
+
+// Acting capabilities are locked: they need TLS and an authenticated client, and only allowlisted
+// topics can be published.
+TEST(FoxgloveBridgeLocks, ClientPublishWithoutTlsOrAuthenticationIsRefusedAtStart) {
+  auto dds = flexstereo::test::test_participant(flexstereo::test::test_domain(150, 40), "bridge_test");
+  bridge::register_bridge_components();
+  const uint16_t port = bridge::test::free_port();
+  for (const std::string extra : {"capabilities: [clientPublish]\nclient_topic_whitelist: ['/x']\n",
+                                  "capabilities: [clientPublish]\n"}) {
+    core::Context ctx("foxglove_bridge", "/bridge_test", dds, bridge::test::bridge_params(port, extra));
+    try {
+      auto b = core::ComponentRegistry::instance().create("foxglove_bridge", ctx);
+      ADD_FAILURE() << "started with " << extra;
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      EXPECT_TRUE(what.find("TLS") != std::string::npos || what.find("client_topic_whitelist") != std::string::npos) << what;
+    }
+  }
+}
+
+TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOnlyAllowlistedTopics) {
+  const SecureFiles files;
+  const int domain = flexstereo::test::test_domain(150, 40);
+  const uint16_t port = bridge::test::free_port();
+  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
+  auto listener_dds = flexstereo::test::test_participant(domain, "listener_test");
+  bridge::register_bridge_components();
+  core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds, bridge::test::bridge_params(port, files.params(port)));
+  auto bridge = core::ComponentRegistry::instance().create("foxglove_bridge", bridge_ctx);
+  core::Context listener("listener", "/bridge_test", listener_dds, ConfigNode());
+  std::atomic<int> cmd{0}, other{0};
+  std::string got_frame;
+  std::mutex m;
+  auto cmd_sub = listener.create_subscription<msg::TransformStamped>("cmd", "state", [&](const msg::TransformStamped& t, const core::MessageInfo&) {
+    std::lock_guard<std::mutex> l(m);
+    got_frame = t.child_frame_id();
+    ++cmd;
+  });
+  auto other_sub = listener.create_subscription<msg::TransformStamped>(
+      "other", "state", [&](const msg::TransformStamped&, const core::MessageInfo&) { ++other; });
+
+  const std::string js = "node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/secure_client.mjs' ";
+  const std::string wss = "wss://127.0.0.1:" + std::to_string(port) + "/";
+  auto run = [&](const std::string& args) {
+    int rc = 0;
+    const std::string out = test::run_command(js + args, &rc);
+    EXPECT_EQ(rc, 0) << out;
+    return nlohmann::json::parse(out);
+  };
+  // No token, a wrong token, plain ws:// on the TLS port: nothing.
+  for (const std::string url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
+    SCOPED_TRACE(url);
+    const auto j = run("'" + url + "' '" + files.cert + "' connect");
+    EXPECT_EQ(j.value("error", ""), "HTTP 401");
+    EXPECT_TRUE(j["serverInfo"].is_null());
+  }
+  const auto plain = run("'ws://127.0.0.1:" + std::to_string(port) + "/?token=x' - connect");
+  EXPECT_TRUE(plain["serverInfo"].is_null());
+  EXPECT_TRUE(plain.contains("error"));
+
+  msg::TransformStamped t;
+  t.child_frame_id("reset-please");
+  const std::string hex = hex_cdr(t);
+  const std::string authed = "'" + wss + "?token=flexstereo-test-token-0123456789abcdef' '" + files.cert + "' ";
+  // Authenticated, but a topic off the allowlist: refused with a status, nothing reaches DDS.
+  const auto refused = run(authed + "publish /bridge_test/other geometry_msgs/msg/TransformStamped " + hex + " 5 0");
+  ASSERT_FALSE(refused["serverInfo"].is_null()) << refused.dump();
+  EXPECT_EQ(refused["serverInfo"]["capabilities"], nlohmann::json::array({"clientPublish"}));
+  EXPECT_EQ(refused["serverInfo"]["supportedEncodings"], nlohmann::json::array({"cdr"}));
+  ASSERT_FALSE(refused["statuses"].empty());
+  EXPECT_NE(refused["statuses"][0]["message"].get<std::string>().find("not in the client_topic_whitelist"), std::string::npos);
+  // Authenticated and allowlisted: every message arrives on DDS, as sent.
+  const auto ok = run(authed + "publish /bridge_test/cmd geometry_msgs/msg/TransformStamped " + hex + " 5 0");
+  EXPECT_EQ(ok["sent"], 5);
+  for (int k = 0; k < 200 && cmd < 5; ++k) std::this_thread::sleep_for(10ms);
+  EXPECT_EQ(cmd.load(), 5);
+  EXPECT_EQ(other.load(), 0);
+  {
+    std::lock_guard<std::mutex> l(m);
+    EXPECT_EQ(got_frame, "reset-please");
+  }
+  bridge_ctx.stop();
+  bridge.reset();
+  listener.stop();
+}
+
+// Mutual TLS instead of a token: only a client whose certificate the configured CA signed gets in.
+TEST_F(FoxgloveBridgeJs, ClientCertificateAuthenticatesWithoutAToken) {
+  const SecureFiles files;
+  const std::string ca = files.dir + "/client_ca.pem", ca_key = files.dir + "/client_ca.key";
+  const std::string cc = files.dir + "/client.pem", ck = files.dir + "/client.key", csr = files.dir + "/client.csr";
+  const std::string stranger = files.dir + "/stranger.pem", stranger_key = files.dir + "/stranger.key";
+  int rc = 0;
+  const std::string out = test::run_command(
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=ground-ca -keyout '" + ca_key + "' -out '" + ca +
+          "' && openssl req -newkey rsa:2048 -nodes -subj /CN=operator -keyout '" + ck + "' -out '" + csr +
+          "' && openssl x509 -req -in '" + csr + "' -CA '" + ca + "' -CAkey '" + ca_key + "' -CAcreateserial -days 1 -out '" +
+          cc + "' && openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=operator -keyout '" + stranger_key +
+          "' -out '" + stranger + "' 2>&1",
+      &rc);
+  ASSERT_EQ(rc, 0) << out;
+  const uint16_t port = bridge::test::free_port();
+  auto dds = flexstereo::test::test_participant(flexstereo::test::test_domain(150, 40), "bridge_test");
+  bridge::register_bridge_components();
+  core::Context ctx("foxglove_bridge", "/bridge_test", dds,
+                    bridge::test::bridge_params(port, "tls: true\ncertfile: " + files.cert + "\nkeyfile: " + files.key +
+                                                          "\nclient_ca_file: " + ca +
+                                                          "\ncapabilities: [clientPublish]\nclient_topic_whitelist: ['/bridge_test/cmd']\n"));
+  auto b = core::ComponentRegistry::instance().create("foxglove_bridge", ctx);
+  const std::string js = "node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/secure_client.mjs' 'wss://127.0.0.1:" +
+                         std::to_string(port) + "/' ";
+  for (const auto& [creds, admitted] : std::vector<std::pair<std::string, bool>>{
+           {files.cert, false}, {files.cert + "," + stranger + "," + stranger_key, false}, {files.cert + "," + cc + "," + ck, true}}) {
+    SCOPED_TRACE(creds);
+    const auto j = nlohmann::json::parse(test::run_command(js + "'" + creds + "' connect", &rc));
+    EXPECT_EQ(!j["serverInfo"].is_null(), admitted) << j.dump();
+  }
+  ctx.stop();
+  b.reset();
+}
+
+// A client flooding 10 000 publishes per second: the bridge passes at most its rate limit on, and a DDS
+// stream in the same process as the bridge keeps its rate.
+TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
+  const SecureFiles files;
+  const int domain = flexstereo::test::test_domain(150, 40);
+  const uint16_t port = bridge::test::free_port();
+  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
+  auto talker_dds = flexstereo::test::test_participant(domain, "talker_test");
+  bridge::register_bridge_components();
+  core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds, bridge::test::bridge_params(port, files.params(port)));
+  auto bridge = core::ComponentRegistry::instance().create("foxglove_bridge", bridge_ctx);
+  core::Context talker("talker", "/bridge_test", talker_dds, ConfigNode());
+  auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
+  std::atomic<int> estimates{0}, cmds{0};
+  auto est_sub = bridge_ctx.create_subscription<msg::BaselineEstimate>(
+      "estimate", "state", [&](const msg::BaselineEstimate&, const core::MessageInfo&) { ++estimates; });
+  auto cmd_sub = talker.create_subscription<msg::TransformStamped>(
+      "cmd", "state", [&](const msg::TransformStamped&, const core::MessageInfo&) { ++cmds; });
+  std::atomic<bool> stop{false};
+  std::thread pub([&] {  // a 200 Hz stage
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; !stop; ++i) {
+      est_pub->publish(estimate(i));
+      std::this_thread::sleep_until(t0 + i * 5ms);
+    }
+  });
+  auto rate_over = [&](std::chrono::milliseconds w) {
+    const int n0 = estimates;
+    std::this_thread::sleep_for(w);
+    return double(estimates - n0) / (w.count() * 1e-3);
+  };
+  std::this_thread::sleep_for(500ms);  // matched
+  const double before = rate_over(2000ms);
+  std::future<nlohmann::json> flood = std::async(std::launch::async, [&] {
+    int rc = 0;
+    const std::string out = test::run_command("node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/secure_client.mjs' 'wss://127.0.0.1:" +
+                                                  std::to_string(port) + "/?token=flexstereo-test-token-0123456789abcdef' '" +
+                                                  files.cert + "' publish /bridge_test/cmd geometry_msgs/msg/TransformStamped " +
+                                                  hex_cdr(msg::TransformStamped()) + " 30000 10000",
+                                              &rc);
+    return nlohmann::json::parse(out);
+  });
+  std::this_thread::sleep_for(500ms);  // the flood is on
+  const double during = rate_over(2000ms);
+  const auto j = flood.get();
+  stop = true;
+  pub.join();
+  std::cout << "estimate rate before " << before << " Hz, during the flood " << during << " Hz; client sent "
+            << j["sent"] << ", bridge published " << cmds.load() << std::endl;
+  EXPECT_GE(j["sent"].get<int>(), 20000) << j.dump();
+  EXPECT_GT(before, 150.0);
+  EXPECT_GT(during, 0.9 * before);
+  // 50 Hz sustained + a burst of 20, over the flood's ~3 s (+ its 1 s tail): nowhere near 30 000.
+  EXPECT_LE(cmds.load(), 20 + 50 * 5);
+  EXPECT_GT(cmds.load(), 0);
+  bridge_ctx.stop();
+  bridge.reset();
+  talker.stop();
 }

@@ -5,6 +5,9 @@
 // unchanged. All DDS work runs on this component's executor; the server's io thread only posts here.
 //   parameters: see bringup/params/bridge.yaml
 #include <algorithm>
+#include <atomic>
+#include <fstream>
+#include <mutex>
 #include <map>
 #include <regex>
 #include <set>
@@ -12,6 +15,7 @@
 #include "flexstereo/bridge/server.hpp"
 #include "flexstereo/bridge/components.hpp"
 #include "flexstereo/core/component.hpp"
+#include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
@@ -26,9 +30,45 @@ std::string key_of(const ConfigNode& p, const std::string& ours, const std::stri
   return p.has(reference) ? reference : ours;
 }
 
+/// The secret in `path`, without surrounding white space; refused when empty or unreadable.
+std::string read_token(const ConfigNode& p, const std::string& key) {
+  const std::string path = p.resolve_path(p.require<std::string>(key));
+  std::ifstream f(path);
+  if (!f) throw p.error(key, "cannot read '" + path + "'");
+  std::string t((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const auto b = t.find_first_not_of(" \t\r\n"), e = t.find_last_not_of(" \t\r\n");
+  if (b == std::string::npos) throw p.error(key, "'" + path + "' holds no token");
+  t = t.substr(b, e - b + 1);
+  constexpr std::size_t kMinTokenChars = 16;  // a guessable token is no lock
+  if (t.size() < kMinTokenChars) throw p.error(key, "the token in '" + path + "' is shorter than 16 characters");
+  return t;
+}
+
 ServerOptions server_options(const ConfigNode& p, bool use_sim_time, spdlog::logger& log) {
   ServerOptions o;
   o.time_capability = use_sim_time;
+  // Locks (docs/bridge.md "Acting on the aircraft"): TLS, client authentication, the publish allowlist.
+  if (p.get<bool>("tls", false)) {
+    o.tls.cert_file = p.resolve_path(p.require<std::string>("certfile"));
+    o.tls.key_file = p.resolve_path(p.require<std::string>("keyfile"));
+    if (p.has("client_ca_file")) o.tls.client_ca_file = p.resolve_path(p.require<std::string>("client_ca_file"));
+  } else if (p.has("certfile") || p.has("keyfile") || p.has("client_ca_file")) {
+    throw p.error("tls", "certificate files are given but tls is false");
+  }
+  if (p.has("auth_token_file")) o.auth_token = read_token(p, "auth_token_file");
+  for (const auto& cap : p.get<std::vector<std::string>>("capabilities", {})) {
+    if (cap != "clientPublish" && cap != "time")
+      throw p.error("capabilities", "'" + cap + "' (supported: clientPublish; time follows use_sim_time)");
+    if (cap == "clientPublish") {
+      o.client_publish.topics = p.get<std::vector<std::string>>("client_topic_whitelist", {});
+      if (o.client_publish.topics.empty())
+        throw p.error("client_topic_whitelist", "clientPublish needs the topics clients may publish on");
+    }
+  }
+  o.client_publish.max_rate_hz = p.get_in_range("client_message_rate_hz", o.client_publish.max_rate_hz, 0.1, 1e4);
+  o.client_publish.burst = p.get_in_range("client_message_burst", o.client_publish.burst, 1.0, 1e4);
+  o.client_publish.max_message_bytes =
+      std::size_t(p.get_in_range("max_client_message_bytes", double(o.client_publish.max_message_bytes), 16, 64e6));
   o.address = p.get<std::string>("address", o.address);
   o.port = static_cast<uint16_t>(p.get_int_in_range("port", o.port, 0, 65535));
   o.name = p.get<std::string>("server_name", o.name);
@@ -77,9 +117,20 @@ class FoxgloveBridge : public core::Component {
 
     ServerOptions o = server_options(p, ctx.use_sim_time(), ctx.log());
     o.on_demand = [this](uint32_t, bool) { ctx_.executor().post([this] { sync_readers(); }); };
-    const std::string address = o.address;
+    client_role_ = p.get<std::string>("client_publish_role", "state");
+    ctx.participant().qos().check_role(client_role_, true);
+    max_pending_client_messages_ = p.get_int_in_range("max_pending_client_messages", 64, 1, 100000);
+    o.on_client_advertise = [this](const ClientChannel& c, std::string& why) { return on_client_advertise(c, why); };
+    o.on_client_unadvertise = [this](const ClientChannel& c) {
+      ctx_.executor().post([this, c] { release_client_publisher(c); });
+    };
+    o.on_client_message = [this](const ClientChannel& c, const uint8_t* d, std::size_t n) { on_client_message(c, d, n); };
+    const std::string url = (o.tls.enabled() ? "wss://" : "ws://") + o.address;
+    const bool acting = !o.client_publish.topics.empty();
     server_ = std::make_unique<Server>(std::move(o));
-    ctx.log().info("Foxglove WebSocket server on ws://{}:{}", address, server_->port());
+    ctx.log().info("Foxglove WebSocket server on {}:{}{}", url, server_->port(),
+                   acting ? " (clientPublish on allowlisted topics, authenticated clients only)" : " (read only)");
+    ctx.create_timer(std::chrono::seconds(1), [this] { update_diagnostics(); });
     if (ctx.use_sim_time()) {
       // Capability `time`: clients follow the data's /clock (each sample, rclcpp's ClockQoS).
       clock_sub_ = ctx.create_subscription<msg::Clock>("/clock", "clock", [this](const msg::Clock& c, const core::MessageInfo&) {
@@ -91,8 +142,10 @@ class FoxgloveBridge : public core::Component {
   }
   ~FoxgloveBridge() override {
     clock_sub_.reset();
-    server_.reset();  // no more demand callbacks
+    server_.reset();  // no more demand or client callbacks
+    ctx_.stop();      // queued client messages are dropped, not run against freed publishers
     channels_.clear();
+    client_pubs_.clear();
   }
 
  private:
@@ -190,6 +243,102 @@ class FoxgloveBridge : public core::Component {
       }
     }
   }
+
+  // clientPublish. Advertise checks run on the server's io thread; publishers live on this executor. A
+  // flood is cut in the server (token bucket); what passes is queued here with a bound, so the io thread
+  // never waits on DDS and DDS never waits on a client.
+  bool on_client_advertise(const ClientChannel& c, std::string& why) {
+    if (!core::has_raw_type_support(c.schema_name)) {
+      why = "type '" + c.schema_name + "' has no type support here";
+      return false;
+    }
+    note_action("client " + c.remote + " advertised " + c.topic + " [" + c.schema_name + "]");
+    return true;
+  }
+
+  void on_client_message(const ClientChannel& c, const uint8_t* d, std::size_t n) {
+    if (pending_client_messages_.fetch_add(1) >= max_pending_client_messages_) {
+      pending_client_messages_.fetch_sub(1);
+      ++client_messages_dropped_;
+      return;
+    }
+    ctx_.executor().post([this, c, payload = std::vector<uint8_t>(d, d + n)] {
+      pending_client_messages_.fetch_sub(1);
+      publish_for_client(c, payload);
+    });
+  }
+
+  void publish_for_client(const ClientChannel& c, const std::vector<uint8_t>& payload) {
+    const Key key{c.topic, c.schema_name};
+    auto it = client_pubs_.find(key);
+    if (it == client_pubs_.end()) {
+      try {
+        it = client_pubs_.emplace(key, ClientPublisher{core::create_raw_publisher(ctx_, c.schema_name, c.topic, client_role_), {}}).first;
+      } catch (const std::exception& e) {
+        ++client_messages_invalid_;
+        note_action("client " + c.remote + ": cannot publish " + c.topic + ": " + e.what());
+        return;
+      }
+    }
+    if (it->second.users.insert({c.client, c.id}).second)
+      note_action("client " + c.remote + " publishes on " + c.topic);
+    try {
+      it->second.pub->publish(payload.data(), payload.size());
+      ++client_messages_published_;
+    } catch (const std::invalid_argument& e) {  // not a valid CDR payload of the type
+      if (client_messages_invalid_++ == 0) ctx_.log().warn("client {} sent an invalid {} on {}: {}", c.remote, c.schema_name, c.topic, e.what());
+    }
+  }
+
+  void release_client_publisher(const ClientChannel& c) {
+    note_action("client " + c.remote + " stopped publishing on " + c.topic);
+    const auto it = client_pubs_.find({c.topic, c.schema_name});
+    if (it == client_pubs_.end()) return;
+    it->second.users.erase({c.client, c.id});
+    if (it->second.users.empty()) client_pubs_.erase(it);
+  }
+
+  /// Every action a client takes: logged with its address and kept for /diagnostics.
+  void note_action(const std::string& what) {
+    ctx_.log().info("{}", what);
+    std::lock_guard<std::mutex> lock(action_mutex_);
+    last_action_ = what;
+    ++actions_;
+  }
+
+  void update_diagnostics() {
+    uint64_t refused = 0, accepted = 0;
+    const auto clients = server_->clients();
+    for (const auto& c : clients) {
+      refused += c.client_messages_refused;
+      accepted += c.client_messages;
+    }
+    diag_.count("clients", clients.size());
+    diag_.count("client_messages_accepted", accepted);  // of the clients connected now
+    diag_.count("client_messages_refused", refused);
+    diag_.count("client_messages_published", client_messages_published_);
+    diag_.count("client_messages_dropped_queue_full", client_messages_dropped_);
+    diag_.count("client_messages_invalid", client_messages_invalid_);
+    std::lock_guard<std::mutex> lock(action_mutex_);
+    diag_.count("client_actions", actions_);
+    if (!last_action_.empty()) diag_.value("last_client_action", last_action_);
+  }
+
+  struct ClientPublisher {
+    std::unique_ptr<core::RawPublisher> pub;
+    std::set<std::pair<uint64_t, uint32_t>> users;  // (client, client channel id)
+  };
+
+  core::Diagnostics diag_{ctx_};
+  std::string client_role_;
+  int max_pending_client_messages_ = 64;
+  std::atomic<int> pending_client_messages_{0};
+  std::atomic<uint64_t> client_messages_dropped_{0};
+  uint64_t client_messages_published_ = 0, client_messages_invalid_ = 0;
+  std::map<Key, ClientPublisher> client_pubs_;
+  std::mutex action_mutex_;
+  std::string last_action_;
+  uint64_t actions_ = 0;
 
   std::vector<std::regex> whitelist_;
   std::set<std::string> large_types_, unsupported_;

@@ -1,5 +1,6 @@
 #include "protocol.hpp"
 
+#include <algorithm>
 #include <limits>
 
 namespace flexstereo::bridge::protocol {
@@ -8,12 +9,14 @@ using nlohmann::json;
 
 std::string server_info(const std::string& name, const std::map<std::string, std::string>& metadata,
                         const std::string& session_id, const std::vector<std::string>& capabilities) {
-  // Only read-side capabilities (time): no clientPublish, so supportedEncodings is omitted as the spec allows.
   json j = {{"op", "serverInfo"},
             {"name", name},
             {"capabilities", capabilities},
             {"metadata", metadata},
             {"sessionId", session_id}};
+  // Clients may publish CDR only (what the DDS side validates and forwards); omitted without clientPublish.
+  if (std::find(capabilities.begin(), capabilities.end(), "clientPublish") != capabilities.end())
+    j["supportedEncodings"] = json::array({"cdr"});
   return j.dump();
 }
 
@@ -111,10 +114,53 @@ Request parse_request(const std::string& text) {
       else
         r.subscription_ids.push_back(s.get<uint32_t>());
     }
+  } else if (op == "advertise") {
+    r.op = Request::kAdvertise;
+    const auto it = j.find("channels");
+    if (it == j.end() || !it->is_array()) {
+      r.errors.push_back("advertise: 'channels' must be an array");
+      return r;
+    }
+    for (const auto& c : *it) {
+      ClientAdvertisement a;
+      const bool ok = c.is_object() && get_u32(c, "id", a.id) && c.contains("topic") && c["topic"].is_string() &&
+                      c.contains("encoding") && c["encoding"].is_string() && c.contains("schemaName") &&
+                      c["schemaName"].is_string();
+      if (!ok) {
+        r.errors.push_back("advertise: each channel needs 'id', 'topic', 'encoding', 'schemaName', got " + c.dump());
+        continue;
+      }
+      a.topic = c["topic"];
+      a.encoding = c["encoding"];
+      a.schema_name = c["schemaName"];
+      r.advertised.push_back(std::move(a));
+    }
+  } else if (op == "unadvertise") {
+    r.op = Request::kUnadvertise;
+    const auto it = j.find("channelIds");
+    if (it == j.end() || !it->is_array()) {
+      r.errors.push_back("unadvertise: 'channelIds' must be an array");
+      return r;
+    }
+    for (const auto& s : *it) {
+      if (!s.is_number_integer() || s.get<int64_t>() < 0 || s.get<int64_t>() > int64_t(std::numeric_limits<uint32_t>::max()))
+        r.errors.push_back("unadvertise: channel ids are unsigned 32-bit integers, got " + s.dump());
+      else
+        r.channel_ids.push_back(s.get<uint32_t>());
+    }
   } else {
-    r.errors.push_back("unsupported op '" + op + "' (this server only streams: subscribe, unsubscribe)");
+    r.errors.push_back("unsupported op '" + op + "' (subscribe, unsubscribe, and with clientPublish advertise, unadvertise)");
   }
   return r;
+}
+
+bool parse_client_message(const std::string& frame, uint32_t& channel_id, const uint8_t*& data, std::size_t& size) {
+  if (frame.size() < 5 || uint8_t(frame[0]) != kOpMessageData) return false;
+  channel_id = 0;
+  for (int i = 0; i < 4; ++i) channel_id |= uint32_t(uint8_t(frame[1 + i])) << (8 * i);
+  data = reinterpret_cast<const uint8_t*>(frame.data()) + 5;
+  size = frame.size() - 5;
+  return true;
 }
 
 }  // namespace flexstereo::bridge::protocol

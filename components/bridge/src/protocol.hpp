@@ -31,13 +31,24 @@ std::string message_data(uint32_t subscription_id, uint64_t timestamp_ns, const 
 /// 0x02 | u64 timestamp ns LE: the server's time (capability `time`, the data's /clock).
 std::string time(uint64_t timestamp_ns);
 
+/// One channel a client advertises for publishing (capability clientPublish).
+struct ClientAdvertisement {
+  uint32_t id = 0;
+  std::string topic, encoding, schema_name;
+};
+
 /// A client request, validated; `errors` lists what was wrong with it (each becomes a status message).
 struct Request {
-  enum Op { kNone, kSubscribe, kUnsubscribe } op = kNone;
+  enum Op { kNone, kSubscribe, kUnsubscribe, kAdvertise, kUnadvertise } op = kNone;
   std::vector<std::pair<uint32_t, uint32_t>> subscriptions;  // (subscription id, channel id)
   std::vector<uint32_t> subscription_ids;                    // unsubscribe
+  std::vector<ClientAdvertisement> advertised;               // advertise
+  std::vector<uint32_t> channel_ids;                         // unadvertise
   std::vector<std::string> errors;
 };
+
+/// A client's binary message-data frame: 0x01 | u32 client channel id LE | payload. False if malformed.
+bool parse_client_message(const std::string& frame, uint32_t& channel_id, const uint8_t*& data, std::size_t& size);
 /// Never throws: malformed JSON, a missing or unknown op and bad fields come back as errors.
 Request parse_request(const std::string& text);
 

@@ -29,9 +29,34 @@ struct RateLimit {
   double max_rate_hz = 0.0;
 };
 
+/// wss:// instead of ws://: the server's certificate chain and key (PEM files). With `client_ca_file`,
+/// clients must present a certificate signed by that CA (mutual TLS).
+struct TlsOptions {
+  std::string cert_file, key_file, client_ca_file;
+  bool enabled() const { return !cert_file.empty(); }
+};
+
+/// A channel a client advertised for publishing (capability clientPublish), as the server accepted it.
+struct ClientChannel {
+  uint64_t client = 0;  // connection id, unique for the server's lifetime
+  std::string remote;   // host:port
+  uint32_t id = 0;      // the client's channel id
+  std::string topic, schema_name;
+};
+
+/// Capability clientPublish: off unless `topics` (ECMAScript regexes, whole ROS name) allows some topic.
+/// Every client message is rate-limited per client (token bucket) and size-capped before anything else
+/// looks at it, so a flood costs the io thread a counter increment, never the DDS side.
+struct ClientPublishOptions {
+  std::vector<std::string> topics;
+  double max_rate_hz = 50.0;      // sustained messages per second per client
+  double burst = 20.0;            // messages a client may send at once
+  std::size_t max_message_bytes = 1u << 20;
+};
+
 struct ServerOptions {
-  /// Bind address: this host only by default (the protocol has no authentication); an interface's
-  /// address, or 0.0.0.0, serves Foxglove on other hosts of the ground network.
+  /// Bind address: this host only by default; an interface's address, or 0.0.0.0, serves Foxglove on
+  /// other hosts of the ground network.
   std::string address = "127.0.0.1";
   uint16_t port = 8765;  // Foxglove's default; 0 picks a free port (see Server::port())
   std::string name = "flexstereo";
@@ -48,6 +73,18 @@ struct ServerOptions {
   /// Advertise the `time` capability: clients follow broadcast_time() (the data's /clock) instead of
   /// their wall clock, so a replay's time-windowed plots show it.
   bool time_capability = false;
+  TlsOptions tls;
+  /// Non-empty: every client must present it, as `?token=...` in the URL or `Authorization: Bearer ...`.
+  std::string auth_token;
+  /// Acting capabilities need TLS and client authentication (a token or a client CA): the constructor
+  /// refuses otherwise.
+  ClientPublishOptions client_publish;
+  /// clientPublish: a client advertised a channel on an allowed topic; return false (with `why`) to
+  /// refuse it (e.g. a type without type support). Called on the io thread.
+  std::function<bool(const ClientChannel&, std::string& why)> on_client_advertise;
+  std::function<void(const ClientChannel&)> on_client_unadvertise;  // also when the client disconnects
+  /// One accepted client message (after rate limit and size cap). Called on the io thread: only enqueue.
+  std::function<void(const ClientChannel&, const uint8_t* data, std::size_t size)> on_client_message;
   /// Diagnostics sink (level 0 info, 1 warning, 2 error); default: silent.
   std::function<void(int level, const std::string& text)> log;
   /// Called on the io thread when a channel's subscriber count changes between zero and non-zero.
@@ -61,11 +98,15 @@ struct ClientStats {
   uint64_t dropped = 0;     // frames dropped because the client's backlog was over budget
   uint64_t rate_limited = 0;
   std::size_t subscriptions = 0;
+  uint64_t client_messages = 0;          // clientPublish frames accepted
+  uint64_t client_messages_refused = 0;  // over the rate or size limit, unknown channel, malformed
 };
 
 class Server {
  public:
   /// Binds and starts the io thread; throws std::runtime_error naming address:port if it cannot listen.
+  /// Throws std::invalid_argument on options that would open an unlocked door (clientPublish without
+  /// TLS or authentication) or unreadable TLS files.
   explicit Server(ServerOptions options);
   /// Closes every connection and joins the io thread.
   ~Server();

@@ -1,0 +1,49 @@
+// Usage: node secure_client.mjs URL CA_FILE[,CLIENT_CERT,CLIENT_KEY]|- MODE [...]
+//   connect                               connect, wait for serverInfo, close
+//   publish TOPIC TYPE HEX COUNT RATE_HZ  advertise a client channel (cdr) and send COUNT copies of the
+//                                         payload HEX at RATE_HZ (0: back to back), then wait 1 s
+// The reference client (@foxglove/ws-protocol FoxgloveClient over `ws`, wss:// with CA_FILE as the only
+// trusted root). Prints one JSON object: {opened, serverInfo, statuses, sent, error}.
+import fs from "node:fs";
+import wsProtocol from "@foxglove/ws-protocol";
+import WebSocket from "ws";
+
+const { FoxgloveClient } = wsProtocol;
+const [url, caFile, mode, ...args] = process.argv.slice(2);
+const out = { opened: false, serverInfo: null, statuses: [], sent: 0 };
+const [ca, clientCert, clientKey] = caFile.split(",");
+const options = caFile === "-" ? {} : { ca: fs.readFileSync(ca) };
+if (clientCert) Object.assign(options, { cert: fs.readFileSync(clientCert), key: fs.readFileSync(clientKey) });
+const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL], options);
+const client = new FoxgloveClient({ ws });
+const timer = setTimeout(() => finish("timeout"), 30000);
+
+function finish(error) {
+  clearTimeout(timer);
+  if (error) out.error = error;
+  console.log(JSON.stringify(out));
+  try { client.close(); } catch {}
+  process.exit(0);
+}
+
+ws.on("unexpected-response", (_req, res) => finish(`HTTP ${res.statusCode}`));
+client.on("error", (e) => finish(`client error: ${e?.message ?? e}`));
+client.on("close", () => finish(out.opened ? undefined : "closed before open"));
+client.on("status", (s) => { if (out.statuses.length < 100) out.statuses.push(s); });
+client.on("open", () => { out.opened = true; });
+client.on("serverInfo", async (info) => {
+  out.serverInfo = info;
+  if (mode === "connect") return finish();
+  const [topic, type, hex, count, rate] = args;
+  const id = client.advertise({ topic, encoding: "cdr", schemaName: type });
+  const data = Uint8Array.from(Buffer.from(hex, "hex"));
+  const period = Number(rate) > 0 ? 1000 / Number(rate) : 0;
+  const t0 = Date.now();
+  for (let i = 0; i < Number(count); ++i) {
+    client.sendMessage(id, data);
+    ++out.sent;
+    const due = t0 + (i + 1) * period;
+    if (period > 0 && Date.now() < due && i % 10 === 9) await new Promise((r) => setTimeout(r, due - Date.now()));
+  }
+  setTimeout(() => finish(), 1000);
+});
