@@ -30,7 +30,7 @@ vision:
     threshold_rad: 0.003       # inlier threshold (1.5 px at f = 500 px)
     max_iterations: 500
     confidence: 0.999
-    seed: -1                   # -1: time-seeded; >= 0: reproducible
+    seed: 0                    # >= 0: every pair reseeded with it, so a replay reproduces the flight; -1: time-seeded
   refine:
     enabled: true              # Gauss-Newton on the Sampson angular error
     max_iterations: 10

@@ -14,6 +14,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -67,6 +68,23 @@ std::string Pipeline::dir_;
 std::shared_ptr<core::Participant> listener_on(int domain) {
   test::export_domain(domain);
   return test::test_participant(domain, "integration_listener");
+}
+
+/// estimates/<config>_T_i1_i2.csv of an evaluation: stamp -> pose.
+std::map<int64_t, Pose> read_estimates(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::getline(f, line);  // header
+  std::map<int64_t, Pose> out;
+  while (std::getline(f, line)) {
+    std::istringstream in(line);
+    std::string v[8];
+    for (auto& x : v) std::getline(in, x, ',');
+    const Pose T(Quat(std::stod(v[4]), std::stod(v[5]), std::stod(v[6]), std::stod(v[7])),
+                 Vec3(std::stod(v[1]), std::stod(v[2]), std::stod(v[3])));
+    out[std::stoll(v[0])] = T;
+  }
+  return out;
 }
 
 /// Listens like rviz2/Foxglove with fixed frame base_link: /tf and /tf_static, the depth image's
@@ -273,6 +291,44 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
   EXPECT_LT(depth.at("incomplete_mean").get<double>(), c.at("fixed").at("depth").at("incomplete_mean").get<double>());
 
   view.check(ds);
+
+  // The offline runner on the same flight, prior and parameters (vision.yaml's fixed RANSAC seed makes
+  // vision a function of the pair): what flew must be what the offline runner computes, but for latency.
+  ASSERT_EQ(run(kBin + " eval --dataset " + dir_ + "/dataset --prior " + dir_ + "/prior.yaml --out " + dir_ +
+                "/offline --no-plots --frames-step 5"),
+            0);
+  const int64_t frame_period = ds.frames()[1].t_ns - ds.frames()[0].t_ns;
+  for (const char* config : {"fixed", "imu_prior", "imu_only", "visual_prior", "full"}) {
+    SCOPED_TRACE(config);
+    const auto flown = read_estimates(dir_ + "/eval/estimates/" + config + "_T_i1_i2.csv");
+    const auto offline = read_estimates(dir_ + "/offline/estimates/" + config + "_T_i1_i2.csv");
+    ASSERT_EQ(flown.size(), offline.size());
+    size_t equal = 0, at_pairs = 0, equal_at_pairs = 0;
+    for (const auto& [t, T] : flown) {
+      const auto it = offline.find(t);
+      ASSERT_NE(it, offline.end()) << "estimate at " << t << " ns only in the DDS run";
+      const bool same = pose_error(T, it->second).norm() < 1e-7;  // rad / m: the same arithmetic
+      equal += same;
+      if (t % frame_period == 0) {
+        ++at_pairs;
+        equal_at_pairs += same;
+      }
+    }
+    std::cout << config << ": " << equal << " of " << flown.size() << " estimates identical, " << equal_at_pairs
+              << " of " << at_pairs << " at the pair stamps" << std::endl;
+    if (std::string(config) != "full") {
+      // No vision, or vision applied at its own rate with no prediction in between: identical, but for
+      // the live filter's two-IMU merge, which waits at most merge_timeout_s of data time for the slower
+      // stream; under CPU load a stream can fall further behind, and its samples then arrive late.
+      EXPECT_GE(equal, flown.size() * 95 / 100) << "of " << flown.size();
+    } else {
+      // The live filter publishes its prediction between a pair's stamp and the arrival of that pair's
+      // vision (the offline runner has no latency), then replays exactly: estimates at the pair stamps
+      // coincide, and most others do.
+      EXPECT_GE(equal_at_pairs, at_pairs * 9 / 10) << "of " << at_pairs << " pair stamps";
+      EXPECT_GE(equal, flown.size() / 2) << "of " << flown.size();
+    }
+  }
 }
 
 // A real-sensor rig shape: both cameras share one IMU, the lens distorts, the recording is in the
