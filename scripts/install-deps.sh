@@ -1,21 +1,32 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages flexstereo builds, tests and runs with. Idempotent: packages already
 # present are skipped, so a second run costs a dpkg query and nothing else.
+#   scripts/install-deps.sh [--build-only]   --build-only: what compiling `flexstereo` needs (the image's
+#                                            build stage, docker/Dockerfile), no test tools
 set -euo pipefail
 
-PACKAGES=(
-  build-essential cmake ninja-build pkg-config git
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  libeigen3-dev libopencv-dev libopencv-contrib-dev libopengv-dev
+BUILD_PACKAGES=(
+  build-essential cmake ninja-build pkg-config ccache
+  libfastrtps-dev libfastcdr-dev fastddsgen
+  libeigen3-dev libopencv-dev libopengv-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
-  libwebsocketpp-dev libboost-system-dev libasio-dev libzstd-dev liblz4-dev libtiff-dev
-  libtinyxml2-dev libgtest-dev libgmock-dev libbenchmark-dev
-  cyclonedds-dev cyclonedds-tools libcycloneddsidl0 
+  libwebsocketpp-dev libboost-system-dev libasio-dev libzstd-dev liblz4-dev libtiff-dev libtinyxml2-dev
+)
+PACKAGES=("${BUILD_PACKAGES[@]}"
+  git fastdds-tools libopencv-contrib-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  cyclonedds-dev cyclonedds-tools libcycloneddsidl0
   python3-numpy python3-matplotlib
-  openssl iproute2 ccache
+  openssl iproute2
   podman runc iptables tshark
+  mmdebstrap podman-compose
   clang libclang-rt-14-dev llvm
 )
+case ${1:-} in
+  --build-only) PACKAGES=("${BUILD_PACKAGES[@]}") ;;
+  "") ;;
+  *) echo "install-deps: unknown option '$1'" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do
