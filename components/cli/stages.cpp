@@ -41,6 +41,7 @@ void add_stage_commands(CLI::App& app) {
   record::add_mcap_command(app);
   record::add_mcap_play_command(app);
   monitor::add_monitor_command(app);
+  monitor::add_health_command(app);
 }
 
 }  // namespace flexstereo::cli

@@ -1,9 +1,10 @@
-// flexstereo_monitor statistics and rendering with known inputs (no DDS).
+// flexstereo_monitor statistics, rendering and the health verdict with known inputs (no DDS).
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
 
+#include "flexstereo/monitor/health.hpp"
 #include "flexstereo/monitor/stats.hpp"
 #include "sensor_msgs/msg/dds_/Imu_PubSubTypes.h"
 
@@ -128,4 +129,29 @@ TEST(Render, JsonAndText) {
   EXPECT_NE(text.find("stereo_depth WARN: slow"), std::string::npos);
   EXPECT_EQ(text.find("\033["), std::string::npos);
   EXPECT_EQ(render_text(s, true).rfind("\033[H\033[2J", 0), 0u);
+}
+
+TEST(Health, RequiredComponentsMustReportAtMostWarn) {
+  std::map<std::string, DiagnosticEntry> d;
+  const HealthOptions o{{"/flexstereo/filter", "/flexstereo/depth"}, 1};
+  HealthVerdict v = evaluate_health(d, o);
+  EXPECT_FALSE(v.healthy);
+  EXPECT_FALSE(v.complete);
+  d["/flexstereo/filter"] = DiagnosticEntry{1, "no vision", kT0};
+  d["/flexstereo/other"] = DiagnosticEntry{2, "broken", kT0};  // not required: ignored
+  v = evaluate_health(d, o);
+  EXPECT_FALSE(v.healthy);
+  ASSERT_EQ(v.lines.size(), 2u);
+  EXPECT_EQ(v.lines[1], "/flexstereo/depth silent");
+  d["/flexstereo/depth"] = DiagnosticEntry{0, "ok", kT0};
+  v = evaluate_health(d, o);
+  EXPECT_TRUE(v.healthy);
+  EXPECT_EQ(v.lines[0], "/flexstereo/filter WARN: no vision");
+  d["/flexstereo/depth"] = DiagnosticEntry{3, "stale", kT0};
+  EXPECT_FALSE(evaluate_health(d, o).healthy);
+  EXPECT_TRUE(evaluate_health(d, o).complete);
+  // No names given: every status heard counts, and silence is unhealthy.
+  EXPECT_FALSE(evaluate_health({}, HealthOptions{}).healthy);
+  EXPECT_FALSE(evaluate_health(d, HealthOptions{}).healthy);
+  EXPECT_TRUE(evaluate_health({{"/a", DiagnosticEntry{1, "", kT0}}}, HealthOptions{}).healthy);
 }

@@ -7,5 +7,7 @@ namespace flexstereo::monitor {
 void register_monitor_components();  // monitor
 /// `flexstereo monitor`.
 void add_monitor_command(CLI::App& app);
+/// `flexstereo health`.
+void add_health_command(CLI::App& app);
 
 }  // namespace flexstereo::monitor
