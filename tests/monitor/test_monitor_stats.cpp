@@ -154,4 +154,5 @@ TEST(Health, RequiredComponentsMustReportAtMostWarn) {
   EXPECT_FALSE(evaluate_health({}, HealthOptions{}).healthy);
   EXPECT_FALSE(evaluate_health(d, HealthOptions{}).healthy);
   EXPECT_TRUE(evaluate_health({{"/a", DiagnosticEntry{1, "", kT0}}}, HealthOptions{}).healthy);
+  EXPECT_TRUE(evaluate_health({{"/a", DiagnosticEntry{0, "", kT0}}}, HealthOptions{{""}, 1}).healthy);  // "" names nothing
 }

@@ -4,7 +4,9 @@ namespace flexstereo::monitor {
 
 HealthVerdict evaluate_health(const std::map<std::string, DiagnosticEntry>& latest, const HealthOptions& o) {
   HealthVerdict v;
-  std::vector<std::string> names = o.required;
+  std::vector<std::string> names;
+  for (const auto& n : o.required)
+    if (!n.empty()) names.push_back(n);  // an empty list item names nothing
   if (names.empty())
     for (const auto& [name, d] : latest) names.push_back(name);
   v.complete = !names.empty();
