@@ -65,7 +65,10 @@ make_image() {
       "$SUITE" "$tar.part" "$SOURCES"
     mv "$tar.part" "$tar"
   fi
+  local old
+  old=$(podman image inspect --format '{{.Id}}' "$name" 2>/dev/null || true)
   podman import --quiet --change "CMD [\"bash\"]" --change "LABEL $LABEL=$key" "$tar" "$name" >/dev/null
+  [ -z "$old" ] || podman rmi "$old" >/dev/null 2>&1 || true   # the replaced image, unless still in use
   echo "make-base-images: imported $name ($key, $(du -m "$tar" | cut -f1) MB)"
 }
 
