@@ -1,21 +1,24 @@
-# The deployment on one Docker host (docs/deployment.md): onboard stack, ground station and a Fast DDS
-# Discovery Server on one network without relying on multicast. Config is mounted, not baked in:
-# ../bringup (launch files, params, QoS XML) and ../security (DDS-Security files, made with
-# scripts/make-test-ca.sh security).
-#   docker compose -f docker/compose.yaml up --build
-#   ONBOARD_PARTICIPANT=flexstereo_link_secure GROUND_PARTICIPANT=flexstereo_ground_secure \
-#     docker compose -f docker/compose.yaml up          # DDS-Security on the link
+# The deployment in containers (docs/deployment.md): a Fast DDS Discovery Server, the onboard stack and
+# the ground station. Every service uses its host's network (network_mode: host): DDS discovery,
+# the radio link and the addresses are the host's own, and the same file serves one host or two
+# (docs/deployment.md: two machines). Config is mounted, not baked in: ../bringup (launch files,
+# params, QoS XML) and ../security (DDS-Security files, scripts/make-test-ca.sh security; the keys must
+# be readable by uid 10001, the images' user). The root filesystems are read-only; /data is a volume.
+#   podman-compose -f docker/compose.yaml up -d         (or docker compose; images: docs/deployment.md)
+# Overrides, from the environment (or a .env file next to this one):
+#   FLEXSTEREO_DISCOVERY_SERVER  ROS_DISCOVERY_SERVER of onboard and ground (default 127.0.0.1:11811,
+#                                this host's server; empty: multicast discovery, no server needed)
+#   FLEXSTEREO_DISCOVERY_ADDRESS the address the Discovery Server listens on (default 127.0.0.1)
+#   ONBOARD_PARTICIPANT / GROUND_PARTICIPANT  flexstereo_link_secure / flexstereo_ground_secure: DDS-Security
+#   FLEXSTEREO_ONBOARD_IMAGE / FLEXSTEREO_GROUND_IMAGE  image names (default flexstereo-onboard / -ground)
 # The ground recording lands in the `ground-data` volume (ground.mcap; `flexstereo mcap info`).
-# scripts/test-deploy.sh runs the same bringup, environment and mounts in podman on network namespaces.
-name: flexstereo
+# scripts/test-deploy.sh runs this file with podman-compose on network namespaces (one per host).
+version: "3.7"
 
 x-flexstereo: &common
-  environment:
-    ROS_DOMAIN_ID: "0"
-    ROS_DISCOVERY_SERVER: "10.213.7.3:11811"
-  volumes:
-    - ../bringup:/etc/flexstereo/bringup:ro
-    - ../security:/etc/flexstereo/security:ro
+  network_mode: host
+  read_only: true
+  tmpfs: [/tmp]
   ulimits:
     nofile: {soft: 20000, hard: 20000}
     nproc: {soft: 4096, hard: 4096}
@@ -23,40 +26,38 @@ x-flexstereo: &common
 
 services:
   discovery:
-    image: flexstereo-ground
-    build: {context: .., dockerfile: docker/Dockerfile, target: ground}
-    entrypoint: ["fastdds", "discovery", "-i", "0", "-l", "10.213.7.3", "-p", "11811"]
-    networks: {link: {ipv4_address: 10.213.7.3}}
-    restart: unless-stopped
+    <<: *common
+    image: ${FLEXSTEREO_GROUND_IMAGE-flexstereo-ground}
+    entrypoint: ["fast-discovery-server", "-i", "0", "-l", "${FLEXSTEREO_DISCOVERY_ADDRESS-127.0.0.1}", "-p", "11811"]
+    command: []
+    healthcheck: {disable: true}
 
   onboard:
     <<: *common
-    image: flexstereo-onboard
+    image: ${FLEXSTEREO_ONBOARD_IMAGE-flexstereo-onboard}
     build: {context: .., dockerfile: docker/Dockerfile, target: onboard}
-    command: ["--arg", "participant=${ONBOARD_PARTICIPANT:-flexstereo_link}"]
+    environment:
+      ROS_DOMAIN_ID: "0"
+      ROS_DISCOVERY_SERVER: "${FLEXSTEREO_DISCOVERY_SERVER-127.0.0.1:11811}"
+      FLEXSTEREO_PARTICIPANT: "${ONBOARD_PARTICIPANT-flexstereo_link}"
     shm_size: 512m              # SHM transport segments between the onboard stages
     volumes:
-      - ../bringup:/etc/flexstereo/bringup:ro
-      - ../security:/etc/flexstereo/security:ro
+      - ${FLEXSTEREO_BRINGUP_DIR-../bringup}:/etc/flexstereo/bringup:ro
+      - ${FLEXSTEREO_SECURITY_DIR-../security}:/etc/flexstereo/security:ro
       - onboard-data:/data
-    networks: {link: {ipv4_address: 10.213.7.1}}
-    depends_on: [discovery]
 
   ground:
     <<: *common
-    image: flexstereo-ground
+    image: ${FLEXSTEREO_GROUND_IMAGE-flexstereo-ground}
     build: {context: .., dockerfile: docker/Dockerfile, target: ground}
-    command: ["--arg", "participant=${GROUND_PARTICIPANT:-flexstereo_ground}"]
+    environment:
+      ROS_DOMAIN_ID: "0"
+      ROS_DISCOVERY_SERVER: "${FLEXSTEREO_DISCOVERY_SERVER-127.0.0.1:11811}"
+      FLEXSTEREO_PARTICIPANT: "${GROUND_PARTICIPANT-flexstereo_ground}"
     volumes:
-      - ../bringup:/etc/flexstereo/bringup:ro
-      - ../security:/etc/flexstereo/security:ro
+      - ${FLEXSTEREO_BRINGUP_DIR-../bringup}:/etc/flexstereo/bringup:ro
+      - ${FLEXSTEREO_SECURITY_DIR-../security}:/etc/flexstereo/security:ro
       - ground-data:/data
-    networks: {link: {ipv4_address: 10.213.7.2}}
-    depends_on: [discovery]
-
-networks:
-  link:
-    ipam: {config: [{subnet: 10.213.7.0/24}]}
 
 volumes:
   onboard-data:
