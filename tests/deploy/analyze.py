@@ -100,13 +100,21 @@ def cmd_gap(a):
 
 
 def cmd_recovery(a):
-    # First sample *published* after the kill (source time): a sample already in flight does not count.
-    after = [r for r in load(a.csv) if r[0] == a.topic and r[2] > a.after]
-    if not after:
-        fail(f"{a.topic}: nothing published after the kill reached the ground")
-    dt = (min(r[1] for r in after) - a.after) * 1e-9
-    line = f"{a.topic}: first new sample at the ground {dt:.3f} s after the kill"
-    if dt > a.max_s:
+    # Per kill: the first sample *published* after it (source time) reaching the ground; a sample
+    # already in flight does not count. Several kills: p50 and max over them.
+    rows = [r for r in load(a.csv) if r[0] == a.topic]
+    dts = []
+    for k in a.after:
+        after = [r[1] for r in rows if r[2] > k]
+        if not after:
+            fail(f"{a.topic}: nothing published after the kill at {k} reached the ground")
+        dts.append((min(after) - k) * 1e-9)
+    if len(dts) == 1:
+        line = f"{a.topic}: first new sample at the ground {dts[0]:.3f} s after the kill"
+    else:
+        line = (f"{a.topic}: first new sample at the ground after {len(dts)} kills: p50 {pct(dts, 0.5):.3f} s, "
+                f"max {max(dts):.3f} s (min {min(dts):.3f} s)")
+    if max(dts) > a.max_s:
         fail(line + f" (> {a.max_s} s)")
     print(line)
 
@@ -185,7 +193,7 @@ def main():
     c = sub.add_parser("gap"); c.add_argument("csv"); c.add_argument("topic")
     c.add_argument("--window", required=True, **win); c.add_argument("--max-gap-s", type=float, required=True)
     c = sub.add_parser("recovery"); c.add_argument("csv"); c.add_argument("topic")
-    c.add_argument("--after", type=int, required=True); c.add_argument("--max-s", type=float, required=True)
+    c.add_argument("--after", type=int, nargs="+", required=True); c.add_argument("--max-s", type=float, required=True)
     c = sub.add_parser("capped"); c.add_argument("csv"); c.add_argument("topic"); c.add_argument("reference")
     c.add_argument("--window", required=True, **win); c.add_argument("--max-bytes-per-s", type=float, required=True)
     c.add_argument("--min-fraction", type=float, required=True)
