@@ -57,6 +57,28 @@ msg::Image image() {
   return m;
 }
 
+/// The foxglove_bridge component on its own participant of a fresh test domain, and a second participant
+/// (`peer_dds`) for the test's own talkers and listeners.
+struct BridgeRun {
+  const int domain = flexstereo::test::test_domain(150, 40);
+  const uint16_t port = bridge::test::free_port();
+  std::shared_ptr<core::Participant> bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
+  std::shared_ptr<core::Participant> peer_dds = flexstereo::test::test_participant(domain, "peer_test");
+  std::unique_ptr<core::Context> ctx;
+  std::unique_ptr<core::Component> component;
+  explicit BridgeRun(const std::string& extra_params = "", bool use_sim_time = false) {
+    bridge::register_bridge_components();
+    ctx = std::make_unique<core::Context>("foxglove_bridge", "/bridge_test", bridge_dds,
+                                          bridge::test::bridge_params(port, extra_params), use_sim_time);
+    component = core::ComponentRegistry::instance().create("foxglove_bridge", *ctx);
+  }
+  ~BridgeRun() { stop(); }
+  void stop() {
+    if (ctx) ctx->stop();
+    component.reset();
+  }
+};
+
 }  // namespace
 
 class FoxgloveBridgeJs : public ::testing::Test {
@@ -92,16 +114,9 @@ TEST_F(FoxgloveBridgeJs, EveryBridgeableSchemaParsesWithFoxgloveRosmsg) {
 
 TEST_F(FoxgloveBridgeJs, ReferenceClientDecodesEstimateAndImageWithAdvertisedSchemas) {
 
-  const int domain = flexstereo::test::test_domain(150, 40);
-  const uint16_t port = bridge::test::free_port();
-  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
-  auto talker_dds = flexstereo::test::test_participant(domain, "talker_test");
-  bridge::register_bridge_components();
-  core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds,
-                           bridge::test::bridge_params(port, "max_rate_hz: {'.*image.*': 5.0}\n"));
-  auto bridge = core::ComponentRegistry::instance().create("foxglove_bridge", bridge_ctx);
-
-  core::Context talker("talker", "/bridge_test", talker_dds, ConfigNode());
+  BridgeRun b("max_rate_hz: {'.*image.*': 5.0}\n");
+  const uint16_t port = b.port;
+  core::Context talker("talker", "/bridge_test", b.peer_dds, ConfigNode());
   auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
   auto img_pub = talker.create_publisher<msg::Image>("camera/image", "image");
   std::atomic<bool> stop{false};
@@ -121,8 +136,7 @@ TEST_F(FoxgloveBridgeJs, ReferenceClientDecodesEstimateAndImageWithAdvertisedSch
                                             &rc);
   stop = true;
   pub.join();
-  bridge_ctx.stop();
-  bridge.reset();
+  b.stop();
   ASSERT_EQ(rc, 0) << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["subprotocol"], "foxglove.websocket.v1");
@@ -165,15 +179,9 @@ TEST_F(FoxgloveBridgeJs, ReferenceClientDecodesEstimateAndImageWithAdvertisedSch
 
 // use_sim_time: the bridge advertises `time` and forwards /clock; message frames carry that time too.
 TEST_F(FoxgloveBridgeJs, SimTimeBridgeSendsClockAsTime) {
-  const int domain = flexstereo::test::test_domain(150, 40);
-  const uint16_t port = bridge::test::free_port();
-  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
-  auto talker_dds = flexstereo::test::test_participant(domain, "talker_test");
-  bridge::register_bridge_components();
-  core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds, bridge::test::bridge_params(port),
-                           /*default_use_sim_time=*/true);
-  auto bridge = core::ComponentRegistry::instance().create("foxglove_bridge", bridge_ctx);
-  core::Context talker("talker", "/bridge_test", talker_dds, ConfigNode());
+  BridgeRun b("", /*use_sim_time=*/true);
+  const uint16_t port = b.port;
+  core::Context talker("talker", "/bridge_test", b.peer_dds, ConfigNode());
   auto clock_pub = talker.create_publisher<msg::Clock>("/clock", "clock");
   auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
   constexpr int64_t kT0 = 12'000'000'000;  // a replay 12 s into its flight (1970)
@@ -194,8 +202,7 @@ TEST_F(FoxgloveBridgeJs, SimTimeBridgeSendsClockAsTime) {
                                             &rc);
   stop = true;
   pub.join();
-  bridge_ctx.stop();
-  bridge.reset();
+  b.stop();
   ASSERT_EQ(rc, 0) << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["serverInfo"]["capabilities"], nlohmann::json::array({"time"}));
@@ -233,7 +240,7 @@ struct SecureFiles {
     std::ofstream(token) << "flexstereo-test-token-0123456789abcdef\n";
   }
   ~SecureFiles() { std::filesystem::remove_all(dir); }
-  std::string params(uint16_t port) const {
+  std::string params() const {
     return "tls: true\ncertfile: " + cert + "\nkeyfile: " + key + "\nauth_token_file: " + token +
            "\ncapabilities: [clientPublish]\nclient_topic_whitelist: ['/bridge_test/cmd']\n";
   }
@@ -275,14 +282,9 @@ TEST(FoxgloveBridgeLocks, ClientPublishWithoutTlsOrAuthenticationIsRefusedAtStar
 
 TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOnlyAllowlistedTopics) {
   const SecureFiles files;
-  const int domain = flexstereo::test::test_domain(150, 40);
-  const uint16_t port = bridge::test::free_port();
-  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
-  auto listener_dds = flexstereo::test::test_participant(domain, "listener_test");
-  bridge::register_bridge_components();
-  core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds, bridge::test::bridge_params(port, files.params(port)));
-  auto bridge = core::ComponentRegistry::instance().create("foxglove_bridge", bridge_ctx);
-  core::Context listener("listener", "/bridge_test", listener_dds, ConfigNode());
+  BridgeRun b(files.params());
+  const uint16_t port = b.port;
+  core::Context listener("listener", "/bridge_test", b.peer_dds, ConfigNode());
   std::atomic<int> cmd{0}, other{0};
   std::string got_frame;
   std::mutex m;
@@ -334,8 +336,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
     std::lock_guard<std::mutex> l(m);
     EXPECT_EQ(got_frame, "reset-please");
   }
-  bridge_ctx.stop();
-  bridge.reset();
+  b.stop();
   listener.stop();
 }
 
@@ -354,14 +355,9 @@ TEST_F(FoxgloveBridgeJs, ClientCertificateAuthenticatesWithoutAToken) {
           "' -out '" + stranger + "' 2>&1",
       &rc);
   ASSERT_EQ(rc, 0) << out;
-  const uint16_t port = bridge::test::free_port();
-  auto dds = flexstereo::test::test_participant(flexstereo::test::test_domain(150, 40), "bridge_test");
-  bridge::register_bridge_components();
-  core::Context ctx("foxglove_bridge", "/bridge_test", dds,
-                    bridge::test::bridge_params(port, "tls: true\ncertfile: " + files.cert + "\nkeyfile: " + files.key +
-                                                          "\nclient_ca_file: " + ca +
-                                                          "\ncapabilities: [clientPublish]\nclient_topic_whitelist: ['/bridge_test/cmd']\n"));
-  auto b = core::ComponentRegistry::instance().create("foxglove_bridge", ctx);
+  BridgeRun b("tls: true\ncertfile: " + files.cert + "\nkeyfile: " + files.key + "\nclient_ca_file: " + ca +
+              "\ncapabilities: [clientPublish]\nclient_topic_whitelist: ['/bridge_test/cmd']\n");
+  const uint16_t port = b.port;
   const std::string js = "node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/secure_client.mjs' 'wss://127.0.0.1:" +
                          std::to_string(port) + "/' ";
   for (const auto& [creds, admitted] : std::vector<std::pair<std::string, bool>>{
@@ -370,25 +366,19 @@ TEST_F(FoxgloveBridgeJs, ClientCertificateAuthenticatesWithoutAToken) {
     const auto j = nlohmann::json::parse(test::run_command(js + "'" + creds + "' connect", &rc));
     EXPECT_EQ(!j["serverInfo"].is_null(), admitted) << j.dump();
   }
-  ctx.stop();
-  b.reset();
+
 }
 
 // A client flooding 10 000 publishes per second: the bridge passes at most its rate limit on, and a DDS
 // stream in the same process as the bridge keeps its rate.
 TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
   const SecureFiles files;
-  const int domain = flexstereo::test::test_domain(150, 40);
-  const uint16_t port = bridge::test::free_port();
-  auto bridge_dds = flexstereo::test::test_participant(domain, "bridge_test");
-  auto talker_dds = flexstereo::test::test_participant(domain, "talker_test");
-  bridge::register_bridge_components();
-  core::Context bridge_ctx("foxglove_bridge", "/bridge_test", bridge_dds, bridge::test::bridge_params(port, files.params(port)));
-  auto bridge = core::ComponentRegistry::instance().create("foxglove_bridge", bridge_ctx);
-  core::Context talker("talker", "/bridge_test", talker_dds, ConfigNode());
+  BridgeRun b(files.params());
+  const uint16_t port = b.port;
+  core::Context talker("talker", "/bridge_test", b.peer_dds, ConfigNode());
   auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
   std::atomic<int> estimates{0}, cmds{0};
-  auto est_sub = bridge_ctx.create_subscription<msg::BaselineEstimate>(
+  auto est_sub = b.ctx->create_subscription<msg::BaselineEstimate>(
       "estimate", "state", [&](const msg::BaselineEstimate&, const core::MessageInfo&) { ++estimates; });
   auto cmd_sub = talker.create_subscription<msg::TransformStamped>(
       "cmd", "state", [&](const msg::TransformStamped&, const core::MessageInfo&) { ++cmds; });
@@ -429,7 +419,6 @@ TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
   // 50 Hz sustained + a burst of 20, over the flood's ~3 s (+ its 1 s tail): nowhere near 30 000.
   EXPECT_LE(cmds.load(), 20 + 50 * 5);
   EXPECT_GT(cmds.load(), 0);
-  bridge_ctx.stop();
-  bridge.reset();
+  b.stop();
   talker.stop();
 }

@@ -73,6 +73,22 @@ bool get_u32(const json& obj, const char* key, uint32_t& out) {
   return true;
 }
 
+/// `key` of `j` as a list of unsigned 32-bit ids; each problem becomes an error naming `op`.
+void get_u32_array(const json& j, const char* op, const char* key, std::vector<uint32_t>& out,
+                   std::vector<std::string>& errors) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_array()) {
+    errors.push_back(std::string(op) + ": '" + key + "' must be an array");
+    return;
+  }
+  for (const auto& s : *it) {
+    if (!s.is_number_integer() || s.get<int64_t>() < 0 || s.get<int64_t>() > int64_t(std::numeric_limits<uint32_t>::max()))
+      errors.push_back(std::string(op) + ": ids in '" + key + "' are unsigned 32-bit integers, got " + s.dump());
+    else
+      out.push_back(s.get<uint32_t>());
+  }
+}
+
 }  // namespace
 
 Request parse_request(const std::string& text) {
@@ -103,17 +119,7 @@ Request parse_request(const std::string& text) {
     }
   } else if (op == "unsubscribe") {
     r.op = Request::kUnsubscribe;
-    const auto it = j.find("subscriptionIds");
-    if (it == j.end() || !it->is_array()) {
-      r.errors.push_back("unsubscribe: 'subscriptionIds' must be an array");
-      return r;
-    }
-    for (const auto& s : *it) {
-      if (!s.is_number_integer() || s.get<int64_t>() < 0 || s.get<int64_t>() > int64_t(std::numeric_limits<uint32_t>::max()))
-        r.errors.push_back("unsubscribe: subscription ids are unsigned 32-bit integers, got " + s.dump());
-      else
-        r.subscription_ids.push_back(s.get<uint32_t>());
-    }
+    get_u32_array(j, "unsubscribe", "subscriptionIds", r.subscription_ids, r.errors);
   } else if (op == "advertise") {
     r.op = Request::kAdvertise;
     const auto it = j.find("channels");
@@ -137,17 +143,7 @@ Request parse_request(const std::string& text) {
     }
   } else if (op == "unadvertise") {
     r.op = Request::kUnadvertise;
-    const auto it = j.find("channelIds");
-    if (it == j.end() || !it->is_array()) {
-      r.errors.push_back("unadvertise: 'channelIds' must be an array");
-      return r;
-    }
-    for (const auto& s : *it) {
-      if (!s.is_number_integer() || s.get<int64_t>() < 0 || s.get<int64_t>() > int64_t(std::numeric_limits<uint32_t>::max()))
-        r.errors.push_back("unadvertise: channel ids are unsigned 32-bit integers, got " + s.dump());
-      else
-        r.channel_ids.push_back(s.get<uint32_t>());
-    }
+    get_u32_array(j, "unadvertise", "channelIds", r.channel_ids, r.errors);
   } else {
     r.errors.push_back("unsupported op '" + op + "' (subscribe, unsubscribe, and with clientPublish advertise, unadvertise)");
   }

@@ -57,7 +57,7 @@ struct VisionOptions {
   double ransac_threshold_rad = 3e-3;  // inlier threshold as an angle (1.5 px at f = 500 px)
   int ransac_max_iterations = 500;
   double ransac_confidence = 0.999;
-  int64_t seed = -1;               // >= 0: fixed RANSAC seed (reproducible); -1: seeded from time
+  int64_t seed = 0;                // >= 0: every pair reseeded with it (reproducible); -1: seeded from time
 
   // --- refinement and covariance ---
   bool refine = true;              // Gauss-Newton on the Sampson angular error of the inliers
