@@ -1,11 +1,12 @@
-# Type support for every message in idl/: fastddsgen runs at build time (nothing generated is committed)
-# on each rosidl-style IDL, into a mirrored tree gen/<pkg>/msg/dds_/, and everything is compiled into ONE
-# library, `flexstereo_msgs`. Consumers:
+# Type support for every message and service in idl/: fastddsgen runs at build time (nothing generated is
+# committed) on each rosidl-style IDL, into a mirrored tree gen/<pkg>/{msg,srv}/dds_/, and everything is
+# compiled into ONE library, `flexstereo_msgs`. Consumers:
 #   #include "sensor_msgs/msg/dds_/Imu_.h"            // sensor_msgs::msg::dds_::Imu_
 #   #include "sensor_msgs/msg/dds_/Imu_PubSubTypes.h" // sensor_msgs::msg::dds_::Imu_PubSubType
 #   #include "flexstereo_msgs/ros2msg_schemas.hpp"    // ros2msg_schema("sensor_msgs/msg/Imu"): full text
 #   #include "flexstereo_msgs/msg_dir.hpp"            // flexstereo_msgs::kMsgDir: the .msg files on disk
-# The IDL itself is written from the .msg files by msg2idl.py (the test `msgs_idl_in_sync` checks it).
+#   #include "std_srvs/srv/dds_/Trigger_PubSubTypes.h" // std_srvs::srv::dds_::Trigger_Request_PubSubType, ...
+# The IDL itself is written from the .msg/.srv files by msg2idl.py (the test `msgs_idl_in_sync` checks it).
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
@@ -23,7 +24,7 @@ set(FLEXSTEREO_MSG_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE INTERNAL "ROS 2 .msg 
 set(FLEXSTEREO_IDL_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE INTERNAL "rosidl-style IDL root (also for idlc)")
 set(FLEXSTEREO_GEN_DIR "${CMAKE_CURRENT_BINARY_DIR}/gen")
 
-file(GLOB idls RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS */msg/dds_/*_.idl)
+file(GLOB idls RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS */msg/dds_/*_.idl */srv/dds_/*_.idl)
 set(humble_root ${CMAKE_CURRENT_SOURCE_DIR}/humble)
 if(FLEXSTEREO_ROS_DISTRO_GID STREQUAL "humble")
   list(FILTER idls EXCLUDE REGEX "^rmw_dds_common/")

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes rosidl-style DDS IDL (idl/<pkg>/msg/dds_/<Name>_.idl) from the ROS 2 .msg files next to it.
+"""Writes rosidl-style DDS IDL (idl/<pkg>/msg/dds_/<Name>_.idl) from the ROS 2 .msg files next to it, and
+(idl/<pkg>/srv/dds_/<Name>_.idl, structs <Name>_Request_ and <Name>_Response_) from the .srv files.
 
 The .msg files are the single source of truth; the IDL is committed (fastddsgen and Cyclone's idlc read
 it) and `--check` (run by ctest) fails when it is out of date, or when an ament CMakeLists.txt.ros2 misses
@@ -8,7 +9,11 @@ one of its package's .msg files. Usage, from anywhere:
   idl/msg2idl.py --check  # exit 1 and name the stale files
 
 The output follows rosidl_generator_dds_idl: `module pkg { module msg { module dds_ { struct Name_` so
-the DDS type name is ROS 2's (`sensor_msgs::msg::dds_::Imu_`), constants in `module Name_Constants`.
+the DDS type name is ROS 2's (`sensor_msgs::msg::dds_::Imu_`), constants in `module Name_Constants`; a
+service is `module pkg { module srv { module dds_ { struct Name_Request_ ... struct Name_Response_`, each
+part with its own `Name_Request_Constants` / `Name_Response_Constants`. A struct without fields (a .msg of
+constants only, an empty request) gets rosidl's `uint8 structure_needs_at_least_one_member` (IDL structs
+cannot be empty; the wire then carries that one octet, as ROS 2's does).
 Member names are the .msg names without rosidl's trailing underscore (the wire does not carry names).
 Structs carry no extensibility annotation: final, XCDR1, like ROS 2 on the wire.
 """
@@ -70,14 +75,35 @@ def idl_type(pkg, base, sbound, where):
     return f"{dep_pkg}::msg::dds_::{name}_", f"{dep_pkg}/msg/dds_/{name}_.idl"
 
 
+EMPTY_MEMBER = "structure_needs_at_least_one_member"  # rosidl's member of a struct without fields
+
+
 def parse(msg_path, pkg):
     """(header comment lines, constants [(idl type, NAME, value)], fields [(idl decl, name, comment)],
     includes) of one .msg."""
-    name = msg_path.stem
+    return parse_lines(list(enumerate(msg_path.read_text().splitlines(), 1)), str(msg_path), pkg)
+
+
+def split_srv(srv_path):
+    """The request and response parts of a .srv: [(line number, text)] each, split at the `---` line."""
+    lines = list(enumerate(srv_path.read_text().splitlines(), 1))
+    cuts = [i for i, (_, text) in enumerate(lines) if text.strip() == "---"]
+    if len(cuts) != 1:
+        raise MsgError(f"{srv_path}: a .srv needs exactly one '---' line between request and response")
+    return lines[: cuts[0]], lines[cuts[0] + 1:]
+
+
+def parse_srv(srv_path, pkg):
+    """(request, response) of one .srv, each as parse() returns it."""
+    request, response = split_srv(srv_path)
+    return parse_lines(request, str(srv_path), pkg), parse_lines(response, str(srv_path), pkg)
+
+
+def parse_lines(lines, path, pkg):
     header, consts, fields, includes = [], [], [], []
     in_header = True  # the first comment block describes the message
-    for no, raw in enumerate(msg_path.read_text().splitlines(), 1):
-        where = f"{msg_path}:{no}"
+    for no, raw in lines:
+        where = f"{path}:{no}"
         stripped = raw.strip()
         if not stripped or stripped.startswith("#"):
             if in_header and stripped:
@@ -119,22 +145,15 @@ def parse(msg_path, pkg):
         else:
             decl = f"{t} {fname}[{arr}];"
         fields.append((decl, parts[1], comment))
-    if not fields:
-        raise MsgError(f"{msg_path}: no fields (DDS structs cannot be empty)")
+    if not fields:  # IDL structs cannot be empty: rosidl's placeholder member
+        fields.append((f"octet {EMPTY_MEMBER};", EMPTY_MEMBER, ""))
 
     return header, consts, fields, includes
 
 
-def convert(msg_path, pkg):
-    name = msg_path.stem
-    header, consts, fields, includes = parse(msg_path, pkg)
-    guard = f"__{pkg}__msg__{name}___idl__"
-    out = [f"// Generated from {pkg}/msg/{name}.msg by idl/msg2idl.py: edit the .msg, then rerun it.",
-           f"#ifndef {guard}", f"#define {guard}", ""]
-    out += [f'#include "{inc}"' for inc in includes]
-    if includes:
-        out.append("")
-    out += [f"module {pkg} {{", "  module msg {", "    module dds_ {"]
+def struct_lines(name, parsed):
+    header, consts, fields, _ = parsed
+    out = []
     if consts:
         out.append(f"      module {name}_Constants {{")
         out += [f"        const {t} {ident(c)} = {v};" for t, c, v in consts]
@@ -143,8 +162,36 @@ def convert(msg_path, pkg):
     out.append(f"      struct {name}_ {{")
     for decl, _, comment in fields:
         out.append(f"        {decl}" + (f"  // {comment}" if comment else ""))
-    out += ["      };", "    };", "  };", "};", "", f"#endif  // {guard}", ""]
+    out.append("      };")
+    return out
+
+
+def idl_file(pkg, kind, name, parts):
+    """One IDL file of module pkg::<kind>::dds_ with the structs [(struct name, parsed)]."""
+    includes = []
+    for _, parsed in parts:
+        includes += [inc for inc in parsed[3] if inc not in includes]
+    guard = f"__{pkg}__{kind}__{name}___idl__"
+    out = [f"// Generated from {pkg}/{kind}/{name}.{kind} by idl/msg2idl.py: edit the .{kind}, then rerun it.",
+           f"#ifndef {guard}", f"#define {guard}", ""]
+    out += [f'#include "{inc}"' for inc in includes]
+    if includes:
+        out.append("")
+    out += [f"module {pkg} {{", f"  module {kind} {{", "    module dds_ {"]
+    for struct_name, parsed in parts:
+        out += struct_lines(struct_name, parsed)
+    out += ["    };", "  };", "};", "", f"#endif  // {guard}", ""]
     return "\n".join(out)
+
+
+def convert(msg_path, pkg):
+    return idl_file(pkg, "msg", msg_path.stem, [(msg_path.stem, parse(msg_path, pkg))])
+
+
+def convert_srv(srv_path, pkg):
+    request, response = parse_srv(srv_path, pkg)
+    name = srv_path.stem
+    return idl_file(pkg, "srv", name, [(f"{name}_Request", request), (f"{name}_Response", response)])
 
 
 def messages(gid_layout="jazzy"):
@@ -160,25 +207,31 @@ def messages(gid_layout="jazzy"):
     return out
 
 
+def services():
+    """[(pkg, name, .srv path)] of every service compiled in."""
+    return [(srv.parent.parent.name, srv.stem, srv) for srv in sorted(ROOT.glob("*/srv/*.srv"))]
+
+
 def main(argv):
     check = "--check" in argv
     stale, count = [], 0
-    for root in IDL_ROOTS:
-        for msg in sorted(root.glob("*/msg/*.msg")):
-            pkg = msg.parent.parent.name
-            target = msg.parent / "dds_" / f"{msg.stem}_.idl"
-            try:
-                text = convert(msg, pkg)
-            except MsgError as e:
-                print(f"msg2idl: {e}", file=sys.stderr)
-                return 2
-            count += 1
-            if target.exists() and target.read_text() == text:
-                continue
-            stale.append(target)
-            if not check:
-                target.parent.mkdir(exist_ok=True)
-                target.write_text(text)
+    sources = [(msg, convert) for root in IDL_ROOTS for msg in sorted(root.glob("*/msg/*.msg"))]
+    sources += [(srv, convert_srv) for _, _, srv in services()]
+    for src, conv in sources:
+        pkg = src.parent.parent.name
+        target = src.parent / "dds_" / f"{src.stem}_.idl"
+        try:
+            text = conv(src, pkg)
+        except MsgError as e:
+            print(f"msg2idl: {e}", file=sys.stderr)
+            return 2
+        count += 1
+        if target.exists() and target.read_text() == text:
+            continue
+        stale.append(target)
+        if not check:
+            target.parent.mkdir(exist_ok=True)
+            target.write_text(text)
     # An ament package (CMakeLists.txt.ros2) must list every one of its .msg files.
     for ament in sorted(ROOT.glob("*/CMakeLists.txt.ros2")):
         listed = ament.read_text()
@@ -191,7 +244,7 @@ def main(argv):
         for s in stale:
             print(f"  {s}", file=sys.stderr)
         return 1
-    print(f"msg2idl: {count} messages, {len(stale)} {'stale' if check else 'written'}")
+    print(f"msg2idl: {count} messages and services, {len(stale)} {'stale' if check else 'written'}")
     return 0
 
 

@@ -1,0 +1,4 @@
+# Parameter names found, and the prefixes (namespaces) among them.
+
+string[] names
+string[] prefixes

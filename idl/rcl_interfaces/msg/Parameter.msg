@@ -1,0 +1,4 @@
+# A parameter of a node: its name and value.
+
+string name
+ParameterValue value
