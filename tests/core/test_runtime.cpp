@@ -31,7 +31,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 
 TEST(Qos, LoadsBringupProfiles) {
   auto q = test::load_qos();
-  for (const char* role : {"sensor", "state", "latched", "image_pair", "image", "camera", "clock"}) {
+  for (const char* role : {"sensor", "state", "latched", "image_pair", "image", "camera", "clock", "service"}) {
     EXPECT_NO_THROW(q->check_role(role, true)) << role;
     EXPECT_NO_THROW(q->check_role(role, false)) << role;
   }

@@ -62,7 +62,8 @@ Frames Frames::make(const std::string& ns, const std::string* frame_prefix) {
 
 std::string Context::topic(const std::string& name) const {
   const auto it = remaps_.find(name);
-  const std::string n = it == remaps_.end() ? name : it->second;
+  std::string n = it == remaps_.end() ? name : it->second;
+  if (n == "~" || n.rfind("~/", 0) == 0) n = fq_name() + n.substr(1);  // private name: under the node
   const std::string resolved = resolve_topic(ns_, n);
   to_dds_topic(resolved);  // validates, throws with the name
   return resolved;

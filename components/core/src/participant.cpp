@@ -5,9 +5,11 @@
 
 #include <cstdlib>
 #include <stdexcept>
+#include <typeinfo>
 
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"
+#include "flexstereo/core/service.hpp"
 #include "flexstereo/core/topic_names.hpp"
 
 namespace flexstereo::core {
@@ -140,10 +142,21 @@ dds::Topic* Participant::topic_for(const std::string& dds_name, dds::TypeSupport
     return it->second;
   }
   ts.register_type(participant_);  // idempotent for the same type
+  // One DDS type name, one C++ representation: a service's raw CDR type (SerializedType) and the
+  // generated type of the same name must not meet in one participant (the samples would be misread).
+  const dds::TypeSupport registered = participant_->find_type(ts.get_type_name());
+  if (registered.empty() || typeid(*registered.get()) != typeid(*ts.get())) {
+    throw std::invalid_argument("type '" + ts.get_type_name() + "' is already registered here with another representation");
+  }
   dds::Topic* t = participant_->create_topic(dds_name, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
   if (!t) throw std::runtime_error("cannot create topic '" + dds_name + "'");
   topics_[dds_name] = t;
   return t;
+}
+
+dds::Topic* Participant::serialized_topic(const std::string& dds_name, const std::string& dds_type) {
+  dds::TypeSupport ts(new SerializedType(dds_type));
+  return topic_for(dds_name, ts);
 }
 
 void Participant::note_local_endpoint(const eprosima::fastrtps::rtps::GUID_t& guid, bool writer,

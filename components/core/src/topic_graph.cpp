@@ -47,6 +47,13 @@ std::vector<std::string> TopicGraph::participants() const {
   return out;
 }
 
+std::optional<std::array<uint8_t, 2>> TopicGraph::vendor_of(const rtps::GuidPrefix_t& prefix) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = vendors_.find(prefix);
+  if (it == vendors_.end()) return std::nullopt;
+  return it->second;
+}
+
 void TopicGraph::put(EndpointInfo e) {
   std::lock_guard<std::mutex> lock(mutex_);
   endpoints_[e.guid] = std::move(e);
@@ -90,8 +97,10 @@ void TopicGraph::on_participant_discovery(eprosima::fastdds::dds::DomainParticip
   std::lock_guard<std::mutex> lock(mutex_);
   if (info.status == S::DISCOVERED_PARTICIPANT || info.status == S::CHANGED_QOS_PARTICIPANT) {
     participants_[prefix] = info.info.m_participantName.to_string();
+    vendors_[prefix] = {info.info.m_VendorId[0], info.info.m_VendorId[1]};
   } else {
     participants_.erase(prefix);
+    vendors_.erase(prefix);
     // Endpoints of a participant that left (or was dropped on lease expiry) go with it.
     for (auto it = endpoints_.begin(); it != endpoints_.end();) {
       it = it->first.guidPrefix == prefix ? endpoints_.erase(it) : std::next(it);

@@ -18,6 +18,7 @@
 #include "flexstereo/core/frames.hpp"
 #include "flexstereo/core/participant.hpp"
 #include "flexstereo/core/publisher.hpp"
+#include "flexstereo/core/service.hpp"
 #include "flexstereo/core/subscription.hpp"
 
 namespace flexstereo::core {
@@ -51,7 +52,8 @@ class Context {
   /// TF frame ids under the parameter `frame_prefix` (default: the namespace), core/frames.hpp.
   const Frames& frames() const { return frames_; }
 
-  /// A topic name as given (absolute) or relative to the namespace; a `remap.<name>` parameter wins.
+  /// A topic or service name as given (absolute), relative to the namespace, or private (`~/x`: under
+  /// the node's name, `/flexstereo/filter/x`); a `remap.<name>` parameter wins.
   std::string topic(const std::string& name) const;
 
   template <class MsgT>
@@ -68,6 +70,18 @@ class Context {
     participant_->graph_add_endpoint(fq_name(), s->guid(), false);
     log().debug("subscribes {} [{}]", s->ros_topic(), s->role());
     return s;
+  }
+  /// A ROS 2 service server (core/service.hpp; the tags `Srv` are in core/services.hpp): `cb` runs on
+  /// this component's executor. `~/reset` is `<node>/reset`.
+  template <class Srv>
+  std::unique_ptr<ServiceServer<Srv>> create_service(const std::string& name,
+                                                     typename ServiceServer<Srv>::Callback cb) {
+    return std::make_unique<ServiceServer<Srv>>(*this, name, std::move(cb));
+  }
+  /// A client of service `name`; replies are delivered on this component's executor.
+  template <class Srv>
+  std::unique_ptr<ServiceClient<Srv>> create_client(const std::string& name) {
+    return std::make_unique<ServiceClient<Srv>>(*this, name);
   }
   uint64_t create_timer(std::chrono::nanoseconds period, std::function<void()> cb) {
     return executor_->add_timer(period, std::move(cb));

@@ -47,6 +47,10 @@ class Participant {
     return topic_for(dds_name, ts);
   }
 
+  /// The topic for `dds_name` carrying raw CDR (SerializedType) registered under `dds_type`: what
+  /// services use (core/service.hpp). Throws if the name is taken by another type.
+  eprosima::fastdds::dds::Topic* serialized_topic(const std::string& dds_name, const std::string& dds_type);
+
   eprosima::fastdds::dds::DataWriterQos writer_qos(const std::string& role) const;
   eprosima::fastdds::dds::DataReaderQos reader_qos(const std::string& role) const;
 

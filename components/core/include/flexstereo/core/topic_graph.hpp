@@ -6,9 +6,11 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/Guid.h>
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,9 @@ class TopicGraph : public eprosima::fastdds::dds::DomainParticipantListener {
   uint64_t version() const;
   /// Remote participants discovered (by name) and currently alive.
   std::vector<std::string> participants() const;
+  /// The SPDP vendor id of a discovered participant (eProsima 0x01 0x0f, Eclipse Cyclone 0x01 0x10);
+  /// nullopt for this process's own participant and for unknown ones.
+  std::optional<std::array<uint8_t, 2>> vendor_of(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
 
   void add_local(const EndpointInfo& e);
   void remove(const eprosima::fastrtps::rtps::GUID_t& guid);
@@ -50,6 +55,7 @@ class TopicGraph : public eprosima::fastdds::dds::DomainParticipantListener {
   mutable std::mutex mutex_;
   std::map<eprosima::fastrtps::rtps::GUID_t, EndpointInfo> endpoints_;
   std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::string> participants_;
+  std::map<eprosima::fastrtps::rtps::GuidPrefix_t, std::array<uint8_t, 2>> vendors_;
   uint64_t version_ = 0;
 };
 
