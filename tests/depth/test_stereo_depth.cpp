@@ -91,6 +91,30 @@ TEST(StereoDepth, RectifiedShiftedPlaneGivesMetricDepth) {
   EXPECT_EQ(f.preview_bgr.type(), CV_8UC3);
 }
 
+TEST(StereoDepth, MatcherThresholdsChangeBetweenFrames) {
+  const StereoRig rig = small_rig();
+  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
+  const cv::Mat left = render_plane(texture(), 0.005, 8.0, rig.cam1, Pose());
+  const cv::Mat right = render_plane(texture(), 0.005, 8.0, rig.cam2, T_c1_c2);
+  StereoDepth stage(rig, test_options());
+  const double before = stats(stage.process(left, right, T_c1_c2).depth_m, 8.0).valid_fraction;
+  MatcherOptions m = stage.options().matcher;
+  m.texture_threshold = 100000;  // no block has that much texture: nothing is matched
+  stage.set_matcher_thresholds(m);
+  EXPECT_EQ(stage.options().matcher.texture_threshold, 100000);
+  EXPECT_LT(stats(stage.process(left, right, T_c1_c2).depth_m, 8.0).valid_fraction, 0.1 * before);
+  m.texture_threshold = test_options().matcher.texture_threshold;
+  stage.set_matcher_thresholds(m);
+  EXPECT_NEAR(stats(stage.process(left, right, T_c1_c2).depth_m, 8.0).valid_fraction, before, 1e-9) << "back as it was";
+  MatcherOptions bad = m;
+  bad.block_size = 13;
+  EXPECT_THROW(stage.set_matcher_thresholds(bad), std::invalid_argument) << "needs a new matcher";
+  bad = m;
+  bad.uniqueness_ratio = -1;
+  EXPECT_THROW(stage.set_matcher_thresholds(bad), std::invalid_argument);
+  EXPECT_EQ(stage.options().matcher.uniqueness_ratio, m.uniqueness_ratio) << "unchanged after a refusal";
+}
+
 // Fraction of the left `cols` columns with a valid depth.
 double left_band_valid(const cv::Mat& depth, int cols) {
   return double(cv::countNonZero(depth.colRange(0, cols) == depth.colRange(0, cols))) / (double(cols) * depth.rows);

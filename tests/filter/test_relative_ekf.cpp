@@ -230,6 +230,37 @@ TEST_F(Fixture, PersistentOutliersResetToThePrior) {
   EXPECT_TRUE(reset_seen);
 }
 
+TEST_F(Fixture, RequestedResetRestartsFromThePriorAndIsCounted) {
+  cfg.duration_s = 4.0;
+  const auto data = testing::make_data(flight, cfg);
+  for (Mode mode : {Mode::kImuPrior, Mode::kFixed}) {
+    RelativeEkfOptions o = opt;
+    o.mode = mode;
+    RelativeEkf ekf(prior, o);
+    std::vector<Estimate> est;
+    ekf.set_output([&](const Estimate& e) { est.push_back(e); });
+    const size_t half = data.imu.size() / 2;
+    for (size_t i = 0; i < half; ++i) ekf.add_imu(data.imu[i]);
+    const size_t before = est.size();
+    ASSERT_GT(before, 0u);
+    ekf.reset("operator request");
+    EXPECT_EQ(ekf.diagnostics().resets_requested, 1u);
+    EXPECT_EQ(ekf.diagnostics().resets(), 1u);
+    for (size_t i = half; i < data.imu.size(); ++i) ekf.add_imu(data.imu[i]);
+    ekf.flush();
+    ASSERT_GT(est.size(), before + 10);
+    // The first estimate after the reset says so, starts from the prior's covariance, counts it.
+    const Estimate& first = est[before];
+    EXPECT_EQ(first.health.status, HealthStatus::kReset) << to_string(mode);
+    EXPECT_EQ(first.health.resets, 1u);
+    if (mode == Mode::kImuPrior) {
+      EXPECT_NEAR(first.health.max_sigma_rot_rad, prior.sigma.head<3>().maxCoeff(), 0.5 * prior.sigma.head<3>().maxCoeff());
+    }
+    EXPECT_NE(est[before + 1].health.status, HealthStatus::kReset) << "only one estimate says RESET";
+    EXPECT_NE(ekf.diagnostics().last_message.find("operator request"), std::string::npos);
+  }
+}
+
 TEST_F(Fixture, ClockJumpOfBothStreamsResynchronises) {
   cfg.duration_s = 6.0;
   auto data = testing::make_data(flight, cfg);

@@ -166,6 +166,26 @@ TEST(VisionStage, InvalidInputIsReportedNotThrown) {
   EXPECT_THROW(VisionRelativePose(seeded_options(), rig, broken), ConfigError);
 }
 
+TEST(VisionStage, PerPairOptionsChangeWhileRunningTheOthersDoNot) {
+  const StereoRig rig = paper_rig();
+  VisionRelativePose stage(seeded_options(), rig, paper_prior(rig));
+  VisionOptions o = stage.options();
+  o.gate_k = 3.0;
+  o.min_inliers = 40;
+  o.min_matches = 50;
+  o.ransac_threshold_rad = 2e-3;
+  stage.set_options(o);
+  EXPECT_EQ(stage.options().gate_k, 3.0);
+  EXPECT_EQ(stage.options().min_inliers, 40);
+  VisionOptions built = o;
+  built.max_features = 500;  // the detector was built with the old budget
+  EXPECT_THROW(stage.set_options(built), ConfigError);
+  VisionOptions invalid = o;
+  invalid.min_matches = invalid.min_inliers - 1;
+  EXPECT_THROW(stage.set_options(invalid), ConfigError);
+  EXPECT_EQ(stage.options().min_matches, 50) << "unchanged after a refusal";
+}
+
 }  // namespace
 }  // namespace flexstereo::vision::test
 

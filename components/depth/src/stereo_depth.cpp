@@ -103,6 +103,42 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
   undistort_normalised(c, px, ray_xy_);
 }
 
+void StereoDepth::set_matcher_thresholds(const MatcherOptions& m) {
+  const MatcherOptions& o = opt_.matcher;
+  auto fixed = [](const char* field, bool same) {
+    if (!same) throw std::invalid_argument(std::string("matcher.") + field + " cannot change while running");
+  };
+  fixed("type", m.type == o.type);
+  fixed("prefilter_type", m.prefilter_type == o.prefilter_type);
+  fixed("prefilter_size", m.prefilter_size == o.prefilter_size);
+  fixed("prefilter_cap", m.prefilter_cap == o.prefilter_cap);
+  fixed("block_size", m.block_size == o.block_size);
+  fixed("min_disparity", m.min_disparity == o.min_disparity);
+  fixed("num_disparities", m.num_disparities == o.num_disparities);
+  fixed("sgbm_p1", m.sgbm_p1 == o.sgbm_p1);
+  fixed("sgbm_p2", m.sgbm_p2 == o.sgbm_p2);
+  fixed("sgbm_mode", m.sgbm_mode == o.sgbm_mode);
+  fixed("match_left_border", m.match_left_border == o.match_left_border);
+  fixed("match_brightness", m.match_brightness == o.match_brightness);
+  auto non_negative = [](const char* field, int v) {
+    if (v < 0) throw std::invalid_argument(std::string("matcher.") + field + " must be >= 0");
+  };
+  non_negative("uniqueness_ratio", m.uniqueness_ratio);
+  non_negative("speckle_size", m.speckle_size);
+  non_negative("speckle_range", m.speckle_range);
+  non_negative("texture_threshold", m.texture_threshold);
+  matcher_->setSpeckleWindowSize(m.speckle_size);
+  matcher_->setSpeckleRange(m.speckle_range);
+  matcher_->setDisp12MaxDiff(m.disp12_max_diff);
+  if (auto bm = matcher_.dynamicCast<cv::StereoBM>()) {
+    bm->setTextureThreshold(m.texture_threshold);
+    bm->setUniquenessRatio(m.uniqueness_ratio);
+  } else if (auto sgbm = matcher_.dynamicCast<cv::StereoSGBM>()) {
+    sgbm->setUniquenessRatio(m.uniqueness_ratio);
+  }
+  opt_.matcher = m;
+}
+
 double StereoDepth::induced_shift_px(const Pose& a, const Pose& b) const {
   // Rectification depends on the rotation and the baseline *direction* only; |t| just scales depth.
   const double f = f_rect_ > 0 ? f_rect_ : std::max(rig_.cam1.fx, rig_.cam2.fx);

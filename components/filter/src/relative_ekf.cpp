@@ -334,7 +334,8 @@ Estimate RelativeEkf::prior_estimate(int64_t t_ns) const {
   e.T_i1_i2 = prior_.T_mu;
   e.covariance = prior_.covariance();
   e.sources = kSourcePrior;
-  e.health.status = HealthStatus::kOk;
+  e.health.status = reset_pending_output_ ? HealthStatus::kReset : HealthStatus::kOk;
+  e.health.resets = diag_.resets();
   e.health.max_sigma_rot_rad = prior_.sigma.head<3>().maxCoeff();
   e.health.max_sigma_pos_m = prior_.sigma.tail<3>().maxCoeff();
   e.health.rejected_imu = diag_.imu_rejected();

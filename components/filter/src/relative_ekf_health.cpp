@@ -44,6 +44,18 @@ void RelativeEkf::reset_to_prior(int64_t t_ns, const std::string& why) {
   initialize(t_ns, have_last_imu_[0] ? &last_imu_[0] : nullptr, have_last_imu_[1] ? &last_imu_[1] : nullptr);
 }
 
+void RelativeEkf::reset(const std::string& why) {
+  ++diag_.resets_requested;
+  if (initialized_) {
+    reset_to_prior(t_ns_, why);  // history and replays restart from here (initialize clears them)
+  } else {
+    note(latest_.t_ns, "filter reset to the prior: " + why);
+    reset_pending_output_ = true;
+  }
+  last_vision_.reset();  // visual_prior: nothing held across the reset
+  meas_history_.clear();
+}
+
 void RelativeEkf::check_divergence(int64_t t_ns) {
   const double max_rot = std::sqrt(P_.block<3, 3>(kTheta, kTheta).diagonal().maxCoeff());
   const double max_pos = std::sqrt(P_.block<3, 3>(kPos, kPos).diagonal().maxCoeff());

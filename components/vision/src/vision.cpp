@@ -83,6 +83,31 @@ void VisionRelativePose::set_prior(const BaselinePrior& prior) {
   update_prior_epipolar();
 }
 
+void VisionRelativePose::set_options(const VisionOptions& o) {
+  const VisionOptions& c = options_;
+  auto fixed = [](const char* field, bool same) {
+    if (!same) throw ConfigError(std::string("VisionRelativePose::set_options: ") + field + " cannot change while running");
+  };
+  fixed("feature", o.feature == c.feature);
+  fixed("max_features", o.max_features == c.max_features);
+  fixed("orb_scale_factor", o.orb_scale_factor == c.orb_scale_factor);
+  fixed("orb_levels", o.orb_levels == c.orb_levels);
+  fixed("orb_fast_threshold", o.orb_fast_threshold == c.orb_fast_threshold);
+  fixed("orb_patch_size", o.orb_patch_size == c.orb_patch_size);
+  fixed("sift_contrast_threshold", o.sift_contrast_threshold == c.sift_contrast_threshold);
+  fixed("akaze_threshold", o.akaze_threshold == c.akaze_threshold);
+  fixed("clahe_tiles", o.clahe_tiles == c.clahe_tiles);
+  fixed("clahe_clip_limit", o.clahe_clip_limit == c.clahe_clip_limit);
+  fixed("matcher", o.matcher == c.matcher);
+  fixed("ratio", o.ratio == c.ratio);
+  fixed("cross_check", o.cross_check == c.cross_check);
+  fixed("gate_adapt", o.gate_adapt.time_s == c.gate_adapt.time_s &&
+                          o.gate_adapt.attack_time_s == c.gate_adapt.attack_time_s &&
+                          o.gate_adapt.sample_clip == c.gate_adapt.sample_clip);
+  o.validate("VisionRelativePose::set_options");
+  options_ = o;
+}
+
 namespace {
 constexpr double kBandStep = 1e-6;  // step of the prior perturbation, in sigma units
 }

@@ -126,6 +126,12 @@ class StereoDepth {
   void process(const cv::Mat& left, const cv::Mat& right, const Pose& T_c1_c2, DepthFrame& out);
   DepthFrame process(const cv::Mat& left, const cv::Mat& right, const Pose& T_c1_c2);
 
+  /// Changes the matcher's thresholds between frames: uniqueness_ratio, speckle_size, speckle_range,
+  /// texture_threshold (BM) and disp12_max_diff, what OpenCV's matcher applies without new maps or
+  /// buffers. Throws std::invalid_argument naming the field when `m` differs in anything else (type,
+  /// window, disparities, pre-filter, SGBM penalties, padding) or a threshold is negative (but
+  /// disp12_max_diff, where < 0 switches the check off); the matcher is then unchanged.
+  void set_matcher_thresholds(const MatcherOptions& m);
   /// Epipolar shift [px] that switching the maps from `a` to `b` would correct (rebuild criterion).
   double induced_shift_px(const Pose& a, const Pose& b) const;
 

@@ -65,12 +65,13 @@ struct Diagnostics {
   uint64_t meas_ignored_mode = 0, meas_dropped_overflow = 0, meas_numerical_failures = 0;
   uint64_t replays = 0, replay_steps = 0;
   uint64_t resets_divergence = 0, resets_gap = 0, resets_resync = 0;
+  uint64_t resets_requested = 0;  // reset() calls (an operator's ~/reset)
   std::string last_message;
   int64_t last_message_t_ns = 0;
 
   uint64_t imu_rejected() const;
   uint64_t meas_rejected() const;
-  uint64_t resets() const { return resets_divergence + resets_gap + resets_resync; }
+  uint64_t resets() const { return resets_divergence + resets_gap + resets_resync + resets_requested; }
 };
 
 class RelativeEkf {
@@ -90,6 +91,11 @@ class RelativeEkf {
   void add_measurement(const RelativePoseMeasurement& m);
   /// End of stream: process everything buffered.
   void flush();
+  /// Re-initialises from the prior now (an operator's request), as a divergence reset does: the wing
+  /// state restarts at T_mu with the prior's covariance (the IMU biases, which belong to the sensors,
+  /// are kept), visual_prior forgets the measurement it held. Counted in Diagnostics::resets_requested;
+  /// the next estimate carries status RESET.
+  void reset(const std::string& why);
 
   Estimate latest() const { return latest_; }
   /// Estimate at a recent stamp (interpolated from the state history; fixed: T_mu; visual_prior:

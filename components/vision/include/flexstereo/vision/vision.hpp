@@ -71,6 +71,12 @@ class VisionRelativePose {
 
   /// A new prior (e.g. re-identified wing model) without rebuilding detectors; the day starts again.
   void set_prior(const BaselinePrior& prior);
+  /// New options between pairs, for those read per pair (matching band and ratio, RANSAC, refinement,
+  /// quality checks, gate, rotation-only fallback). Throws ConfigError naming the field when `o` differs
+  /// in what the detector, the matcher or the day matching were built with (feature type and budget,
+  /// ORB/SIFT/AKAZE settings, CLAHE, matcher type, ratio, cross check, gate_adapt), or fails
+  /// VisionOptions::validate; the options are then unchanged.
+  void set_options(const VisionOptions& o);
   /// The prior's covariance matched to the day so far.
   const DayMatchedPrior& day_prior() const { return day_; }
   const VisionOptions& options() const { return options_; }
