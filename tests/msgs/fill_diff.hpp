@@ -49,10 +49,10 @@ template <class T>
 void fill(std::vector<T>& v, Rng& r) {
   const std::size_t max = std::is_same_v<T, uint8_t> ? kMaxBytes : kMaxElements;
   v.resize(1 + r() % max);
-  for (auto& e : v) {
+  for (std::size_t i = 0; i < v.size(); ++i) {  // by index: std::vector<bool> has no T& elements
     T x{};
     fill(x, r);
-    e = x;
+    v[i] = x;
   }
 }
 
