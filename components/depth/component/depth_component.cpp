@@ -9,6 +9,10 @@
 //        of each frame, publish_tf), and only while someone subscribes, at most rect_image_rate_hz:
 //        depth/left|right/image_rect (mono8, frames c1_rect/c2_rect) with depth/left|right/camera_info
 //        (the rectified pinhole: no distortion, R = I, P with the right camera's -f·B), /diagnostics
+//   live parameters (~/set_parameters etc., core/parameters.hpp): preview_rate_hz, preview_jpeg_quality,
+//        rect_image_rate_hz, max_estimate_wait_s, fallback_to_prior, matcher.uniqueness_ratio,
+//        matcher.speckle_size, matcher.speckle_range, matcher.texture_threshold (BM),
+//        matcher.disp12_max_diff: applied between frames on the executor
 #include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
@@ -18,6 +22,7 @@
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/depth/components.hpp"
 #include "flexstereo/core/diagnostics.hpp"
+#include "flexstereo/core/parameters.hpp"
 #include "flexstereo/core/rig_source.hpp"
 #include "flexstereo/depth/stamp_decimator.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
@@ -78,6 +83,7 @@ class DepthComponent : public core::Component {
         "baseline", "state", [this](const msg::BaselineEstimate& m, const core::MessageInfo&) { on_estimate(m); });
     pair_sub_ = ctx.create_subscription<msg::StereoImagePair>(
         "stereo/pair", "image_pair", [this](const msg::StereoImagePair& m, const core::MessageInfo&) { on_pair(m); });
+    declare_live_parameters(p);
   }
 
  private:
@@ -87,7 +93,50 @@ class DepthComponent : public core::Component {
   };
 
   void init(const StereoRig& rig) {
+    // The intrinsics do not change with a new prior; the pose comes with each estimate.
     if (!depth_) depth_ = std::make_unique<StereoDepth>(rig, options_);
+  }
+
+  /// What can change between frames (docs/runtime.md, "Parameters"); ranges as the start-up checks.
+  void declare_live_parameters(const ConfigNode& p) {
+    params_ = std::make_unique<core::ParameterServer>(ctx_);
+    auto ok = [] { return std::string(); };
+    params_->declare_double("preview_rate_hz", p.get_in_range("preview_rate_hz", 0.0, 0.0, 1000.0),
+                            "JPEG previews per second (0: one per depth map)", {0.0, 1000.0, 0.0},
+                            [this, ok](double v) { preview_gate_ = StampDecimator(v); return ok(); });
+    params_->declare_int("preview_jpeg_quality", jpeg_quality_, "JPEG quality of the preview", {1, 100, 0},
+                         [this, ok](int64_t v) { jpeg_quality_ = static_cast<int>(v); return ok(); });
+    params_->declare_double("rect_image_rate_hz", p.get_in_range("rect_image_rate_hz", 0.0, 0.0, 1000.0),
+                            "rectified views per second while subscribed (0: every frame)", {0.0, 1000.0, 0.0},
+                            [this, ok](double v) { rect_gate_ = StampDecimator(v); return ok(); });
+    params_->declare_double("max_estimate_wait_s", max_wait_s_, "how long a pair waits for the estimate at its stamp",
+                            {0.0, 10.0, 0.0}, [this, ok](double v) { max_wait_s_ = v; return ok(); });
+    params_->declare_bool("fallback_to_prior", use_prior_fallback_, "rectify with the prior mean when no estimate",
+                          [this, ok](bool v) { use_prior_fallback_ = v; return ok(); });
+    const MatcherOptions& m = options_.matcher;
+    struct Threshold {
+      const char* name;
+      int MatcherOptions::*field;
+      core::IntRange range;
+      const char* description;
+    };
+    std::vector<Threshold> thresholds = {
+        {"matcher.uniqueness_ratio", &MatcherOptions::uniqueness_ratio, {0, 100, 0}, "best match margin [%]"},
+        {"matcher.speckle_size", &MatcherOptions::speckle_size, {0, 100000, 0}, "speckle filter window [px], 0 off"},
+        {"matcher.speckle_range", &MatcherOptions::speckle_range, {0, 1024, 0}, "disparity range in a speckle [px]"},
+        {"matcher.disp12_max_diff", &MatcherOptions::disp12_max_diff, {-1, 1024, 0}, "left-right check [px], -1 off"}};
+    if (m.type == MatcherType::kBM)
+      thresholds.push_back({"matcher.texture_threshold", &MatcherOptions::texture_threshold, {0, 100000, 0},
+                            "minimum texture of a block (BM)"});
+    for (const Threshold& t : thresholds) {
+      params_->declare_int(t.name, m.*(t.field), t.description, t.range, [this, field = t.field](int64_t v) {
+        MatcherOptions next = options_.matcher;
+        next.*field = static_cast<int>(v);
+        if (depth_) depth_->set_matcher_thresholds(next);  // throws with the reason: refused, nothing changed
+        options_.matcher = next;  // also what a stage built later starts with
+        return std::string();
+      });
+    }
   }
 
   void on_estimate(const msg::BaselineEstimate& m) {
@@ -337,6 +386,7 @@ class DepthComponent : public core::Component {
   StampDecimator rect_gate_;
   std::unique_ptr<core::Subscription<msg::BaselineEstimate>> est_sub_;
   std::unique_ptr<core::Subscription<msg::StereoImagePair>> pair_sub_;
+  std::unique_ptr<core::ParameterServer> params_;
 };
 
 }  // namespace

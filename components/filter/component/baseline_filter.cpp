@@ -6,6 +6,8 @@
 //        /tf [state] (the estimated i1->i2 at tf_rate_hz; the rest of the tree is prior_publisher's
 //        /tf_static and stereo_depth's rectified frames), /diagnostics (every diagnostics_period_s,
 //        default 0.5 s: status, every rejection counter by reason, silent IMUs by arrival time)
+//   services: ~/reset (std_srvs/Trigger): re-initialises the filter from its prior now; the next
+//        estimate carries status RESET, and the reset is counted (diagnostics resets, resets_requested)
 // Several instances with different `mode`s can run side by side (remap `baseline`), as the
 // evaluation does for the paper's four configurations. `mode: auto` runs full on a rig with two IMUs
 // and visual_prior on one whose cameras share one IMU or have none (the rig's `imus`, from the sensor
@@ -16,6 +18,7 @@
 #include "flexstereo/filter/components.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/rig_source.hpp"
+#include "flexstereo/core/services.hpp"
 #include "flexstereo/filter/frames.hpp"
 #include "flexstereo/filter/relative_ekf.hpp"
 
@@ -68,6 +71,10 @@ class BaselineFilterComponent : public core::Component {
     vision_ = ctx.create_subscription<msg::VisualRelativePose>(
         "vision/relative_pose", "state",
         [this](const msg::VisualRelativePose& m, const core::MessageInfo&) { on_vision(m); });
+    reset_srv_ = ctx.create_service<srv::Trigger>(
+        "~/reset", [this](const std_srvs::srv::dds_::Trigger_Request_&, std_srvs::srv::dds_::Trigger_Response_& res) {
+          on_reset(res);
+        });
     // On a timer, not per sample: silent IMUs (no callbacks at all) must show up too.
     ctx.create_timer(std::chrono::nanoseconds(static_cast<int64_t>(diag_period_s_ * 1e9)),
                      [this] { update_diagnostics(); });
@@ -86,6 +93,20 @@ class BaselineFilterComponent : public core::Component {
     }
     ekf_ = std::make_unique<RelativeEkf>(prior, options_);
     ekf_->set_output([this](const Estimate& e) { on_estimate(e); });
+  }
+
+  void on_reset(std_srvs::srv::dds_::Trigger_Response_& res) {
+    if (!ekf_) {
+      res.success(false);
+      res.message(init_error_.empty() ? "no prior yet: nothing to reset" : "no filter: prior refused: " + init_error_);
+      return;
+    }
+    ekf_->reset("requested on " + reset_srv_->service_name());
+    const uint64_t n = ekf_->diagnostics().resets_requested;
+    ctx_.log().warn("filter reset to the prior on request (#{})", n);
+    res.success(true);
+    res.message("filter reset to the prior (requested reset #" + std::to_string(n) +
+                "); the next estimate carries status RESET");
   }
 
   void on_imu(const msg::Imu& m, RigId rig, const core::MessageInfo& info) {
@@ -242,6 +263,7 @@ class BaselineFilterComponent : public core::Component {
     diag_.count("measurements_rejected", d.meas_rejected());
     diag_.count("vision_messages_invalid", bad_vision_);
     diag_.count("resets", d.resets());
+    diag_.count("resets_requested", d.resets_requested);  // ~/reset calls
     diag_.value("nis_vision", e.health.nis);
     diag_.value("max_sigma_rot_deg", e.health.max_sigma_rot_rad * 180.0 / M_PI);
     diag_.value("max_sigma_pos_mm", e.health.max_sigma_pos_m * 1e3);
@@ -259,6 +281,7 @@ class BaselineFilterComponent : public core::Component {
   std::unique_ptr<core::Publisher<msg::TFMessage>> tf_;
   std::unique_ptr<core::Subscription<msg::Imu>> imu1_, imu2_;
   std::unique_ptr<core::Subscription<msg::VisualRelativePose>> vision_;
+  std::unique_ptr<core::ServiceServer<srv::Trigger>> reset_srv_;
   int64_t publish_period_ns_ = 0, tf_period_ns_ = 0, last_pub_ns_ = INT64_MIN / 2, last_tf_ns_ = INT64_MIN / 2;
   uint64_t lost_imu_ = 0, bad_vision_ = 0, reported_rejected_ = 0, reported_events_ = 0;
   std::string imu_frame_id_[2];

@@ -2,11 +2,15 @@
 // (flexstereo::vision), published as flexstereo_msgs/VisualRelativePose for the filter.
 //   in:  stereo/pair [image_pair], prior [latched] (unless `prior`+`sensor` files are given)
 //   out: vision/relative_pose [state], /diagnostics
+//   live parameters (core/parameters.hpp), read per pair: gate.k, gate.direction_nis,
+//        quality.min_matches, quality.min_inliers, quality.min_inlier_ratio, ransac.threshold_rad,
+//        ransac.max_iterations, max_stamp_skew_s; checked as the start-up options are
 #include <opencv2/imgproc.hpp>
 
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/vision/components.hpp"
 #include "flexstereo/core/diagnostics.hpp"
+#include "flexstereo/core/parameters.hpp"
 #include "flexstereo/core/rig_source.hpp"
 #include "flexstereo/vision/vision.hpp"
 
@@ -29,6 +33,7 @@ class VisionPoseComponent : public core::Component {
     pub_ = ctx.create_publisher<msg::VisualRelativePose>("vision/relative_pose", "state");
     sub_ = ctx.create_subscription<msg::StereoImagePair>(
         "stereo/pair", "image_pair", [this](const msg::StereoImagePair& m, const core::MessageInfo&) { on_pair(m); });
+    declare_live_parameters();
   }
 
  private:
@@ -45,6 +50,45 @@ class VisionPoseComponent : public core::Component {
       vp_ = std::make_unique<VisionRelativePose>(options_, rig, prior);
     }
     ctx_.log().info("vision relative pose ready");
+  }
+
+  /// Applies `change` to a copy of the options, checks it (VisionOptions::validate, and that only per-pair
+  /// options changed) and keeps it; "" or why it was refused.
+  std::string change_options(const std::function<void(VisionOptions&)>& change) {
+    VisionOptions next = options_;
+    change(next);
+    if (vp_) vp_->set_options(next);  // throws ConfigError naming the conflict: nothing changed
+    else next.validate("vision parameters");
+    options_ = next;
+    return "";
+  }
+
+  void declare_live_parameters() {
+    params_ = std::make_unique<core::ParameterServer>(ctx_);
+    params_->declare_double("gate.k", options_.gate_k, "k-sigma gate of the solution against the prior",
+                            {0.1, 100.0, 0.0}, [this](double v) { return change_options([v](VisionOptions& o) { o.gate_k = v; }); });
+    params_->declare_double("gate.direction_nis", options_.gate_direction_nis,
+                            "per-block gate of the translation direction (3-dof NIS)", {0.01, 1e6, 0.0},
+                            [this](double v) { return change_options([v](VisionOptions& o) { o.gate_direction_nis = v; }); });
+    params_->declare_int("quality.min_matches", options_.min_matches, "matches needed (>= min_inliers)", {5, 100000, 0},
+                         [this](int64_t v) { return change_options([v](VisionOptions& o) { o.min_matches = static_cast<int>(v); }); });
+    params_->declare_int("quality.min_inliers", options_.min_inliers, "RANSAC inliers needed", {6, 100000, 0},
+                         [this](int64_t v) { return change_options([v](VisionOptions& o) { o.min_inliers = static_cast<int>(v); }); });
+    params_->declare_double("quality.min_inlier_ratio", options_.min_inlier_ratio, "inliers / matches needed",
+                            {0.0, 1.0, 0.0},
+                            [this](double v) { return change_options([v](VisionOptions& o) { o.min_inlier_ratio = v; }); });
+    params_->declare_double("ransac.threshold_rad", options_.ransac_threshold_rad, "inlier threshold as an angle [rad]",
+                            {1e-6, 0.1, 0.0},
+                            [this](double v) { return change_options([v](VisionOptions& o) { o.ransac_threshold_rad = v; }); });
+    params_->declare_int("ransac.max_iterations", options_.ransac_max_iterations, "RANSAC iterations at most",
+                         {1, 1000000, 0}, [this](int64_t v) {
+                           return change_options([v](VisionOptions& o) { o.ransac_max_iterations = static_cast<int>(v); });
+                         });
+    params_->declare_double("max_stamp_skew_s", max_stamp_skew_s_, "left/right stamps further apart are refused",
+                            {0.0, 1.0, 0.0}, [this](double v) {
+                              max_stamp_skew_s_ = v;
+                              return std::string();
+                            });
   }
 
   static cv::Mat to_gray(const cv::Mat& img, bool rgb) {
@@ -134,6 +178,7 @@ class VisionPoseComponent : public core::Component {
   std::unique_ptr<VisionRelativePose> vp_;
   std::unique_ptr<core::Publisher<msg::VisualRelativePose>> pub_;
   std::unique_ptr<core::Subscription<msg::StereoImagePair>> sub_;
+  std::unique_ptr<core::ParameterServer> params_;
   std::map<VisionStatus, uint64_t> counts_;
   uint64_t invalid_ = 0, skipped_ = 0;
   double max_stamp_skew_s_ = 1e-3;
