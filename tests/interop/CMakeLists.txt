@@ -37,3 +37,22 @@ target_compile_definitions(interop_graph_test PRIVATE CYCLONE_PEER_PATH="$<TARGE
 add_dependencies(interop_graph_test interop_cyclone_peer)
 add_test(NAME interop_graph COMMAND interop_graph_test)
 set_tests_properties(interop_graph PROPERTIES TIMEOUT 120 LABELS "dds;interop")
+
+# ROS 2 services across vendors: a Cyclone client with rmw_cyclonedds's request header (its wire layout
+# in rmw_cyclonedds/Trigger_wire.idl, a types library of its own: the type names are the plain ones')
+# and a Fast DDS client call the real baseline_filter's ~/reset.
+idlc_generate(TARGET interop_cyclone_service_types FILES ${CMAKE_CURRENT_SOURCE_DIR}/rmw_cyclonedds/Trigger_wire.idl
+              DEFAULT_EXTENSIBILITY final)
+add_executable(interop_cyclone_service_client cyclone_service_client.c)
+target_link_libraries(interop_cyclone_service_client PRIVATE interop_cyclone_service_types CycloneDDS::ddsc)
+target_compile_options(interop_cyclone_service_client PRIVATE -Wno-pedantic)
+
+add_executable(interop_services_test interop_services_test.cpp)
+target_link_libraries(interop_services_test PRIVATE flexstereo_core flexstereo_filter_components flexstereo_test_support
+                      msgs_test_support GTest::gtest GTest::gtest_main)
+target_compile_definitions(interop_services_test PRIVATE CYCLONE_SERVICE_CLIENT_PATH="$<TARGET_FILE:interop_cyclone_service_client>"
+                           FLEXSTEREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           INTEROP_QOS_FILE="${CMAKE_CURRENT_SOURCE_DIR}/qos_loopback.xml")
+add_dependencies(interop_services_test interop_cyclone_service_client)
+add_test(NAME interop_services COMMAND interop_services_test)
+set_tests_properties(interop_services PROPERTIES TIMEOUT 120 LABELS "dds;interop")

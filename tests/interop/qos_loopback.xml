@@ -27,5 +27,26 @@
     <data_reader profile_name="state">
       <qos><reliability><kind>RELIABLE</kind></reliability></qos>
     </data_reader>
+    <!-- The rest of the roles a component asks for (interop_services runs the real baseline_filter). -->
+    <data_writer profile_name="sensor">
+      <qos><reliability><kind>BEST_EFFORT</kind></reliability></qos>
+    </data_writer>
+    <data_reader profile_name="sensor">
+      <qos><reliability><kind>BEST_EFFORT</kind></reliability></qos>
+    </data_reader>
+    <data_writer profile_name="latched">
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability></qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+    </data_writer>
+    <data_reader profile_name="latched">
+      <qos><reliability><kind>RELIABLE</kind></reliability><durability><kind>TRANSIENT_LOCAL</kind></durability></qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+    </data_reader>
+    <data_writer profile_name="service">
+      <qos><reliability><kind>RELIABLE</kind></reliability></qos>
+    </data_writer>
+    <data_reader profile_name="service">
+      <qos><reliability><kind>RELIABLE</kind></reliability></qos>
+    </data_reader>
   </profiles>
 </dds>
