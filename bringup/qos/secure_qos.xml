@@ -11,12 +11,29 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <transport_descriptors>
+      <!-- The link's UDP with datagrams up to 64 KB instead of 8 KB. Fast DDS 2.9.1 groups submessages
+           up to the transport's maxMessageSize without reserving room for the RTPS encryption overhead,
+           then asserts (abort) when it appends its statistics submessage to the encrypted message
+           (RTPSMessageGroup::send -> add_statistics_submessage). A stage announcing many endpoints
+           (e.g. depth with its services) fills an 8 KB group during discovery and was killed that
+           way at start; a group of 64 KB is never filled by discovery. Data fragments are sized with
+           the overhead accounted for, so large samples are unaffected. -->
+      <transport_descriptor>
+        <transport_id>flexstereo_link_udp_secure</transport_id>
+        <type>UDPv4</type>
+        <maxMessageSize>65000</maxMessageSize>
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
+      </transport_descriptor>
+    </transport_descriptors>
+
     <!-- Onboard: flexstereo_link with the onboard identity. -->
     <participant profile_name="flexstereo_link_secure">
       <rtps>
         <userTransports>
           <transport_id>flexstereo_link_shm</transport_id>
-          <transport_id>flexstereo_link_udp</transport_id>
+          <transport_id>flexstereo_link_udp_secure</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <propertiesPolicy>
@@ -45,7 +62,7 @@
     <participant profile_name="flexstereo_ground_secure">
       <rtps>
         <userTransports>
-          <transport_id>flexstereo_link_udp</transport_id>
+          <transport_id>flexstereo_link_udp_secure</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <propertiesPolicy>
