@@ -52,6 +52,17 @@ std::string guid_string(const rtps::GUID_t& g) {
 }
 
 int64_t to_int64(const rtps::SequenceNumber_t& s) { return (int64_t(s.high) << 32) | int64_t(s.low); }
+/// Detaches, forgets and deletes a service's two endpoints (server: request reader + reply writer;
+/// client: reply reader + request writer).
+void delete_endpoints(Participant& p, dds::DataReader* reader, dds::DataWriter* writer) {
+  reader->set_listener(nullptr);
+  writer->set_listener(nullptr);
+  p.forget_local_endpoint(reader->guid());
+  p.forget_local_endpoint(writer->guid());
+  p.dds_subscriber()->delete_datareader(reader);
+  p.dds_publisher()->delete_datawriter(writer);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------------
@@ -161,14 +172,8 @@ void ServiceServerBase::start() {
 
 ServiceServerBase::~ServiceServerBase() {
   *alive_ = false;
-  Participant& p = ctx_.participant();
   if (flush_timer_) ctx_.executor().cancel_timer(flush_timer_);
-  reader_->set_listener(nullptr);
-  writer_->set_listener(nullptr);
-  p.forget_local_endpoint(reader_->guid());
-  p.forget_local_endpoint(writer_->guid());
-  p.dds_subscriber()->delete_datareader(reader_);
-  p.dds_publisher()->delete_datawriter(writer_);
+  delete_endpoints(ctx_.participant(), reader_, writer_);
 }
 
 ServiceStats ServiceServerBase::stats() const {
@@ -356,13 +361,8 @@ void ServiceClientBase::start() {
 
 ServiceClientBase::~ServiceClientBase() {
   *alive_ = false;
-  Participant& p = ctx_.participant();
   if (expire_timer_) ctx_.executor().cancel_timer(expire_timer_);
-  reader_->set_listener(nullptr);
-  p.forget_local_endpoint(reader_->guid());
-  p.forget_local_endpoint(writer_->guid());
-  p.dds_subscriber()->delete_datareader(reader_);
-  p.dds_publisher()->delete_datawriter(writer_);
+  delete_endpoints(ctx_.participant(), reader_, writer_);
 }
 
 bool ServiceClientBase::service_ready() const {
