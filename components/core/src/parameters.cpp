@@ -134,36 +134,37 @@ void ParameterServer::declare(ParameterSpec spec) {
   params_.emplace(spec.name, std::move(spec));
 }
 
-void ParameterServer::declare_double(const std::string& name, double value, const std::string& description,
-                                     FloatRange range, std::function<std::string(double)> apply) {
+namespace {
+/// A parameter of type T whose `apply` takes the plain value.
+template <class T>
+ParameterSpec typed_spec(const std::string& name, T value, const std::string& description,
+                         std::function<std::string(T)> apply) {
   ParameterSpec s;
   s.name = name;
   s.value = value;
   s.description = description;
+  s.apply = [apply = std::move(apply)](const ParameterValue& v) { return apply(std::get<T>(v)); };
+  return s;
+}
+}  // namespace
+
+void ParameterServer::declare_double(const std::string& name, double value, const std::string& description,
+                                     FloatRange range, std::function<std::string(double)> apply) {
+  ParameterSpec s = typed_spec<double>(name, value, description, std::move(apply));
   s.float_range = range;
-  s.apply = [apply = std::move(apply)](const ParameterValue& v) { return apply(std::get<double>(v)); };
   declare(std::move(s));
 }
 
 void ParameterServer::declare_int(const std::string& name, int64_t value, const std::string& description,
                                   IntRange range, std::function<std::string(int64_t)> apply) {
-  ParameterSpec s;
-  s.name = name;
-  s.value = value;
-  s.description = description;
+  ParameterSpec s = typed_spec<int64_t>(name, value, description, std::move(apply));
   s.int_range = range;
-  s.apply = [apply = std::move(apply)](const ParameterValue& v) { return apply(std::get<int64_t>(v)); };
   declare(std::move(s));
 }
 
 void ParameterServer::declare_bool(const std::string& name, bool value, const std::string& description,
                                    std::function<std::string(bool)> apply) {
-  ParameterSpec s;
-  s.name = name;
-  s.value = value;
-  s.description = description;
-  s.apply = [apply = std::move(apply)](const ParameterValue& v) { return apply(std::get<bool>(v)); };
-  declare(std::move(s));
+  declare(typed_spec<bool>(name, value, description, std::move(apply)));
 }
 
 void ParameterServer::declare_read_only(const std::string& name, ParameterValue value, const std::string& description) {

@@ -52,6 +52,18 @@ std::string guid_string(const rtps::GUID_t& g) {
 }
 
 int64_t to_int64(const rtps::SequenceNumber_t& s) { return (int64_t(s.high) << 32) | int64_t(s.low); }
+/// Records a service's two endpoints in the topic graph and in ros_discovery_info (so `ros2 service
+/// list` shows the node's service or client); their QoS is the writer's (one role for both).
+void note_endpoints(Context& ctx, dds::DataReader* reader, const dds::Topic& reader_topic, dds::DataWriter* writer,
+                    const dds::Topic& writer_topic) {
+  Participant& p = ctx.participant();
+  const bool reliable = writer->get_qos().reliability().kind == dds::RELIABLE_RELIABILITY_QOS;
+  p.note_local_endpoint(writer->guid(), true, writer_topic, reliable, false);
+  p.note_local_endpoint(reader->guid(), false, reader_topic, reliable, false);
+  p.graph_add_endpoint(ctx.fq_name(), writer->guid(), true);
+  p.graph_add_endpoint(ctx.fq_name(), reader->guid(), false);
+}
+
 /// Detaches, forgets and deletes a service's two endpoints (server: request reader + reply writer;
 /// client: reply reader + request writer).
 void delete_endpoints(Participant& p, dds::DataReader* reader, dds::DataWriter* writer) {
@@ -155,13 +167,7 @@ ServiceServerBase::ServiceServerBase(Context& ctx, const std::string& name, cons
     p.dds_publisher()->delete_datawriter(writer_);
     throw std::runtime_error("cannot create the request reader of service " + name_);
   }
-  const auto wq = writer_->get_qos();
-  const bool reliable = wq.reliability().kind == dds::RELIABLE_RELIABILITY_QOS;
-  p.note_local_endpoint(writer_->guid(), true, *rr, reliable, false);
-  p.note_local_endpoint(reader_->guid(), false, *rq, reliable, false);
-  // ros_discovery_info: the node's request reader and reply writer make `ros2 service list` show it.
-  p.graph_add_endpoint(ctx.fq_name(), reader_->guid(), false);
-  p.graph_add_endpoint(ctx.fq_name(), writer_->guid(), true);
+  note_endpoints(ctx, reader_, *rq, writer_, *rr);
   ctx.log().debug("serves {} [{}, role {}]", name_, ros_type_, role);
 }
 
@@ -347,11 +353,7 @@ ServiceClientBase::ServiceClientBase(Context& ctx, const std::string& name, cons
     p.dds_publisher()->delete_datawriter(writer_);
     throw std::runtime_error("cannot create the reply reader of a client of " + name_);
   }
-  const bool reliable = writer_->get_qos().reliability().kind == dds::RELIABLE_RELIABILITY_QOS;
-  p.note_local_endpoint(writer_->guid(), true, *rq, reliable, false);
-  p.note_local_endpoint(reader_->guid(), false, *rr, reliable, false);
-  p.graph_add_endpoint(ctx.fq_name(), writer_->guid(), true);
-  p.graph_add_endpoint(ctx.fq_name(), reader_->guid(), false);
+  note_endpoints(ctx, reader_, *rr, writer_, *rq);
 }
 
 void ServiceClientBase::start() {
