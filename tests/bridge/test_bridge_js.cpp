@@ -59,6 +59,11 @@ msg::Image image() {
 
 /// The foxglove_bridge component on its own participant of a fresh test domain, and a second participant
 /// (`peer_dds`) for the test's own talkers and listeners.
+/// `node 'WORK/script' ` (the installed Node.js package of this test; arguments follow).
+std::string node(const std::string& script) {
+  return "node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/" + script + "' ";
+}
+
 struct BridgeRun {
   const int domain = flexstereo::test::test_domain(150, 40);
   const uint16_t port = bridge::test::free_port();
@@ -103,7 +108,7 @@ TEST_F(FoxgloveBridgeJs, EveryBridgeableSchemaParsesWithFoxgloveRosmsg) {
   const std::string path = ::testing::TempDir() + "bridge_schemas_" + std::to_string(::getpid()) + ".json";
   std::ofstream(path) << schemas.dump();
   int rc = 0;
-  const std::string out = test::run_command("node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/parse_schemas.mjs' '" +
+  const std::string out = test::run_command(node("parse_schemas.mjs") + "'" +
                                                 path + "' 2>&1", &rc);
   std::remove(path.c_str());
   ASSERT_EQ(rc, 0) << out;
@@ -130,8 +135,7 @@ TEST_F(FoxgloveBridgeJs, ReferenceClientDecodesEstimateAndImageWithAdvertisedSch
   });
 
   int rc = 0;
-  const std::string out = test::run_command("node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) +
-                                                "/foxglove_client.mjs' ws://127.0.0.1:" + std::to_string(port) +
+  const std::string out = test::run_command(node("foxglove_client.mjs") + "ws://127.0.0.1:" + std::to_string(port) +
                                                 " /bridge_test/estimate /bridge_test/camera/image",
                                             &rc);
   stop = true;
@@ -196,8 +200,7 @@ TEST_F(FoxgloveBridgeJs, SimTimeBridgeSendsClockAsTime) {
     }
   });
   int rc = 0;
-  const std::string out = test::run_command("node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) +
-                                                "/foxglove_client.mjs' ws://127.0.0.1:" + std::to_string(port) +
+  const std::string out = test::run_command(node("foxglove_client.mjs") + "ws://127.0.0.1:" + std::to_string(port) +
                                                 " /bridge_test/estimate",
                                             &rc);
   stop = true;
@@ -296,7 +299,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
   auto other_sub = listener.create_subscription<msg::TransformStamped>(
       "other", "state", [&](const msg::TransformStamped&, const core::MessageInfo&) { ++other; });
 
-  const std::string js = "node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/secure_client.mjs' ";
+  const std::string js = node("secure_client.mjs");
   const std::string wss = "wss://127.0.0.1:" + std::to_string(port) + "/";
   auto run = [&](const std::string& args) {
     int rc = 0;
@@ -358,7 +361,7 @@ TEST_F(FoxgloveBridgeJs, ClientCertificateAuthenticatesWithoutAToken) {
   BridgeRun b("tls: true\ncertfile: " + files.cert + "\nkeyfile: " + files.key + "\nclient_ca_file: " + ca +
               "\ncapabilities: [clientPublish]\nclient_topic_whitelist: ['/bridge_test/cmd']\n");
   const uint16_t port = b.port;
-  const std::string js = "node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/secure_client.mjs' 'wss://127.0.0.1:" +
+  const std::string js = node("secure_client.mjs") + "'wss://127.0.0.1:" +
                          std::to_string(port) + "/' ";
   for (const auto& [creds, admitted] : std::vector<std::pair<std::string, bool>>{
            {files.cert, false}, {files.cert + "," + stranger + "," + stranger_key, false}, {files.cert + "," + cc + "," + ck, true}}) {
@@ -399,7 +402,7 @@ TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
   const double before = rate_over(2000ms);
   std::future<nlohmann::json> flood = std::async(std::launch::async, [&] {
     int rc = 0;
-    const std::string out = test::run_command("node '" + std::string(FLEXSTEREO_BRIDGE_JS_WORK) + "/secure_client.mjs' 'wss://127.0.0.1:" +
+    const std::string out = test::run_command(node("secure_client.mjs") + "'wss://127.0.0.1:" +
                                                   std::to_string(port) + "/?token=flexstereo-test-token-0123456789abcdef' '" +
                                                   files.cert + "' publish /bridge_test/cmd geometry_msgs/msg/TransformStamped " +
                                                   hex_cdr(msg::TransformStamped()) + " 30000 10000",
