@@ -5,6 +5,7 @@
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
 
+#include <atomic>
 #include <thread>
 
 #include "dds_participant.hpp"
@@ -159,7 +160,7 @@ TEST(Service, BadRequestsAreDroppedAndThrowingCallbacksAnswered) {
   auto participant = test::test_participant(test_domain(), "service_test3");
   core::Context server_ctx("node", "/flexstereo_test", participant, ConfigNode());
   core::Context client_ctx("caller", "/flexstereo_test", participant, ConfigNode());
-  bool fail = true;
+  std::atomic<bool> fail{true};  // read on the server's executor
   auto server = server_ctx.create_service<srv::Trigger>(
       "~/flaky", [&](const std_srvs::srv::dds_::Trigger_Request_&, std_srvs::srv::dds_::Trigger_Response_& res) {
         if (fail) throw std::runtime_error("boom");
@@ -171,6 +172,13 @@ TEST(Service, BadRequestsAreDroppedAndThrowingCallbacksAnswered) {
   ASSERT_NE(raw, nullptr);
   auto client = client_ctx.create_client<srv::Trigger>("/flexstereo_test/node/flaky");
   ASSERT_TRUE(client->wait_for_service(5s));
+  // Volatile and reliable: a sample written before the raw writer matched the server's reader is lost.
+  for (int k = 0; k < 500; ++k) {
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    raw->get_publication_matched_status(st);
+    if (st.current_count > 0) break;
+    std::this_thread::sleep_for(10ms);
+  }
   core::SerializedSample junk{{0x00, 0x01, 0x00, 0x00}};
   ASSERT_TRUE(raw->write(&junk));
   const auto deadline = std::chrono::steady_clock::now() + 5s;
