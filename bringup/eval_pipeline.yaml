@@ -4,6 +4,9 @@
 # to one MCAP, which `flexstereo eval --dataset DIR --mcap FILE` scores.
 #   flexstereo launch bringup/eval_pipeline.yaml --arg dataset=/abs/dir --arg prior=/abs/prior.yaml \
 #                                              --arg out=/abs/flight.mcap [--arg points=true]
+#                                              [--arg filter_overlay=/abs/filter_overlay.yaml]
+# filter_overlay: filter parameters on top of params/filter.yaml for every configuration, e.g. the IMU
+# figures of a Kalibr import or `imu: {noise_scale: k}` for a noisier IMU (scripts/run-noise-sweep.sh).
 # Relative paths below are relative to this file; pass absolute paths as args.
 qos: qos/flexstereo_qos.xml
 namespace: /flexstereo
@@ -27,22 +30,22 @@ processes:
         parameters: {vision_file: params/vision.yaml}
       - type: baseline_filter
         name: filter_full          # the estimate the depth stage uses: /flexstereo/baseline
-        parameters: {mode: full, ekf_file: params/filter.yaml}
+        parameters: {mode: full, ekf_file: params/filter.yaml, ekf_overlays: ["${filter_overlay:-}"]}
       - type: baseline_filter
         name: filter_imu_prior
-        parameters: {mode: imu_prior, ekf_file: params/filter.yaml, publish_tf: false,
+        parameters: {mode: imu_prior, ekf_file: params/filter.yaml, ekf_overlays: ["${filter_overlay:-}"], publish_tf: false,
                      remap: {baseline: imu_prior/baseline}}
       - type: baseline_filter
         name: filter_visual_prior
-        parameters: {mode: visual_prior, ekf_file: params/filter.yaml, publish_tf: false,
+        parameters: {mode: visual_prior, ekf_file: params/filter.yaml, ekf_overlays: ["${filter_overlay:-}"], publish_tf: false,
                      remap: {baseline: visual_prior/baseline}}
       - type: baseline_filter
         name: filter_imu_only      # no prior, no vision: the paper's diverging baseline
-        parameters: {mode: imu_only, ekf_file: params/filter.yaml, publish_tf: false,
+        parameters: {mode: imu_only, ekf_file: params/filter.yaml, ekf_overlays: ["${filter_overlay:-}"], publish_tf: false,
                      remap: {baseline: imu_only/baseline}}
       - type: baseline_filter
         name: filter_fixed
-        parameters: {mode: fixed, ekf_file: params/filter.yaml, publish_tf: false,
+        parameters: {mode: fixed, ekf_file: params/filter.yaml, ekf_overlays: ["${filter_overlay:-}"], publish_tf: false,
                      remap: {baseline: fixed/baseline}}
   - name: depth
     components:

@@ -6,6 +6,7 @@
 #   flexstereo launch bringup/onboard.yaml --arg prior=/abs/prior.yaml --arg sensor=/abs/sensor.yaml
 #     [--arg participant=flexstereo_link_secure]   DDS-Security (qos/secure_qos.xml, docs/deployment.md)
 #     [--arg sim_rate=0.5] [--arg duration=600] [--arg mode=auto]   filter mode (auto: from sensor.yaml imus)
+#     [--arg filter_overlay=/abs/filter_imu.yaml]   the IMUs' figures (`flexstereo calib import-kalibr --imu`)
 # Discovery Server instead of multicast: set ROS_DISCOVERY_SERVER=IP:PORT (docs/deployment.md).
 qos: qos/flexstereo_qos.xml
 qos_overlays: [qos/telemetry_qos.xml, qos/secure_qos.xml]
@@ -37,7 +38,8 @@ processes:
     respawn_delay_s: 0.1
     components:
       - {type: vision_pose, name: vision, parameters: {vision_file: params/vision.yaml}}
-      - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml}}
+      - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml,
+                                                         ekf_overlays: ["${filter_overlay:-}"]}}
   - name: depth
     respawn: true
     respawn_delay_s: 0.1

@@ -5,6 +5,7 @@
 #   flexstereo launch bringup/ros_camera.yaml --arg prior=/abs/prior.yaml --arg sensor=/abs/sensor.yaml
 #     [--arg mode=auto|full|visual_prior|...]   filter mode; auto = full with two IMUs, visual_prior with fewer
 #     [--arg sync_file=/abs/sync.yaml]   topics, pairing policy and tolerance (default params/sync.yaml)
+#     [--arg filter_overlay=/abs/filter_imu.yaml]   the IMUs' figures (`flexstereo calib import-kalibr --imu`)
 #     [--arg qos_overlays=[/abs/profiles.xml] --arg participant=NAME]   another participant profile
 qos: qos/flexstereo_qos.xml
 qos_overlays: ${qos_overlays:-[]}
@@ -19,7 +20,8 @@ processes:
     respawn: true
     components:
       - {type: vision_pose, name: vision, parameters: {vision_file: params/vision.yaml}}
-      - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml}}
+      - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml,
+                                                         ekf_overlays: ["${filter_overlay:-}"]}}
   - name: depth
     respawn: true
     components:

@@ -5,6 +5,8 @@
 # Optional: --arg mode=M (filter mode; default auto: full with two IMUs, visual_prior with fewer),
 # --arg rate=R (playback speed, default 1; 0 = as fast as the pair readers acknowledge) and
 # --arg min_subscribers=N (readers of the pairs to wait for, default 2: vision and depth).
+# --arg filter_overlay=/abs/FILE: filter parameters on top of params/filter.yaml, e.g. the
+# filter_imu.yaml of `flexstereo calib import-kalibr` (the IMU's noise densities and rate).
 qos: qos/flexstereo_qos.xml
 namespace: /flexstereo
 processes:
@@ -20,7 +22,8 @@ processes:
     respawn: true
     components:
       - {type: vision_pose, name: vision, parameters: {vision_file: params/vision.yaml}}
-      - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml}}
+      - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml,
+                                                         ekf_overlays: ["${filter_overlay:-}"]}}
   - name: depth
     respawn: true
     components:

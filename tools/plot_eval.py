@@ -216,24 +216,32 @@ def plot_imu_only(out, errs):
 
 
 def plot_noise_sweep(out, metrics):
+    """NRMSE median, roll and z RMSE against the noise variance multiple; with several flights per
+    multiple (`eval --sweep`) the bars span their min-max."""
     sweep = metrics.get("noise_sweep")
     if not sweep:
         return
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
-    for ax, key, name in ((axes[0], "nrmse_median", "NRMSE median"), (axes[1], "rmse_roll_deg", "roll RMSE [deg]")):
+    panels = (("nrmse_median", "NRMSE median", lambda c: c.get("nrmse_median")),
+              ("roll_rmse_deg", "roll RMSE [deg]", lambda c: (c.get("rmse_rot_deg") or [None])[0]),
+              ("z_rmse_mm", "z RMSE [mm]", lambda c: (c.get("rmse_pos_mm") or [None] * 3)[2]))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+    for ax, (key, name, get) in zip(axes, panels):
         for c in ORDER:
-            pts = [(p["multiplier"], p["configs"][c]["rmse_rot_deg"][0] if key == "rmse_roll_deg"
-                    else p["configs"][c][key]) for p in sweep
-                   if c in p["configs"] and p["configs"][c].get("nrmse_median") is not None]
-            if pts:
-                x, y = zip(*pts)
-                ax.plot(x, y, "o-", label=LABEL[c])
+            pts = [(p["multiplier"], get(p["configs"][c]), p["configs"][c].get("spread", {}).get(key, {}))
+                   for p in sweep if c in p["configs"] and get(p["configs"][c]) is not None]
+            if not pts:
+                continue
+            x = np.array([q[0] for q in pts])
+            y = np.array([q[1] for q in pts])
+            lo = np.array([q[2].get("min") if q[2].get("min") is not None else q[1] for q in pts])
+            hi = np.array([q[2].get("max") if q[2].get("max") is not None else q[1] for q in pts])
+            ax.errorbar(x, y, yerr=[y - lo, hi - y], fmt="o-", capsize=3, label=LABEL[c])
         ax.set_xscale("log", base=2)
         ax.set_yscale("log")
         ax.set_xlabel("IMU noise variance multiple (ADIS16448 = 1)")
         ax.set_ylabel(name)
         ax.grid(alpha=0.3, which="both")
-        ax.legend()
+    axes[0].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "plots", "noise_sweep.png"), dpi=110)
     plt.close(fig)

@@ -77,5 +77,35 @@ TEST(Summary, RefusesMissingOrMalformedMetrics) {
   EXPECT_THROW(summarize_evaluations({}, root + "/out"), std::runtime_error);
 }
 
+TEST(Summary, NoiseSweepAveragesTheFlightsOfEachMultipleAndChecksTheShape) {
+  const std::string root = (fs::temp_directory_path() / "flexstereo_test_sweep").string();
+  fs::remove_all(root);
+  auto run = [&](const std::string& name, double full_roll, double full_z) {
+    const std::string dir = write_run(root + "/" + name, full_roll, full_z, 1.0, 0.05);
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(dir + "/metrics.json"));
+    j["configs"]["fixed"] = {{"rmse_rot_deg", {2.0, 0.01, 0.01}}, {"rmse_pos_mm", {0.1, 1.0, 50.0}}, {"nrmse_median", 0.24}};
+    std::ofstream(dir + "/metrics.json") << j.dump();
+    return dir;
+  };
+  const Summary s = sweep_evaluations({{1, run("a1", 0.03, 1.0)}, {1, run("b1", 0.05, 2.0)},
+                                       {8, run("a8", 0.06, 2.0)}, {8, run("b8", 0.08, 4.0)}},
+                                      root + "/out");
+  const auto& sweep = s.json.at("noise_sweep");
+  ASSERT_EQ(sweep.size(), 2u);
+  EXPECT_EQ(sweep.at(0).at("multiplier").get<double>(), 1.0);
+  EXPECT_EQ(sweep.at(0).at("flights").get<int>(), 2);
+  const auto& full1 = sweep.at(0).at("configs").at("full");
+  EXPECT_NEAR(full1.at("rmse_rot_deg").at(0).get<double>(), 0.04, 1e-12);
+  EXPECT_NEAR(full1.at("rmse_pos_mm").at(2).get<double>(), 1.5, 1e-12);
+  EXPECT_NEAR(full1.at("spread").at("roll_rmse_deg").at("max").get<double>(), 0.05, 1e-12);
+  EXPECT_TRUE(s.json.at("checks").at("full_beats_fixed_everywhere").get<bool>());
+  EXPECT_NEAR(s.json.at("checks").at("full_x8_over_x1").at("z").get<double>(), 2.0, 1e-12);  // 3 mm / 1.5 mm
+  EXPECT_TRUE(s.json.at("checks").at("full_x8_over_x1").at("pass").get<bool>());  // roll 1.75x, z 2x: at the bound
+  EXPECT_TRUE(fs::exists(root + "/out/noise_sweep.md"));
+  EXPECT_TRUE(fs::exists(root + "/out/metrics.json"));  // what the plot script reads
+  EXPECT_THROW(sweep_evaluations({{0, root + "/a1"}}, root + "/out"), std::runtime_error);
+  EXPECT_THROW(sweep_evaluations({}, root + "/out"), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace flexstereo::eval

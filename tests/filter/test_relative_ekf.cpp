@@ -348,5 +348,25 @@ TEST(RelativeEkfOptions, LoadsTheBringupDefaultsAndRejectsTypos) {
   EXPECT_THROW(RelativeEkfOptions::load(bad), ConfigError);
 }
 
+TEST(RelativeEkfOptions, AnOverlayChangesOnlyItsKeysAndNoiseScaleScalesTheImuFigures) {
+  const std::string dir = ::testing::TempDir();
+  std::ofstream(dir + "/filter_base.yaml") << "mode: imu_prior\nbias: {estimate: true}\nimu: {gyro_noise_density: 2.0e-4}\n";
+  const RelativeEkfOptions base = RelativeEkfOptions::load(dir + "/filter_base.yaml");
+  std::ofstream(dir + "/filter_overlay.yaml") << "imu: {noise_scale: 3, rate_hz: 100}\n";
+  const RelativeEkfOptions o = base.overlay(dir + "/filter_overlay.yaml");
+  EXPECT_EQ(o.mode, Mode::kImuPrior);                                   // inherited, not reset to the default
+  EXPECT_EQ(o.bias_estimation, RelativeEkfOptions::BiasEstimation::kOn);
+  EXPECT_DOUBLE_EQ(o.imu_rate_hz, 100.0);
+  EXPECT_DOUBLE_EQ(o.gyro_noise_density, 3 * 2.0e-4);                   // the inherited density, scaled
+  EXPECT_DOUBLE_EQ(o.accel_noise_density, 3 * base.accel_noise_density);
+  EXPECT_DOUBLE_EQ(o.gyro_bias_random_walk, 3 * base.gyro_bias_random_walk);
+  EXPECT_DOUBLE_EQ(o.accel_bias_random_walk, 3 * base.accel_bias_random_walk);
+  EXPECT_DOUBLE_EQ(o.omega_random_walk, base.omega_random_walk);        // process noise is the wing's, not the IMU's
+  std::ofstream(dir + "/filter_overlay.yaml") << "imu: {noise_scal: 3}\n";
+  EXPECT_THROW(base.overlay(dir + "/filter_overlay.yaml"), ConfigError);
+  std::ofstream(dir + "/filter_overlay.yaml") << "imu: {noise_scale: 0}\n";
+  EXPECT_THROW(base.overlay(dir + "/filter_overlay.yaml"), ConfigError);
+}
+
 }  // namespace
 }  // namespace flexstereo::filter

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <cstdio>
 #include <memory>
@@ -22,7 +23,7 @@ struct EvalArgs {
   RunnerOptions runner;
   bool simulate = false;
   std::string eval_params, configs, mcap;
-  std::vector<std::string> summarize, compare;
+  std::vector<std::string> summarize, compare, sweep;
   int frames_step = 0, max_depth_frames = -1;
   bool no_plots = false;
 };
@@ -75,6 +76,25 @@ void run(EvalArgs a) {
     std::printf("%s\nscenarios: %s\n", s.markdown.c_str(), s.markdown_path.c_str());
     return;
   }
+  if (!a.sweep.empty()) {
+    std::vector<std::pair<double, std::string>> runs;
+    for (const std::string& item : a.sweep) {
+      const size_t eq = item.find('=');
+      double m = NAN;
+      try {
+        if (eq != std::string::npos && eq > 0 && eq + 1 < item.size()) m = std::stod(item.substr(0, eq));
+      } catch (const std::exception&) {
+      }
+      if (!std::isfinite(m)) throw std::runtime_error("eval --sweep: '" + item + "' is not MULTIPLE=DIR (e.g. 8=out/x8/eval)");
+      runs.emplace_back(m, item.substr(eq + 1));
+    }
+    const Summary s = sweep_evaluations(runs, a.runner.out_dir);
+    EvalOptions eo = load_eval_options(a.eval_params);
+    if (a.no_plots) eo.make_plots = false;
+    run_plots(a.runner.out_dir, eo);
+    std::printf("%s\nnoise sweep: %s\n", s.markdown.c_str(), s.markdown_path.c_str());
+    return;
+  }
   if (!a.summarize.empty()) {
     const Summary s = summarize_evaluations(a.summarize, a.runner.out_dir);
     std::printf("%s\nsummary: %s\n", s.markdown.c_str(), s.markdown_path.c_str());
@@ -124,6 +144,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--compare", a->compare,
                   "one table of labelled evaluations, NAME=DIR each (DIR/metrics.json): full's headline metrics per "
                   "scenario beside the fixed baseline's; writes OUT/scenarios.md and scenarios.json");
+  cmd->add_option("--sweep", a->sweep,
+                  "the IMU-noise sweep from evaluations of recorded flights, MULTIPLE=DIR each (noise variance "
+                  "multiple; several flights per multiple are averaged); writes OUT/noise_sweep.md, .json and the plot "
+                  "(scripts/run-noise-sweep.sh)");
   cmd->add_flag("--simulate", a->simulate, "simulate a fresh flight into OUT/dataset (the default)");
   cmd->add_option("--out", a->runner.out_dir, "output folder")->required();
   cmd->add_option("--frames-step", a->frames_step,
@@ -143,6 +167,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--sim-params", a->runner.sim_params, "sim.yaml");
   cmd->add_option("--vision-params", a->runner.vision_params, "vision.yaml");
   cmd->add_option("--filter-params", a->runner.filter_params, "filter.yaml");
+  cmd->add_option("--filter-overlay", a->runner.filter_overlays,
+                  "filter parameters on top of --filter-params (repeatable; as the component's ekf_overlays)");
   cmd->add_option("--calib-params", a->runner.calib_params, "calib.yaml");
   cmd->add_option("--eval-params", a->eval_params, "eval.yaml (names the depth.yaml it uses)");
   cmd->add_option("--threads", a->runner.threads, "simulator rendering threads (vision runs in time order, one pair after the other)")->capture_default_str();

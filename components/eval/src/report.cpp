@@ -293,6 +293,10 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   };
   write_whole(r.metrics_path, j.dump(2) + "\n");
   write_whole(r.report_path, report_markdown(r, floors_md));
+  run_plots(r.out_dir, o);
+}
+
+void run_plots(const std::string& out_dir, const EvalOptions& o) {
   if (!o.make_plots) return;
   std::string script = o.plot_script;
   if (script.empty()) {
@@ -308,7 +312,7 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   } else if (!python_has_matplotlib(o.python)) {
     spdlog::warn("eval: {} with matplotlib/numpy/PIL not available: no PNG plots (data files are written)", o.python);
   } else {
-    const std::string cmd = "'" + o.python + "' '" + script + "' '" + r.out_dir + "'";
+    const std::string cmd = "'" + o.python + "' '" + script + "' '" + out_dir + "'";
     if (std::system(cmd.c_str()) != 0) spdlog::warn("eval: plotting failed: {}", cmd);
   }
 }

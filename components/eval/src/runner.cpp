@@ -191,6 +191,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
 
   // ---- EKF per configuration. ----
   filter::RelativeEkfOptions fo = filter::RelativeEkfOptions::load(params_or_default(ro.filter_params, "filter"));
+  for (const std::string& f : ro.filter_overlays) fo = fo.overlay(f);
   if (!ds.imu1().empty()) {
     const double rate = imu_rate_of(ds.imu1());
     if (std::abs(rate - fo.imu_rate_hz) > 0.01 * fo.imu_rate_hz) {
@@ -221,8 +222,7 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
       if (!fs::exists(dir + "/sensor.yaml")) sim::run_to_dataset(s, dir, ro.threads);
       const dataset::Dataset dm = dataset::Dataset::open(dir);
       filter::RelativeEkfOptions fm = fo;  // the filter is told the true (scaled) noise
-      fm.gyro_noise_density *= k;
-      fm.accel_noise_density *= k;
+      fm.scale_imu_noise(k);
       std::vector<std::string> cs;
       for (const std::string& c : ro.sweep_configs) if (needs(c.c_str())) cs.push_back(c);
       EvalResult::SweepPoint p;

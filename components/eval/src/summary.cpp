@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -216,6 +217,103 @@ Summary summarize_evaluations(const std::vector<std::string>& dirs, const std::s
   for (const std::string& d : dirs) md << "- [" << d << "](" << d << "/report.md)\n";
   out.markdown = md.str();
   write(out, out_dir, "summary");
+  return out;
+}
+
+Summary sweep_evaluations(const std::vector<std::pair<double, std::string>>& runs, const std::string& out_dir) {
+  if (runs.empty()) throw std::runtime_error("eval --sweep: name at least one MULTIPLE=DIR");
+  // multiple -> configuration -> metric key -> one value per flight
+  std::map<double, std::map<std::string, std::map<std::string, std::vector<double>>>> v;
+  std::map<double, size_t> flights;
+  const char* keys[] = {"roll_rmse_deg", "z_rmse_mm", "nrmse_median", "nees_mean"};
+  for (const auto& [m, dir] : runs) {
+    if (!(m > 0)) throw std::runtime_error("eval --sweep: the noise multiple of " + dir + " must be > 0");
+    const nlohmann::json run = load(dir);
+    ++flights[m];
+    for (const auto& [c, cj] : run.at("configs").items()) {
+      for (const Metric& metric : metrics()) {
+        for (const char* k : keys) {
+          if (std::string(metric.key) == k) v[m][c][k].push_back(metric.get(run, cj) * metric.scale);
+        }
+      }
+      for (int i = 0; i < 3; ++i) {
+        v[m][c]["rot" + std::to_string(i)].push_back(at(cj, "rmse_rot_deg", i));
+        v[m][c]["pos" + std::to_string(i)].push_back(at(cj, "rmse_pos_mm", i));
+      }
+    }
+  }
+  Summary out;
+  out.json = {{"noise_sweep", nlohmann::json::array()}};
+  std::ostringstream table;
+  table << "| noise variance × | flights | configuration | roll RMSE [deg] | z RMSE [mm] | NRMSE median | NEES mean |\n"
+           "|---|---|---|---|---|---|---|\n";
+  auto cell = [](const Spread& s) { return fmt(s.mean) + (s.n > 1 ? " (" + fmt(s.min) + "–" + fmt(s.max) + ")" : ""); };
+  std::map<double, std::map<std::string, std::pair<double, double>>> roll_z;  // means, for the checks
+  for (const auto& [m, configs] : v) {
+    nlohmann::json point = {{"multiplier", m}, {"flights", flights[m]}, {"configs", nlohmann::json::object()}};
+    for (const std::string& c : all_configs()) {
+      if (!configs.count(c)) continue;
+      const auto& mv = configs.at(c);
+      auto mean_of = [&](const std::string& k) { return mv.count(k) ? spread(mv.at(k)) : Spread{}; };
+      nlohmann::json cj;
+      auto value = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+      for (const char* axis : {"rot", "pos"}) {
+        nlohmann::json a = nlohmann::json::array();
+        for (int i = 0; i < 3; ++i) a.push_back(value(mean_of(axis + std::to_string(i)).mean));
+        cj[std::string(axis) == "rot" ? "rmse_rot_deg" : "rmse_pos_mm"] = a;
+      }
+      for (const char* k : keys) {
+        const Spread s = mean_of(k);
+        cj[k] = value(s.mean);
+        cj["spread"][k] = {{"min", value(s.min)}, {"max", value(s.max)}};
+      }
+      point["configs"][c] = cj;
+      roll_z[m][c] = {mean_of("roll_rmse_deg").mean, mean_of("z_rmse_mm").mean};
+      table << "| " << fmt(m) << " | " << flights[m] << " | " << c << " | " << cell(mean_of("roll_rmse_deg")) << " | "
+            << cell(mean_of("z_rmse_mm")) << " | " << cell(mean_of("nrmse_median")) << " | " << cell(mean_of("nees_mean"))
+            << " |\n";
+    }
+    out.json["noise_sweep"].push_back(point);
+  }
+
+  // What the sweep must show (docs/evaluation.md): full below fixed at every multiple; x8 within 2x of x1.
+  std::ostringstream md;
+  md << "# flexstereo: IMU-noise sweep (paper Fig. \"noise\")\n\nThe IMUs' white noise and bias walk scaled so "
+        "their variances are the given multiple of the ADIS16448's, the filter told the same; each flight "
+        "scored from the recording of the path that flies.\n\n## What to read first\n\n| check | result |\n|---|---|\n";
+  nlohmann::json checks = nlohmann::json::object();
+  bool beats = true, any = false;
+  std::string worst;
+  for (const auto& [m, c] : roll_z) {
+    if (!c.count("full") || !c.count("fixed")) continue;
+    any = true;
+    const auto [fr, fz] = c.at("full");
+    const auto [xr, xz] = c.at("fixed");
+    if (!(fr < xr && fz < xz)) {
+      beats = false;
+      worst += " ×" + fmt(m);
+    }
+  }
+  md << "| full below fixed on roll and z at every multiple | "
+     << (!any ? std::string("not evaluated") : beats ? std::string("**pass**") : "**FAIL** at" + worst) << " |\n";
+  checks["full_beats_fixed_everywhere"] = any ? nlohmann::json(beats) : nlohmann::json(nullptr);
+  if (roll_z.count(1.0) && roll_z.count(8.0) && roll_z[1.0].count("full") && roll_z[8.0].count("full")) {
+    const double rr = roll_z[8.0]["full"].first / roll_z[1.0]["full"].first;
+    const double rz = roll_z[8.0]["full"].second / roll_z[1.0]["full"].second;
+    const bool pass = rr <= 2.0 && rz <= 2.0;
+    md << "| full at ×8 within 2× of ×1 | roll " << fmt(rr) << "×, z " << fmt(rz) << "×: "
+       << (pass ? "**pass**" : "**FAIL**") << " |\n";
+    checks["full_x8_over_x1"] = {{"roll", rr}, {"z", rz}, {"pass", pass}};
+  }
+  out.json["checks"] = checks;
+  md << "\n## Every configuration: mean (min–max over the flights)\n\n" << table.str()
+     << "\n![noise sweep](plots/noise_sweep.png)\n\nFlights:\n\n";
+  for (const auto& [m, dir] : runs) md << "- ×" << fmt(m) << ": [" << dir << "](" << dir << "/report.md)\n";
+  out.markdown = md.str();
+  write(out, out_dir, "noise_sweep");
+  std::ofstream mj(out_dir + "/metrics.json");  // the plot script's input
+  if (!(mj << nlohmann::json{{"noise_sweep", out.json.at("noise_sweep")}}.dump(2) << "\n"))
+    throw std::runtime_error("eval --sweep: cannot write " + out_dir + "/metrics.json");
   return out;
 }
 

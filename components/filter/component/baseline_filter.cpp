@@ -13,6 +13,8 @@
 // and visual_prior on one whose cameras share one IMU or have none (the rig's `imus`, from the sensor
 // file or the prior message); a mode the rig cannot feed is refused when the rig becomes known.
 #include <algorithm>
+#include <string>
+#include <vector>
 
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/filter/components.hpp"
@@ -25,9 +27,16 @@
 namespace flexstereo::filter {
 namespace {
 
+// `ekf_file` (or an inline `ekf` map), then every file of `ekf_overlays` on top in order: the IMU figures
+// of a Kalibr import (filter_imu.yaml), a noisier IMU (`imu: {noise_scale: k}`). Empty entries are
+// skipped so a launch file can pass an optional `${filter_overlay:-}`.
 RelativeEkfOptions load_options(const ConfigNode& p) {
-  return p.has("ekf_file") ? RelativeEkfOptions::load(p.resolve_path(p.require<std::string>("ekf_file")))
-                           : RelativeEkfOptions::from_config(p.child("ekf"));
+  RelativeEkfOptions o = p.has("ekf_file") ? RelativeEkfOptions::load(p.resolve_path(p.require<std::string>("ekf_file")))
+                                           : RelativeEkfOptions::from_config(p.child("ekf"));
+  for (const std::string& f : p.get<std::vector<std::string>>("ekf_overlays", {})) {
+    if (!f.empty()) o = o.overlay(p.resolve_path(f));
+  }
+  return o;
 }
 
 class BaselineFilterComponent : public core::Component {
@@ -40,6 +49,9 @@ class BaselineFilterComponent : public core::Component {
         diag_(ctx, diag_period_s_) {
     const ConfigNode& p = ctx.params();
     if (requested_mode_ != "auto") options_.mode = mode_from_string(requested_mode_);  // a bad name fails at start
+    ctx.log().info("IMU model: gyro {:.3g} rad/s/sqrt(Hz), accel {:.3g} m/s^2/sqrt(Hz), bias walks {:.3g} / {:.3g}",
+                   options_.gyro_noise_density, options_.accel_noise_density, options_.gyro_bias_random_walk,
+                   options_.accel_bias_random_walk);
     publish_period_ns_ = static_cast<int64_t>(1e9 / p.get_in_range("publish_rate_hz", 1000.0, 0.1, 10000.0));
     const double tf_rate_hz = p.get_in_range("tf_rate_hz", 50.0, 0.0, 10000.0);  // 0: no /tf
     tf_period_ns_ = tf_rate_hz > 0.0 ? static_cast<int64_t>(1e9 / tf_rate_hz) : INT64_MAX;

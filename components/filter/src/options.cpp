@@ -50,8 +50,8 @@ Mode mode_for_rig(const std::string& requested, RigImus imus) {
   return m;
 }
 
-RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
-  RelativeEkfOptions o;
+RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c, const RelativeEkfOptions& base) {
+  RelativeEkfOptions o = base;
   const std::string mode = c.get<std::string>("mode", filter::to_string(o.mode));
   try {
     o.mode = mode_from_string(mode);
@@ -66,8 +66,11 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c) {
   o.max_specific_force = imu.get_in_range("max_specific_force", o.max_specific_force, 1.0, 10000.0);
   o.gyro_bias_random_walk = imu.get_in_range("gyro_bias_random_walk", o.gyro_bias_random_walk, 0.0, 1.0);
   o.accel_bias_random_walk = imu.get_in_range("accel_bias_random_walk", o.accel_bias_random_walk, 0.0, 10.0);
+  o.scale_imu_noise(imu.get_in_range("noise_scale", 1.0, 1e-3, 1e3));
   const ConfigNode bias = c.child("bias");
-  const std::string est = bias.get<std::string>("estimate", "auto");
+  const char* est_default = o.bias_estimation == BiasEstimation::kAuto ? "auto"
+                            : o.bias_estimation == BiasEstimation::kOn ? "true" : "false";
+  const std::string est = bias.get<std::string>("estimate", est_default);
   if (est == "auto") o.bias_estimation = BiasEstimation::kAuto;
   else if (est == "true" || est == "on") o.bias_estimation = BiasEstimation::kOn;
   else if (est == "false" || est == "off") o.bias_estimation = BiasEstimation::kOff;
@@ -126,6 +129,20 @@ RelativeEkfOptions RelativeEkfOptions::load(const std::string& path) {
   RelativeEkfOptions o = from_config(c);
   c.check_all_used();
   return o;
+}
+
+RelativeEkfOptions RelativeEkfOptions::overlay(const std::string& path) const {
+  const ConfigNode c = ConfigNode::load_file(path);
+  RelativeEkfOptions o = from_config(c, *this);
+  c.check_all_used();
+  return o;
+}
+
+void RelativeEkfOptions::scale_imu_noise(double k) {
+  gyro_noise_density *= k;
+  accel_noise_density *= k;
+  gyro_bias_random_walk *= k;
+  accel_bias_random_walk *= k;
 }
 
 void RelativeEkfOptions::validate() const {

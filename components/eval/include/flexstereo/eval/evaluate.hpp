@@ -137,4 +137,8 @@ ConfigMetrics evaluate_pose(const std::vector<StampedPose>& truth, const std::ve
 /// it; call again after adding r.noise_sweep.
 void write_outputs(EvalResult& r, const EvalOptions& options);
 
+/// tools/plot_eval.py on OUT (it plots whatever OUT/metrics.json and the data files beside it hold);
+/// a warning, not an error, when plotting is off or python/matplotlib are missing.
+void run_plots(const std::string& out_dir, const EvalOptions& options);
+
 }  // namespace flexstereo::eval

@@ -17,6 +17,7 @@ struct RunnerOptions {
   std::vector<std::string> configs = all_configs();
   // Parameter files; "" = <source>/bringup/params/<stage>.yaml if it exists, else built-in defaults.
   std::string sim_params, vision_params, filter_params, calib_params;
+  std::vector<std::string> filter_overlays;  // on top of filter_params, in order (as the component's ekf_overlays)
   double sim_duration_s = 0.0;    // > 0 overrides the simulated duration
   long long sim_seed = -1;        // >= 0 overrides the simulated flight's seed
   std::vector<std::string> scenarios;  // overlays (a file, or NAME = <source>/bringup/scenarios/NAME.yaml)

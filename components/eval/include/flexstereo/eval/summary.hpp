@@ -24,4 +24,11 @@ Summary summarize_evaluations(const std::vector<std::string>& eval_dirs, const s
 Summary compare_evaluations(const std::vector<std::pair<std::string, std::string>>& labelled_dirs,
                             const std::string& out_dir);
 
+/// The IMU-noise sweep (the paper's Fig. "noise") from evaluations of recorded flights: each run is
+/// (noise variance multiple, DIR/metrics.json), several flights per multiple are averaged (min-max kept).
+/// Writes OUT/noise_sweep.md and OUT/metrics.json (`noise_sweep`, what tools/plot_eval.py plots), and
+/// checks what the sweep must show: full below fixed on roll and z at every multiple, and full at x8
+/// within 2x of x1. `flexstereo eval --sweep M=DIR... --out OUT`.
+Summary sweep_evaluations(const std::vector<std::pair<double, std::string>>& runs, const std::string& out_dir);
+
 }  // namespace flexstereo::eval

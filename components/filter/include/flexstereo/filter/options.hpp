@@ -116,8 +116,17 @@ struct RelativeEkfOptions {
   double degraded_sigma_pos_m = 0.1;
   double source_window_s = 0.5;         // a source counts in Estimate::sources if used this recently
 
-  static RelativeEkfOptions from_config(const ConfigNode& c);
+  /// Keys absent from `c` keep `base`'s values, so a file can overlay another (see overlay()).
+  static RelativeEkfOptions from_config(const ConfigNode& c, const RelativeEkfOptions& base);
+  static RelativeEkfOptions from_config(const ConfigNode& c) { return from_config(c, RelativeEkfOptions{}); }
   static RelativeEkfOptions load(const std::string& path);
+  /// These options with the keys of the YAML file at `path` on top (e.g. `flexstereo calib import-kalibr`'s
+  /// filter_imu.yaml, or `imu: {noise_scale: 2}`); unknown keys fail naming the file.
+  RelativeEkfOptions overlay(const std::string& path) const;
+  /// Multiplies the IMU's white-noise densities and bias random walks by k (a noisier IMU of the same
+  /// kind; the simulator's `imu.noise_scale` scales the same four figures). The YAML key
+  /// `imu.noise_scale` applies it to the densities of the file it is in (or inherits).
+  void scale_imu_noise(double k);
   /// Throws std::invalid_argument naming the field when inconsistent.
   void validate() const;
   std::string to_string() const;
