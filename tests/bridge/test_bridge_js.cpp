@@ -16,6 +16,7 @@
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"
+#include "flexstereo/core/services.hpp"
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
 #include "bridge_test_env.hpp"
 #include "node_package.hpp"
@@ -243,9 +244,10 @@ struct SecureFiles {
     std::ofstream(token) << "flexstereo-test-token-0123456789abcdef\n";
   }
   ~SecureFiles() { std::filesystem::remove_all(dir); }
-  std::string params() const {
-    return "tls: true\ncertfile: " + cert + "\nkeyfile: " + key + "\nauth_token_file: " + token +
-           "\ncapabilities: [clientPublish]\nclient_topic_whitelist: ['/bridge_test/cmd']\n";
+  /// TLS + token, and by default clientPublish on /bridge_test/cmd.
+  std::string params(const std::string& capabilities =
+                         "capabilities: [clientPublish]\nclient_topic_whitelist: ['/bridge_test/cmd']\n") const {
+    return "tls: true\ncertfile: " + cert + "\nkeyfile: " + key + "\nauth_token_file: " + token + "\n" + capabilities;
   }
 };
 
@@ -266,19 +268,21 @@ std::string hex_cdr(const msg::TransformStamped& m) {
 
 // Acting capabilities are locked: they need TLS and an authenticated client, and only allowlisted
 // topics can be published.
-TEST(FoxgloveBridgeLocks, ClientPublishWithoutTlsOrAuthenticationIsRefusedAtStart) {
+TEST(FoxgloveBridgeLocks, ActingCapabilitiesWithoutTlsOrAuthenticationAreRefusedAtStart) {
   auto dds = flexstereo::test::test_participant(flexstereo::test::test_domain(150, 40), "bridge_test");
   bridge::register_bridge_components();
   const uint16_t port = bridge::test::free_port();
   for (const std::string extra : {"capabilities: [clientPublish]\nclient_topic_whitelist: ['/x']\n",
-                                  "capabilities: [clientPublish]\n"}) {
+                                  "capabilities: [clientPublish]\n",
+                                  "capabilities: [services]\nservice_whitelist: ['/x']\n",
+                                  "capabilities: [services]\n"}) {
     core::Context ctx("foxglove_bridge", "/bridge_test", dds, bridge::test::bridge_params(port, extra));
     try {
       auto b = core::ComponentRegistry::instance().create("foxglove_bridge", ctx);
       ADD_FAILURE() << "started with " << extra;
     } catch (const std::exception& e) {
       const std::string what = e.what();
-      EXPECT_TRUE(what.find("TLS") != std::string::npos || what.find("client_topic_whitelist") != std::string::npos) << what;
+      EXPECT_TRUE(what.find("TLS") != std::string::npos || what.find("_whitelist") != std::string::npos) << what;
     }
   }
 }
@@ -341,6 +345,65 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
   }
   b.stop();
   listener.stop();
+}
+
+// Capability services, locked like clientPublish: an authenticated client sees only the allowlisted
+// services and calls them with CDR the DDS server answers (the Foxglove Service Call panel resetting
+// the filter); the connection graph shows who serves and publishes what.
+TEST_F(FoxgloveBridgeJs, SecureBridgeCallsOnlyAllowlistedServicesAndShowsTheGraph) {
+  const SecureFiles files;
+  BridgeRun b(files.params("capabilities: [services, connectionGraph]\nservice_whitelist: ['/bridge_test/.*/reset']\n"));
+  core::Context filter("filter", "/bridge_test", b.peer_dds, ConfigNode());
+  std::atomic<int> resets{0}, others{0};
+  using TriggerReq = std_srvs::srv::dds_::Trigger_Request_;
+  using TriggerRes = std_srvs::srv::dds_::Trigger_Response_;
+  auto reset = filter.create_service<srv::Trigger>("~/reset", [&](const TriggerReq&, TriggerRes& res) {
+    res.success(true);
+    res.message("reset #" + std::to_string(++resets));
+  });
+  auto other = filter.create_service<srv::Trigger>("~/shutdown", [&](const TriggerReq&, TriggerRes& res) {
+    ++others;
+    res.success(true);
+  });
+  auto est = filter.create_publisher<msg::BaselineEstimate>("estimate", "state");
+  const std::vector<uint8_t> req = core::encode_cdr(TriggerReq());
+  std::string hex;
+  for (uint8_t c : req) {
+    char h[3];
+    std::snprintf(h, sizeof h, "%02x", c);
+    hex += h;
+  }
+  const std::string js = node("secure_client.mjs");
+  const std::string authed = "'wss://127.0.0.1:" + std::to_string(b.port) +
+                             "/?token=flexstereo-test-token-0123456789abcdef' '" + files.cert + "' ";
+  auto run = [&](const std::string& args) {
+    int rc = 0;
+    const std::string out = test::run_command(js + args, &rc);
+    EXPECT_EQ(rc, 0) << out;
+    return nlohmann::json::parse(out);
+  };
+  for (int k = 1; k <= 2; ++k) {
+    const auto j = run(authed + "call /bridge_test/filter/reset " + hex);
+    ASSERT_TRUE(j.contains("response")) << j.dump();
+    EXPECT_EQ(j["serverInfo"]["capabilities"], nlohmann::json::array({"services", "connectionGraph"}));
+    EXPECT_EQ(j["services"], nlohmann::json::array({"/bridge_test/filter/reset"})) << "the allowlist: no /shutdown";
+    EXPECT_EQ(j["response"]["callId"], 7);
+    EXPECT_EQ(j["response"]["message"]["success"], true);
+    EXPECT_EQ(j["response"]["message"]["message"], "reset #" + std::to_string(k)) << "decoded with the advertised schema";
+  }
+  EXPECT_EQ(resets.load(), 2);
+  EXPECT_EQ(others.load(), 0);
+  const auto g = run(authed + "graph");
+  ASSERT_TRUE(g.contains("graph")) << g.dump();
+  bool served = false, published = false;
+  for (const auto& s : g["graph"]["advertisedServices"])
+    served = served || (s["name"] == "/bridge_test/filter/reset" && s["providerIds"] == nlohmann::json::array({"peer_test"}));
+  for (const auto& t : g["graph"]["publishedTopics"])
+    published = published || (t["name"] == "/bridge_test/estimate" && t["publisherIds"] == nlohmann::json::array({"peer_test"}));
+  EXPECT_TRUE(served) << g.dump();
+  EXPECT_TRUE(published) << g.dump();
+  b.stop();
+  filter.stop();
 }
 
 // Mutual TLS instead of a token: only a client whose certificate the configured CA signed gets in.

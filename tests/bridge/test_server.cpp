@@ -269,3 +269,59 @@ TEST(BridgeServer, StalledClientDoesNotBlockPublishAndLosesOnlyItsOwnLargeFrames
   std::printf("stalled client: %llu sent, %llu dropped of %d x 512 KiB\n", (unsigned long long)slow.sent,
               (unsigned long long)slow.dropped, n);
 }
+
+// connectionGraph (read only, so open without TLS): the whole graph first, then only what changed.
+TEST(BridgeServer, ConnectionGraphFirstWholeThenOnlyTheChanges) {
+  auto opt = local_options();
+  opt.connection_graph = true;
+  Server server(opt);
+  ConnectionGraph g;
+  g.published["/a"] = {"sensors"};
+  g.published["/b"] = {"estimation"};
+  g.subscribed["/a"] = {"estimation", "depth"};
+  g.services["/estimation/filter/reset"] = {"estimation"};
+  server.set_connection_graph(g);
+  WsClient c(server.port());
+  const auto info = c.next_op("serverInfo");
+  ASSERT_TRUE(info);
+  EXPECT_EQ((*info)["capabilities"], json::array({"connectionGraph"}));
+  c.send(json{{"op", "subscribeConnectionGraph"}});
+  auto u = c.next_op("connectionGraphUpdate");
+  ASSERT_TRUE(u);
+  EXPECT_EQ((*u)["publishedTopics"].size(), 2u);
+  EXPECT_EQ((*u)["subscribedTopics"][0]["subscriberIds"], json::array({"depth", "estimation"}));
+  EXPECT_EQ((*u)["advertisedServices"][0]["name"], "/estimation/filter/reset");
+  EXPECT_TRUE((*u)["removedTopics"].empty());
+  // /b loses its publisher (gone from the graph), /a gains one, the service goes.
+  g.published.erase("/b");
+  g.published["/a"].insert("player");
+  g.services.clear();
+  server.set_connection_graph(g);
+  u = c.next_op("connectionGraphUpdate");
+  ASSERT_TRUE(u);
+  ASSERT_EQ((*u)["publishedTopics"].size(), 1u) << u->dump();
+  EXPECT_EQ((*u)["publishedTopics"][0]["publisherIds"], json::array({"player", "sensors"}));
+  EXPECT_TRUE((*u)["subscribedTopics"].empty()) << "unchanged";
+  EXPECT_EQ((*u)["removedTopics"], json::array({"/b"}));
+  EXPECT_EQ((*u)["removedServices"], json::array({"/estimation/filter/reset"}));
+}
+
+// Without the services capability a service call frame is refused with a status; nothing is called.
+TEST(BridgeServer, ServiceCallWithoutTheCapabilityIsRefused) {
+  auto opt = local_options();
+  std::atomic<int> calls{0};
+  opt.on_service_call = [&](const ServiceCall&) { ++calls; };
+  Server server(opt);
+  WsClient c(server.port());
+  ASSERT_TRUE(c.next_op("serverInfo"));
+  std::string frame("\x02", 1);
+  frame += std::string(12, '\0');  // service 0, call 0, no encoding, no payload
+  c.send_binary(frame);
+  const auto s = c.next_op("status");
+  ASSERT_TRUE(s);
+  EXPECT_NE((*s)["message"].get<std::string>().find("services"), std::string::npos);
+  EXPECT_EQ(calls.load(), 0);
+  ServerOptions open = local_options();
+  open.services = {".*"};
+  EXPECT_THROW(Server{open}, std::invalid_argument) << "services need TLS and authentication";
+}

@@ -24,12 +24,25 @@ std::size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
+// Foxglove's advertiseServices takes a service's request and response schemas apart.
+TEST(Ros2MsgSchemas, EachServiceHasARequestAndAResponseSchema) {
+  const std::string trigger = flexstereo_msgs::ros2msg_schema("std_srvs/srv/Trigger_Response");
+  EXPECT_NE(trigger.find("bool success"), std::string::npos);
+  EXPECT_EQ(trigger.find("---"), std::string::npos);
+  const std::string get = flexstereo_msgs::ros2msg_schema("rcl_interfaces/srv/GetParameters_Response");
+  EXPECT_EQ(count(get, "MSG: rcl_interfaces/ParameterValue\n"), 1u) << "its dependency, once";
+  ASSERT_NE(flexstereo_msgs::ros2msg_schema("std_srvs/srv/Trigger_Request"), nullptr);
+  EXPECT_EQ(std::string(flexstereo_msgs::ros2msg_schema("std_srvs/srv/Trigger_Request")).find("bool"), std::string::npos);
+}
+
 TEST(Ros2MsgSchemas, EveryTypeHasItsOwnTextFirst) {
   std::vector<std::string> names;
 #define MSGS_NAME(T, PST, NAME) names.push_back(NAME);
   MSGS_FOR_EACH_TYPE(MSGS_NAME)
 #undef MSGS_NAME
-  EXPECT_EQ(flexstereo_msgs::ros2msg_types().size(), names.size());
+  std::size_t message_types = 0;
+  for (const std::string& t : flexstereo_msgs::ros2msg_types()) message_types += t.find("/msg/") != std::string::npos;
+  EXPECT_EQ(message_types, names.size());
   for (const std::string& n : names) {
     const char* schema = flexstereo_msgs::ros2msg_schema(n);
     ASSERT_NE(schema, nullptr) << n;

@@ -12,6 +12,7 @@
 #include <regex>
 #include <set>
 
+#include "bridge_services.hpp"
 #include "flexstereo/bridge/server.hpp"
 #include "flexstereo/bridge/components.hpp"
 #include "flexstereo/core/component.hpp"
@@ -57,13 +58,19 @@ ServerOptions server_options(const ConfigNode& p, bool use_sim_time, spdlog::log
   }
   if (p.has("auth_token_file")) o.auth_token = read_token(p, "auth_token_file");
   for (const auto& cap : p.get<std::vector<std::string>>("capabilities", {})) {
-    if (cap != "clientPublish" && cap != "time")
-      throw p.error("capabilities", "'" + cap + "' (supported: clientPublish; time follows use_sim_time)");
+    if (cap != "clientPublish" && cap != "time" && cap != "services" && cap != "connectionGraph")
+      throw p.error("capabilities",
+                    "'" + cap + "' (supported: clientPublish, services, connectionGraph; time follows use_sim_time)");
     if (cap == "clientPublish") {
       o.client_publish.topics = p.get<std::vector<std::string>>("client_topic_whitelist", {});
       if (o.client_publish.topics.empty())
         throw p.error("client_topic_whitelist", "clientPublish needs the topics clients may publish on");
     }
+    if (cap == "services") {
+      o.services = p.get<std::vector<std::string>>("service_whitelist", {});
+      if (o.services.empty()) throw p.error("service_whitelist", "services needs the services clients may call");
+    }
+    if (cap == "connectionGraph") o.connection_graph = true;
   }
   o.client_publish.max_rate_hz = p.get_in_range("client_message_rate_hz", o.client_publish.max_rate_hz, 0.1, 1e4);
   o.client_publish.burst = p.get_in_range("client_message_burst", o.client_publish.burst, 1.0, 1e4);
@@ -125,11 +132,18 @@ class FoxgloveBridge : public core::Component {
       ctx_.executor().post([this, c] { release_client_publisher(c); });
     };
     o.on_client_message = [this](const ClientChannel& c, const uint8_t* d, std::size_t n) { on_client_message(c, d, n); };
+    o.on_service_call = [this](const ServiceCall& c) {
+      note_action("client " + c.remote + " calls " + c.service + " (call " + std::to_string(c.call_id) + ")");
+      services_->on_call(c);
+    };
     const std::string url = (o.tls.enabled() ? "wss://" : "ws://") + o.address;
-    const bool acting = !o.client_publish.topics.empty();
+    const bool acting = !o.client_publish.topics.empty() || !o.services.empty();
+    connection_graph_ = o.connection_graph;
+    const auto timeout = std::chrono::milliseconds(int64_t(1e3 * p.get_in_range("service_call_timeout_s", 5.0, 0.01, 600.0)));
     server_ = std::make_unique<Server>(std::move(o));
+    services_ = std::make_unique<ServiceBridge>(ctx, *server_, timeout, max_pending_client_messages_);
     ctx.log().info("Foxglove WebSocket server on {}:{}{}", url, server_->port(),
-                   acting ? " (clientPublish on allowlisted topics, authenticated clients only)" : " (read only)");
+                   acting ? " (clientPublish / services on allowlisted names, authenticated clients only)" : " (read only)");
     ctx.create_timer(std::chrono::seconds(1), [this] { update_diagnostics(); });
     if (ctx.use_sim_time()) {
       // Capability `time`: clients follow the data's /clock (each sample, rclcpp's ClockQoS).
@@ -142,10 +156,12 @@ class FoxgloveBridge : public core::Component {
   }
   ~FoxgloveBridge() override {
     clock_sub_.reset();
-    server_.reset();  // no more demand or client callbacks
+    services_->close();  // answers still on their way are dropped
+    server_.reset();     // no more demand or client callbacks
     ctx_.stop();      // queued client messages are dropped, not run against freed publishers
     channels_.clear();
     client_pubs_.clear();
+    services_.reset();
   }
 
  private:
@@ -170,11 +186,19 @@ class FoxgloveBridge : public core::Component {
     const auto version = ctx_.participant().topic_graph().version();
     if (version == graph_version_) return;
     graph_version_ = version;
+    const auto endpoints = ctx_.participant().topic_graph().endpoints();
+    services_->update(discover_services(endpoints));
+    if (connection_graph_) {
+      const auto& tg = ctx_.participant().topic_graph();
+      server_->set_connection_graph(connection_graph_of(endpoints, [&](const core::EndpointInfo& e) {
+        return e.local ? ctx_.participant().name() : tg.participant_name(e.guid.guidPrefix);
+      }));
+    }
     struct Offer {
       bool reliable = true, transient_local = true;
     };
     std::map<Key, Offer> offers;
-    for (const auto& e : ctx_.participant().topic_graph().endpoints()) {
+    for (const auto& e : endpoints) {
       if (!e.writer || e.ros_topic.empty() || e.ros_type.empty() || !wanted(e.ros_topic)) continue;
       if (!core::has_raw_type_support(e.ros_type) || !flexstereo_msgs::ros2msg_schema(e.ros_type)) {
         if (unsupported_.insert(e.ros_type).second)
@@ -319,6 +343,9 @@ class FoxgloveBridge : public core::Component {
     diag_.count("client_messages_published", client_messages_published_);
     diag_.count("client_messages_dropped_queue_full", client_messages_dropped_);
     diag_.count("client_messages_invalid", client_messages_invalid_);
+    diag_.count("service_calls", services_->calls());
+    diag_.count("service_calls_answered", services_->answered());
+    diag_.count("service_calls_failed", services_->failed());
     std::lock_guard<std::mutex> lock(action_mutex_);
     diag_.count("client_actions", actions_);
     if (!last_action_.empty()) diag_.value("last_client_action", last_action_);
@@ -344,6 +371,8 @@ class FoxgloveBridge : public core::Component {
   std::set<std::string> large_types_, unsupported_;
   core::ReaderRoles roles_;
   std::unique_ptr<Server> server_;
+  std::unique_ptr<ServiceBridge> services_;
+  bool connection_graph_ = false;
   std::unique_ptr<core::Subscription<msg::Clock>> clock_sub_;
   std::map<Key, Entry> channels_;
   uint64_t graph_version_ = ~uint64_t(0);

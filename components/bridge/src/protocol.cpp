@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <set>
 
 namespace flexstereo::bridge::protocol {
 
@@ -14,9 +15,9 @@ std::string server_info(const std::string& name, const std::map<std::string, std
             {"capabilities", capabilities},
             {"metadata", metadata},
             {"sessionId", session_id}};
-  // Clients may publish CDR only (what the DDS side validates and forwards); omitted without clientPublish.
-  if (std::find(capabilities.begin(), capabilities.end(), "clientPublish") != capabilities.end())
-    j["supportedEncodings"] = json::array({"cdr"});
+  // Clients may publish and call with CDR only (what the DDS side validates and forwards).
+  auto has = [&](const char* c) { return std::find(capabilities.begin(), capabilities.end(), c) != capabilities.end(); };
+  if (has("clientPublish") || has("services")) j["supportedEncodings"] = json::array({"cdr"});
   return j.dump();
 }
 
@@ -54,6 +55,106 @@ std::string time(uint64_t timestamp_ns) {
   f[0] = char(kOpTime);
   for (int i = 0; i < 8; ++i) f[1 + i] = char((timestamp_ns >> (8 * i)) & 0xff);
   return f;
+}
+
+std::string advertise_services(const std::vector<std::pair<uint32_t, const ServiceInfo*>>& services) {
+  json list = json::array();
+  for (const auto& [id, s] : services) {
+    // Both forms: the current spec's request/response objects, and the schema strings older clients read.
+    auto part = [&](const std::string& suffix, const std::string& schema) {
+      return json{{"encoding", "cdr"}, {"schemaName", s->type + suffix}, {"schemaEncoding", "ros2msg"}, {"schema", schema}};
+    };
+    list.push_back({{"id", id},
+                    {"name", s->name},
+                    {"type", s->type},
+                    {"request", part("_Request", s->request_schema)},
+                    {"response", part("_Response", s->response_schema)},
+                    {"requestSchema", s->request_schema},
+                    {"responseSchema", s->response_schema}});
+  }
+  return json{{"op", "advertiseServices"}, {"services", list}}.dump();
+}
+
+std::string unadvertise_services(const std::vector<uint32_t>& service_ids) {
+  return json{{"op", "unadvertiseServices"}, {"serviceIds", service_ids}}.dump();
+}
+
+namespace {
+
+void put_u32(std::string& f, std::size_t at, uint32_t v) {
+  for (int i = 0; i < 4; ++i) f[at + i] = char((v >> (8 * i)) & 0xff);
+}
+
+uint32_t read_u32(const std::string& f, std::size_t at) {
+  uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= uint32_t(uint8_t(f[at + i])) << (8 * i);
+  return v;
+}
+
+}  // namespace
+
+std::string service_call_response(const ServiceCall& call, const uint8_t* data, std::size_t size) {
+  std::string f(1 + 12 + call.encoding.size() + size, '\0');
+  f[0] = char(kOpServiceCallResponse);
+  put_u32(f, 1, call.service_id);
+  put_u32(f, 5, call.call_id);
+  put_u32(f, 9, uint32_t(call.encoding.size()));
+  std::copy(call.encoding.begin(), call.encoding.end(), f.begin() + 13);
+  if (size) std::copy(data, data + size, f.begin() + 13 + std::ptrdiff_t(call.encoding.size()));
+  return f;
+}
+
+std::string service_call_failure(uint32_t service_id, uint32_t call_id, const std::string& message) {
+  return json{{"op", "serviceCallFailure"}, {"serviceId", service_id}, {"callId", call_id}, {"message", message}}.dump();
+}
+
+bool parse_service_call(const std::string& frame, ServiceCall& call) {
+  if (frame.size() < 13 || uint8_t(frame[0]) != kOpServiceCallRequest) return false;
+  call.service_id = read_u32(frame, 1);
+  call.call_id = read_u32(frame, 5);
+  const uint32_t n = read_u32(frame, 9);
+  if (n > frame.size() - 13) return false;
+  call.encoding = frame.substr(13, n);
+  call.payload.assign(frame.begin() + 13 + std::ptrdiff_t(n), frame.end());
+  return true;
+}
+
+std::string connection_graph_update(const ConnectionGraph& now, const ConnectionGraph* before) {
+  using Ids = std::map<std::string, std::set<std::string>>;
+  static const Ids kNone;
+  // A topic is in the graph while anything publishes or subscribes it; a service while it has a provider.
+  auto topic_in = [](const ConnectionGraph& g, const std::string& t) { return g.published.count(t) || g.subscribed.count(t); };
+  auto changed = [&](const Ids& m, const Ids& old, const char* ids_key) {
+    std::set<std::string> names;
+    for (const auto& kv : m) names.insert(kv.first);
+    for (const auto& kv : old) names.insert(kv.first);
+    json out = json::array();
+    for (const std::string& name : names) {
+      const auto it = m.find(name), ot = old.find(name);
+      const std::set<std::string> ids = it == m.end() ? std::set<std::string>{} : it->second;
+      if (before && ot != old.end() && ot->second == ids) continue;  // unchanged
+      if (ids.empty() && !(&m != &now.services && topic_in(now, name))) continue;  // gone: in the removed lists
+      out.push_back({{"name", name}, {ids_key, ids}});
+    }
+    return out;
+  };
+  json removed_topics = json::array(), removed_services = json::array();
+  if (before) {
+    std::set<std::string> topics;
+    for (const Ids* m : {&before->published, &before->subscribed})
+      for (const auto& kv : *m) topics.insert(kv.first);
+    for (const std::string& t : topics)
+      if (!topic_in(now, t)) removed_topics.push_back(t);
+    for (const auto& kv : before->services)
+      if (!now.services.count(kv.first)) removed_services.push_back(kv.first);
+  }
+  return json{{"op", "connectionGraphUpdate"},
+              {"publishedTopics", changed(now.published, before ? before->published : kNone, "publisherIds")},
+              {"subscribedTopics", changed(now.subscribed, before ? before->subscribed : kNone, "subscriberIds")},
+              {"advertisedServices", changed(now.services, before ? before->services : kNone, "providerIds")},
+              {"removedTopics", removed_topics},
+              {"removedServices", removed_services}}
+      .dump();
 }
 
 namespace {
@@ -144,8 +245,13 @@ Request parse_request(const std::string& text) {
   } else if (op == "unadvertise") {
     r.op = Request::kUnadvertise;
     get_u32_array(j, "unadvertise", "channelIds", r.channel_ids, r.errors);
+  } else if (op == "subscribeConnectionGraph") {
+    r.op = Request::kSubscribeGraph;
+  } else if (op == "unsubscribeConnectionGraph") {
+    r.op = Request::kUnsubscribeGraph;
   } else {
-    r.errors.push_back("unsupported op '" + op + "' (subscribe, unsubscribe, and with clientPublish advertise, unadvertise)");
+    r.errors.push_back("unsupported op '" + op + "' (subscribe, unsubscribe, subscribeConnectionGraph, "
+                       "unsubscribeConnectionGraph, and with clientPublish advertise, unadvertise)");
   }
   return r;
 }

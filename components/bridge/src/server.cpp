@@ -93,6 +93,10 @@ class Backend {
   virtual void broadcast_time(uint64_t timestamp_ns) = 0;
   virtual std::size_t subscribers(uint32_t channel_id) const = 0;
   virtual std::vector<ClientStats> clients() const = 0;
+  virtual uint32_t add_service(const ServiceInfo& info) = 0;
+  virtual void remove_service(uint32_t service_id) = 0;
+  virtual void answer(const ServiceCall& call, std::string frame, bool binary) = 0;
+  virtual void set_connection_graph(const ConnectionGraph& graph) = 0;
 };
 
 template <class Config>
@@ -108,9 +112,10 @@ class WsBackend : public Backend {
     std::map<uint32_t, uint32_t> channel_of;         // subscription id -> channel id
     std::map<uint32_t, Subscription> subscriptions;  // channel id -> subscription
     std::map<uint32_t, ClientChannel> published;     // the client's advertised channel id -> channel
-    double tokens = 0.0;                             // clientPublish token bucket
+    double tokens = 0.0;                             // clientPublish / services token bucket
     int64_t tokens_at_ns = 0;
-    uint64_t sent = 0, dropped = 0, rate_limited = 0, client_messages = 0, refused = 0;
+    bool graph = false;                              // subscribed to the connection graph
+    uint64_t sent = 0, dropped = 0, rate_limited = 0, client_messages = 0, refused = 0, service_calls = 0;
   };
 
  public:
@@ -120,6 +125,7 @@ class WsBackend : public Backend {
       rate_patterns_.push_back(regex(r.pattern, "rate limit"));
     }
     for (const auto& t : opt_.client_publish.topics) publish_patterns_.push_back(regex(t, "client publish topic"));
+    for (const auto& t : opt_.services) service_patterns_.push_back(regex(t, "service"));
     ws_.clear_access_channels(websocketpp::log::alevel::all);
     ws_.clear_error_channels(websocketpp::log::elevel::all);
     ws_.init_asio();
@@ -276,8 +282,46 @@ class WsBackend : public Backend {
     std::vector<ClientStats> out;
     for (const auto& [h, c] : clients_)
       out.push_back({c.remote, c.subprotocol, c.sent, c.dropped, c.rate_limited, c.subscriptions.size(),
-                     c.client_messages, c.refused});
+                     c.client_messages, c.refused, c.service_calls});
     return out;
+  }
+
+  uint32_t add_service(const ServiceInfo& info) override {
+    if (!std::any_of(service_patterns_.begin(), service_patterns_.end(),
+                     [&](const std::regex& r) { return std::regex_match(info.name, r); }))
+      return 0;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const uint32_t id = next_service_++;
+    const ServiceInfo& s = services_[id] = info;
+    const std::string msg = protocol::advertise_services({{id, &s}});
+    for (const auto& [h, c] : clients_) post_send(c, msg, websocketpp::frame::opcode::text);
+    return id;
+  }
+
+  void remove_service(uint32_t service_id) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!services_.erase(service_id)) return;
+    const std::string msg = protocol::unadvertise_services({service_id});
+    for (const auto& [h, c] : clients_) post_send(c, msg, websocketpp::frame::opcode::text);
+  }
+
+  void answer(const ServiceCall& call, std::string frame, bool binary) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [h, c] : clients_) {
+      if (c.id != call.client) continue;
+      if (c.backlog->total() <= opt_.send_limit_bytes)
+        post_send(c, std::move(frame), binary ? websocketpp::frame::opcode::binary : websocketpp::frame::opcode::text);
+      return;
+    }
+  }
+
+  void set_connection_graph(const ConnectionGraph& graph) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (graph == graph_) return;
+    const std::string msg = protocol::connection_graph_update(graph, &graph_);
+    graph_ = graph;
+    for (const auto& [h, c] : clients_)
+      if (c.graph) post_send(c, msg, websocketpp::frame::opcode::text);
   }
 
  private:
@@ -289,6 +333,7 @@ class WsBackend : public Backend {
     }
   }
   bool client_publish() const { return !publish_patterns_.empty(); }
+  bool services() const { return !service_patterns_.empty(); }
 
   void log(int level, const std::string& text) const {
     if (opt_.log) opt_.log(level, text);
@@ -372,8 +417,15 @@ class WsBackend : public Backend {
     std::vector<std::string> capabilities;
     if (opt_.time_capability) capabilities.push_back("time");
     if (client_publish()) capabilities.push_back("clientPublish");
+    if (services()) capabilities.push_back("services");
+    if (opt_.connection_graph) capabilities.push_back("connectionGraph");
     post_send(c, protocol::server_info(opt_.name, opt_.metadata, session_id_, capabilities), websocketpp::frame::opcode::text);
     post_send(c, advertise_all(), websocketpp::frame::opcode::text);
+    if (services()) {
+      std::vector<std::pair<uint32_t, const ServiceInfo*>> list;
+      for (const auto& [id, info] : services_) list.emplace_back(id, &info);
+      post_send(c, protocol::advertise_services(list), websocketpp::frame::opcode::text);
+    }
     log(0, "client " + c.remote + " connected (" + c.subprotocol + ")");
     clients_.emplace(h, std::move(c));
   }
@@ -409,7 +461,11 @@ class WsBackend : public Backend {
       const auto it = clients_.find(h);
       if (it == clients_.end()) return;
       Client& c = it->second;
-      if (msg->get_opcode() != websocketpp::frame::opcode::text) return client_message(c, msg->get_payload());
+      if (msg->get_opcode() != websocketpp::frame::opcode::text) {
+        const std::string& frame = msg->get_payload();
+        if (!frame.empty() && uint8_t(frame[0]) == protocol::kOpServiceCallRequest) return service_call(c, frame);
+        return client_message(c, frame);
+      }
       // Requests go through the same bucket: a flood of JSON costs no more than a flood of data.
       if (!take_token(c)) return;
       const auto req = protocol::parse_request(msg->get_payload());
@@ -417,6 +473,15 @@ class WsBackend : public Backend {
       for (const auto& [sub_id, channel] : req.subscriptions) subscribe(c, sub_id, channel, changes);
       for (uint32_t sub_id : req.subscription_ids) unsubscribe(c, sub_id, changes);
       for (const auto& a : req.advertised) advertise(c, a);
+      if (req.op == protocol::Request::kSubscribeGraph) {
+        if (!opt_.connection_graph) {
+          status(c, protocol::kError, "subscribeConnectionGraph: this server has no connectionGraph capability");
+        } else {
+          c.graph = true;
+          post_send(c, protocol::connection_graph_update(graph_, nullptr), websocketpp::frame::opcode::text);
+        }
+      }
+      if (req.op == protocol::Request::kUnsubscribeGraph) c.graph = false;
       for (uint32_t id : req.channel_ids) {
         const auto p = c.published.find(id);
         if (p == c.published.end()) {
@@ -484,6 +549,32 @@ class WsBackend : public Backend {
     if (opt_.on_client_message) opt_.on_client_message(p->second, data, size);
   }
 
+  void service_call(Client& c, const std::string& frame) {
+    if (!take_token(c)) return;
+    ServiceCall call;
+    if (!services()) {
+      ++c.refused;  // never acted on
+      return status(c, protocol::kError, "service calls are not supported (no services capability)");
+    }
+    if (!protocol::parse_service_call(frame, call) || call.payload.size() > opt_.client_publish.max_message_bytes) {
+      ++c.refused;
+      return status(c, protocol::kError, "service call refused: malformed or too large");
+    }
+    const auto s = services_.find(call.service_id);
+    std::string why;
+    if (s == services_.end()) why = "unknown service id " + std::to_string(call.service_id);
+    else if (call.encoding != "cdr") why = "encoding '" + call.encoding + "' (only cdr)";
+    if (!why.empty()) {
+      ++c.refused;
+      return post_send(c, protocol::service_call_failure(call.service_id, call.call_id, why), websocketpp::frame::opcode::text);
+    }
+    call.client = c.id;
+    call.remote = c.remote;
+    call.service = s->second.name;
+    ++c.service_calls;
+    if (opt_.on_service_call) opt_.on_service_call(call);
+  }
+
   void subscribe(Client& c, uint32_t sub_id, uint32_t channel, std::vector<std::pair<uint32_t, bool>>& changes) {
     const auto ch = channels_.find(channel);
     if (ch == channels_.end()) return status(c, protocol::kError, "subscribe: unknown channel " + std::to_string(channel));
@@ -516,7 +607,7 @@ class WsBackend : public Backend {
   }
 
   ServerOptions opt_;
-  std::vector<std::regex> rate_patterns_, publish_patterns_;
+  std::vector<std::regex> rate_patterns_, publish_patterns_, service_patterns_;
   WsServer ws_;
   std::thread io_;
   uint16_t bound_port_ = 0;
@@ -525,7 +616,9 @@ class WsBackend : public Backend {
   mutable std::mutex mutex_;  // channels, clients, next ids
   std::map<uint32_t, Channel> channels_;
   std::map<Hdl, Client, std::owner_less<Hdl>> clients_;
-  uint32_t next_channel_ = 1;
+  std::map<uint32_t, ServiceInfo> services_;
+  ConnectionGraph graph_;
+  uint32_t next_channel_ = 1, next_service_ = 1;
   uint64_t next_client_ = 1;
 };
 
@@ -560,12 +653,13 @@ struct Server::Impl {
 };
 
 Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>()) {
-  if (!options.client_publish.topics.empty()) {
+  if (!options.client_publish.topics.empty() || !options.services.empty()) {
     // An acting capability is a door into the aircraft: never without TLS and an authenticated client.
+    const std::string what = options.client_publish.topics.empty() ? "services" : "clientPublish";
     if (!options.tls.enabled())
-      throw std::invalid_argument("bridge: clientPublish needs TLS (tls: true, certfile, keyfile)");
+      throw std::invalid_argument("bridge: " + what + " needs TLS (tls: true, certfile, keyfile)");
     if (options.auth_token.empty() && options.tls.client_ca_file.empty())
-      throw std::invalid_argument("bridge: clientPublish needs client authentication (auth_token_file or client_ca_file)");
+      throw std::invalid_argument("bridge: " + what + " needs client authentication (auth_token_file or client_ca_file)");
     if (!(options.client_publish.max_rate_hz > 0.0) || !(options.client_publish.burst >= 1.0))
       throw std::invalid_argument("bridge: client publish rate must be > 0 Hz with a burst >= 1");
   }
@@ -589,5 +683,14 @@ void Server::broadcast_status(int level, const std::string& message) { impl_->ba
 void Server::broadcast_time(uint64_t timestamp_ns) { impl_->backend->broadcast_time(timestamp_ns); }
 std::size_t Server::subscribers(uint32_t channel_id) const { return impl_->backend->subscribers(channel_id); }
 std::vector<ClientStats> Server::clients() const { return impl_->backend->clients(); }
+uint32_t Server::add_service(const ServiceInfo& info) { return impl_->backend->add_service(info); }
+void Server::remove_service(uint32_t service_id) { impl_->backend->remove_service(service_id); }
+void Server::respond(const ServiceCall& call, const uint8_t* data, std::size_t size) {
+  impl_->backend->answer(call, protocol::service_call_response(call, data, size), true);
+}
+void Server::fail(const ServiceCall& call, const std::string& message) {
+  impl_->backend->answer(call, protocol::service_call_failure(call.service_id, call.call_id, message), false);
+}
+void Server::set_connection_graph(const ConnectionGraph& graph) { impl_->backend->set_connection_graph(graph); }
 
 }  // namespace flexstereo::bridge

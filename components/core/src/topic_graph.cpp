@@ -47,6 +47,12 @@ std::vector<std::string> TopicGraph::participants() const {
   return out;
 }
 
+std::string TopicGraph::participant_name(const rtps::GuidPrefix_t& prefix) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = participants_.find(prefix);
+  return it == participants_.end() ? std::string() : it->second;
+}
+
 std::optional<std::array<uint8_t, 2>> TopicGraph::vendor_of(const rtps::GuidPrefix_t& prefix) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = vendors_.find(prefix);

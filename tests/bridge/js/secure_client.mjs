@@ -2,9 +2,15 @@
 //   connect                               connect, wait for serverInfo, close
 //   publish TOPIC TYPE HEX COUNT RATE_HZ  advertise a client channel (cdr) and send COUNT copies of the
 //                                         payload HEX at RATE_HZ (0: back to back), then wait 1 s
+//   call SERVICE HEX                      wait until SERVICE is advertised, call it with the CDR payload
+//                                         HEX, decode the response with the advertised response schema
+//   graph                                 subscribe to the connection graph, print its first update
 // The reference client (@foxglove/ws-protocol FoxgloveClient over `ws`, wss:// with CA_FILE as the only
-// trusted root). Prints one JSON object: {opened, serverInfo, statuses, sent, error}.
+// trusted root). Prints one JSON object: {opened, serverInfo, statuses, sent, services, response,
+// failure, graph, error}.
 import fs from "node:fs";
+import rosmsg from "@foxglove/rosmsg";
+import rosmsg2 from "@foxglove/rosmsg2-serialization";
 import wsProtocol from "@foxglove/ws-protocol";
 import WebSocket from "ws";
 
@@ -31,9 +37,35 @@ client.on("error", (e) => finish(`client error: ${e?.message ?? e}`));
 client.on("close", () => finish(out.opened ? undefined : "closed before open"));
 client.on("status", (s) => { if (out.statuses.length < 100) out.statuses.push(s); });
 client.on("open", () => { out.opened = true; });
+const services = new Map();
+client.on("advertiseServices", (list) => {
+  for (const s of list) services.set(s.name, s);
+  out.services = [...services.keys()];
+  if (mode === "call") maybeCall();
+});
+let called = false;
+function maybeCall() {
+  const [name, hex] = args;
+  const s = services.get(name);
+  if (called || !s || !out.serverInfo) return;
+  called = true;
+  const data = Uint8Array.from(Buffer.from(hex, "hex"));
+  client.sendServiceCallRequest({ serviceId: s.id, callId: 7, encoding: "cdr", data });
+  client.on("serviceCallResponse", (r) => {
+    const schema = s.response?.schema ?? s.responseSchema;
+    const reader = new rosmsg2.MessageReader(rosmsg.parse(schema, { ros2: true }));
+    const bytes = new Uint8Array(r.data.buffer, r.data.byteOffset, r.data.byteLength);
+    out.response = { callId: r.callId, encoding: r.encoding, message: reader.readMessage(bytes) };
+    finish();
+  });
+  client.on("serviceCallFailure", (f) => { out.failure = f; finish(); });
+}
+client.on("connectionGraphUpdate", (g) => { out.graph = g; if (mode === "graph") finish(); });
 client.on("serverInfo", async (info) => {
   out.serverInfo = info;
   if (mode === "connect") return finish();
+  if (mode === "call") return maybeCall();
+  if (mode === "graph") return client.subscribeConnectionGraph();
   const [topic, type, hex, count, rate] = args;
   const id = client.advertise({ topic, encoding: "cdr", schemaName: type });
   const data = Uint8Array.from(Buffer.from(hex, "hex"));

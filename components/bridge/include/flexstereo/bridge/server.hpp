@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,33 @@ struct ClientPublishOptions {
   std::size_t max_message_bytes = 1u << 20;
 };
 
+/// One service clients may call (capability services). Schemas are the ros2msg texts of the request
+/// and the response (`pkg/srv/Name_Request` / `_Response`).
+struct ServiceInfo {
+  std::string name;  // /flexstereo/filter/reset
+  std::string type;  // std_srvs/srv/Trigger
+  std::string request_schema, response_schema;
+};
+
+/// A client's call, as the server accepted it (allowlisted service, within the rate and size limits).
+/// Answer it with Server::respond() or Server::fail(), from any thread.
+struct ServiceCall {
+  uint64_t client = 0;  // connection id
+  std::string remote;   // host:port
+  uint32_t service_id = 0, call_id = 0;
+  std::string service, encoding;
+  std::vector<uint8_t> payload;  // CDR, with its encapsulation header
+};
+
+/// Capability connectionGraph: who publishes, subscribes and serves what. Ids name the DDS participants
+/// (a flexstereo process, a ROS 2 context).
+struct ConnectionGraph {
+  std::map<std::string, std::set<std::string>> published, subscribed, services;
+  bool operator==(const ConnectionGraph& o) const {
+    return published == o.published && subscribed == o.subscribed && services == o.services;
+  }
+};
+
 struct ServerOptions {
   /// Bind address: this host only by default; an interface's address, or 0.0.0.0, serves Foxglove on
   /// other hosts of the ground network.
@@ -85,6 +113,13 @@ struct ServerOptions {
   std::function<void(const ClientChannel&)> on_client_unadvertise;  // also when the client disconnects
   /// One accepted client message (after rate limit and size cap). Called on the io thread: only enqueue.
   std::function<void(const ClientChannel&, const uint8_t* data, std::size_t size)> on_client_message;
+  /// Capability services: off unless `services` (ECMAScript regexes, whole service name) allows some
+  /// service; acting, so locked like clientPublish (TLS and client authentication). Calls share the
+  /// clientPublish token bucket and size cap. Called on the io thread: only enqueue.
+  std::vector<std::string> services;
+  std::function<void(const ServiceCall&)> on_service_call;
+  /// Capability connectionGraph (read only): clients may subscribe to set_connection_graph()'s graph.
+  bool connection_graph = false;
   /// Diagnostics sink (level 0 info, 1 warning, 2 error); default: silent.
   std::function<void(int level, const std::string& text)> log;
   /// Called on the io thread when a channel's subscriber count changes between zero and non-zero.
@@ -100,13 +135,14 @@ struct ClientStats {
   std::size_t subscriptions = 0;
   uint64_t client_messages = 0;          // clientPublish frames accepted
   uint64_t client_messages_refused = 0;  // over the rate or size limit, unknown channel, malformed
+  uint64_t service_calls = 0;            // service calls accepted
 };
 
 class Server {
  public:
   /// Binds and starts the io thread; throws std::runtime_error naming address:port if it cannot listen.
-  /// Throws std::invalid_argument on options that would open an unlocked door (clientPublish without
-  /// TLS or authentication) or unreadable TLS files.
+  /// Throws std::invalid_argument on options that would open an unlocked door (clientPublish or
+  /// services without TLS or authentication) or unreadable TLS files.
   explicit Server(ServerOptions options);
   /// Closes every connection and joins the io thread.
   ~Server();
@@ -127,6 +163,15 @@ class Server {
   void broadcast_time(uint64_t timestamp_ns);
   /// Sends a status message (0 info, 1 warning, 2 error) to every client.
   void broadcast_status(int level, const std::string& message);
+
+  /// Advertises a service to every client; returns its id, or 0 when `services` does not allow its name.
+  uint32_t add_service(const ServiceInfo& info);
+  void remove_service(uint32_t service_id);
+  /// The answer to `call` (CDR with its encapsulation), or its failure; ignored if the client is gone.
+  void respond(const ServiceCall& call, const uint8_t* data, std::size_t size);
+  void fail(const ServiceCall& call, const std::string& message);
+  /// The graph clients of connectionGraph see; each gets what changed since it last saw it.
+  void set_connection_graph(const ConnectionGraph& graph);
 
   /// Number of clients subscribed to the channel.
   std::size_t subscribers(uint32_t channel_id) const;

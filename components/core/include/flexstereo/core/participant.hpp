@@ -62,6 +62,8 @@ class Participant {
 
   /// Endpoints on the domain as discovery reports them, plus this process's own.
   const TopicGraph& topic_graph() const { return topic_graph_; }
+  /// The participant name (the process name in a launch).
+  const std::string& name() const { return options_.name; }
   /// Called by the typed endpoints so the topic graph includes local endpoints.
   void note_local_endpoint(const eprosima::fastrtps::rtps::GUID_t& guid, bool writer,
                            const eprosima::fastdds::dds::Topic& topic, bool reliable, bool transient_local);

@@ -36,6 +36,8 @@ class TopicGraph : public eprosima::fastdds::dds::DomainParticipantListener {
   uint64_t version() const;
   /// Remote participants discovered (by name) and currently alive.
   std::vector<std::string> participants() const;
+  /// The name of a discovered participant ("" for this process's own and for unknown ones).
+  std::string participant_name(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
   /// The SPDP vendor id of a discovered participant (eProsima 0x01 0x0f, Eclipse Cyclone 0x01 0x10);
   /// nullopt for this process's own participant and for unknown ones.
   std::optional<std::array<uint8_t, 2>> vendor_of(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
