@@ -9,8 +9,8 @@ flexstereo_add_gtest(test_vision
 
 # Accuracy against the truth beside a textbook OpenCV pipeline (simulated flights, real rigs).
 if(TARGET flexstereo_sim)
-  add_library(flexstereo_vision_eval STATIC vision_eval.cpp real_pairs.cpp)
-  target_link_libraries(flexstereo_vision_eval PUBLIC flexstereo_vision flexstereo_sim flexstereo_calib yaml-cpp
+  add_library(flexstereo_vision_eval STATIC vision_eval.cpp real_pairs.cpp real_lidar.cpp)
+  target_link_libraries(flexstereo_vision_eval PUBLIC flexstereo_vision flexstereo_sim flexstereo_calib flexstereo_depth yaml-cpp
                         opencv_features2d opencv_calib3d opencv_imgcodecs)
   target_compile_definitions(flexstereo_vision_eval PRIVATE FLEXSTEREO_SHARED_DIR="${FLEXSTEREO_SHARED_DIR}")
   flexstereo_add_benchmark(bench_vision

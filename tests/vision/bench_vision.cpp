@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "real_lidar.hpp"
 #include "synthetic_scene.hpp"
 #include "test_helpers.hpp"
 #include "vision_eval.hpp"
@@ -19,6 +20,8 @@ namespace flexstereo::vision::test {
 namespace {
 
 std::string g_params = std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/vision.yaml";
+// The depth mode the disparity-vs-Velodyne check matches with (docs/real-data.md: the best mode).
+const std::string kDepthParams = std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/depth_real.yaml";
 
 VisionOptions bench_options() {
   VisionOptions o = VisionOptions::load(g_params);
@@ -123,16 +126,18 @@ BENCHMARK(BM_Full)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 struct ReportArgs {
   std::vector<uint64_t> seeds{1, 11};
+  bool lidar = true;  // KITTI: disparity vs Velodyne for the calibration's and the estimate's rectification
   int sim_pairs = 100, sim_stride = 1, real_pairs = 0;
-  bool reference = true;
+  bool reference = true, sim = true;
   int reference_stride = 1;
 };
 
 void report(const ReportArgs& a) {
   const VisionOptions o = bench_options();
   std::vector<Summary> rows;
-  const BaselinePrior prior = sim_prior(7);
-  for (uint64_t seed : a.seeds) {
+  const std::vector<uint64_t> seeds = a.sim ? a.seeds : std::vector<uint64_t>{};
+  const BaselinePrior prior = seeds.empty() ? BaselinePrior() : sim_prior(7);
+  for (uint64_t seed : seeds) {
     SimEvalOptions e;
     e.seed = seed;
     e.pairs = a.sim_pairs;
@@ -146,12 +151,21 @@ void report(const ReportArgs& a) {
     std::fprintf(stderr, "bench_vision: %s/data absent, real pairs skipped\n", FLEXSTEREO_SHARED_DIR);
   } else {
     for (const char* name : {"kitti_2011_09_26_raw", "boofcv_bumblebee2"}) {
-      const RealSequence seq = load_real_sequence(shared + "/" + name, a.real_pairs);
+      const std::string dir = shared + "/" + name;
+      const RealSequence seq = load_real_sequence(dir, a.real_pairs);
       RealEvalOptions e;
       e.reference = a.reference;
       e.reference_stride = a.reference_stride;
-      rows.push_back(summarize(seq.name, eval_real(o, seq, e)));
+      const std::vector<PairOutcome> outcomes = eval_real(o, seq, e);
+      rows.push_back(summarize(seq.name, outcomes));
       std::fprintf(stderr, "%s", format_table({rows.back()}).c_str());
+      if (a.lidar && std::string(name).rfind("kitti", 0) == 0) {
+        // The same stage on the pairs the calibration rectified (pinhole, no lens left in the loop), then
+        // which of the two poses puts the disparity on the lidar's.
+        rows.push_back(summarize(seq.name + " rectified", eval_real(o, rectified_by_calibration(seq, dir), e)));
+        std::fprintf(stderr, "%s", format_table({rows.back()}).c_str());
+        report_lidar_disparity(dir, median_estimate(outcomes, seq.T_c1_c2), kDepthParams);
+      }
     }
   }
   std::cout << "\nvision accuracy and speed (" << g_params << ", single-threaded)\n" << format_table(rows) << std::endl;
@@ -170,16 +184,23 @@ int main(int argc, char** argv) {
     auto value = [&](const char* key) { return s.rfind(key, 0) == 0 ? s.substr(std::strlen(key)) : std::string(); };
     if (s == "--help" || s == "-h") {
       std::printf(
-          "bench_vision [--no-report] [--no-micro] [--no-reference] [--sim-seeds=1,11] [--sim-pairs=100] [--sim-stride=1] [--reference-stride=1]\n"
+          "bench_vision [--no-report] [--no-micro] [--no-reference] [--no-sim] [--no-lidar] [--sim-seeds=1,11] [--sim-pairs=100] [--sim-stride=1] [--reference-stride=1]\n"
           "             [--real-pairs=N (0 = all)] [--params=vision.yaml] [--benchmark_* ...]\n"
           "Accuracy (rotation error vs truth, contributing fraction, NEES) and ms per pair of the vision stage\n"
           "on simulated flights and the real rigs of ../shared/data, beside bare OpenCV (SIFT, ratio 0.8,\n"
-          "findEssentialMat RANSAC 1 px, recoverPose); then per-stage Google Benchmark timings.\n");
+          "findEssentialMat RANSAC 1 px, recoverPose); on KITTI also on the pairs rectified by the calibration and,\n"
+          "against the Velodyne scans, the disparity offset with the calibration's and with the median estimate's\n"
+          "rectification (--no-lidar: without both); then per-stage Google Benchmark timings.\n"
+          "--no-sim: real rigs only.\n");
       return 0;
     } else if (s == "--no-report") {
       run_report = false;
     } else if (s == "--no-micro") {
       run_micro = false;
+    } else if (s == "--no-sim") {
+      a.sim = false;
+    } else if (s == "--no-lidar") {
+      a.lidar = false;
     } else if (s == "--no-reference") {
       a.reference = false;
     } else if (!value("--sim-seeds=").empty()) {

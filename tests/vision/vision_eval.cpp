@@ -86,6 +86,8 @@ void score(const VisionResult& r, const Pose& T_true, PairOutcome& o) {
   o.dir_err_deg = std::acos(std::clamp(t_true.dot(r.t_dir_c1_c2), -1.0, 1.0)) * kDeg;
   o.nees_rot = x_rot.dot(r.Sigma_cam.topLeftCorner<3, 3>().ldlt().solve(x_rot));
   o.rot_err_vec = x_rot;
+  o.q_est = r.q_c1_c2;
+  o.t_dir_est = r.t_dir_c1_c2;
   o.Sigma_rot = r.Sigma_cam.topLeftCorner<3, 3>();
   if (r.rotation_only) {
     o.nees = o.nees_rot;

@@ -23,6 +23,8 @@ struct PairOutcome {
   int nees_dof = 0;
   double nees_rot = NAN;      // rotation block only (3 DOF)
   Vec3 rot_err_vec = Vec3::Constant(NAN);  // log(q_est^-1 q_true) [rad], camera 2 axes
+  Quat q_est = Quat::Identity();           // the raw solution (x_c1 = R x_c2 + t)
+  Vec3 t_dir_est = Vec3::Constant(NAN);    // ... its unit translation direction
   Mat3 Sigma_rot = Mat3::Identity();
   double roll_err_fused_deg = NAN, z_err_fused_mm = NAN;  // rig frame, the fused measurement (sim only)
   double nees_roll = NAN;     // rig-frame roll of Sigma_v vs the truth (1 DOF, sim only)

@@ -209,6 +209,10 @@ SequenceResult evaluate_real_sequence(const std::string& dir, const RealDataOpti
   SequenceResult r;
   r.name = seq.name;
   r.n_pairs = seq.pairs.size();
+  LidarDisparityOptions ldo;
+  ldo.min_range_m = o.lidar_min_range_m;
+  ldo.max_range_m = o.lidar_max_range_m;
+  LidarDisparityAccumulator disparity_vs_lidar(ldo);
   std::vector<Accumulator> acc{Accumulator("flexstereo best"), Accumulator("flexstereo default")};
   for (const auto& b : bare) acc.emplace_back("bare " + b.name);
 
@@ -291,11 +295,13 @@ SequenceResult evaluate_real_sequence(const std::string& dir, const RealDataOpti
       const cv::Matx33d R1 = best.R1();
       const cv::Matx34d P1 = best.P1();
       const double f = P1(0, 0), baseline = seq.T_c1_c2.p.norm();
+      std::vector<Vec3> scan_c1;
+      for (const Vec3& p : scan->points_lidar) scan_c1.push_back(lidar.T_c1_lidar.transform(p));
+      disparity_vs_lidar.add(fb.disparity_px, R1, P1, baseline, scan_c1);
       std::vector<cv::Point3f> x_c1;
       std::vector<cv::Vec3d> x_rect;
       std::vector<cv::Point2f> uv_rect;
-      for (const Vec3& p : scan->points_lidar) {
-        const Vec3 x = lidar.T_c1_lidar.transform(p);
+      for (const Vec3& x : scan_c1) {
         if (!(x.z() >= o.lidar_min_range_m && x.z() <= o.lidar_max_range_m)) continue;
         const cv::Vec3d xr = R1 * cv::Vec3d(x.x(), x.y(), x.z());
         const cv::Point2f ur(float(f * xr[0] / xr[2] + P1(0, 2)), float(P1(1, 1) * xr[1] / xr[2] + P1(1, 2)));
@@ -361,12 +367,14 @@ SequenceResult evaluate_real_sequence(const std::string& dir, const RealDataOpti
     }
   }
   finish(r.rectified);
+  r.rectified_pan = vertical_disparity_pan(r.rectified.left_px, r.rectified.dy_px, r.rectified.dx_px, best.P1());
   finish(r.raw);
   finish(r.official);
   r.best_valid_fraction = r.n_pairs ? sum_best_valid / r.n_pairs : 0.0;
   r.default_valid_fraction = r.n_pairs ? sum_def_valid / r.n_pairs : 0.0;
   if (r.n_lidar_scans > 0) {
     for (const auto& a : acc) r.lidar.push_back(a.result());
+    r.lidar_disparity = disparity_vs_lidar.result();
   }
   return r;
 }
@@ -392,6 +400,15 @@ DepthOptions load_options(const std::string& path) {
 
 bool is_sequence(const fs::path& p) {
   return fs::exists(p / "calib/calib_cam_to_cam.txt") || fs::exists(p / "calibration/stereo.yaml");
+}
+
+nlohmann::json to_json(const LidarDisparityOffset& l) {
+  return {{"points", l.n_points},       {"measured", l.n_measured},
+          {"fit_points", l.n_fit},      {"f_px", l.f_px},
+          {"median_px", l.median_px},   {"fit_offset_px", l.fit_offset_px},
+          {"fit_slope_px_per_px", l.fit_slope_px_per_px},
+          {"fit_residual_sigma_px", l.fit_residual_sigma_px},
+          {"median_pan_deg", l.median_pan_deg}, {"fit_pan_deg", l.fit_pan_deg}};
 }
 
 nlohmann::json to_json(const VerticalDisparity& v) {
@@ -429,6 +446,11 @@ void run_realdata(const RealDataArgs& a) {
                 r.rectified.median_px, r.rectified.p90_px, r.rectified.abs_dy_px.size(), r.raw.median_px,
                 r.raw.p90_px, r.raw.abs_dy_px.size());
     std::printf("rectified focal length %.1f px\n", r.f_rect_px);
+    const VerticalPanFit& vp = r.rectified_pan;
+    std::printf("signed dy = %+.3f %+.3f X %+.3f Y %+.3f XY %+.3f d %+.3f Yd px (X, Y, d normalised; %zu matches "
+                "fitted, residual sigma %.3f px): the XY term equals a pan of %+.3f deg\n",
+                vp.coeff_px[0], vp.coeff_px[1], vp.coeff_px[2], vp.coeff_px[3], vp.coeff_px[4], vp.coeff_px[5],
+                vp.n_fit, vp.residual_sigma_px, vp.pan_deg);
     if (!r.official.abs_dy_px.empty()) {
       std::printf("KITTI's official rectification (f %.1f px): |dy| median %.3f px, p90 %.3f px (%zu matches); "
                   "scaled to f %.1f px: %.3f px\n",
@@ -442,6 +464,11 @@ void run_realdata(const RealDataArgs& a) {
                         {"f_rect_px", r.f_rect_px},
                         {"vertical_disparity_rectified", to_json(r.rectified)},
                         {"vertical_disparity_raw", to_json(r.raw)},
+                        {"vertical_disparity_fit", {{"terms", {"1", "X", "Y", "XY", "d", "Yd"}},
+                                                    {"coeff_px", r.rectified_pan.coeff_px},
+                                                    {"matches", r.rectified_pan.n_fit},
+                                                    {"residual_sigma_px", r.rectified_pan.residual_sigma_px},
+                                                    {"pan_deg", r.rectified_pan.pan_deg}}},
                         {"best_valid_fraction", r.best_valid_fraction},
                         {"default_valid_fraction", r.default_valid_fraction},
                         {"figures", r.figures}};
@@ -460,6 +487,11 @@ void run_realdata(const RealDataArgs& a) {
                                 {"median_rel_error", m.score.median_rel_error},
                                 {"median_signed_error_m", m.score.median_signed_error_m}};
       }
+    }
+    if (r.lidar_disparity.n_points > 0) {
+      print_lidar_disparity_header(r.lidar_disparity.f_px);
+      print_lidar_disparity("the calibration", r.lidar_disparity);
+      j["lidar_disparity_calibration"] = to_json(r.lidar_disparity);
     }
     for (const auto& f : r.figures) std::printf("figure %s\n", f.c_str());
     out[r.name] = j;

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "flexstereo/dataset/real_stereo.hpp"
+#include "flexstereo/depth/lidar_disparity.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
 
 namespace flexstereo::depth {
@@ -69,6 +70,12 @@ struct SequenceResult {
   std::vector<std::pair<std::string, double>> per_pair_median_dy_px;
   double best_valid_fraction = 0.0, default_valid_fraction = 0.0;  // of the left image, mean over pairs
   std::vector<MethodLidarResult> lidar;  // empty without lidar
+  // Best mode's disparity minus f·B/z_lidar with the calibration's rectification (n_points = 0 without
+  // lidar): the calibration's own pan (convergence) error, lidar_disparity.hpp.
+  LidarDisparityOffset lidar_disparity;
+  // The shape of `rectified`'s signed vertical disparity (lidar_disparity.hpp): its X·Y term is the pan a
+  // pose estimator would put on the calibration.
+  VerticalPanFit rectified_pan;
   size_t n_lidar_scans = 0;
   std::vector<std::string> figures;
 };
