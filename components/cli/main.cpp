@@ -26,9 +26,13 @@ void add_launch_commands(CLI::App& app, const std::string& exe) {
   auto* launch = app.add_subcommand("launch", "Start the components a bringup YAML describes, grouped into processes");
   static std::string file, process;
   static bool single = false;
+  static int participant_id = -1;
   static std::vector<std::string> arg_list;
   launch->add_option("file", file, "launch file, e.g. bringup/single_host.yaml")->required()->check(CLI::ExistingFile);
   launch->add_option("--process", process, "run only this process of the file (used by the launcher itself)");
+  launch->add_option("--participant-id", participant_id,
+                     "DDS participant id of this process (the launcher gives each process incarnation its own)")
+      ->check(CLI::Range(-1, core::kLaunchParticipantIds - 1));
   launch->add_flag("--single-process", single, "run every component of the file in this one process");
   launch->add_option("--arg", arg_list, "NAME=VALUE substituted for ${NAME} in the file (repeatable)");
   launch->callback([exe] {
@@ -42,7 +46,7 @@ void add_launch_commands(CLI::App& app, const std::string& exe) {
     if (!process.empty()) {
       std::vector<const core::ComponentSpec*> comps;
       for (const auto& c : spec.process(process).components) comps.push_back(&c);
-      throw cli::ExitCode{core::run_process(spec, comps, process)};
+      throw cli::ExitCode{core::run_process(spec, comps, process, participant_id)};
     }
     throw cli::ExitCode{core::launch(spec, single, exe)};
   });

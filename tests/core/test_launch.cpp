@@ -120,3 +120,18 @@ TEST(Launch, ComplexKeysAreErrorsNamingTheFile) {
   EXPECT_NE(err.find("complex.yaml"), std::string::npos) << err;
   EXPECT_NE(err.find("topic_roles"), std::string::npos) << err;
 }
+
+// A respawned process must not get the id (and so the SHM ports) of the one it replaces.
+TEST(Launch, EveryIncarnationGetsAParticipantIdNoRunningProcessHolds) {
+  using core::kLaunchParticipantIds;
+  using core::next_participant_id;
+  EXPECT_EQ(next_participant_id(-1, {}), 0);
+  EXPECT_EQ(next_participant_id(0, {0}), 1);
+  // Three processes 0, 1, 2; process 1 dies and respawns: not 1 again, and none of the live ones.
+  EXPECT_EQ(next_participant_id(2, {0, 2}), 3);
+  // Cycling past the end skips the ids still held.
+  EXPECT_EQ(next_participant_id(kLaunchParticipantIds - 1, {0, 1}), 2);
+  std::set<int> all;
+  for (int i = 0; i < kLaunchParticipantIds; ++i) all.insert(i);
+  EXPECT_THROW(next_participant_id(5, all), std::runtime_error);
+}

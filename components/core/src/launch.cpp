@@ -136,7 +136,7 @@ const ProcessSpec& LaunchSpec::process(const std::string& name) const {
 }
 
 int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>& components,
-                const std::string& process_name) {
+                const std::string& process_name, int participant_id) {
   install_signal_handling();  // before any DDS thread exists, so none of them takes SIGINT/SIGTERM
   auto qos = std::make_shared<QosLibrary>();
   qos->load(spec.qos_file);
@@ -146,6 +146,7 @@ int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>&
   po.name = process_name;
   po.participant_profile = spec.participant_profile;
   po.domain_id = std::getenv("ROS_DOMAIN_ID") ? domain_id_from_env() : spec.domain_id;
+  po.participant_id = participant_id;
   auto participant = std::make_shared<Participant>(po, qos);
 
   // Construction order = file order; teardown is the reverse, executors first, so no callback runs
@@ -175,8 +176,9 @@ int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>&
 
 namespace {
 
-pid_t spawn_process(const std::string& self, const LaunchSpec& spec, const ProcessSpec& p) {
-  std::vector<std::string> args = {self, "launch", spec.file, "--process", p.name};
+pid_t spawn_process(const std::string& self, const LaunchSpec& spec, const ProcessSpec& p, int participant_id) {
+  std::vector<std::string> args = {self, "launch", spec.file, "--process", p.name, "--participant-id",
+                                   std::to_string(participant_id)};
   for (const auto& [k, v] : spec.args) {
     args.push_back("--arg");
     args.push_back(k + "=" + v);
@@ -194,11 +196,19 @@ pid_t spawn_process(const std::string& self, const LaunchSpec& spec, const Proce
   const int rc = posix_spawn(&pid, self.c_str(), nullptr, &attr, argv.data(), environ);
   posix_spawnattr_destroy(&attr);
   if (rc != 0) throw std::runtime_error("cannot start process '" + p.name + "': " + std::strerror(rc));
-  spdlog::info("launch: process '{}' started (pid {})", p.name, pid);
+  spdlog::info("launch: process '{}' started (pid {}, participant id {})", p.name, pid, participant_id);
   return pid;
 }
 
 }  // namespace
+
+int next_participant_id(int last, const std::set<int>& held) {
+  for (int k = 1; k <= kLaunchParticipantIds; ++k) {
+    const int id = (last + k) % kLaunchParticipantIds;
+    if (!held.count(id)) return id;
+  }
+  throw std::runtime_error("launch: more than " + std::to_string(kLaunchParticipantIds) + " processes");
+}
 
 int launch(const LaunchSpec& spec, bool single_process, const std::string& self_exe) {
   install_signal_handling();  // SIGINT/SIGTERM stop the children in order
@@ -211,9 +221,16 @@ int launch(const LaunchSpec& spec, bool single_process, const std::string& self_
   struct Child {
     const ProcessSpec* spec;
     std::chrono::steady_clock::time_point started;  // for its CPU share at exit
+    int participant_id;
   };
   std::map<pid_t, Child> running;
-  auto start = [&](const ProcessSpec& p) { running[spawn_process(self_exe, spec, p)] = {&p, std::chrono::steady_clock::now()}; };
+  int last_id = -1;
+  auto start = [&](const ProcessSpec& p) {
+    std::set<int> held;
+    for (const auto& kv : running) held.insert(kv.second.participant_id);
+    last_id = next_participant_id(last_id, held);
+    running[spawn_process(self_exe, spec, p, last_id)] = {&p, std::chrono::steady_clock::now(), last_id};
+  };
   for (const auto& p : spec.processes) {
     if (!running.empty() && spec.start_interval_s > 0.0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(spec.start_interval_s));

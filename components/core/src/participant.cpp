@@ -43,6 +43,9 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
     }
   }
   pqos.name(options_.name);
+  if (options_.participant_id >= 0 && pqos.wire_protocol().participant_id < 0) {
+    pqos.wire_protocol().participant_id = options_.participant_id;
+  }
   // ROS 2 tools look for the security enclave in USER_DATA (docs/runtime.md).
   const std::string enclave = "enclave=/;";
   pqos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(enclave.begin(), enclave.end()));

@@ -3,6 +3,7 @@
 // their parameters, plus the QoS profile file and topic-role overrides. Every problem (unknown key,
 // missing file, unknown component type, bad parameter) fails at start naming file and key.
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -50,14 +51,29 @@ struct LaunchSpec {
 };
 
 /// Runs the components of one process until shutdown is requested (signal or a component asking).
-/// Returns the process exit code.
+/// Returns the process exit code. `participant_id` >= 0 numbers its DDS participant (see launch()).
 int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>& components,
-                const std::string& process_name);
+                const std::string& process_name, int participant_id = -1);
 
-/// Runs a whole launch file: each process as a child (`<self> launch FILE --process NAME`), or all
-/// components in this process when `single_process`. Forwards SIGINT/SIGTERM, stops the others when a
-/// process ends, respawns those marked `respawn`. Returns the first non-zero exit code, else 0.
+/// Runs a whole launch file: each process as a child (`<self> launch FILE --process NAME
+/// --participant-id N`), or all components in this process when `single_process`. Forwards
+/// SIGINT/SIGTERM, stops the others when a process ends, respawns those marked `respawn`. Returns the
+/// first non-zero exit code, else 0.
+///
+/// Every child incarnation gets a participant id no running child holds, cycling through
+/// kLaunchParticipantIds, so a respawned stage never reopens the ports of the process it replaces:
+/// Fast DDS 2.9.1 would otherwise give it the dead process's id (the first free one), its SHM port
+/// numbers with them, and the live peers would keep writing into the dead process's unlinked segments
+/// until their port health check (1 s) gives up, once or twice (docs/deployment.md, Restarts).
 int launch(const LaunchSpec& spec, bool single_process, const std::string& self_exe);
+
+/// Fast DDS's default port mapping gives participant id n the unicast ports 7400 + 250·domain + 10/11 + 2n:
+/// ids 0…119 stay inside the domain's 250 ports. A launch cycles through them (another launch on the
+/// same host colliding with one is moved on by Fast DDS's port mutation, as without explicit ids).
+constexpr int kLaunchParticipantIds = 120;
+
+/// The id for the next child: the first after `last` (cyclically) that no running child holds.
+int next_participant_id(int last, const std::set<int>& held);
 
 /// Blocks SIGINT/SIGTERM in every thread and turns them into request_shutdown() on a dedicated thread.
 /// Idempotent; run_process() and launch() call it first, offline commands keep the default action.

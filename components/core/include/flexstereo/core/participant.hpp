@@ -31,6 +31,9 @@ struct ParticipantOptions {
   std::string name = "flexstereo";  // participant name (the process name in a launch)
   std::string participant_profile;  // empty: the QoS file's default participant profile
   bool fastdds_defaults = false;    // ignore the profiles: Fast DDS's built-in participant QoS (benchmarks)
+  // >= 0: the RTPS participant id (it numbers the participant's unicast ports), unless the profile fixes
+  // one; -1: Fast DDS's choice. The launcher gives every process incarnation its own (launch.cpp).
+  int participant_id = -1;
 };
 
 class Participant {
