@@ -5,7 +5,12 @@
 
 #include <filesystem>
 
+#include "flexstereo/common/data_dir.hpp"
+
 namespace flexstereo::core {
+
+std::string default_qos_file() { return find_data("bringup/qos/flexstereo_qos.xml"); }
+
 
 using eprosima::fastdds::dds::DomainParticipantFactory;
 

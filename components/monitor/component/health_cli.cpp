@@ -20,7 +20,7 @@ namespace flexstereo::monitor {
 namespace {
 
 struct HealthArgs {
-  std::vector<std::string> qos{FLEXSTEREO_DEFAULT_QOS_FILE};
+  std::vector<std::string> qos;  // empty: core::default_qos_file()
   std::string profile;
   double duration_s = 10.0;
   HealthOptions health;
@@ -29,7 +29,7 @@ struct HealthArgs {
 bool check_health(const HealthArgs& a) {
   core::install_signal_handling();
   auto qos = std::make_shared<core::QosLibrary>();
-  for (const auto& f : a.qos) qos->load(f);
+  for (const auto& f : a.qos.empty() ? std::vector<std::string>{core::default_qos_file()} : a.qos) qos->load(f);
   core::ParticipantOptions po;
   po.name = "flexstereo_health";
   po.participant_profile = a.profile;
@@ -65,8 +65,9 @@ void add_health_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("health", "Exit 0 when the given components report OK or WARN on /diagnostics "
                                            "within the window, else 1 (container healthcheck)");
   auto a = std::make_shared<HealthArgs>();
-  cmd->add_option("--qos", a->qos, "QoS profile files, loaded in order (those of the launch file)")
-      ->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--qos", a->qos, "QoS profile files, loaded in order (those of the launch file; default: "
+                                   "the shipped bringup/qos/flexstereo_qos.xml)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--participant", a->profile, "participant profile (the launch's, e.g. flexstereo_link_secure)");
   cmd->add_option("--require", a->health.required, "status names that must report, e.g. /flexstereo/depth "
                                                    "(default: every status heard, at least one)")->delimiter(',');

@@ -55,7 +55,7 @@ void add_monitor_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("monitor", "Live view of a running flexstereo: topics with rates, latency and "
                                             "drops, baseline vs prior, filter health, obstacles, diagnostics");
   struct Args {
-    std::string ns = "/flexstereo", qos = FLEXSTEREO_DEFAULT_QOS_FILE, profile;
+    std::string ns = "/flexstereo", qos, profile;  // qos empty: core::default_qos_file()
     double period = 1.0, duration = 0.0;
     bool once = false, json = false, all = false;
     int domain = -1;
@@ -69,7 +69,8 @@ void add_monitor_command(CLI::App& app) {
   cmd->add_flag("--json", a->json, "one JSON object per report and line (for scripts)");
   cmd->add_flag("--all", a->all, "also subscribe image pairs, raw images and point clouds (not over a thin link)");
   cmd->add_option("--domain", a->domain, "DDS domain (default: ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
-  cmd->add_option("--qos", a->qos, "QoS profile file")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--qos", a->qos, "QoS profile file (default: the shipped bringup/qos/flexstereo_qos.xml)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--profile", a->profile, "participant profile, e.g. flexstereo_participant_udp (default with "
                                            "ROS_DISCOVERY_SERVER set: a SUPER_CLIENT of those servers, over UDP)");
   cmd->callback([a] {
@@ -85,7 +86,7 @@ void add_monitor_command(CLI::App& app) {
     p["json"] = a->json;
     p["all"] = a->all;
     core::LaunchSpec spec;
-    spec.qos_file = a->qos;
+    spec.qos_file = a->qos.empty() ? core::default_qos_file() : a->qos;
     spec.participant_profile = a->profile;
     spec.ns = a->ns;
     const std::string overlay = a->profile.empty() ? super_client_overlay("flexstereo_monitor_super_client") : "";

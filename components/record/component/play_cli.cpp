@@ -14,7 +14,7 @@ void add_mcap_play_command(CLI::App& app) {
   CLI::App* mcap = app.get_subcommand("mcap");
   auto* play = mcap->add_subcommand("play", "Replay an MCAP recording onto DDS (ROS types, recorded QoS)");
   struct Args {
-    std::string file, qos = FLEXSTEREO_DEFAULT_QOS_FILE, profile;
+    std::string file, qos, profile;  // qos empty: core::default_qos_file()
     std::vector<std::string> topics;
     double rate = 1.0;
     bool loop = false, start_paused = false;
@@ -31,7 +31,8 @@ void add_mcap_play_command(CLI::App& app) {
   play->add_option("--min-subscribers", a->min_subscribers, "wait until a replayed topic has this many readers")
       ->check(CLI::Range(0, 64));
   play->add_option("--domain", a->domain, "DDS domain (default: ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
-  play->add_option("--qos", a->qos, "QoS profile file")->check(CLI::ExistingFile)->capture_default_str();
+  play->add_option("--qos", a->qos, "QoS profile file (default: the shipped bringup/qos/flexstereo_qos.xml)")
+      ->check(CLI::ExistingFile);
   play->add_option("--profile", a->profile, "participant profile, e.g. flexstereo_participant_udp");
   play->callback([a] {
     if (a->domain >= 0) ::setenv("ROS_DOMAIN_ID", std::to_string(a->domain).c_str(), 1);
@@ -43,7 +44,7 @@ void add_mcap_play_command(CLI::App& app) {
     p["min_subscribers"] = a->min_subscribers;
     for (const auto& t : a->topics) p["topics"].push_back(t);
     core::LaunchSpec spec;
-    spec.qos_file = a->qos;
+    spec.qos_file = a->qos.empty() ? core::default_qos_file() : a->qos;
     spec.participant_profile = a->profile;
     const core::ComponentSpec player{"mcap_player", "mcap_player", ConfigNode::from_node(p, "flexstereo mcap play")};
     const int code = core::run_process(spec, {&player}, "mcap_play");

@@ -14,6 +14,11 @@ class QosError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The shipped profile file, bringup/qos/flexstereo_qos.xml, where find_data() finds it (installed,
+/// /etc/flexstereo in the images, or the source tree): the default of every tool's --qos. Throws naming
+/// the places searched.
+std::string default_qos_file();
+
 class QosLibrary {
  public:
   QosLibrary() = default;
