@@ -17,19 +17,16 @@ SCENARIOS=(--scenario bringup/scenarios/imu_100hz.yaml)
 [ -n "${SCENARIO:-}" ] && SCENARIOS+=(--scenario "bringup/scenarios/${SCENARIO}.yaml")
 BUILD_DIR=${BUILD_DIR:-build}
 
-./scripts/install-deps.sh
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$BUILD_DIR" -j"$(nproc)" --target flexstereo
-FS="$ROOT/$BUILD_DIR/bin/flexstereo"
+# shellcheck source=scripts/pipeline-tools.sh
+. scripts/pipeline-tools.sh
+FS=$(realpath "$FS")
 
 mkdir -p "$OUT"
 step() { printf '\n== %s ==\n' "$*"; }
 N=$((${#SEED_LIST[@]} + 2))
 
 step "1/$N calibration flight (seed 7, IMU + ground truth only, no scenario) -> wing prior"
-rm -rf "$OUT/calibration"
-"$FS" sim --out "$OUT/calibration" --duration 120 --seed 7 --no-images
-"$FS" calib --dataset "$OUT/calibration" --out "$OUT/prior.yaml" --config bringup/params/calib.yaml
+calibration_prior "$OUT"
 
 EVALS=()
 k=1

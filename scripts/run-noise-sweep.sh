@@ -7,6 +7,7 @@
 #   scripts/run-noise-sweep.sh [OUT_DIR] [DURATION_S]      (defaults: results/noise_sweep, 40)
 #   SEEDS="11 12 13" (default; held out, docs/evaluation.md), MULTIPLES="1 2 4 8 16 32" (the paper's axis),
 #   RATE=r replays at r x real time (default 1). The prior comes from the calm calibration flight (seed 7).
+#   Each flight's recording and depth maps are deleted once scored (KEEP=1 keeps them: ~2 GB a flight).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=$(realpath -m "${1:-results/noise_sweep}")
@@ -23,9 +24,7 @@ step() { printf '\n== %s ==\n' "$*"; }
 runs=$((${#SEED_LIST[@]} * ${#MULTIPLE_LIST[@]}))
 
 step "calibration flight (seed 7, IMU + ground truth only) -> wing prior"
-rm -rf "$OUT/calibration"
-"$FS" sim --out "$OUT/calibration" --duration 120 --seed 7 --no-images
-"$FS" calib --dataset "$OUT/calibration" --out "$OUT/prior.yaml" --config bringup/params/calib.yaml
+calibration_prior "$OUT"
 
 SWEEP=()
 k=0
@@ -51,6 +50,8 @@ for SEED in "${SEED_LIST[@]}"; do
     "$FS" launch bringup/eval_pipeline.yaml --arg dataset="$F/dataset" --arg prior="$OUT/prior.yaml" \
       --arg out="$F/flight.mcap" --arg rate="${RATE:-1.0}" --arg filter_overlay="$F/filter_overlay.yaml"
     "$FS" eval --dataset "$F/dataset" --mcap "$F/flight.mcap" --out "$F/eval" --no-plots
+    # A flight's recording and depth maps are ~2 GB; the sweep needs only its metrics (KEEP=1 keeps them).
+    [ "${KEEP:-0}" = 1 ] || rm -rf "$F/flight.mcap" "$F/eval/depth"
     SWEEP+=("$M=$F/eval")
   done
 done
