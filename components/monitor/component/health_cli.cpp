@@ -11,6 +11,7 @@
 
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/launch.hpp"
+#include "flexstereo/core/qos.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/monitor/components.hpp"
 #include "flexstereo/monitor/health.hpp"

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "flexstereo/core/launch.hpp"
+#include "flexstereo/core/qos.hpp"
 #include "flexstereo/monitor/components.hpp"
 
 namespace flexstereo::monitor {

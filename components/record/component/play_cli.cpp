@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "flexstereo/core/launch.hpp"
+#include "flexstereo/core/qos.hpp"
 #include "flexstereo/record/components.hpp"
 
 namespace flexstereo::record {
