@@ -12,7 +12,7 @@
 #      MCAP recording (its volume) holds them; then 20 % random loss both ways on the ground's link
 #      (iptables statistic): onboard rates unchanged, every reliable estimate arrives with bounded
 #      latency, previews still arrive (whole); then depth and estimation processes killed: the others
-#      keep publishing, each recovers (measured against the 2 s target, asserted 5 s), a late joiner
+#      keep publishing, each recovers within 2 s (the target; measured p50/max with --kills N), a late joiner
 #      gets the prior;
 #   B  Discovery Server on the ground station (the two-machine guide's commands, multicast dropped by
 #      iptables): same data arrives; without the server nothing is discovered;
@@ -53,7 +53,7 @@ done
 FLEX=$(readlink -f "$FLEX"); PROBE=$(readlink -f "$PROBE")
 BUILD=$(dirname "$(dirname "$FLEX")")   # build tree: the binaries find their libraries there (RPATH)
 ANALYZE="python3 $ROOT/tests/deploy/analyze.py"
-RECOVERY_S=5.0   # asserted bound on restart recovery (docs/deployment.md: measured p50 and max)
+RECOVERY_S=2.0   # asserted bound on restart recovery, the target (docs/deployment.md: measured p50 and max)
 
 ID="fsd$$"
 WORK=$(mktemp -d "/tmp/flexstereo-deploy.XXXXXX")
