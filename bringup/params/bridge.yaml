@@ -14,16 +14,17 @@ send_limit_bytes: 33554432   # backlog above which every frame is dropped (bound
 graph_poll_period_s: 0.5     # how often the discovered topic graph is checked for new / gone topics
 # Locks (docs/bridge.md, "Acting on the aircraft"). Read-only by default. clientPublish lets Foxglove
 # clients publish on the allowlisted topics only, services call the allowlisted ROS 2 services only,
-# and with either the bridge refuses to start without TLS and client authentication (a token and/or
+# parameters show and set the allowlisted live parameters only, and with any of them the bridge refuses to start without TLS and client authentication (a token and/or
 # client certificates). connectionGraph is read only.
 # tls: true
 # certfile: /etc/flexstereo/bridge/cert.pem
 # keyfile: /etc/flexstereo/bridge/key.pem
 # client_ca_file: /etc/flexstereo/bridge/operators-ca.pem   # clients need a certificate this CA signed
 # auth_token_file: /etc/flexstereo/bridge/token              # >= 16 characters; clients add ?token=... to the URL
-# capabilities: [clientPublish, services, connectionGraph]
+# capabilities: [clientPublish, services, parameters, connectionGraph]
 # client_topic_whitelist: ['/flexstereo/operator/.*']
 # service_whitelist: ['/flexstereo/filter/reset']
+# param_whitelist: ['/flexstereo/depth\.matcher\..*', '/flexstereo/depth\.preview_.*']   # /node/name.parameter
 # service_call_timeout_s: 5.0     # no reply by then: the client gets a serviceCallFailure
 # client_message_rate_hz: 50     # per client, JSON requests and published messages together
 # client_message_burst: 20

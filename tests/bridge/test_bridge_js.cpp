@@ -15,6 +15,7 @@
 
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/messages.hpp"
+#include "flexstereo/core/parameters.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/core/services.hpp"
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
@@ -275,7 +276,9 @@ TEST(FoxgloveBridgeLocks, ActingCapabilitiesWithoutTlsOrAuthenticationAreRefused
   for (const std::string extra : {"capabilities: [clientPublish]\nclient_topic_whitelist: ['/x']\n",
                                   "capabilities: [clientPublish]\n",
                                   "capabilities: [services]\nservice_whitelist: ['/x']\n",
-                                  "capabilities: [services]\n"}) {
+                                  "capabilities: [services]\n",
+                                  "capabilities: [parameters]\nparam_whitelist: ['/x']\n",
+                                  "capabilities: [parameters]\n"}) {
     core::Context ctx("foxglove_bridge", "/bridge_test", dds, bridge::test::bridge_params(port, extra));
     try {
       auto b = core::ComponentRegistry::instance().create("foxglove_bridge", ctx);
@@ -404,6 +407,57 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeCallsOnlyAllowlistedServicesAndShowsTheGrap
   EXPECT_TRUE(published) << g.dump();
   b.stop();
   filter.stop();
+}
+
+// Capability parameters, locked and allowlisted: a client reads and sets a node's live parameters by
+// foxglove_bridge's `/node/name.parameter` names; a refused value and a name off the allowlist change
+// nothing.
+TEST_F(FoxgloveBridgeJs, SecureBridgeGetsAndSetsAllowlistedParameters) {
+  const SecureFiles files;
+  BridgeRun b(files.params("capabilities: [parameters]\nparam_whitelist: ['/bridge_test/depth\\.matcher\\..*']\n"));
+  core::Context depth("depth", "/bridge_test", b.peer_dds, ConfigNode());
+  std::atomic<int64_t> uniqueness{50};
+  auto params = std::make_unique<core::ParameterServer>(depth);
+  params->declare_int("matcher.uniqueness_ratio", 50, "BM uniqueness", core::IntRange{0, 100, 1}, [&](int64_t v) {
+    uniqueness = v;
+    return std::string();
+  });
+  params->declare_double("preview_rate_hz", 2.0, "preview rate", core::FloatRange{0.1, 30.0, 0.0}, [](double) { return std::string(); });
+  const std::string js = node("secure_client.mjs");
+  const std::string authed = "'wss://127.0.0.1:" + std::to_string(b.port) +
+                             "/?token=flexstereo-test-token-0123456789abcdef' '" + files.cert + "' ";
+  auto run = [&](const std::string& args) {
+    int rc = 0;
+    const std::string out = test::run_command(js + args, &rc);
+    EXPECT_EQ(rc, 0) << out;
+    return nlohmann::json::parse(out);
+  };
+  auto value_of = [](const nlohmann::json& j, const std::string& name) {
+    if (!j.is_object() || !j.contains("parameters") || !j["parameters"].contains("parameters")) return nlohmann::json();
+    for (const auto& p : j["parameters"]["parameters"])
+      if (p["name"] == name) return p["value"];
+    return nlohmann::json();
+  };
+  const std::string name = "/bridge_test/depth.matcher.uniqueness_ratio";
+  // The graph is polled: wait until the bridge reaches the node's parameter services.
+  nlohmann::json all;
+  for (int k = 0; k < 50 && value_of(all, name).is_null(); ++k) {
+    all = run(authed + "get ''");
+    if (value_of(all, name).is_null()) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(all["serverInfo"]["capabilities"], nlohmann::json::array({"parameters"}));
+  EXPECT_EQ(value_of(all, name), 50) << all.dump();
+  EXPECT_TRUE(value_of(all, "/bridge_test/depth.preview_rate_hz").is_null()) << "off the allowlist: not shown";
+  const auto set = run(authed + "set '[{\"name\": \"" + name + "\", \"value\": 20}]'");
+  EXPECT_EQ(value_of(set, name), 20) << set.dump();
+  EXPECT_EQ(uniqueness.load(), 20);
+  const auto out_of_range = run(authed + "set '[{\"name\": \"" + name + "\", \"value\": 500}]'");
+  EXPECT_EQ(value_of(out_of_range, name), 20) << "refused by its range: unchanged";
+  const auto off = run(authed + "set '[{\"name\": \"/bridge_test/depth.preview_rate_hz\", \"value\": 9.0}]' ");
+  EXPECT_FALSE(off["statuses"].empty()) << off.dump();
+  EXPECT_EQ(std::get<double>(*params->get("preview_rate_hz")), 2.0);
+  b.stop();
+  depth.stop();
 }
 
 // Mutual TLS instead of a token: only a client whose certificate the configured CA signed gets in.

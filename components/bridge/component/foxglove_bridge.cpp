@@ -12,6 +12,7 @@
 #include <regex>
 #include <set>
 
+#include "bridge_parameters.hpp"
 #include "bridge_services.hpp"
 #include "flexstereo/bridge/server.hpp"
 #include "flexstereo/bridge/components.hpp"
@@ -58,9 +59,10 @@ ServerOptions server_options(const ConfigNode& p, bool use_sim_time, spdlog::log
   }
   if (p.has("auth_token_file")) o.auth_token = read_token(p, "auth_token_file");
   for (const auto& cap : p.get<std::vector<std::string>>("capabilities", {})) {
-    if (cap != "clientPublish" && cap != "time" && cap != "services" && cap != "connectionGraph")
-      throw p.error("capabilities",
-                    "'" + cap + "' (supported: clientPublish, services, connectionGraph; time follows use_sim_time)");
+    if (cap != "clientPublish" && cap != "time" && cap != "services" && cap != "connectionGraph" && cap != "parameters")
+      throw p.error("capabilities", "'" + cap +
+                                        "' (supported: clientPublish, services, parameters, connectionGraph; time "
+                                        "follows use_sim_time)");
     if (cap == "clientPublish") {
       o.client_publish.topics = p.get<std::vector<std::string>>("client_topic_whitelist", {});
       if (o.client_publish.topics.empty())
@@ -71,6 +73,10 @@ ServerOptions server_options(const ConfigNode& p, bool use_sim_time, spdlog::log
       if (o.services.empty()) throw p.error("service_whitelist", "services needs the services clients may call");
     }
     if (cap == "connectionGraph") o.connection_graph = true;
+    if (cap == "parameters") {
+      o.parameters = p.get<std::vector<std::string>>("param_whitelist", {});
+      if (o.parameters.empty()) throw p.error("param_whitelist", "parameters needs the parameters clients may see and set");
+    }
   }
   o.client_publish.max_rate_hz = p.get_in_range("client_message_rate_hz", o.client_publish.max_rate_hz, 0.1, 1e4);
   o.client_publish.burst = p.get_in_range("client_message_burst", o.client_publish.burst, 1.0, 1e4);
@@ -136,12 +142,17 @@ class FoxgloveBridge : public core::Component {
       note_action("client " + c.remote + " calls " + c.service + " (call " + std::to_string(c.call_id) + ")");
       services_->on_call(c);
     };
+    o.on_parameter_request = [this](const ParameterRequest& r) {
+      if (r.set) note_action("client " + r.remote + " sets " + std::to_string(r.names.size()) + " parameter(s)");
+      parameters_->on_request(r);
+    };
     const std::string url = (o.tls.enabled() ? "wss://" : "ws://") + o.address;
-    const bool acting = !o.client_publish.topics.empty() || !o.services.empty();
+    const bool acting = !o.client_publish.topics.empty() || !o.services.empty() || !o.parameters.empty();
     connection_graph_ = o.connection_graph;
     const auto timeout = std::chrono::milliseconds(int64_t(1e3 * p.get_in_range("service_call_timeout_s", 5.0, 0.01, 600.0)));
     server_ = std::make_unique<Server>(std::move(o));
     services_ = std::make_unique<ServiceBridge>(ctx, *server_, timeout, max_pending_client_messages_);
+    parameters_ = std::make_unique<ParameterBridge>(ctx, *server_, timeout);
     ctx.log().info("Foxglove WebSocket server on {}:{}{}", url, server_->port(),
                    acting ? " (clientPublish / services on allowlisted names, authenticated clients only)" : " (read only)");
     ctx.create_timer(std::chrono::seconds(1), [this] { update_diagnostics(); });
@@ -157,11 +168,13 @@ class FoxgloveBridge : public core::Component {
   ~FoxgloveBridge() override {
     clock_sub_.reset();
     services_->close();  // answers still on their way are dropped
+    parameters_->close();
     server_.reset();     // no more demand or client callbacks
     ctx_.stop();      // queued client messages are dropped, not run against freed publishers
     channels_.clear();
     client_pubs_.clear();
     services_.reset();
+    parameters_.reset();
   }
 
  private:
@@ -187,7 +200,9 @@ class FoxgloveBridge : public core::Component {
     if (version == graph_version_) return;
     graph_version_ = version;
     const auto endpoints = ctx_.participant().topic_graph().endpoints();
-    services_->update(discover_services(endpoints));
+    const auto services = discover_services(endpoints);
+    services_->update(services);
+    parameters_->update(services);
     if (connection_graph_) {
       const auto& tg = ctx_.participant().topic_graph();
       server_->set_connection_graph(connection_graph_of(endpoints, [&](const core::EndpointInfo& e) {
@@ -372,6 +387,7 @@ class FoxgloveBridge : public core::Component {
   core::ReaderRoles roles_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<ServiceBridge> services_;
+  std::unique_ptr<ParameterBridge> parameters_;
   bool connection_graph_ = false;
   std::unique_ptr<core::Subscription<msg::Clock>> clock_sub_;
   std::map<Key, Entry> channels_;

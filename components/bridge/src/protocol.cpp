@@ -59,9 +59,11 @@ std::string time(uint64_t timestamp_ns) {
 
 std::string advertise_services(const std::vector<std::pair<uint32_t, const ServiceInfo*>>& services) {
   json list = json::array();
-  for (const auto& [id, s] : services) {
+  for (const auto& entry : services) {
+    const uint32_t id = entry.first;
+    const ServiceInfo* s = entry.second;
     // Both forms: the current spec's request/response objects, and the schema strings older clients read.
-    auto part = [&](const std::string& suffix, const std::string& schema) {
+    auto part = [s](const std::string& suffix, const std::string& schema) {
       return json{{"encoding", "cdr"}, {"schemaName", s->type + suffix}, {"schemaEncoding", "ros2msg"}, {"schema", schema}};
     };
     list.push_back({{"id", id},
@@ -117,6 +119,12 @@ bool parse_service_call(const std::string& frame, ServiceCall& call) {
   call.encoding = frame.substr(13, n);
   call.payload.assign(frame.begin() + 13 + std::ptrdiff_t(n), frame.end());
   return true;
+}
+
+std::string parameter_values(const nlohmann::json& parameters, const std::string& id) {
+  json j = {{"op", "parameterValues"}, {"parameters", parameters}};
+  if (!id.empty()) j["id"] = id;
+  return j.dump();
 }
 
 std::string connection_graph_update(const ConnectionGraph& now, const ConnectionGraph* before) {
@@ -245,13 +253,35 @@ Request parse_request(const std::string& text) {
   } else if (op == "unadvertise") {
     r.op = Request::kUnadvertise;
     get_u32_array(j, "unadvertise", "channelIds", r.channel_ids, r.errors);
+  } else if (op == "getParameters" || op == "setParameters") {
+    const bool set = op == "setParameters";
+    r.op = set ? Request::kSetParameters : Request::kGetParameters;
+    if (j.contains("id")) {
+      if (!j["id"].is_string()) r.errors.push_back(op + ": 'id' must be a string");
+      else r.request_id = j["id"];
+    }
+    const auto it = j.find(set ? "parameters" : "parameterNames");
+    if (it == j.end() || !it->is_array()) {
+      r.errors.push_back(op + ": '" + (set ? "parameters" : "parameterNames") + "' must be an array");
+      return r;
+    }
+    for (const auto& p : *it) {
+      const json* name = set ? (p.is_object() && p.contains("name") ? &p["name"] : nullptr) : &p;
+      if (!name || !name->is_string() || (set && !p.contains("value"))) {
+        r.errors.push_back(op + ": each entry needs a string name" + (set ? " and a value" : "") + ", got " + p.dump());
+        continue;
+      }
+      r.parameter_names.push_back(*name);
+      if (set) r.parameters.push_back({{"name", *name}, {"value", p["value"]}});
+    }
   } else if (op == "subscribeConnectionGraph") {
     r.op = Request::kSubscribeGraph;
   } else if (op == "unsubscribeConnectionGraph") {
     r.op = Request::kUnsubscribeGraph;
   } else {
     r.errors.push_back("unsupported op '" + op + "' (subscribe, unsubscribe, subscribeConnectionGraph, "
-                       "unsubscribeConnectionGraph, and with clientPublish advertise, unadvertise)");
+                       "unsubscribeConnectionGraph, getParameters, setParameters, and with clientPublish "
+                       "advertise, unadvertise)");
   }
   return r;
 }

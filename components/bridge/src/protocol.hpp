@@ -44,6 +44,9 @@ std::string service_call_failure(uint32_t service_id, uint32_t call_id, const st
 /// payload (little endian). False if malformed; `call.payload` is copied out.
 bool parse_service_call(const std::string& frame, ServiceCall& call);
 
+/// parameterValues: `parameters` a JSON array of {name, value[, type]}.
+std::string parameter_values(const nlohmann::json& parameters, const std::string& id);
+
 /// Capability connectionGraph: the whole graph (a first update) or what changed against `before`.
 std::string connection_graph_update(const ConnectionGraph& now, const ConnectionGraph* before);
 
@@ -56,12 +59,16 @@ struct ClientAdvertisement {
 /// A client request, validated; `errors` lists what was wrong with it (each becomes a status message).
 struct Request {
   enum Op {
-    kNone, kSubscribe, kUnsubscribe, kAdvertise, kUnadvertise, kSubscribeGraph, kUnsubscribeGraph
+    kNone, kSubscribe, kUnsubscribe, kAdvertise, kUnadvertise, kSubscribeGraph, kUnsubscribeGraph,
+    kGetParameters, kSetParameters
   } op = kNone;
   std::vector<std::pair<uint32_t, uint32_t>> subscriptions;  // (subscription id, channel id)
   std::vector<uint32_t> subscription_ids;                    // unsubscribe
   std::vector<ClientAdvertisement> advertised;               // advertise
   std::vector<uint32_t> channel_ids;                         // unadvertise
+  std::vector<std::string> parameter_names;                  // getParameters; setParameters: each one's name
+  nlohmann::json parameters = nlohmann::json::array();       // setParameters: [{name, value}]
+  std::string request_id;                                    // get/setParameters `id` ("" if none)
   std::vector<std::string> errors;
 };
 

@@ -97,6 +97,7 @@ class Backend {
   virtual void remove_service(uint32_t service_id) = 0;
   virtual void answer(const ServiceCall& call, std::string frame, bool binary) = 0;
   virtual void set_connection_graph(const ConnectionGraph& graph) = 0;
+  virtual void parameter_values(const ParameterRequest& request, const std::string& parameters_json) = 0;
 };
 
 template <class Config>
@@ -126,6 +127,7 @@ class WsBackend : public Backend {
     }
     for (const auto& t : opt_.client_publish.topics) publish_patterns_.push_back(regex(t, "client publish topic"));
     for (const auto& t : opt_.services) service_patterns_.push_back(regex(t, "service"));
+    for (const auto& t : opt_.parameters) parameter_patterns_.push_back(regex(t, "parameter"));
     ws_.clear_access_channels(websocketpp::log::alevel::all);
     ws_.clear_error_channels(websocketpp::log::elevel::all);
     ws_.init_asio();
@@ -315,6 +317,17 @@ class WsBackend : public Backend {
     }
   }
 
+  void parameter_values(const ParameterRequest& request, const std::string& parameters_json) override {
+    if (request.set && request.id.empty()) return;
+    nlohmann::json in = nlohmann::json::parse(parameters_json, nullptr, false), out = nlohmann::json::array();
+    if (in.is_array())
+      for (auto& p : in)
+        if (p.is_object() && p.contains("name") && p["name"].is_string() && parameter_allowed(p["name"])) out.push_back(p);
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [h, c] : clients_)
+      if (c.id == request.client) return post_send(c, protocol::parameter_values(out, request.id), websocketpp::frame::opcode::text);
+  }
+
   void set_connection_graph(const ConnectionGraph& graph) override {
     std::lock_guard<std::mutex> lock(mutex_);
     if (graph == graph_) return;
@@ -334,6 +347,11 @@ class WsBackend : public Backend {
   }
   bool client_publish() const { return !publish_patterns_.empty(); }
   bool services() const { return !service_patterns_.empty(); }
+  bool parameters() const { return !parameter_patterns_.empty(); }
+  bool parameter_allowed(const std::string& name) const {
+    return std::any_of(parameter_patterns_.begin(), parameter_patterns_.end(),
+                       [&](const std::regex& r) { return std::regex_match(name, r); });
+  }
 
   void log(int level, const std::string& text) const {
     if (opt_.log) opt_.log(level, text);
@@ -418,6 +436,7 @@ class WsBackend : public Backend {
     if (opt_.time_capability) capabilities.push_back("time");
     if (client_publish()) capabilities.push_back("clientPublish");
     if (services()) capabilities.push_back("services");
+    if (parameters()) capabilities.push_back("parameters");
     if (opt_.connection_graph) capabilities.push_back("connectionGraph");
     post_send(c, protocol::server_info(opt_.name, opt_.metadata, session_id_, capabilities), websocketpp::frame::opcode::text);
     post_send(c, advertise_all(), websocketpp::frame::opcode::text);
@@ -482,6 +501,8 @@ class WsBackend : public Backend {
         }
       }
       if (req.op == protocol::Request::kUnsubscribeGraph) c.graph = false;
+      if (req.op == protocol::Request::kGetParameters || req.op == protocol::Request::kSetParameters)
+        parameter_request(c, req);
       for (uint32_t id : req.channel_ids) {
         const auto p = c.published.find(id);
         if (p == c.published.end()) {
@@ -549,6 +570,28 @@ class WsBackend : public Backend {
     if (opt_.on_client_message) opt_.on_client_message(p->second, data, size);
   }
 
+  void parameter_request(Client& c, const protocol::Request& req) {
+    const bool set = req.op == protocol::Request::kSetParameters;
+    if (!parameters()) return status(c, protocol::kError, "get/setParameters: this server has no parameters capability");
+    ParameterRequest r{c.id, c.remote, req.request_id, set, {}, ""};
+    nlohmann::json values = nlohmann::json::array();
+    for (std::size_t i = 0; i < req.parameter_names.size(); ++i) {
+      const std::string& name = req.parameter_names[i];
+      if (!parameter_allowed(name)) {
+        if (set) status(c, protocol::kError, "setParameters: " + name + " is not in the param_whitelist");
+        continue;  // a get does not say which names exist outside the allowlist
+      }
+      r.names.push_back(name);
+      if (set) values.push_back(req.parameters[i]);
+    }
+    if (set && r.names.empty()) {  // nothing to set: answer at once (a set with an id is always answered)
+      if (!r.id.empty()) post_send(c, protocol::parameter_values(nlohmann::json::array(), r.id), websocketpp::frame::opcode::text);
+      return;
+    }
+    r.values_json = values.dump();
+    if (opt_.on_parameter_request) opt_.on_parameter_request(r);
+  }
+
   void service_call(Client& c, const std::string& frame) {
     if (!take_token(c)) return;
     ServiceCall call;
@@ -607,7 +650,7 @@ class WsBackend : public Backend {
   }
 
   ServerOptions opt_;
-  std::vector<std::regex> rate_patterns_, publish_patterns_, service_patterns_;
+  std::vector<std::regex> rate_patterns_, publish_patterns_, service_patterns_, parameter_patterns_;
   WsServer ws_;
   std::thread io_;
   uint16_t bound_port_ = 0;
@@ -653,9 +696,11 @@ struct Server::Impl {
 };
 
 Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>()) {
-  if (!options.client_publish.topics.empty() || !options.services.empty()) {
+  if (!options.client_publish.topics.empty() || !options.services.empty() || !options.parameters.empty()) {
     // An acting capability is a door into the aircraft: never without TLS and an authenticated client.
-    const std::string what = options.client_publish.topics.empty() ? "services" : "clientPublish";
+    const std::string what = !options.client_publish.topics.empty() ? "clientPublish"
+                             : !options.services.empty()            ? "services"
+                                                                    : "parameters";
     if (!options.tls.enabled())
       throw std::invalid_argument("bridge: " + what + " needs TLS (tls: true, certfile, keyfile)");
     if (options.auth_token.empty() && options.tls.client_ca_file.empty())
@@ -692,5 +737,8 @@ void Server::fail(const ServiceCall& call, const std::string& message) {
   impl_->backend->answer(call, protocol::service_call_failure(call.service_id, call.call_id, message), false);
 }
 void Server::set_connection_graph(const ConnectionGraph& graph) { impl_->backend->set_connection_graph(graph); }
+void Server::parameter_values(const ParameterRequest& request, const std::string& parameters_json) {
+  impl_->backend->parameter_values(request, parameters_json);
+}
 
 }  // namespace flexstereo::bridge

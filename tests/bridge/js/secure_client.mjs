@@ -5,6 +5,8 @@
 //   call SERVICE HEX                      wait until SERVICE is advertised, call it with the CDR payload
 //                                         HEX, decode the response with the advertised response schema
 //   graph                                 subscribe to the connection graph, print its first update
+//   get NAMES                             getParameters of the comma-separated NAMES ("" = all)
+//   set JSON                              setParameters of the JSON array [{name, value[, type]}]
 // The reference client (@foxglove/ws-protocol FoxgloveClient over `ws`, wss:// with CA_FILE as the only
 // trusted root). Prints one JSON object: {opened, serverInfo, statuses, sent, services, response,
 // failure, graph, error}.
@@ -61,11 +63,14 @@ function maybeCall() {
   client.on("serviceCallFailure", (f) => { out.failure = f; finish(); });
 }
 client.on("connectionGraphUpdate", (g) => { out.graph = g; if (mode === "graph") finish(); });
+client.on("parameterValues", (p) => { out.parameters = p; finish(); });
 client.on("serverInfo", async (info) => {
   out.serverInfo = info;
   if (mode === "connect") return finish();
   if (mode === "call") return maybeCall();
   if (mode === "graph") return client.subscribeConnectionGraph();
+  if (mode === "get") return client.getParameters(args[0] ? args[0].split(",") : [], "g1");
+  if (mode === "set") return client.setParameters(JSON.parse(args[0]), "s1");
   const [topic, type, hex, count, rate] = args;
   const id = client.advertise({ topic, encoding: "cdr", schemaName: type });
   const data = Uint8Array.from(Buffer.from(hex, "hex"));

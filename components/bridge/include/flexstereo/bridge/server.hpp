@@ -73,6 +73,16 @@ struct ServiceCall {
   std::vector<uint8_t> payload;  // CDR, with its encapsulation header
 };
 
+/// Capability parameters: a client's getParameters / setParameters, as the server accepted it. Names
+/// are `/node/name.parameter` (foxglove_bridge's form). Answer with Server::parameter_values().
+struct ParameterRequest {
+  uint64_t client = 0;
+  std::string remote, id;         // id: the client's request id ("" if none: a set is then not answered)
+  bool set = false;
+  std::vector<std::string> names;  // get: the names asked for (empty: all); set: the names in `values_json`
+  std::string values_json;         // set: JSON array of {name, value}, only allowlisted names
+};
+
 /// Capability connectionGraph: who publishes, subscribes and serves what. Ids name the DDS participants
 /// (a flexstereo process, a ROS 2 context).
 struct ConnectionGraph {
@@ -118,6 +128,11 @@ struct ServerOptions {
   /// clientPublish token bucket and size cap. Called on the io thread: only enqueue.
   std::vector<std::string> services;
   std::function<void(const ServiceCall&)> on_service_call;
+  /// Capability parameters: off unless `parameters` (ECMAScript regexes, whole `/node/name.parameter`)
+  /// allows some; setting acts, so it is locked like clientPublish. Parameters outside the allowlist are
+  /// neither shown nor set. Called on the io thread: only enqueue.
+  std::vector<std::string> parameters;
+  std::function<void(const ParameterRequest&)> on_parameter_request;
   /// Capability connectionGraph (read only): clients may subscribe to set_connection_graph()'s graph.
   bool connection_graph = false;
   /// Diagnostics sink (level 0 info, 1 warning, 2 error); default: silent.
@@ -170,6 +185,9 @@ class Server {
   /// The answer to `call` (CDR with its encapsulation), or its failure; ignored if the client is gone.
   void respond(const ServiceCall& call, const uint8_t* data, std::size_t size);
   void fail(const ServiceCall& call, const std::string& message);
+  /// parameterValues for `request` (a JSON array of {name, value[, type]}); entries outside the allowlist
+  /// are dropped here. Ignored if the client is gone, or for a set without a request id.
+  void parameter_values(const ParameterRequest& request, const std::string& parameters_json);
   /// The graph clients of connectionGraph see; each gets what changed since it last saw it.
   void set_connection_graph(const ConnectionGraph& graph);
 
