@@ -13,11 +13,14 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "flexstereo/common/baseline_prior.hpp"
+#include "flexstereo/common/camera.hpp"
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/parameters.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/core/services.hpp"
+#include "flexstereo/filter/components.hpp"
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
 #include "bridge_test_env.hpp"
 #include "node_package.hpp"
@@ -351,24 +354,32 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
 }
 
 // Capability services, locked like clientPublish: an authenticated client sees only the allowlisted
-// services and calls them with CDR the DDS server answers (the Foxglove Service Call panel resetting
-// the filter); the connection graph shows who serves and publishes what.
-TEST_F(FoxgloveBridgeJs, SecureBridgeCallsOnlyAllowlistedServicesAndShowsTheGraph) {
+// services and calls them with CDR the DDS server answers — here the Foxglove Service Call panel
+// resetting the real baseline_filter component to its prior; the connection graph shows who serves and
+// publishes what.
+TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceAndShowsTheGraph) {
   const SecureFiles files;
   BridgeRun b(files.params("capabilities: [services, connectionGraph]\nservice_whitelist: ['/bridge_test/.*/reset']\n"));
-  core::Context filter("filter", "/bridge_test", b.peer_dds, ConfigNode());
-  std::atomic<int> resets{0}, others{0};
+  BaselinePrior prior;  // at rest: 3 m along -y
+  prior.T_mu = Pose(Quat::Identity(), Vec3(0.0, -3.0, 0.0134));
+  prior.sigma << 0.033, 1.2e-4, 2.3e-4, 3e-4, 3e-3, 0.05;
+  prior.save(files.dir + "/prior.yaml");
+  StereoRig::paper_default().save(files.dir + "/sensor.yaml");
+  filter::register_filter_components();
+  core::Context filter_ctx("filter", "/bridge_test", b.peer_dds,
+                           ConfigNode::load_string("mode: imu_prior\nprior: " + files.dir + "/prior.yaml\nsensor: " +
+                                                       files.dir + "/sensor.yaml\n",
+                                                   "filter params"));
+  auto filter_component = core::ComponentRegistry::instance().create("baseline_filter", filter_ctx);
+  core::Context other_ctx("other", "/bridge_test", b.peer_dds, ConfigNode());
+  std::atomic<int> others{0};
   using TriggerReq = std_srvs::srv::dds_::Trigger_Request_;
   using TriggerRes = std_srvs::srv::dds_::Trigger_Response_;
-  auto reset = filter.create_service<srv::Trigger>("~/reset", [&](const TriggerReq&, TriggerRes& res) {
-    res.success(true);
-    res.message("reset #" + std::to_string(++resets));
-  });
-  auto other = filter.create_service<srv::Trigger>("~/shutdown", [&](const TriggerReq&, TriggerRes& res) {
+  auto other = other_ctx.create_service<srv::Trigger>("~/shutdown", [&](const TriggerReq&, TriggerRes& res) {
     ++others;
     res.success(true);
   });
-  auto est = filter.create_publisher<msg::BaselineEstimate>("estimate", "state");
+  auto est = other_ctx.create_publisher<msg::BaselineEstimate>("estimate", "state");
   const std::vector<uint8_t> req = core::encode_cdr(TriggerReq());
   std::string hex;
   for (uint8_t c : req) {
@@ -391,10 +402,10 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeCallsOnlyAllowlistedServicesAndShowsTheGrap
     EXPECT_EQ(j["serverInfo"]["capabilities"], nlohmann::json::array({"services", "connectionGraph"}));
     EXPECT_EQ(j["services"], nlohmann::json::array({"/bridge_test/filter/reset"})) << "the allowlist: no /shutdown";
     EXPECT_EQ(j["response"]["callId"], 7);
-    EXPECT_EQ(j["response"]["message"]["success"], true);
-    EXPECT_EQ(j["response"]["message"]["message"], "reset #" + std::to_string(k)) << "decoded with the advertised schema";
+    EXPECT_EQ(j["response"]["message"]["success"], true) << j.dump();
+    const std::string said = j["response"]["message"]["message"];  // decoded with the advertised schema
+    EXPECT_NE(said.find("filter reset to the prior (requested reset #" + std::to_string(k)), std::string::npos) << said;
   }
-  EXPECT_EQ(resets.load(), 2);
   EXPECT_EQ(others.load(), 0);
   const auto g = run(authed + "graph");
   ASSERT_TRUE(g.contains("graph")) << g.dump();
@@ -406,7 +417,8 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeCallsOnlyAllowlistedServicesAndShowsTheGrap
   EXPECT_TRUE(served) << g.dump();
   EXPECT_TRUE(published) << g.dump();
   b.stop();
-  filter.stop();
+  filter_ctx.stop();
+  other_ctx.stop();
 }
 
 // Capability parameters, locked and allowlisted: a client reads and sets a node's live parameters by
