@@ -48,6 +48,9 @@ TEST(ServiceNames, RosConventionOnTheWire) {
   EXPECT_EQ(core::service_request_topic("/flexstereo/filter/reset"), "rq/flexstereo/filter/resetRequest");
   EXPECT_EQ(core::service_reply_topic("/flexstereo/filter/reset"), "rr/flexstereo/filter/resetReply");
   EXPECT_THROW(core::service_request_topic("relative"), std::invalid_argument);
+  EXPECT_EQ(core::service_of_request_topic("rq/flexstereo/filter/resetRequest"), "/flexstereo/filter/reset");
+  EXPECT_EQ(core::service_of_request_topic("rr/flexstereo/filter/resetReply"), "");
+  EXPECT_EQ(core::service_of_request_topic("rt/flexstereo/estimate"), "");
   auto participant = test::test_participant(test_domain(), "names_test");
   core::Context ctx("filter", "/flexstereo_test", participant, ConfigNode());
   EXPECT_EQ(ctx.topic("~/reset"), "/flexstereo_test/filter/reset");

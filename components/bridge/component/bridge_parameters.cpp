@@ -51,15 +51,10 @@ struct ParameterBridge::Gather {
   int pending = 0;
 };
 
-ParameterBridge::ParameterBridge(core::Context& ctx, Server& server, std::chrono::milliseconds timeout)
+ParameterBridge::ParameterBridge(core::Context& ctx, ServerLink& server, std::chrono::milliseconds timeout)
     : ctx_(ctx), server_(server), timeout_(timeout) {}
 
 ParameterBridge::~ParameterBridge() = default;
-
-void ParameterBridge::close() {
-  std::lock_guard<std::mutex> lock(server_mutex_);
-  closed_ = true;
-}
 
 void ParameterBridge::update(const std::map<std::string, std::string>& services) {
   const std::string sfx = kGetSuffix;
@@ -164,8 +159,7 @@ void ParameterBridge::get(const std::string& node_name, std::vector<std::string>
 }
 
 void ParameterBridge::finish(Gather& g) {
-  std::lock_guard<std::mutex> lock(server_mutex_);
-  if (!closed_) server_.parameter_values(g.request, g.values.dump());
+  server_.answer([&](Server& s) { s.parameter_values(g.request, g.values.dump()); });
 }
 
 }  // namespace flexstereo::bridge

@@ -8,26 +8,24 @@
 #include <chrono>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <vector>
 #include <string>
 
 #include "flexstereo/bridge/server.hpp"
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/services.hpp"
+#include "server_link.hpp"
 
 namespace flexstereo::bridge {
 
 class ParameterBridge {
  public:
-  ParameterBridge(core::Context& ctx, Server& server, std::chrono::milliseconds timeout);
+  ParameterBridge(core::Context& ctx, ServerLink& server, std::chrono::milliseconds timeout);
   ~ParameterBridge();
   /// Nodes with parameter services among the discovered services (name -> type). Executor only.
   void update(const std::map<std::string, std::string>& services);
   /// From the io thread: queues the request for the executor.
   void on_request(const ParameterRequest& request);
-  /// Before the server goes: answers still on their way are dropped.
-  void close();
 
  private:
   struct Node;
@@ -37,11 +35,9 @@ class ParameterBridge {
   void finish(Gather& g);
 
   core::Context& ctx_;
-  Server& server_;
+  ServerLink& server_;
   std::chrono::milliseconds timeout_;
   std::map<std::string, std::unique_ptr<Node>> nodes_;  // by node name
-  std::mutex server_mutex_;  // held while answering; close() takes it
-  bool closed_ = false;
 };
 
 }  // namespace flexstereo::bridge

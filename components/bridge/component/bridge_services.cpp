@@ -9,18 +9,6 @@ namespace flexstereo::bridge {
 
 namespace {
 
-constexpr const char* kRequestPrefix = "rq";
-constexpr const char* kRequestSuffix = "Request";
-
-/// "rq/ns/nameRequest" -> "/ns/name" ("" if not a service request topic).
-std::string service_of_request_topic(const std::string& dds_topic) {
-  const std::string p = kRequestPrefix, sfx = kRequestSuffix;
-  if (dds_topic.size() <= p.size() + sfx.size() + 1 || dds_topic.compare(0, p.size() + 1, p + "/") != 0 ||
-      dds_topic.compare(dds_topic.size() - sfx.size(), sfx.size(), sfx) != 0)
-    return "";
-  return dds_topic.substr(p.size(), dds_topic.size() - p.size() - sfx.size());
-}
-
 /// "pkg/srv/Name_Request" -> "pkg/srv/Name" ("" otherwise).
 std::string service_type_of_request(const std::string& ros_type) {
   const std::string sfx = "_Request";
@@ -52,7 +40,7 @@ std::map<std::string, std::string> discover_services(const std::vector<core::End
   std::map<std::string, std::string> out;
   for (const auto& e : endpoints) {
     if (e.writer || e.local) continue;  // a server reads requests; our own clients are not servers
-    const std::string name = service_of_request_topic(e.dds_topic), type = service_type_of_request(e.ros_type);
+    const std::string name = core::service_of_request_topic(e.dds_topic), type = service_type_of_request(e.ros_type);
     if (!name.empty() && !type.empty()) out.emplace(name, type);
   }
   return out;
@@ -67,7 +55,7 @@ ConnectionGraph connection_graph_of(const std::vector<core::EndpointInfo>& endpo
     if (!e.ros_topic.empty()) {
       (e.writer ? g.published : g.subscribed)[e.ros_topic].insert(id);
     } else if (!e.writer) {
-      const std::string name = service_of_request_topic(e.dds_topic);
+      const std::string name = core::service_of_request_topic(e.dds_topic);
       if (!name.empty() && !service_type_of_request(e.ros_type).empty()) g.services[name].insert(id);
     }
   }
@@ -85,15 +73,10 @@ class ServiceBridge::RawClient : public core::ServiceClientBase {
   using ServiceClientBase::send;
 };
 
-ServiceBridge::ServiceBridge(core::Context& ctx, Server& server, std::chrono::milliseconds timeout, int max_pending)
+ServiceBridge::ServiceBridge(core::Context& ctx, ServerLink& server, std::chrono::milliseconds timeout, int max_pending)
     : ctx_(ctx), server_(server), timeout_(timeout), max_pending_(max_pending) {}
 
 ServiceBridge::~ServiceBridge() = default;
-
-void ServiceBridge::close() {
-  std::lock_guard<std::mutex> lock(server_mutex_);
-  closed_ = true;
-}
 
 void ServiceBridge::update(const std::map<std::string, std::string>& services) {
   for (auto it = services_.begin(); it != services_.end();) {
@@ -104,7 +87,7 @@ void ServiceBridge::update(const std::map<std::string, std::string>& services) {
     }
     if (it->second.id) {
       ctx_.log().info("unadvertising service {} (no server left)", it->first);
-      server_.remove_service(it->second.id);
+      server_.server().remove_service(it->second.id);
       names_.erase(it->second.id);
     }
     it = services_.erase(it);
@@ -116,7 +99,7 @@ void ServiceBridge::update(const std::map<std::string, std::string>& services) {
     const char* req = flexstereo_msgs::ros2msg_schema(type + "_Request");
     const char* res = flexstereo_msgs::ros2msg_schema(type + "_Response");
     if (!req || !res) continue;  // kept (id 0) so it is not looked at again
-    e.id = server_.add_service({name, type, req, res});
+    e.id = server_.server().add_service({name, type, req, res});
     if (!e.id) continue;  // not on the allowlist
     e.client = std::make_unique<RawClient>(ctx_, name, type);
     names_[e.id] = name;
@@ -129,7 +112,7 @@ void ServiceBridge::on_call(const ServiceCall& call) {
   if (pending_.fetch_add(1) >= max_pending_) {
     pending_.fetch_sub(1);
     ++failed_;
-    server_.fail(call, "too many calls in flight");
+    server_.server().fail(call, "too many calls in flight");
     return;
   }
   ctx_.executor().post([this, call] {
@@ -148,15 +131,11 @@ void ServiceBridge::forward(const ServiceCall& call) {
 }
 
 void ServiceBridge::respond(const ServiceCall& call, const std::vector<uint8_t>* reply, const std::string& why) {
-  std::lock_guard<std::mutex> lock(server_mutex_);
-  if (closed_) return;
-  if (reply) {
-    ++answered_;
-    server_.respond(call, reply->data(), reply->size());
-    return;
-  }
-  ++failed_;
-  server_.fail(call, !why.empty() ? why : "no reply from " + call.service + " within " + std::to_string(timeout_.count()) + " ms");
+  ++(reply ? answered_ : failed_);
+  server_.answer([&](Server& s) {
+    if (reply) return s.respond(call, reply->data(), reply->size());
+    s.fail(call, !why.empty() ? why : "no reply from " + call.service + " within " + std::to_string(timeout_.count()) + " ms");
+  });
 }
 
 }  // namespace flexstereo::bridge

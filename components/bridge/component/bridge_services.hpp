@@ -8,11 +8,11 @@
 #include <map>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include "flexstereo/bridge/server.hpp"
+#include "server_link.hpp"
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/service.hpp"
 
@@ -36,7 +36,7 @@ class ServiceBridge {
  public:
   /// `timeout`: how long a call waits for the DDS server's reply before the client gets a failure;
   /// `max_pending`: calls queued for the executor at once (more are failed at once, never queued).
-  ServiceBridge(core::Context& ctx, Server& server, std::chrono::milliseconds timeout, int max_pending);
+  ServiceBridge(core::Context& ctx, ServerLink& server, std::chrono::milliseconds timeout, int max_pending);
   ~ServiceBridge();
 
   /// Advertises services that appeared (with a ros2msg schema for both parts; the server applies the
@@ -44,8 +44,6 @@ class ServiceBridge {
   void update(const std::map<std::string, std::string>& services);
   /// From the io thread: queues the call for the executor (bounded).
   void on_call(const ServiceCall& call);
-  /// Before the server goes: answers already on their way are dropped, never sent to a freed server.
-  void close();
 
   uint64_t calls() const { return calls_; }
   uint64_t answered() const { return answered_; }
@@ -62,10 +60,8 @@ class ServiceBridge {
   /// reply nullptr: a failure, `why` or the timeout.
   void respond(const ServiceCall& call, const std::vector<uint8_t>* reply, const std::string& why = "");
 
-  std::mutex server_mutex_;  // held while answering; close() takes it
-  bool closed_ = false;
   core::Context& ctx_;
-  Server& server_;
+  ServerLink& server_;
   std::chrono::milliseconds timeout_;
   int max_pending_;
   std::atomic<int> pending_{0};

@@ -151,10 +151,11 @@ class FoxgloveBridge : public core::Component {
     connection_graph_ = o.connection_graph;
     const auto timeout = std::chrono::milliseconds(int64_t(1e3 * p.get_in_range("service_call_timeout_s", 5.0, 0.01, 600.0)));
     server_ = std::make_unique<Server>(std::move(o));
-    services_ = std::make_unique<ServiceBridge>(ctx, *server_, timeout, max_pending_client_messages_);
-    parameters_ = std::make_unique<ParameterBridge>(ctx, *server_, timeout);
+    link_ = std::make_unique<ServerLink>(*server_);
+    services_ = std::make_unique<ServiceBridge>(ctx, *link_, timeout, max_pending_client_messages_);
+    parameters_ = std::make_unique<ParameterBridge>(ctx, *link_, timeout);
     ctx.log().info("Foxglove WebSocket server on {}:{}{}", url, server_->port(),
-                   acting ? " (clientPublish / services on allowlisted names, authenticated clients only)" : " (read only)");
+                   acting ? " (acting capabilities on allowlisted names, authenticated clients only)" : " (read only)");
     ctx.create_timer(std::chrono::seconds(1), [this] { update_diagnostics(); });
     if (ctx.use_sim_time()) {
       // Capability `time`: clients follow the data's /clock (each sample, rclcpp's ClockQoS).
@@ -167,9 +168,8 @@ class FoxgloveBridge : public core::Component {
   }
   ~FoxgloveBridge() override {
     clock_sub_.reset();
-    services_->close();  // answers still on their way are dropped
-    parameters_->close();
-    server_.reset();     // no more demand or client callbacks
+    link_->close();   // service and parameter answers still on their way are dropped
+    server_.reset();  // no more demand or client callbacks
     ctx_.stop();      // queued client messages are dropped, not run against freed publishers
     channels_.clear();
     client_pubs_.clear();
@@ -386,6 +386,7 @@ class FoxgloveBridge : public core::Component {
   std::set<std::string> large_types_, unsupported_;
   core::ReaderRoles roles_;
   std::unique_ptr<Server> server_;
+  std::unique_ptr<ServerLink> link_;
   std::unique_ptr<ServiceBridge> services_;
   std::unique_ptr<ParameterBridge> parameters_;
   bool connection_graph_ = false;

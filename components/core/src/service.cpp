@@ -140,14 +140,27 @@ std::vector<uint8_t> join_request_header(const RequestHeader& header, const std:
   return out;
 }
 
+namespace {
+constexpr const char* kRequestPrefix = "rq";
+constexpr const char* kRequestSuffix = "Request";
+}  // namespace
+
 std::string service_request_topic(const std::string& service_name) {
   to_dds_topic(service_name);  // validates
-  return "rq" + service_name + "Request";
+  return kRequestPrefix + service_name + kRequestSuffix;
 }
 
 std::string service_reply_topic(const std::string& service_name) {
   to_dds_topic(service_name);
   return "rr" + service_name + "Reply";
+}
+
+std::string service_of_request_topic(const std::string& dds_topic) {
+  const std::string p = kRequestPrefix, sfx = kRequestSuffix;
+  if (dds_topic.size() <= p.size() + sfx.size() + 1 || dds_topic.compare(0, p.size() + 1, p + "/") != 0 ||
+      dds_topic.compare(dds_topic.size() - sfx.size(), sfx.size(), sfx) != 0)
+    return "";
+  return dds_topic.substr(p.size(), dds_topic.size() - p.size() - sfx.size());
 }
 
 // ---------------------------------------------------------------------------------------------------

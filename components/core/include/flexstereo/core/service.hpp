@@ -93,6 +93,8 @@ constexpr std::chrono::milliseconds kReplyMatchTimeout{2000};
 /// `rq<name>Request` / `rr<name>Reply` of a fully qualified service name (validated like a topic).
 std::string service_request_topic(const std::string& service_name);
 std::string service_reply_topic(const std::string& service_name);
+/// The inverse of service_request_topic: "rq/ns/nameRequest" -> "/ns/name" ("" for any other topic).
+std::string service_of_request_topic(const std::string& dds_topic);
 
 /// Counters of one service server (also exported to /diagnostics by components that want them).
 struct ServiceStats {
