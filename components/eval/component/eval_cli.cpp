@@ -63,30 +63,35 @@ EvalResult evaluate_recorded(const EvalArgs& a, const EvalOptions& eo) {
   return evaluate_estimates(ds, estimates, o, a.runner.out_dir, &flown.record);
 }
 
+/// "LABEL=DIR" -> (LABEL, DIR); throws naming the option and the expected form.
+std::pair<std::string, std::string> labelled_dir(const std::string& item, const std::string& option,
+                                                 const std::string& form) {
+  const size_t eq = item.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+    throw std::runtime_error("eval " + option + ": '" + item + "' is not " + form);
+  return {item.substr(0, eq), item.substr(eq + 1)};
+}
+
 void run(EvalArgs a) {
   if (!a.compare.empty()) {
     std::vector<std::pair<std::string, std::string>> runs;
-    for (const std::string& item : a.compare) {
-      const size_t eq = item.find('=');
-      if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
-        throw std::runtime_error("eval --compare: '" + item + "' is not NAME=DIR");
-      runs.emplace_back(item.substr(0, eq), item.substr(eq + 1));
-    }
+    for (const std::string& item : a.compare) runs.push_back(labelled_dir(item, "--compare", "NAME=DIR"));
     const Summary s = compare_evaluations(runs, a.runner.out_dir);
     std::printf("%s\nscenarios: %s\n", s.markdown.c_str(), s.markdown_path.c_str());
     return;
   }
   if (!a.sweep.empty()) {
     std::vector<std::pair<double, std::string>> runs;
+    const std::string form = "MULTIPLE=DIR (e.g. 8=out/x8/eval)";
     for (const std::string& item : a.sweep) {
-      const size_t eq = item.find('=');
+      const auto [label, dir] = labelled_dir(item, "--sweep", form);
       double m = NAN;
       try {
-        if (eq != std::string::npos && eq > 0 && eq + 1 < item.size()) m = std::stod(item.substr(0, eq));
+        m = std::stod(label);
       } catch (const std::exception&) {
       }
-      if (!std::isfinite(m)) throw std::runtime_error("eval --sweep: '" + item + "' is not MULTIPLE=DIR (e.g. 8=out/x8/eval)");
-      runs.emplace_back(m, item.substr(eq + 1));
+      if (!std::isfinite(m)) throw std::runtime_error("eval --sweep: '" + item + "' is not " + form);
+      runs.emplace_back(m, dir);
     }
     const Summary s = sweep_evaluations(runs, a.runner.out_dir);
     EvalOptions eo = load_eval_options(a.eval_params);

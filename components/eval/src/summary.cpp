@@ -58,6 +58,15 @@ const std::vector<Metric>& metrics() {
   return m;
 }
 
+/// The metric named `key` of one configuration of a run, in the table's unit (NaN if absent or unknown).
+double metric_value(const std::string& key, const nlohmann::json& run, const nlohmann::json& config) {
+  for (const Metric& m : metrics())
+    if (key == m.key) return m.get(run, config) * m.scale;
+  return NAN;
+}
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 struct Spread {
   double mean = NAN, min = NAN, max = NAN;
   size_t n = 0;
@@ -128,19 +137,13 @@ Summary compare_evaluations(const std::vector<std::pair<std::string, std::string
     const nlohmann::json none = nlohmann::json::object();
     const nlohmann::json& full = configs.contains("full") ? configs.at("full") : none;
     const nlohmann::json& fixed = configs.contains("fixed") ? configs.at("fixed") : none;
-    auto get = [&](const char* key, const nlohmann::json& c) {
-      for (const Metric& m : metrics()) {
-        if (std::string(m.key) == key) return m.get(run, c) * m.scale;
-      }
-      return double(NAN);
-    };
+    auto get = [&](const char* key, const nlohmann::json& c) { return metric_value(key, run, c); };
     const double published = run.contains("flown") ? at(run.at("flown"), "depth_maps") / at(run.at("flown"), "pairs") : NAN;
-    auto value = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
     nlohmann::json row = {{"dir", dir}};
     for (const char* k : {"roll_rmse_deg", "z_rmse_mm", "nees_mean", "dz_fraction", "incomplete_mean", "coverage_mean", "coverage_near"})
-      row["full"][k] = value(get(k, full));
-    for (const char* k : {"roll_rmse_deg", "z_rmse_mm"}) row["fixed"][k] = value(get(k, fixed));
-    row["depth_maps_published_fraction"] = value(published);
+      row["full"][k] = number_or_null(get(k, full));
+    for (const char* k : {"roll_rmse_deg", "z_rmse_mm"}) row["fixed"][k] = number_or_null(get(k, fixed));
+    row["depth_maps_published_fraction"] = number_or_null(published);
     out.json[name] = row;
     md << "| [" << name << "](" << dir << "/report.md) | " << fmt(get("roll_rmse_deg", full)) << " | "
        << fmt(get("z_rmse_mm", full)) << " | " << fmt(get("nees_mean", full)) << " | " << fmt(get("dz_fraction", full))
@@ -231,11 +234,7 @@ Summary sweep_evaluations(const std::vector<std::pair<double, std::string>>& run
     const nlohmann::json run = load(dir);
     ++flights[m];
     for (const auto& [c, cj] : run.at("configs").items()) {
-      for (const Metric& metric : metrics()) {
-        for (const char* k : keys) {
-          if (std::string(metric.key) == k) v[m][c][k].push_back(metric.get(run, cj) * metric.scale);
-        }
-      }
+      for (const char* k : keys) v[m][c][k].push_back(metric_value(k, run, cj));
       for (int i = 0; i < 3; ++i) {
         v[m][c]["rot" + std::to_string(i)].push_back(at(cj, "rmse_rot_deg", i));
         v[m][c]["pos" + std::to_string(i)].push_back(at(cj, "rmse_pos_mm", i));
@@ -248,7 +247,12 @@ Summary sweep_evaluations(const std::vector<std::pair<double, std::string>>& run
   table << "| noise variance × | flights | configuration | roll RMSE [deg] | z RMSE [mm] | NRMSE median | NEES mean |\n"
            "|---|---|---|---|---|---|---|\n";
   auto cell = [](const Spread& s) { return fmt(s.mean) + (s.n > 1 ? " (" + fmt(s.min) + "–" + fmt(s.max) + ")" : ""); };
-  std::map<double, std::map<std::string, std::pair<double, double>>> roll_z;  // means, for the checks
+  // The mean over the flights of one metric of one configuration at one multiple (NaN if absent).
+  auto mean_at = [&](double m, const std::string& c, const std::string& k) {
+    const auto mi = v.find(m);
+    if (mi == v.end() || !mi->second.count(c) || !mi->second.at(c).count(k)) return double(NAN);
+    return spread(mi->second.at(c).at(k)).mean;
+  };
   for (const auto& [m, configs] : v) {
     nlohmann::json point = {{"multiplier", m}, {"flights", flights[m]}, {"configs", nlohmann::json::object()}};
     for (const std::string& c : all_configs()) {
@@ -256,19 +260,17 @@ Summary sweep_evaluations(const std::vector<std::pair<double, std::string>>& run
       const auto& mv = configs.at(c);
       auto mean_of = [&](const std::string& k) { return mv.count(k) ? spread(mv.at(k)) : Spread{}; };
       nlohmann::json cj;
-      auto value = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
       for (const char* axis : {"rot", "pos"}) {
         nlohmann::json a = nlohmann::json::array();
-        for (int i = 0; i < 3; ++i) a.push_back(value(mean_of(axis + std::to_string(i)).mean));
+        for (int i = 0; i < 3; ++i) a.push_back(number_or_null(mean_of(axis + std::to_string(i)).mean));
         cj[std::string(axis) == "rot" ? "rmse_rot_deg" : "rmse_pos_mm"] = a;
       }
       for (const char* k : keys) {
         const Spread s = mean_of(k);
-        cj[k] = value(s.mean);
-        cj["spread"][k] = {{"min", value(s.min)}, {"max", value(s.max)}};
+        cj[k] = number_or_null(s.mean);
+        cj["spread"][k] = {{"min", number_or_null(s.min)}, {"max", number_or_null(s.max)}};
       }
       point["configs"][c] = cj;
-      roll_z[m][c] = {mean_of("roll_rmse_deg").mean, mean_of("z_rmse_mm").mean};
       table << "| " << fmt(m) << " | " << flights[m] << " | " << c << " | " << cell(mean_of("roll_rmse_deg")) << " | "
             << cell(mean_of("z_rmse_mm")) << " | " << cell(mean_of("nrmse_median")) << " | " << cell(mean_of("nees_mean"))
             << " |\n";
@@ -284,11 +286,11 @@ Summary sweep_evaluations(const std::vector<std::pair<double, std::string>>& run
   nlohmann::json checks = nlohmann::json::object();
   bool beats = true, any = false;
   std::string worst;
-  for (const auto& [m, c] : roll_z) {
-    if (!c.count("full") || !c.count("fixed")) continue;
+  for (const auto& [m, configs] : v) {
+    if (!configs.count("full") || !configs.count("fixed")) continue;
     any = true;
-    const auto [fr, fz] = c.at("full");
-    const auto [xr, xz] = c.at("fixed");
+    const double fr = mean_at(m, "full", "roll_rmse_deg"), fz = mean_at(m, "full", "z_rmse_mm");
+    const double xr = mean_at(m, "fixed", "roll_rmse_deg"), xz = mean_at(m, "fixed", "z_rmse_mm");
     if (!(fr < xr && fz < xz)) {
       beats = false;
       worst += " ×" + fmt(m);
@@ -297,9 +299,9 @@ Summary sweep_evaluations(const std::vector<std::pair<double, std::string>>& run
   md << "| full below fixed on roll and z at every multiple | "
      << (!any ? std::string("not evaluated") : beats ? std::string("**pass**") : "**FAIL** at" + worst) << " |\n";
   checks["full_beats_fixed_everywhere"] = any ? nlohmann::json(beats) : nlohmann::json(nullptr);
-  if (roll_z.count(1.0) && roll_z.count(8.0) && roll_z[1.0].count("full") && roll_z[8.0].count("full")) {
-    const double rr = roll_z[8.0]["full"].first / roll_z[1.0]["full"].first;
-    const double rz = roll_z[8.0]["full"].second / roll_z[1.0]["full"].second;
+  const double rr = mean_at(8.0, "full", "roll_rmse_deg") / mean_at(1.0, "full", "roll_rmse_deg");
+  const double rz = mean_at(8.0, "full", "z_rmse_mm") / mean_at(1.0, "full", "z_rmse_mm");
+  if (v.count(1.0) && v.count(8.0) && v.at(1.0).count("full") && v.at(8.0).count("full")) {
     const bool pass = rr <= 2.0 && rz <= 2.0;
     md << "| full at ×8 within 2× of ×1 | roll " << fmt(rr) << "×, z " << fmt(rz) << "×: "
        << (pass ? "**pass**" : "**FAIL**") << " |\n";
