@@ -255,17 +255,34 @@ struct SecureFiles {
   }
 };
 
-std::string hex_cdr(const msg::TransformStamped& m) {
-  geometry_msgs::msg::dds_::TransformStamped_PubSubType ts;
-  eprosima::fastrtps::rtps::SerializedPayload_t p(ts.getSerializedSizeProvider(const_cast<msg::TransformStamped*>(&m))());
-  EXPECT_TRUE(ts.serialize(const_cast<msg::TransformStamped*>(&m), &p));
-  std::string hex;
-  for (uint32_t i = 0; i < p.length; ++i) {
+/// Lower-case hex of bytes, as secure_client.mjs takes payloads.
+std::string hex(const std::vector<uint8_t>& bytes) {
+  std::string out;
+  for (uint8_t c : bytes) {
     char b[3];
-    std::snprintf(b, sizeof b, "%02x", p.data[i]);
-    hex += b;
+    std::snprintf(b, sizeof b, "%02x", c);
+    out += b;
   }
-  return hex;
+  return out;
+}
+
+/// The message's CDR (with its encapsulation), in hex.
+template <class MsgT>
+std::string hex_cdr(const MsgT& m) {
+  return hex(core::encode_cdr(m));
+}
+
+/// `node secure_client.mjs ARGS` (rc 0 expected), its JSON output.
+nlohmann::json run_secure_client(const std::string& args) {
+  int rc = 0;
+  const std::string out = test::run_command(node("secure_client.mjs") + args, &rc);
+  EXPECT_EQ(rc, 0) << out;
+  return nlohmann::json::parse(out);
+}
+
+/// The URL with the test token and the trusted certificate: secure_client.mjs's first two arguments.
+std::string authed(uint16_t port, const SecureFiles& files) {
+  return "'wss://127.0.0.1:" + std::to_string(port) + "/?token=flexstereo-test-token-0123456789abcdef' '" + files.cert + "' ";
 }
 
 }  // namespace
@@ -309,14 +326,8 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
   auto other_sub = listener.create_subscription<msg::TransformStamped>(
       "other", "state", [&](const msg::TransformStamped&, const core::MessageInfo&) { ++other; });
 
-  const std::string js = node("secure_client.mjs");
   const std::string wss = "wss://127.0.0.1:" + std::to_string(port) + "/";
-  auto run = [&](const std::string& args) {
-    int rc = 0;
-    const std::string out = test::run_command(js + args, &rc);
-    EXPECT_EQ(rc, 0) << out;
-    return nlohmann::json::parse(out);
-  };
+  auto run = run_secure_client;
   // No token, a wrong token, plain ws:// on the TLS port: nothing.
   for (const std::string url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
     SCOPED_TRACE(url);
@@ -331,16 +342,16 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
   msg::TransformStamped t;
   t.child_frame_id("reset-please");
   const std::string hex = hex_cdr(t);
-  const std::string authed = "'" + wss + "?token=flexstereo-test-token-0123456789abcdef' '" + files.cert + "' ";
+  const std::string creds = authed(port, files);
   // Authenticated, but a topic off the allowlist: refused with a status, nothing reaches DDS.
-  const auto refused = run(authed + "publish /bridge_test/other geometry_msgs/msg/TransformStamped " + hex + " 5 0");
+  const auto refused = run(creds + "publish /bridge_test/other geometry_msgs/msg/TransformStamped " + hex + " 5 0");
   ASSERT_FALSE(refused["serverInfo"].is_null()) << refused.dump();
   EXPECT_EQ(refused["serverInfo"]["capabilities"], nlohmann::json::array({"clientPublish"}));
   EXPECT_EQ(refused["serverInfo"]["supportedEncodings"], nlohmann::json::array({"cdr"}));
   ASSERT_FALSE(refused["statuses"].empty());
   EXPECT_NE(refused["statuses"][0]["message"].get<std::string>().find("not in the client_topic_whitelist"), std::string::npos);
   // Authenticated and allowlisted: every message arrives on DDS, as sent.
-  const auto ok = run(authed + "publish /bridge_test/cmd geometry_msgs/msg/TransformStamped " + hex + " 5 0");
+  const auto ok = run(creds + "publish /bridge_test/cmd geometry_msgs/msg/TransformStamped " + hex + " 5 0");
   EXPECT_EQ(ok["sent"], 5);
   for (int k = 0; k < 200 && cmd < 5; ++k) std::this_thread::sleep_for(10ms);
   EXPECT_EQ(cmd.load(), 5);
@@ -380,24 +391,11 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
     res.success(true);
   });
   auto est = other_ctx.create_publisher<msg::BaselineEstimate>("estimate", "state");
-  const std::vector<uint8_t> req = core::encode_cdr(TriggerReq());
-  std::string hex;
-  for (uint8_t c : req) {
-    char h[3];
-    std::snprintf(h, sizeof h, "%02x", c);
-    hex += h;
-  }
-  const std::string js = node("secure_client.mjs");
-  const std::string authed = "'wss://127.0.0.1:" + std::to_string(b.port) +
-                             "/?token=flexstereo-test-token-0123456789abcdef' '" + files.cert + "' ";
-  auto run = [&](const std::string& args) {
-    int rc = 0;
-    const std::string out = test::run_command(js + args, &rc);
-    EXPECT_EQ(rc, 0) << out;
-    return nlohmann::json::parse(out);
-  };
+  const std::string req = hex_cdr(TriggerReq());
+  const std::string creds = authed(b.port, files);
+  auto run = run_secure_client;
   for (int k = 1; k <= 2; ++k) {
-    const auto j = run(authed + "call /bridge_test/filter/reset " + hex);
+    const auto j = run(creds + "call /bridge_test/filter/reset " + req);
     ASSERT_TRUE(j.contains("response")) << j.dump();
     EXPECT_EQ(j["serverInfo"]["capabilities"], nlohmann::json::array({"services", "connectionGraph"}));
     EXPECT_EQ(j["services"], nlohmann::json::array({"/bridge_test/filter/reset"})) << "the allowlist: no /shutdown";
@@ -407,7 +405,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
     EXPECT_NE(said.find("filter reset to the prior (requested reset #" + std::to_string(k)), std::string::npos) << said;
   }
   EXPECT_EQ(others.load(), 0);
-  const auto g = run(authed + "graph");
+  const auto g = run(creds + "graph");
   ASSERT_TRUE(g.contains("graph")) << g.dump();
   bool served = false, published = false;
   for (const auto& s : g["graph"]["advertisedServices"])
@@ -435,15 +433,8 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeGetsAndSetsAllowlistedParameters) {
     return std::string();
   });
   params->declare_double("preview_rate_hz", 2.0, "preview rate", core::FloatRange{0.1, 30.0, 0.0}, [](double) { return std::string(); });
-  const std::string js = node("secure_client.mjs");
-  const std::string authed = "'wss://127.0.0.1:" + std::to_string(b.port) +
-                             "/?token=flexstereo-test-token-0123456789abcdef' '" + files.cert + "' ";
-  auto run = [&](const std::string& args) {
-    int rc = 0;
-    const std::string out = test::run_command(js + args, &rc);
-    EXPECT_EQ(rc, 0) << out;
-    return nlohmann::json::parse(out);
-  };
+  const std::string creds = authed(b.port, files);
+  auto run = run_secure_client;
   auto value_of = [](const nlohmann::json& j, const std::string& name) {
     if (!j.is_object() || !j.contains("parameters") || !j["parameters"].contains("parameters")) return nlohmann::json();
     for (const auto& p : j["parameters"]["parameters"])
@@ -454,18 +445,18 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeGetsAndSetsAllowlistedParameters) {
   // The graph is polled: wait until the bridge reaches the node's parameter services.
   nlohmann::json all;
   for (int k = 0; k < 50 && value_of(all, name).is_null(); ++k) {
-    all = run(authed + "get ''");
+    all = run(creds + "get ''");
     if (value_of(all, name).is_null()) std::this_thread::sleep_for(100ms);
   }
   EXPECT_EQ(all["serverInfo"]["capabilities"], nlohmann::json::array({"parameters"}));
   EXPECT_EQ(value_of(all, name), 50) << all.dump();
   EXPECT_TRUE(value_of(all, "/bridge_test/depth.preview_rate_hz").is_null()) << "off the allowlist: not shown";
-  const auto set = run(authed + "set '[{\"name\": \"" + name + "\", \"value\": 20}]'");
+  const auto set = run(creds + "set '[{\"name\": \"" + name + "\", \"value\": 20}]'");
   EXPECT_EQ(value_of(set, name), 20) << set.dump();
   EXPECT_EQ(uniqueness.load(), 20);
-  const auto out_of_range = run(authed + "set '[{\"name\": \"" + name + "\", \"value\": 500}]'");
+  const auto out_of_range = run(creds + "set '[{\"name\": \"" + name + "\", \"value\": 500}]'");
   EXPECT_EQ(value_of(out_of_range, name), 20) << "refused by its range: unchanged";
-  const auto off = run(authed + "set '[{\"name\": \"/bridge_test/depth.preview_rate_hz\", \"value\": 9.0}]' ");
+  const auto off = run(creds + "set '[{\"name\": \"/bridge_test/depth.preview_rate_hz\", \"value\": 9.0}]' ");
   EXPECT_FALSE(off["statuses"].empty()) << off.dump();
   EXPECT_EQ(std::get<double>(*params->get("preview_rate_hz")), 2.0);
   b.stop();
@@ -531,9 +522,8 @@ TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
   const double before = rate_over(2000ms);
   std::future<nlohmann::json> flood = std::async(std::launch::async, [&] {
     int rc = 0;
-    const std::string out = test::run_command(node("secure_client.mjs") + "'wss://127.0.0.1:" +
-                                                  std::to_string(port) + "/?token=flexstereo-test-token-0123456789abcdef' '" +
-                                                  files.cert + "' publish /bridge_test/cmd geometry_msgs/msg/TransformStamped " +
+    const std::string out = test::run_command(node("secure_client.mjs") + authed(port, files) +
+                                                  "publish /bridge_test/cmd geometry_msgs/msg/TransformStamped " +
                                                   hex_cdr(msg::TransformStamped()) + " 30000 10000",
                                               &rc);
     return nlohmann::json::parse(out);
