@@ -9,7 +9,6 @@
 #   bringup/scenarios/ (e.g. gusts_x2) on top of the 100 Hz IMUs. RATE=r replays at r x real time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-ROOT=$(pwd)
 OUT=$(realpath -m "${1:-results/main}")
 DURATION=${2:-40}
 read -r -a SEED_LIST <<<"${SEEDS:-11 12 13}"
