@@ -173,6 +173,14 @@ Summary summarize(const std::string& name, const std::vector<PairOutcome>& v) {
     s.rot_scatter_med_deg = quantile(scatter, 0.5);
     s.nees_rot_debiased_med = quantile(nd, 0.5);
   }
+  Vec3 ref_bias = Vec3::Zero();
+  int nr = 0;
+  for (const PairOutcome& o : v) {
+    if (!o.ref_rot_err_vec.allFinite()) continue;
+    ref_bias += o.ref_rot_err_vec;
+    ++nr;
+  }
+  if (nr) s.ref_rot_bias_deg = -ref_bias / nr * kDeg;
   s.ms_med = quantile(ms, 0.5);
   s.ref_ms_med = quantile(ref_ms, 0.5);
   return s;
@@ -196,11 +204,13 @@ std::string format_table(const std::vector<Summary>& rows) {
     os << b;
   }
   os << "\nmean rotation error (estimate - truth, camera-2 axes) and what is left around it:\n"
-        "| data | mean error x y z (deg) | scatter median (deg) | rotation NEES median around the mean (chi2_3: 2.37) |\n"
-        "|---|---|---|---|\n";
+        "| data | mean error x y z (deg) | scatter median (deg) | rotation NEES median around the mean (chi2_3: 2.37) | "
+        "OpenCV mean error x y z (deg) |\n"
+        "|---|---|---|---|---|\n";
   for (const Summary& s : rows) {
-    std::snprintf(b, sizeof b, "| %s | %.3f %.3f %.3f | %.3f | %.2f |\n", s.name.c_str(), s.rot_bias_deg.x(),
-                  s.rot_bias_deg.y(), s.rot_bias_deg.z(), s.rot_scatter_med_deg, s.nees_rot_debiased_med);
+    std::snprintf(b, sizeof b, "| %s | %.3f %.3f %.3f | %.3f | %.2f | %.3f %.3f %.3f |\n", s.name.c_str(),
+                  s.rot_bias_deg.x(), s.rot_bias_deg.y(), s.rot_bias_deg.z(), s.rot_scatter_med_deg,
+                  s.nees_rot_debiased_med, s.ref_rot_bias_deg.x(), s.ref_rot_bias_deg.y(), s.ref_rot_bias_deg.z());
     os << b;
   }
   return os.str();
@@ -238,8 +248,12 @@ std::vector<PairOutcome> eval_sim(const VisionOptions& options, const BaselinePr
     score(r, s.rig().T_c1_c2(ev.truth.T_i1_i2), p);
     const Vec6 d = pose_error(ev.truth.T_i1_i2, r.measurement.T_i1_i2);
     if (std::getenv("FS_VERBOSE")) {
-      std::fprintf(stderr, "frame %d %s rot %.3f roll %.3f gate %s | %s\n", frame, to_string(r.status), p.rot_err_deg,
-                   d(0) * kDeg, "", p.message.c_str());
+      // Per-pair error vectors (estimate - truth): a constant part across pairs is a bias, not noise.
+      const Vec3 e_deg = -p.rot_err_vec * kDeg;
+      const Vec3 dir_err = r.t_dir_c1_c2 - s.rig().T_c1_c2(ev.truth.T_i1_i2).p.normalized();
+      std::fprintf(stderr, "frame %d %s rot %.3f (%.3f %.3f %.3f) dir error (%.4f %.4f %.4f) roll %.3f inliers %d | %s\n",
+                   frame, to_string(r.status), p.rot_err_deg, e_deg.x(), e_deg.y(), e_deg.z(), dir_err.x(),
+                   dir_err.y(), dir_err.z(), d(0) * kDeg, r.num_inliers, p.message.c_str());
     }
     if (r.has_solution) {
       const Vec6 e = r.delta_v - pose_error(prior.T_mu, ev.truth.T_i1_i2);
@@ -250,7 +264,8 @@ std::vector<PairOutcome> eval_sim(const VisionOptions& options, const BaselinePr
     if (e.reference && out.size() % e.reference_stride == 0) {
       Quat q;
       if (opencv_reference(f.left, f.right, s.rig().cam1, s.rig().cam2, q, p.ref_ms)) {
-        p.ref_rot_err_deg = log_so3(q.conjugate() * ev.truth.T_c1_c2.q).norm() * kDeg;
+        p.ref_rot_err_vec = log_so3(q.conjugate() * ev.truth.T_c1_c2.q);
+        p.ref_rot_err_deg = p.ref_rot_err_vec.norm() * kDeg;
       }
     }
     out.push_back(p);
@@ -284,7 +299,10 @@ std::vector<PairOutcome> eval_real(const VisionOptions& options, const RealSeque
     score(r, seq.T_c1_c2, o);
     Quat q_ref = Quat::Identity();
     const bool ref_ok = e.reference && out.size() % e.reference_stride == 0 && opencv_reference(pair.left, pair.right, seq.cam1, seq.cam2, q_ref, o.ref_ms);
-    if (ref_ok) o.ref_rot_err_deg = log_so3(q_ref.conjugate() * seq.T_c1_c2.q).norm() * kDeg;
+    if (ref_ok) {
+      o.ref_rot_err_vec = log_so3(q_ref.conjugate() * seq.T_c1_c2.q);
+      o.ref_rot_err_deg = o.ref_rot_err_vec.norm() * kDeg;
+    }
     if (std::getenv("FS_VERBOSE")) {
       const Vec3 er = log_so3(seq.T_c1_c2.q.conjugate() * q_ref) * kDeg;
       std::fprintf(stderr, "   ref (%.3f %.3f %.3f) dir (%.4f %.4f %.4f) calib dir (%.4f %.4f %.4f)\n", er.x(), er.y(), er.z(),

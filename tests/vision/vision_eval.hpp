@@ -30,6 +30,7 @@ struct PairOutcome {
   double nees_roll = NAN;     // rig-frame roll of Sigma_v vs the truth (1 DOF, sim only)
   double ms = NAN;
   double ref_rot_err_deg = NAN, ref_ms = NAN;  // the OpenCV reference on the same pair
+  Vec3 ref_rot_err_vec = Vec3::Constant(NAN);  // ... its log(q_ref^-1 q_true)
   std::string message;
 };
 
@@ -47,6 +48,7 @@ struct Summary {
   // Against the sequence's own mean rotation error (a constant calibration offset removed): tells a
   // bias of the reference from scatter of the estimates.
   Vec3 rot_bias_deg = Vec3::Constant(NAN);
+  Vec3 ref_rot_bias_deg = Vec3::Constant(NAN);  // the OpenCV reference's mean error (estimate - truth)
   double rot_scatter_med_deg = NAN, nees_rot_debiased_med = NAN;
   double ms_med = NAN, ref_ms_med = NAN;
 };
