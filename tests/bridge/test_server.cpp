@@ -325,3 +325,26 @@ TEST(BridgeServer, ServiceCallWithoutTheCapabilityIsRefused) {
   open.services = {".*"};
   EXPECT_THROW(Server{open}, std::invalid_argument) << "services need TLS and authentication";
 }
+
+// Replies and status frames obey the send limit like data does: a client that sends requests and reads
+// nothing cannot make the server queue without bound.
+TEST(BridgeServer, RepliesToAClientThatReadsNothingStayWithinTheSendLimit) {
+  auto opt = local_options();
+  opt.send_limit_bytes = 1u << 20;
+  Server server(opt);
+  const uint32_t ch = server.add_channel(channel("/t/a"));
+  StalledClient stalled(server.port(), ch);
+  ASSERT_TRUE(stalled.ok());
+  ASSERT_TRUE(eventually([&] { return server.subscribers(ch) == 1; }));
+  const uint64_t id = server.clients().at(0).id;
+  const std::string big_status(16u << 10, 'x');
+  for (int i = 0; i < 200; ++i) server.broadcast_status(0, big_status);  // 3.2 MB: past the limit
+  for (int i = 0; i < 40000; ++i) {  // ~2 MB more of parameter answers, each small
+    ParameterRequest r;
+    r.client = id;
+    r.id = "get-" + std::to_string(i);
+    server.parameter_values(r, "[]");
+  }
+  const std::size_t backlog = server.clients().at(0).backlog_bytes;
+  EXPECT_LE(backlog, opt.send_limit_bytes + big_status.size() + 1024) << "backlog " << backlog << " bytes";
+}

@@ -269,7 +269,6 @@ class WsBackend : public Backend {
     if (!opt_.time_capability) return;
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [h, c] : clients_) {
-      if (c.backlog->total() > opt_.send_limit_bytes) continue;  // a client that stopped reading
       post_send(c, protocol::time(timestamp_ns), websocketpp::frame::opcode::binary);
     }
   }
@@ -284,7 +283,7 @@ class WsBackend : public Backend {
     std::vector<ClientStats> out;
     for (const auto& [h, c] : clients_)
       out.push_back({c.remote, c.subprotocol, c.sent, c.dropped, c.rate_limited, c.subscriptions.size(),
-                     c.client_messages, c.refused, c.service_calls});
+                     c.client_messages, c.refused, c.service_calls, c.id, c.backlog->total()});
     return out;
   }
 
@@ -311,8 +310,7 @@ class WsBackend : public Backend {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [h, c] : clients_) {
       if (c.id != call.client) continue;
-      if (c.backlog->total() <= opt_.send_limit_bytes)
-        post_send(c, std::move(frame), binary ? websocketpp::frame::opcode::binary : websocketpp::frame::opcode::text);
+      post_send(c, std::move(frame), binary ? websocketpp::frame::opcode::binary : websocketpp::frame::opcode::text);
       return;
     }
   }
@@ -360,8 +358,14 @@ class WsBackend : public Backend {
     if (opt_.on_demand) opt_.on_demand(channel, has);
   }
 
-  // Every send runs on the io thread (websocketpp's connection state is only touched there).
+  // Every send runs on the io thread (websocketpp's connection state is only touched there). Nothing
+  // is queued for a client over send_limit_bytes, whatever the message: one that stopped reading (or
+  // sends requests without reading the replies) must not grow its queue, and our memory, without bound.
   void post_send(const Client& c, std::string payload, Opcode op) {
+    if (c.backlog->total() > opt_.send_limit_bytes) {
+      refresh_backlog(c);
+      return;
+    }
     const std::size_t n = payload.size();
     c.backlog->posted += n;
     auto shared = std::make_shared<std::string>(std::move(payload));
@@ -379,10 +383,7 @@ class WsBackend : public Backend {
       backlog->refresh_pending = false;
     });
   }
-  // Status replies are dropped over the limit too: a client spamming bad requests without reading
-  // must not grow its queue without bound.
   void status(const Client& c, int level, const std::string& message) {
-    if (c.backlog->total() > opt_.send_limit_bytes) return;
     post_send(c, protocol::status(level, message), websocketpp::frame::opcode::text);
   }
 

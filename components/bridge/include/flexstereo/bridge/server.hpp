@@ -151,6 +151,8 @@ struct ClientStats {
   uint64_t client_messages = 0;          // clientPublish frames accepted
   uint64_t client_messages_refused = 0;  // over the rate or size limit, unknown channel, malformed
   uint64_t service_calls = 0;            // service calls accepted
+  uint64_t id = 0;                       // as in ServiceCall::client and ParameterRequest::client
+  std::size_t backlog_bytes = 0;         // queued towards the client, not yet on its socket
 };
 
 class Server {
