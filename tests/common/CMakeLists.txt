@@ -6,3 +6,5 @@ target_include_directories(flexstereo_test_support INTERFACE ${CMAKE_CURRENT_SOU
 flexstereo_add_gtest(test_camera_distortion SOURCES test_camera_distortion.cpp DEPS flexstereo_core TIMEOUT 60
   LABELS common)
 flexstereo_add_gtest(test_data_dir SOURCES test_data_dir.cpp DEPS flexstereo_common TIMEOUT 60 LABELS common)
+flexstereo_add_gtest(test_stamped_history SOURCES test_stamped_history.cpp DEPS flexstereo_common TIMEOUT 60
+  LABELS common)
