@@ -362,33 +362,26 @@ void RelativeEkf::emit(const Estimate& e) {
 std::optional<Estimate> RelativeEkf::estimate_at(int64_t t_ns) const {
   switch (opt_.mode) {
     case Mode::kFixed: return prior_estimate(t_ns);
-    case Mode::kVisualPrior: {
-      for (auto it = meas_history_.rbegin(); it != meas_history_.rend(); ++it) {
-        if (it->t_ns <= t_ns) {
-          Estimate e = measurement_estimate(*it);
-          e.t_ns = t_ns;
-          return e;
-        }
-      }
-      return std::nullopt;
+    case Mode::kVisualPrior: {  // held, not interpolated: the latest measurement at or before t
+      const StampBracket b = bracket_stamp(meas_history_.size(), t_ns, kNoGapLimit,
+                                           [this](size_t i) { return meas_history_[i].t_ns; });
+      if (b.status == StampLookup::kEmpty || b.status == StampLookup::kTooOld) return std::nullopt;
+      Estimate e = measurement_estimate(meas_history_[b.before]);
+      e.t_ns = t_ns;
+      return e;
     }
     default: break;
   }
-  if (ring_size_ == 0 || t_ns < ring_at(0).t_ns || t_ns > ring_at(ring_size_ - 1).t_ns) return std::nullopt;
-  size_t lo = 0, hi = ring_size_ - 1;  // binary search: ring_at(lo).t <= t < ring_at(hi).t
-  if (ring_at(hi).t_ns == t_ns) return make_estimate(t_ns, ring_at(hi).x, ring_at(hi).P);
-  while (hi - lo > 1) {
-    const size_t mid = (lo + hi) / 2;
-    (ring_at(mid).t_ns <= t_ns ? lo : hi) = mid;
-  }
-  const Snapshot& a = ring_at(lo);
-  const Snapshot& b = ring_at(hi);
-  const double s = b.t_ns > a.t_ns ? double(t_ns - a.t_ns) / double(b.t_ns - a.t_ns) : 0.0;
+  const StampBracket b = ring_bracket(t_ns);
+  if (b.exact()) return make_estimate(t_ns, ring_at(b.before).x, ring_at(b.before).P);
+  if (!b.ok()) return std::nullopt;
+  const Snapshot& a = ring_at(b.before);
+  const Snapshot& c = ring_at(b.after);
   EkfState xi = a.x;
-  const Pose Ti = interpolate(Pose(a.x.q_i1_i2, a.x.p_i1_i2), Pose(b.x.q_i1_i2, b.x.p_i1_i2), s);
+  const Pose Ti = interpolate(Pose(a.x.q_i1_i2, a.x.p_i1_i2), Pose(c.x.q_i1_i2, c.x.p_i1_i2), b.s);
   xi.q_i1_i2 = Ti.q;
   xi.p_i1_i2 = Ti.p;
-  return make_estimate(t_ns, xi, a.P);
+  return make_estimate(t_ns, xi, interpolated_covariance(a.P, c.P));
 }
 
 }  // namespace flexstereo::filter

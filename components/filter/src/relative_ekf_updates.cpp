@@ -121,12 +121,9 @@ bool RelativeEkf::apply_vision(const RelativePoseMeasurement& m) {
 }
 
 bool RelativeEkf::apply_measurement_at(const RelativePoseMeasurement& m) {
-  // Latest snapshot at or before the stamp.
-  size_t i = ring_size_;
-  for (size_t k = ring_size_; k-- > 0;) {
-    if (ring_at(k).t_ns <= m.t_ns) { i = k; break; }
-  }
-  if (i == ring_size_) {
+  // Latest snapshot at or before the stamp (the newest one for a stamp ahead of the history).
+  const StampBracket b = ring_bracket(m.t_ns);
+  if (b.status == StampLookup::kEmpty || b.status == StampLookup::kTooOld) {
     ++diag_.meas_rejected_too_old;
     note(m.t_ns, "measurement older than the state history: rejected");
     return false;
@@ -135,6 +132,7 @@ bool RelativeEkf::apply_measurement_at(const RelativePoseMeasurement& m) {
   const ErrMat P_now = P_;
   const PriorMatch pm_now = prior_match_;
   const int64_t t_now = t_ns_;
+  const size_t i = b.before;
   const Snapshot& base = ring_at(i);
   x_ = base.x;
   P_ = base.P;

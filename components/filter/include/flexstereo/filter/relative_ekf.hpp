@@ -11,6 +11,7 @@
 
 #include "flexstereo/common/baseline_prior.hpp"
 #include "flexstereo/common/measurements.hpp"
+#include "flexstereo/common/stamped_history.hpp"
 #include "flexstereo/filter/ekf_core.hpp"
 #include "flexstereo/filter/options.hpp"
 
@@ -98,8 +99,10 @@ class RelativeEkf {
   void reset(const std::string& why);
 
   Estimate latest() const { return latest_; }
-  /// Estimate at a recent stamp (interpolated from the state history; fixed: T_mu; visual_prior:
-  /// the latest measurement at or before t). nullopt if t is outside the buffered history.
+  /// Estimate at a recent stamp, by the rule of common/stamped_history.hpp: the snapshot itself at
+  /// its stamp, else the pose interpolated between the bracketing snapshots with the rest of the
+  /// state and the covariance of the earlier one. Fixed: T_mu; visual_prior: the latest measurement
+  /// at or before t, held. nullopt if t is outside the buffered history.
   std::optional<Estimate> estimate_at(int64_t t_ns) const;
 
   const Diagnostics& diagnostics() const { return diag_; }
@@ -179,11 +182,17 @@ class RelativeEkf {
   std::deque<RelativePoseMeasurement> pending_meas_;  // stamps ahead of the filter time
 
   // History for late measurements and estimate_at (ring of fixed capacity, no allocation per step).
+  // Not a StampedHistory: it keeps one snapshot per IMU sample, and the two IMUs' samples can share a
+  // stamp (each is replayed on its own after a late measurement), so its stamps only do not decrease;
+  // replays also rewrite the snapshots in place. Its lookups use the same bracket_stamp rule.
   std::vector<Snapshot> ring_;
   size_t ring_head_ = 0, ring_size_ = 0;
   const Snapshot& ring_at(size_t i) const { return ring_[(ring_head_ + i) % ring_.size()]; }
   Snapshot& ring_at(size_t i) { return ring_[(ring_head_ + i) % ring_.size()]; }
   void ring_push(const Snapshot& s);
+  StampBracket ring_bracket(int64_t t_ns) const {
+    return bracket_stamp(ring_size_, t_ns, kNoGapLimit, [this](size_t i) { return ring_at(i).t_ns; });
+  }
 
   std::deque<RelativePoseMeasurement> applied_meas_;  // applied within the history (for replays)
   ImuSample last_imu_[2];
