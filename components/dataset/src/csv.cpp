@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "flexstereo/common/stamped_history.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 #include "internal.hpp"
 
@@ -111,14 +112,11 @@ void write_pose_csv(const std::string& path, const std::vector<StampedPose>& pos
 }
 
 std::optional<Pose> interpolate_pose(const std::vector<StampedPose>& poses, int64_t t_ns) {
-  if (poses.empty() || t_ns < poses.front().t_ns || t_ns > poses.back().t_ns) return std::nullopt;
-  auto it =
-      std::lower_bound(poses.begin(), poses.end(), t_ns, [](const StampedPose& a, int64_t t) { return a.t_ns < t; });
-  if (it->t_ns == t_ns) return it->T;
-  const auto& b = *it;
-  const auto& a = *(it - 1);
-  const double s = double(t_ns - a.t_ns) / double(b.t_ns - a.t_ns);
-  return interpolate(a.T, b.T, s);
+  const AtStamp<Pose> at = value_at_stamp<Pose>(
+      poses.size(), t_ns, kNoGapLimit, [&](size_t i) { return poses[i].t_ns; },
+      [&](size_t i) -> const Pose& { return poses[i].T; });
+  if (!at.ok()) return std::nullopt;
+  return at.value;
 }
 
 std::vector<ImuSample> read_imu_csv(const std::string& path, RigId rig) {

@@ -42,7 +42,8 @@ struct StampedPose {
 // Lines starting with '#' are comments; timestamps must be strictly increasing.
 std::vector<StampedPose> read_pose_csv(const std::string& path);
 void write_pose_csv(const std::string& path, const std::vector<StampedPose>& poses);
-/// Pose at t_ns, slerp/linear between the neighbouring samples; nullopt outside [front, back].
+/// Pose at t_ns by the rule of common/stamped_history.hpp (the sample itself at its stamp, else slerp /
+/// linear between the neighbouring samples), with no gap limit; nullopt outside [front, back].
 std::optional<Pose> interpolate_pose(const std::vector<StampedPose>& poses, int64_t t_ns);
 
 // ---- IMU CSV (EuRoC): "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y,w_RS_S_z,a_RS_S_x [m s^-2],..." ----
