@@ -1,6 +1,6 @@
 // stereo_depth: rectifies each stereo pair with the baseline estimate *at the pair's capture stamp*
-// (interpolated between the two bracketing estimates; a pair waits until the filter has caught up)
-// and publishes depth products (flexstereo::depth).
+// (which estimate and when: PairMatcher, depth/estimate_matcher.hpp) and publishes depth products
+// (flexstereo::depth).
 //   in:  stereo/pair [image_pair], baseline [state], prior [latched] (or `prior`+`sensor` files)
 //   out: depth/image (sensor_msgs/Image 32FC1, NaN invalid) [image], depth/disparity [image],
 //        depth/points (PointCloud2, optional) [image], depth/preview/compressed (JPEG) [image],
@@ -17,13 +17,13 @@
 
 #include <chrono>
 #include <cstdlib>
-#include <deque>
 
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/depth/components.hpp"
 #include "flexstereo/core/diagnostics.hpp"
 #include "flexstereo/core/parameters.hpp"
 #include "flexstereo/core/rig_source.hpp"
+#include "flexstereo/depth/estimate_matcher.hpp"
 #include "flexstereo/depth/stamp_decimator.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
 
@@ -48,18 +48,26 @@ DepthOptions load_options(const ConfigNode& p) {
   return o;
 }
 
+EstimateMatchOptions load_match_options(const ConfigNode& p) {
+  EstimateMatchOptions o;
+  o.max_wait_s = p.get_in_range("max_estimate_wait_s", o.max_wait_s, 0.0, 10.0);
+  o.max_gap_s = p.get_in_range("max_estimate_gap_s", o.max_gap_s, 0.001, 10.0);
+  o.history_s = p.get_in_range("estimate_history_s", o.history_s, 0.1, 60.0);
+  o.max_estimate_rate_hz = p.get_in_range("max_estimate_rate_hz", o.max_estimate_rate_hz, 1.0, 100000.0);
+  o.fallback_to_prior = p.get<bool>("fallback_to_prior", o.fallback_to_prior);
+  o.validate();
+  return o;
+}
+
 class DepthComponent : public core::Component {
  public:
-  explicit DepthComponent(core::Context& ctx) : Component(ctx), options_(load_options(ctx.params())), diag_(ctx) {
+  explicit DepthComponent(core::Context& ctx)
+      : Component(ctx), options_(load_options(ctx.params())), diag_(ctx), pairs_(load_match_options(ctx.params())) {
     const ConfigNode& p = ctx.params();
-    max_wait_s_ = p.get_in_range("max_estimate_wait_s", 0.5, 0.0, 10.0);
-    max_gap_s_ = p.get_in_range("max_estimate_gap_s", 0.1, 0.001, 10.0);
-    history_s_ = p.get_in_range("estimate_history_s", 3.0, 0.1, 60.0);
     publish_preview_ = p.get<bool>("publish_preview", true);
     jpeg_quality_ = p.get_int_in_range("preview_jpeg_quality", 80, 1, 100);
     // 0: a preview per depth map; else at most this rate, chosen by capture stamp (StampDecimator).
     preview_gate_ = StampDecimator(p.get_in_range("preview_rate_hz", 0.0, 0.0, 1000.0));
-    use_prior_fallback_ = p.get<bool>("fallback_to_prior", false);
     max_stamp_skew_s_ = p.get_in_range("max_stamp_skew_s", 1e-3, 0.0, 1.0);  // as vision_pose
     rig_source_ = std::make_unique<core::RigSource>(ctx, [this](const BaselinePrior&, const StereoRig& r) { init(r); });
     if (rig_source_->ready()) init(rig_source_->rig());
@@ -87,11 +95,6 @@ class DepthComponent : public core::Component {
   }
 
  private:
-  struct Stamped {
-    int64_t t_ns;
-    Pose T_c1_c2;
-  };
-
   void init(const StereoRig& rig) {
     // The intrinsics do not change with a new prior; the pose comes with each estimate.
     if (!depth_) depth_ = std::make_unique<StereoDepth>(rig, options_);
@@ -109,10 +112,13 @@ class DepthComponent : public core::Component {
     params_->declare_double("rect_image_rate_hz", p.get_in_range("rect_image_rate_hz", 0.0, 0.0, 1000.0),
                             "rectified views per second while subscribed (0: every frame)", {0.0, 1000.0, 0.0},
                             [this, ok](double v) { rect_gate_ = StampDecimator(v); return ok(); });
-    params_->declare_double("max_estimate_wait_s", max_wait_s_, "how long a pair waits for the estimate at its stamp",
-                            {0.0, 10.0, 0.0}, [this, ok](double v) { max_wait_s_ = v; return ok(); });
-    params_->declare_bool("fallback_to_prior", use_prior_fallback_, "rectify with the prior mean when no estimate",
-                          [this, ok](bool v) { use_prior_fallback_ = v; return ok(); });
+    EstimateMatcher& matcher = pairs_.matcher();
+    params_->declare_double("max_estimate_wait_s", matcher.options().max_wait_s,
+                            "how long a pair waits for the estimate at its stamp", {0.0, 10.0, 0.0},
+                            [&matcher, ok](double v) { matcher.set_max_wait_s(v); return ok(); });
+    params_->declare_bool("fallback_to_prior", matcher.options().fallback_to_prior,
+                          "rectify with the prior mean when no estimate",
+                          [&matcher, ok](bool v) { matcher.set_fallback_to_prior(v); return ok(); });
     const MatcherOptions& m = options_.matcher;
     struct Threshold {
       const char* name;
@@ -141,12 +147,7 @@ class DepthComponent : public core::Component {
 
   void on_estimate(const msg::BaselineEstimate& m) {
     try {
-      const Stamped s{msg::to_ns(m.header().stamp()), core::from_pose_msg(m.pose_c1_c2().pose())};
-      if (!estimates_.empty() && s.t_ns <= estimates_.back().t_ns) return;  // stale or duplicate
-      estimates_.push_back(s);
-      while (estimates_.size() > 2 && estimates_.back().t_ns - estimates_.front().t_ns > int64_t(history_s_ * 1e9)) {
-        estimates_.pop_front();
-      }
+      pairs_.add_estimate(msg::to_ns(m.header().stamp()), core::from_pose_msg(m.pose_c1_c2().pose()));  // stale: ignored
     } catch (const std::exception& e) {
       diag_.set(core::DiagLevel::kError, std::string("bad baseline estimate: ") + e.what());
       return;
@@ -156,51 +157,19 @@ class DepthComponent : public core::Component {
 
   void on_pair(const msg::StereoImagePair& m) {
     if (!rig_source_->accept_pair(m, diag_)) return;
-    pending_.push_back({core::Context::now_ns(), m});
-    while (pending_.size() > max_pending_) {
-      ++dropped_;
-      pending_.pop_front();
-    }
+    pairs_.add_pair(msg::to_ns(m.header().stamp()), core::Context::now_ns(), m);
     process_pending();
   }
 
-  /// The estimate at t: interpolated between the bracketing estimates; nullopt if not yet known
-  /// (`wait` true) or unavailable for good.
-  std::optional<Pose> estimate_at(int64_t t, bool& wait) const {
-    wait = false;
-    if (estimates_.empty() || estimates_.back().t_ns < t) {
-      wait = true;
-      return std::nullopt;
-    }
-    for (size_t i = 1; i < estimates_.size(); ++i) {
-      const Stamped& a = estimates_[i - 1];
-      const Stamped& b = estimates_[i];
-      if (b.t_ns < t) continue;
-      if (a.t_ns > t) break;
-      if (double(b.t_ns - a.t_ns) * 1e-9 > max_gap_s_) return std::nullopt;
-      const double s = b.t_ns == a.t_ns ? 0.0 : double(t - a.t_ns) / double(b.t_ns - a.t_ns);
-      return interpolate(a.T_c1_c2, b.T_c1_c2, s);
-    }
-    if (estimates_.front().t_ns == t) return estimates_.front().T_c1_c2;
-    return std::nullopt;  // older than the history
-  }
-
   void process_pending() {
-    while (!pending_.empty() && depth_) {
-      auto& [arrived_ns, pair] = pending_.front();
-      const int64_t t = msg::to_ns(pair.header().stamp());
-      bool wait = false;
-      std::optional<Pose> T = estimate_at(t, wait);
-      if (!T && wait && double(core::Context::now_ns() - arrived_ns) * 1e-9 < max_wait_s_) return;
-      if (!T && use_prior_fallback_) T = rig_source_->rig().T_c1_c2(rig_source_->prior().T_mu);
-      if (!T) {
-        ++no_estimate_;
+    if (!depth_) return;
+    const Pose T_c1_c2_prior = rig_source_->rig().T_c1_c2(rig_source_->prior().T_mu);
+    pairs_.poll(core::Context::now_ns(), T_c1_c2_prior, [this](const msg::StereoImagePair& pair, const PairMatch& r) {
+      if (r.source == PairSource::kSkipped)
         diag_.set(core::DiagLevel::kWarn, "no baseline estimate at the pair stamp: frame skipped");
-      } else {
-        compute(pair, *T);
-      }
-      pending_.pop_front();
-    }
+      else
+        compute(pair, r.T_c1_c2);
+    });
   }
 
   void compute(const msg::StereoImagePair& m, const Pose& T_c1_c2) {
@@ -238,9 +207,9 @@ class DepthComponent : public core::Component {
     diag_.count("frames_without_valid_depth", no_depth_);
     diag_.value("last_processing_ms", ms);
     diag_.count("frames", frames_);
-    diag_.count("frames_without_estimate", no_estimate_);
+    diag_.count("frames_without_estimate", pairs_.skipped());
     diag_.count("frames_bad_input", bad_input_);
-    diag_.count("frames_dropped_backlog", dropped_);
+    diag_.count("frames_dropped_backlog", pairs_.dropped());
     diag_.count("map_rebuilds", static_cast<uint64_t>(depth_->map_rebuilds()));
   }
 
@@ -365,15 +334,12 @@ class DepthComponent : public core::Component {
   std::unique_ptr<core::RigSource> rig_source_;
   std::unique_ptr<StereoDepth> depth_;
   DepthFrame frame_;
-  std::deque<Stamped> estimates_;
-  std::deque<std::pair<int64_t, msg::StereoImagePair>> pending_;
-  size_t max_pending_ = 4;
-  double max_wait_s_ = 0.5, max_gap_s_ = 0.1, history_s_ = 3.0, max_stamp_skew_s_ = 1e-3;
+  PairMatcher<msg::StereoImagePair> pairs_;
+  double max_stamp_skew_s_ = 1e-3;
   int jpeg_quality_ = 80;
   bool publish_preview_ = true;
   StampDecimator preview_gate_;
-  bool use_prior_fallback_ = false;
-  uint64_t frames_ = 0, no_estimate_ = 0, bad_input_ = 0, dropped_ = 0, no_depth_ = 0;
+  uint64_t frames_ = 0, bad_input_ = 0, no_depth_ = 0;
   std::unique_ptr<core::Publisher<msg::Image>> depth_pub_;
   std::unique_ptr<core::Publisher<msg::DisparityImage>> disp_pub_;
   std::unique_ptr<core::Publisher<msg::PointCloud2>> cloud_pub_;
