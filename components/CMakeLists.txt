@@ -2,6 +2,7 @@
 # (<stage>/component) and the CLI that links them all.
 set(FLEXSTEREO_STAGES sim vision filter calib depth eval record bridge monitor sync)
 add_subdirectory(common)
+add_subdirectory(imageio)
 add_subdirectory(dataset)
 foreach(stage ${FLEXSTEREO_STAGES})
   add_subdirectory(${stage})
