@@ -34,7 +34,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d features2d)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -65,7 +65,7 @@ if(FLEXSTEREO_FUZZ)
   # loaders and the filter's input gating. On the renderer and the estimators it made every sanitized
   # test that renders 3x slower (a 0.5 s flight: 48 s CPU against 15 s) and guided no fuzzing.
   # Only the fuzz targets link libFuzzer's main (tests/fuzz).
-  foreach(t flexstereo_common flexstereo_dataset flexstereo_core flexstereo_record flexstereo_msgs)
+  foreach(t flexstereo_common flexstereo_imageio flexstereo_dataset flexstereo_core flexstereo_record flexstereo_msgs)
     target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link)
   endforeach()
   foreach(f depth/src/options.cpp sim/src/options.cpp vision/src/options.cpp filter/src/options.cpp

@@ -49,7 +49,7 @@ FROM debian:bookworm-slim AS libs
 RUN dpkg-query -W -f '${Package}\n' >/base-packages \
  && apt-get update && apt-get install -y --no-install-recommends \
       libfastrtps2.9 libfastcdr1 fastdds-tools libopengv1 libyaml-cpp0.7 libspdlog1.10 libfmt9 libtinyxml2-9 \
-      libzstd1 liblz4-1 zlib1g libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 \
+      libzstd1 liblz4-1 zlib1g libpng16-16 libturbojpeg0 libtiff6 libopencv-core406 libopencv-imgproc406 \
       libopencv-calib3d406 libopencv-features2d406 libopencv-flann406 libopencv-video406
 COPY --from=install /opt/flexstereo/bin/flexstereo /opt/flexstereo/bin/flexstereo
 RUN set -e; mkdir -p /closure/usr/bin; cp /usr/bin/fast-discovery-server /closure/usr/bin/; \

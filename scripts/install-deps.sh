@@ -10,7 +10,8 @@ BUILD_PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen
   libeigen3-dev libopencv-dev libopengv-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
-  libwebsocketpp-dev libboost-system-dev libasio-dev libssl-dev libzstd-dev liblz4-dev libtiff-dev libtinyxml2-dev
+  libwebsocketpp-dev libboost-system-dev libasio-dev libssl-dev libzstd-dev liblz4-dev libtinyxml2-dev
+  libpng-dev libturbojpeg0-dev libtiff-dev zlib1g-dev
 )
 PACKAGES=("${BUILD_PACKAGES[@]}"
   git fastdds-tools libopencv-contrib-dev

@@ -2,4 +2,4 @@
 # (docs/dataset.md, docs/real-data.md).
 flexstereo_add_library(flexstereo_dataset
   SOURCES src/dataset.cpp src/csv.cpp src/real_stereo.cpp
-  DEPS flexstereo_common opencv_core opencv_imgcodecs spdlog::spdlog)
+  DEPS flexstereo_common flexstereo_imageio opencv_core spdlog::spdlog)

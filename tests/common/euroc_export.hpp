@@ -11,11 +11,13 @@
 #include <sstream>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 
 namespace flexstereo::test {
+
+/// Fast zlib level, as the dataset writer uses: these are scratch copies.
+inline constexpr int kPngCompression = 1;
 
 inline void write_euroc_camera_yaml(const std::string& path, const PinholeCamera& cam, const Pose& T_B_S) {
   const Mat3 R = T_B_S.q.toRotationMatrix();
@@ -45,7 +47,7 @@ inline void write_euroc_one_imu(const dataset::Dataset& src, const std::string& 
     for (size_t i = 0; i < src.frames().size(); ++i) {
       const std::string name = std::to_string(src.frames()[i].t_ns) + ".png";
       csv << src.frames()[i].t_ns << ',' << name << '\n';
-      cv::imwrite(cam + "/data/" + name, k == 0 ? src.load_left(i) : src.load_right(i));
+      imageio::write_png(cam + "/data/" + name, k == 0 ? src.load_left(i) : src.load_right(i), kPngCompression);
     }
   }
   fs::create_directories(dir + "/mav0/imu0");

@@ -6,17 +6,19 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 
 namespace fs = std::filesystem;
 using namespace flexstereo;
 using namespace flexstereo::dataset;
 
 namespace {
+
+constexpr int kPngCompression = 1;  // fast zlib level, as the dataset writer uses
 
 std::string fresh_dir(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("flexstereo_test_" + name + "_" + std::to_string(::getpid()));
@@ -204,14 +206,12 @@ TEST(Dataset, GarbageCsvsAndMalformedImagesNameTheFile) {
   // Truncated PNG, a 16-bit PNG and a colour PNG where mono8 is expected.
   const Dataset ds = Dataset::open(make_dataset("garbage_img", 1));
   const std::string png = ds.frames()[0].cam0_path;
-  std::vector<uint8_t> bytes;
-  cv::Mat img(48, 72, CV_8UC1, cv::Scalar(9));
-  cv::imencode(".png", img, bytes);
+  const std::vector<uint8_t> bytes = imageio::encode_png(cv::Mat(48, 72, CV_8UC1, cv::Scalar(9)), kPngCompression);
   write_file(png, std::string(bytes.begin(), bytes.begin() + bytes.size() / 2));
   EXPECT_NE(error_of([&] { ds.load_left(0); }).find(png), std::string::npos);
-  cv::imwrite(png, cv::Mat(48, 72, CV_16UC1, cv::Scalar(900)));
+  imageio::write_png(png, cv::Mat(48, 72, CV_16UC1, cv::Scalar(900)), kPngCompression);
   EXPECT_NE(error_of([&] { ds.load_left(0); }).find(png), std::string::npos);
-  cv::imwrite(png, cv::Mat(48, 72, CV_8UC3, cv::Scalar(1, 2, 3)));
+  imageio::write_png(png, cv::Mat(48, 72, CV_8UC3, cv::Scalar(1, 2, 3)), kPngCompression);
   EXPECT_NE(error_of([&] { ds.load_left(0); }).find(png), std::string::npos);
 }
 
@@ -228,7 +228,7 @@ TEST(Dataset, ReadsRealEurocLayout) {
   cv::Mat img(480, 752, CV_8UC1, cv::Scalar(100));
   for (const char* c : {"cam0", "cam1"}) {
     write_file(std::string(dir) + "/mav0/" + c + "/data.csv", "#timestamp [ns],filename\n1000,1000.png\n");
-    cv::imwrite(std::string(dir) + "/mav0/" + c + "/data/1000.png", img);
+    imageio::write_png(std::string(dir) + "/mav0/" + c + "/data/1000.png", img, kPngCompression);
   }
   write_file(dir + "/mav0/imu0/data.csv",
              "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y,w_RS_S_z,a_RS_S_x [m s^-2],a_RS_S_y,a_RS_S_z\n"

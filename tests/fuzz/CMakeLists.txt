@@ -23,4 +23,4 @@ flexstereo_add_fuzzer(fuzz_mcap DEPS flexstereo_record)
 
 # Regenerates the committed seed corpus: fuzz_seeds <source dir> <source dir>/tests/fuzz/corpus
 add_executable(fuzz_seeds fuzz_seeds.cpp)
-target_link_libraries(fuzz_seeds PRIVATE flexstereo_core flexstereo_dataset flexstereo_record opencv_imgcodecs)
+target_link_libraries(fuzz_seeds PRIVATE flexstereo_core flexstereo_dataset flexstereo_record flexstereo_imageio)

@@ -3,11 +3,11 @@
 //   fuzz_seeds SOURCE_DIR OUT_DIR
 #include <fastdds/rtps/common/SerializedPayload.h>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "flexstereo/core/convert.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 #include "flexstereo/record/mcap.hpp"
 #include "flexstereo/record/ros2.hpp"
 #include "fuzz_util.hpp"
@@ -16,6 +16,8 @@ using namespace flexstereo;
 namespace fs = std::filesystem;
 
 namespace {
+
+constexpr int kPngCompression = 1;  // fast zlib level, as the dataset writer uses
 
 std::string out_dir;
 
@@ -68,8 +70,7 @@ int main(int argc, char** argv) {
   put("fuzz_dataset", "imu_csv", "\x01" + slurp(tmp + "/imu.csv"));
   cv::Mat img(48, 72, CV_8UC1);
   cv::randu(img, 0, 255);
-  std::vector<uint8_t> png;
-  cv::imencode(".png", img, png);
+  const std::vector<uint8_t> png = imageio::encode_png(img, kPngCompression);
   put("fuzz_dataset", "png", "\x02" + std::string(png.begin(), png.end()));
   put("fuzz_dataset", "png_truncated", "\x02" + std::string(png.begin(), png.begin() + png.size() / 2));
   cv::Mat depth(24, 36, CV_32FC1, cv::Scalar(120.0f));

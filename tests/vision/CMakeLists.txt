@@ -11,7 +11,7 @@ flexstereo_add_gtest(test_vision
 if(TARGET flexstereo_sim)
   add_library(flexstereo_vision_eval STATIC vision_eval.cpp real_pairs.cpp real_lidar.cpp)
   target_link_libraries(flexstereo_vision_eval PUBLIC flexstereo_vision flexstereo_sim flexstereo_calib flexstereo_depth yaml-cpp
-                        opencv_features2d opencv_calib3d opencv_imgcodecs)
+                        opencv_features2d opencv_calib3d flexstereo_imageio)
   target_compile_definitions(flexstereo_vision_eval PRIVATE FLEXSTEREO_SHARED_DIR="${FLEXSTEREO_SHARED_DIR}")
   flexstereo_add_benchmark(bench_vision
     SOURCES bench_vision.cpp

@@ -7,8 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
+
+#include "flexstereo/imageio/image_io.hpp"
 
 namespace flexstereo::vision::test {
 namespace fs = std::filesystem;
@@ -39,11 +40,7 @@ const std::vector<double>& need(const std::map<std::string, std::vector<double>>
   return it->second;
 }
 
-cv::Mat read_gray(const fs::path& p) {
-  cv::Mat m = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw std::runtime_error("cannot read image " + p.string());
-  return m;
-}
+cv::Mat read_gray(const fs::path& p) { return imageio::read_image(p.string(), imageio::ReadMode::kGrayscale); }
 
 RealSequence load_kitti(const fs::path& dir, size_t max_pairs) {
   const std::string calib = (dir / "calib/calib_cam_to_cam.txt").string();

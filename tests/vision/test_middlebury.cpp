@@ -7,8 +7,7 @@
 
 #include <cstdio>
 
-#include <opencv2/imgcodecs.hpp>
-
+#include "flexstereo/imageio/image_io.hpp"
 #include "test_helpers.hpp"
 
 namespace flexstereo::vision::test {
@@ -18,9 +17,9 @@ class Middlebury : public testing::TestWithParam<const char*> {};
 
 TEST_P(Middlebury, RectifiedPairGivesIdentityRotationAndHorizontalDirection) {
   const std::string dir = std::string(FLEXSTEREO_SHARED_DIR) + "/data/middlebury/" + GetParam();
-  const cv::Mat left = cv::imread(dir + "/im2.png", cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = cv::imread(dir + "/im6.png", cv::IMREAD_GRAYSCALE);
-  if (left.empty() || right.empty()) GTEST_SKIP() << "no Middlebury data at " << dir;
+  if (!std::filesystem::exists(dir + "/im2.png")) GTEST_SKIP() << "no Middlebury data at " << dir;
+  const cv::Mat left = imageio::read_image(dir + "/im2.png", imageio::ReadMode::kGrayscale);
+  const cv::Mat right = imageio::read_image(dir + "/im6.png", imageio::ReadMode::kGrayscale);
   StereoRig rig;  // camera frames = rig frames
   for (PinholeCamera* c : {&rig.cam1, &rig.cam2}) {
     c->width = left.cols;

@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 #include "internal.hpp"
 
 namespace flexstereo::dataset {
@@ -156,24 +156,21 @@ void write_imu_csv(const std::string& path, const std::vector<ImuSample>& sample
 cv::Mat read_depth_tiff(const std::string& path) {
   cv::Mat d;
   try {
-    d = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw DatasetError(path + ": cannot decode depth TIFF: " + e.what());
+    d = imageio::read_image(path, imageio::ReadMode::kUnchanged);
+  } catch (const imageio::ImageError& e) {
+    throw DatasetError(e.what());  // names the file and the reason
   }
-  if (d.empty()) throw DatasetError(path + ": missing or unreadable depth TIFF");
   if (d.type() != CV_32FC1) throw DatasetError(path + ": depth must be 32-bit float single channel");
   return d;
 }
 
 void write_depth_tiff(const std::string& path, const cv::Mat& depth_m) {
   if (depth_m.type() != CV_32FC1) throw DatasetError(path + ": depth to write must be CV_32FC1");
-  bool ok = false;
   try {
-    ok = cv::imwrite(path, depth_m, {cv::IMWRITE_TIFF_COMPRESSION, 1});  // 1 = none: exact and fast
-  } catch (const cv::Exception& e) {
-    throw DatasetError(path + ": cannot write depth TIFF: " + e.what());
+    imageio::write_float_tiff(path, depth_m);  // uncompressed: exact and fast
+  } catch (const imageio::ImageError& e) {
+    throw DatasetError(e.what());  // names the file and the reason
   }
-  if (!ok) throw DatasetError(path + ": cannot write depth TIFF");
 }
 
 }  // namespace flexstereo::dataset

@@ -9,9 +9,9 @@
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "flexstereo/imageio/image_io.hpp"
 #include "internal.hpp"
 
 namespace fs = std::filesystem;
@@ -46,11 +46,10 @@ cv::Mat load_mono8(const std::string& path) {
   if (!fs::exists(path)) throw DatasetError(path + ": image file missing");
   cv::Mat m;
   try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw DatasetError(path + ": cannot decode image: " + e.what());
+    m = imageio::read_image(path, imageio::ReadMode::kUnchanged);
+  } catch (const imageio::ImageError& e) {
+    throw DatasetError(e.what());  // names the file and the reason
   }
-  if (m.empty()) throw DatasetError(path + ": corrupt or unsupported image");
   if (m.type() != CV_8UC1) throw DatasetError(path + ": expected an 8-bit mono image");
   return m;
 }
@@ -305,11 +304,15 @@ void DatasetWriter::add_frame(int64_t t_ns, const cv::Mat& left, const cv::Mat& 
     if (m->type() != CV_8UC1 || m->empty()) throw DatasetError(dir_ + ": frame " + name + ": images must be CV_8UC1");
   }
   // Fast zlib level: PNG stays lossless and deterministic, encoding is 3x quicker than the default.
-  const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 1};
+  constexpr int kPngCompression = 1;
   const std::string p0 = join(dir_, "mav0/cam0/data/" + name + ".png");
   const std::string p1 = join(dir_, "mav0/cam1/data/" + name + ".png");
-  if (!cv::imwrite(p0, left, png)) throw DatasetError(p0 + ": cannot write");
-  if (!cv::imwrite(p1, right, png)) throw DatasetError(p1 + ": cannot write");
+  try {
+    imageio::write_png(p0, left, kPngCompression);
+    imageio::write_png(p1, right, kPngCompression);
+  } catch (const imageio::ImageError& e) {
+    throw DatasetError(e.what());
+  }
   if (!depth.empty()) write_depth_tiff(join(dir_, "mav0/depth0/data/" + name + ".tiff"), depth);
   std::lock_guard<std::mutex> lock(impl_->mu);
   impl_->frames.push_back(t_ns);

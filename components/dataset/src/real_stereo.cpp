@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 
 namespace fs = std::filesystem;
 
@@ -46,14 +46,11 @@ void check_rotation(const Mat3& R, const std::string& where) {
 
 cv::Mat load_gray(const std::string& path) {
   if (!fs::exists(path)) throw DatasetError(path + ": image file missing");
-  cv::Mat m;
   try {
-    m = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    throw DatasetError(path + ": cannot decode image: " + e.what());
+    return imageio::read_image(path, imageio::ReadMode::kGrayscale);
+  } catch (const imageio::ImageError& e) {
+    throw DatasetError(e.what());  // names the file and the reason
   }
-  if (m.empty()) throw DatasetError(path + ": corrupt or unsupported image");
-  return m;
 }
 
 void check_size(const cv::Mat& im, const PinholeCamera& cam, const std::string& path) {

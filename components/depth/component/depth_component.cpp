@@ -13,7 +13,6 @@
 //        rect_image_rate_hz, max_estimate_wait_s, fallback_to_prior, matcher.uniqueness_ratio,
 //        matcher.speckle_size, matcher.speckle_range, matcher.texture_threshold (BM),
 //        matcher.disp12_max_diff: applied between frames on the executor
-#include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
 #include <cstdlib>
@@ -26,6 +25,7 @@
 #include "flexstereo/core/rig_source.hpp"
 #include "flexstereo/depth/stamp_decimator.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 
 namespace flexstereo::depth {
 namespace {
@@ -267,10 +267,8 @@ class DepthComponent : public core::Component {
       c.header().stamp(msg::to_time(t));
       c.header().frame_id(ctx_.frames().cam1());
       c.format("jpeg");
-      std::vector<uint8_t> buf;
       const cv::Mat bgr = colorize_depth(frame_.depth_m, options_.preview_min_depth_m, options_.preview_max_depth_m);
-      cv::imencode(".jpg", bgr, buf, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_});
-      c.data(std::move(buf));
+      c.data(imageio::encode_jpeg(bgr, jpeg_quality_));
       preview_pub_->publish(c);
     }
     msg::CameraInfo info = m.left_info();  // the calibration this pair came with, distortion included

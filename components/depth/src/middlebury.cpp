@@ -5,16 +5,18 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include <opencv2/imgcodecs.hpp>
+#include "flexstereo/imageio/image_io.hpp"
 
 namespace flexstereo::depth {
 namespace {
 
-cv::Mat read_gray(const std::string& path, int flags) {
+cv::Mat read_gray(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error("Middlebury: missing file " + path);
-  cv::Mat m = cv::imread(path, flags);
-  if (m.empty()) throw std::runtime_error("Middlebury: cannot decode " + path);
-  return m;
+  try {
+    return imageio::read_image(path, imageio::ReadMode::kGrayscale);
+  } catch (const imageio::ImageError& e) {
+    throw std::runtime_error(std::string("Middlebury: ") + e.what());
+  }
 }
 
 }  // namespace
@@ -52,9 +54,9 @@ DepthOptions middlebury_default_options() {
 
 MiddleburyResult evaluate_middlebury_scene(const std::string& scene_dir, const DepthOptions& options,
                                            double bad_threshold_px) {
-  const cv::Mat left = read_gray(scene_dir + "/im2.png", cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = read_gray(scene_dir + "/im6.png", cv::IMREAD_GRAYSCALE);
-  const cv::Mat gt8 = read_gray(scene_dir + "/disp2.pgm", cv::IMREAD_GRAYSCALE);
+  const cv::Mat left = read_gray(scene_dir + "/im2.png");
+  const cv::Mat right = read_gray(scene_dir + "/im6.png");
+  const cv::Mat gt8 = read_gray(scene_dir + "/disp2.pgm");
   if (left.size() != right.size() || left.size() != gt8.size()) {
     throw std::runtime_error("Middlebury: image sizes differ in " + scene_dir);
   }

@@ -14,11 +14,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include "flexstereo/depth/cli.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 #include <spdlog/spdlog.h>
 
 namespace fs = std::filesystem;
@@ -104,8 +104,11 @@ constexpr int kLkIterations = 30;
 constexpr double kLkEpsilonPx = 1e-3;
 constexpr double kMaxForwardBackwardPx = 0.1;
 
+// Fastest zlib level: the figures are rewritten on every run and only looked at.
+constexpr int kFigurePngCompression = 1;
+
 void write_png(const std::string& path, const cv::Mat& im, std::vector<std::string>& written) {
-  if (!cv::imwrite(path, im)) throw std::runtime_error("realdata: cannot write " + path);
+  imageio::write_png(path, im, kFigurePngCompression);  // ImageError names the file
   written.push_back(path);
 }
 

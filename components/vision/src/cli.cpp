@@ -8,9 +8,9 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 #include "flexstereo/vision/vision.hpp"
 #include <spdlog/spdlog.h>
 
@@ -154,9 +154,14 @@ void run(const CliArgs& a) {
   const StereoRig rig = StereoRig::load(a.sensor);  // distortion included: the stage undistorts points
   const BaselinePrior prior = BaselinePrior::load_for_rig(a.prior, rig);
   VisionRelativePose stage(opts, rig, prior);
-  const cv::Mat l = cv::imread(a.left, cv::IMREAD_GRAYSCALE), r = cv::imread(a.right, cv::IMREAD_GRAYSCALE);
-  if (l.empty()) throw std::runtime_error("vision: cannot read --left '" + a.left + "'");
-  if (r.empty()) throw std::runtime_error("vision: cannot read --right '" + a.right + "'");
+  const auto read = [](const std::string& path, const char* option) {
+    try {
+      return imageio::read_image(path, imageio::ReadMode::kGrayscale);
+    } catch (const imageio::ImageError& e) {
+      throw std::runtime_error(std::string("vision: cannot read ") + option + " " + e.what());
+    }
+  };
+  const cv::Mat l = read(a.left, "--left"), r = read(a.right, "--right");
   std::cout << to_json(stage.process(l, r)).dump(2) << std::endl;
 }
 
