@@ -228,6 +228,7 @@ TEST(Dataset, ReadsRealEurocLayout) {
   cv::Mat img(480, 752, CV_8UC1, cv::Scalar(100));
   for (const char* c : {"cam0", "cam1"}) {
     write_file(std::string(dir) + "/mav0/" + c + "/data.csv", "#timestamp [ns],filename\n1000,1000.png\n");
+    fs::create_directories(std::string(dir) + "/mav0/" + c + "/data");
     imageio::write_png(std::string(dir) + "/mav0/" + c + "/data/1000.png", img, kPngCompression);
   }
   write_file(dir + "/mav0/imu0/data.csv",
@@ -245,6 +246,7 @@ TEST(Dataset, ReadsRealEurocLayout) {
   EXPECT_EQ(ds.gt_T_w_i1().size(), 1u);
   EXPECT_EQ(ds.frames().size(), 1u);
   EXPECT_TRUE(ds.load_depth(0).empty());
+  EXPECT_EQ(ds.load_left(0).size(), cv::Size(752, 480));
   EXPECT_DOUBLE_EQ(ds.rig().cam1.fx, 458.654);
   EXPECT_NEAR(ds.rig().T_i1_c1.p.x(), -0.02, 1e-15);
   EXPECT_EQ(ds.distortion(0).size(), 4u);
