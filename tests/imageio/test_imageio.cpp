@@ -314,6 +314,8 @@ TEST(ImageIo, CorruptInputIsANamedErrorNeverACrash) {
   write_bytes(path, bytes_of("GIF89a garbage"));
   EXPECT_IMAGE_ERROR(read_image(path, ReadMode::kGrayscale), path, "not a PNG, JPEG, TIFF or PNM image (starts with 47 49 46 38)");
   EXPECT_IMAGE_ERROR(read_image(scratch("no_such_file.png"), ReadMode::kUnchanged), scratch("no_such_file.png"), "cannot open");
+  const std::string dir = fs::path(path).parent_path().string();
+  EXPECT_IMAGE_ERROR(read_image(dir, ReadMode::kUnchanged), dir, "directory");
   EXPECT_IMAGE_ERROR(write_png(scratch("no_such_dir/x.png"), img, kFastPng), scratch("no_such_dir/x.png"), "cannot create");
   EXPECT_IMAGE_ERROR(encode_png(cv::Mat(2, 2, CV_32FC1), kFastPng), "encode_png", "CV_32FC1");
   EXPECT_IMAGE_ERROR(encode_png(img, 10), "encode_png", "compression level");

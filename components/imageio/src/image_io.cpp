@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <opencv2/imgproc.hpp>
@@ -72,7 +73,9 @@ cv::Mat decode_pnm(const uint8_t* data, size_t size, ReadMode mode, const std::s
   const size_t start = header.data_start();
   check_size(name, "PNM", width, height);
   constexpr int64_t kMaxPnmMaxval = 65535;
-  if (maxval < 1 || maxval > kMaxPnmMaxval) fail(name, "PNM maxval " + std::to_string(maxval) + " outside 1..65535");
+  if (maxval < 1 || maxval > kMaxPnmMaxval) {
+    fail(name, "PNM maxval " + std::to_string(maxval) + " outside 1.." + std::to_string(kMaxPnmMaxval));
+  }
   const bool wide = maxval > 255;
   const int channels = colour ? 3 : 1;
   const size_t need = size_t(width) * size_t(height) * channels * (wide ? 2 : 1);
@@ -124,6 +127,8 @@ cv::Mat decode_image(const uint8_t* data, size_t size, ReadMode mode, const std:
 }
 
 cv::Mat read_image(const std::string& path, ReadMode mode) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) detail::fail(path, "is a directory, not an image file");
   std::ifstream f(path, std::ios::binary);
   if (!f) detail::fail(path, std::string("cannot open: ") + std::strerror(errno));
   const std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
