@@ -66,9 +66,10 @@ std::vector<uint8_t> encode_jpeg(const cv::Mat& image, int quality) {
   const TjHandle tj(tjInitCompress());
   if (!tj.get()) fail("encode_jpeg", std::string("cannot create a JPEG encoder: ") + tjGetErrorStr2(nullptr));
   const bool gray = image.channels() == 1;
+  // The accurate integer DCT (TurboJPEG defaults to the fast one): the bytes cv::imencode gave.
   TjBuffer out;
   if (tjCompress2(tj.get(), image.data, image.cols, static_cast<int>(image.step[0]), image.rows, gray ? TJPF_GRAY : TJPF_BGR,
-                  &out.data, &out.size, gray ? TJSAMP_GRAY : TJSAMP_420, quality, 0) != 0) {
+                  &out.data, &out.size, gray ? TJSAMP_GRAY : TJSAMP_420, quality, TJFLAG_ACCURATEDCT) != 0) {
     fail("encode_jpeg", std::string("TurboJPEG: ") + tjGetErrorStr2(tj.get()));
   }
   return std::vector<uint8_t>(out.data, out.data + out.size);
