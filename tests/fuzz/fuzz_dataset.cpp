@@ -1,7 +1,8 @@
 // Dataset readers. The first byte picks what the rest replaces in a small valid dataset written at
-// start-up: 0 pose CSV, 1 IMU CSV, 2 camera PNG (Dataset::load_left), 3 depth TIFF, 4 sensor.yaml,
-// 5 cam0/data.csv (both via Dataset::open). Every error must be a DatasetError naming the file (or,
-// for Dataset::open, a file inside the dataset); anything else escaping, or a crash, is a finding.
+// start-up: 0 pose CSV, 1 IMU CSV, 2 camera image (Dataset::load_left; PNG, JPEG or PGM, read by
+// content), 3 depth TIFF, 4 sensor.yaml, 5 cam0/data.csv (both via Dataset::open). Every error must
+// be a DatasetError naming the file (or, for Dataset::open, a file inside the dataset); anything else
+// escaping, or a crash, is a finding.
 #include <opencv2/core.hpp>
 
 #include "flexstereo/dataset/dataset.hpp"

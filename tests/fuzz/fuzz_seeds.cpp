@@ -18,6 +18,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kPngCompression = 1;  // fast zlib level, as the dataset writer uses
+constexpr int kJpegQuality = 80;    // the depth preview's default
 
 std::string out_dir;
 
@@ -73,6 +74,10 @@ int main(int argc, char** argv) {
   const std::vector<uint8_t> png = imageio::encode_png(img, kPngCompression);
   put("fuzz_dataset", "png", "\x02" + std::string(png.begin(), png.end()));
   put("fuzz_dataset", "png_truncated", "\x02" + std::string(png.begin(), png.begin() + png.size() / 2));
+  // The camera image is read by its content: JPEG and PGM seeds reach those decoders too.
+  const std::vector<uint8_t> jpeg = imageio::encode_jpeg(img, kJpegQuality);
+  put("fuzz_dataset", "jpeg", "\x02" + std::string(jpeg.begin(), jpeg.end()));
+  put("fuzz_dataset", "pgm", "\x02P5\n72 48\n255\n" + std::string(img.datastart, img.dataend));
   cv::Mat depth(24, 36, CV_32FC1, cv::Scalar(120.0f));
   depth.at<float>(0, 0) = NAN;
   dataset::write_depth_tiff(tmp + "/d.tiff", depth);
