@@ -1,8 +1,7 @@
 # flexstereo_depth: depth of the left camera from a flexing stereo pair (OpenCV, no DDS). docs/depth.md
 flexstereo_add_library(flexstereo_depth
-  SOURCES src/options.cpp src/stereo_depth.cpp src/middlebury.cpp src/realdata.cpp src/lidar_disparity.cpp src/cli.cpp
+  SOURCES src/options.cpp src/stereo_depth.cpp src/middlebury.cpp src/realdata.cpp src/lidar_disparity.cpp
     src/estimate_matcher.cpp
-  DEPS flexstereo_common flexstereo_dataset flexstereo_imageio ${OpenCV_LIBS} opencv_video CLI11::CLI11 spdlog::spdlog)
+  DEPS flexstereo_common flexstereo_dataset flexstereo_imageio ${OpenCV_LIBS} opencv_video spdlog::spdlog)
 target_link_libraries(flexstereo_depth PUBLIC nlohmann_json::nlohmann_json)
-target_compile_definitions(flexstereo_depth PRIVATE FLEXSTEREO_DEFAULT_SHARED_DIR="${FLEXSTEREO_SHARED_DIR}"
-  FLEXSTEREO_DEFAULT_PARAMS_DIR="${PROJECT_SOURCE_DIR}/bringup/params")
+add_subdirectory(app)

@@ -3,7 +3,7 @@
 # record, and @mcap/core (Node.js) reading our files. The JS test copies js/ to the build tree and runs npm install there at test time.
 flexstereo_add_gtest(test_record
   SOURCES test_mcap.cpp test_mcap_stream.cpp test_mcap_js.cpp
-  DEPS flexstereo_record flexstereo_test_support nlohmann_json::nlohmann_json
+  DEPS flexstereo_record_app flexstereo_test_support nlohmann_json::nlohmann_json
   TIMEOUT 240)
 target_compile_definitions(test_record PRIVATE
   FLEXSTEREO_RECORD_JS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/js"

@@ -4,7 +4,7 @@ target_link_libraries(flexstereo_vision_testscene PUBLIC flexstereo_common openc
 
 flexstereo_add_gtest(test_vision
   SOURCES test_units.cpp test_day_prior.cpp test_synthetic.cpp test_middlebury.cpp test_distortion.cpp
-  DEPS flexstereo_vision flexstereo_vision_testscene
+  DEPS flexstereo_vision_app flexstereo_vision_testscene
   TIMEOUT 120 LABELS vision)
 
 # Accuracy against the truth beside a textbook OpenCV pipeline (simulated flights, real rigs).
