@@ -8,3 +8,4 @@ flexstereo_add_gtest(test_camera_distortion SOURCES test_camera_distortion.cpp D
 flexstereo_add_gtest(test_data_dir SOURCES test_data_dir.cpp DEPS flexstereo_common TIMEOUT 60 LABELS common)
 flexstereo_add_gtest(test_stamped_history SOURCES test_stamped_history.cpp DEPS flexstereo_common TIMEOUT 60
   LABELS common)
+flexstereo_add_gtest(test_status_codes SOURCES test_status_codes.cpp DEPS flexstereo_common TIMEOUT 60 LABELS common)

@@ -1,11 +1,14 @@
 #pragma once
 // Tests against the npm reference clients (Foxglove, MCAP): a folder with package.json and scripts is
 // copied into the build tree and `npm install`ed there at test time. ctest may run several test
-// processes at once, so installs into one folder are serialised with flock. No network: the caller skips.
+// processes at once, so installs into one folder are serialised with flock and files are replaced
+// atomically. No network: the caller skips.
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace flexstereo::test {
 
@@ -34,7 +37,13 @@ inline NodePackage install_node_package(const std::filesystem::path& src, const 
                                         const std::vector<std::string>& files, const std::string& probe) {
   namespace fs = std::filesystem;
   fs::create_directories(work);
-  for (const auto& f : files) fs::copy_file(src / f, work / f, fs::copy_options::overwrite_existing);
+  // Each file is replaced by a rename, never rewritten in place: another test process may be running
+  // node on this folder right now, and must see the old file or the new one, whole.
+  for (const auto& f : files) {
+    const fs::path tmp = work / (f + ".tmp." + std::to_string(::getpid()));
+    fs::copy_file(src / f, tmp, fs::copy_options::overwrite_existing);
+    fs::rename(tmp, work / f);
+  }
   NodePackage r;
   int rc = 0;
   r.log = run_command("cd '" + work.string() + "' && flock .npm-lock npm install --no-audit --no-fund 2>&1", &rc);

@@ -10,6 +10,15 @@ namespace flexstereo::core {
 
 namespace gm = geometry_msgs::msg::dds_;
 
+// The status enums travel as their values: they must be the messages' constants.
+namespace vc = flexstereo_msgs::msg::dds_::VisualRelativePose_Constants;
+namespace bc = flexstereo_msgs::msg::dds_::BaselineEstimate_Constants;
+static_assert(uint8_t(VisionStatus::kAccepted) == vc::ACCEPTED && uint8_t(VisionStatus::kRejectedGate) == vc::REJECTED_GATE &&
+              uint8_t(VisionStatus::kFeaturePoor) == vc::FEATURE_POOR && uint8_t(VisionStatus::kDegenerate) == vc::DEGENERATE &&
+              uint8_t(VisionStatus::kInvalidInput) == vc::INVALID_INPUT);
+static_assert(uint8_t(HealthStatus::kUninitialized) == bc::UNINITIALIZED && uint8_t(HealthStatus::kOk) == bc::OK &&
+              uint8_t(HealthStatus::kDegraded) == bc::DEGRADED && uint8_t(HealthStatus::kReset) == bc::RESET);
+
 gm::Pose_ to_pose_msg(const Pose& T) {
   gm::Pose_ m;
   m.position().x(T.p.x());

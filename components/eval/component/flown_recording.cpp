@@ -32,8 +32,8 @@ struct TimedEstimate {
 };
 
 std::string status_name(uint8_t code) {
-  const auto s = filter::health_status_from_code(code);
-  return s ? filter::to_string(*s) : "code " + std::to_string(code);
+  const auto s = health_status_from_code(code);
+  return s ? to_string(*s) : "code " + std::to_string(code);
 }
 
 }  // namespace

@@ -148,8 +148,10 @@ class BaselineFilterComponent : public core::Component {
       // vision covariance): the full filter gates the latter against its own prediction.
       const auto& cv = m.pose_i1_i2_vision_covariance();
       const bool raw_attached = std::any_of(cv.begin(), cv.end(), [](double c) { return c != 0.0; });
-      if (m.status() == static_cast<uint8_t>(VisionStatus::kAccepted) ||
-          (m.status() == static_cast<uint8_t>(VisionStatus::kRejectedGate) && raw_attached)) {
+      const std::optional<VisionStatus> status = vision_status_from_code(m.status());
+      if (!status) throw std::invalid_argument("status code " + std::to_string(m.status()) + " is not defined");
+      meas.status = *status;
+      if (meas.status == VisionStatus::kAccepted || (meas.status == VisionStatus::kRejectedGate && raw_attached)) {
         meas.T_i1_i2_vision = core::from_pose_msg(m.pose_i1_i2_vision());
         meas.covariance_vision = core::from_ros_covariance(cv);
         meas.raw_vision_valid = true;
@@ -159,7 +161,6 @@ class BaselineFilterComponent : public core::Component {
       ++bad_vision_;
       return;
     }
-    meas.status = static_cast<VisionStatus>(m.status());
     meas.from_vision = meas.status == VisionStatus::kAccepted;
     meas.num_matches = static_cast<int>(m.num_matches());
     meas.num_inliers = static_cast<int>(m.num_inliers());

@@ -9,21 +9,6 @@ namespace flexstereo::filter {
 
 using namespace detail;
 
-const char* to_string(HealthStatus s) {
-  switch (s) {
-    case HealthStatus::kOk: return "ok";
-    case HealthStatus::kDegraded: return "degraded";
-    case HealthStatus::kReset: return "reset";
-    case HealthStatus::kUninitialized: return "uninitialized";
-  }
-  return "unknown";
-}
-
-std::optional<HealthStatus> health_status_from_code(uint8_t code) {
-  if (code > static_cast<uint8_t>(HealthStatus::kReset)) return std::nullopt;
-  return static_cast<HealthStatus>(code);
-}
-
 uint64_t Diagnostics::imu_rejected() const {
   return imu_rejected_nonfinite + imu_rejected_saturated + imu_rejected_duplicate + imu_rejected_out_of_order +
          imu_rejected_late + imu_rejected_time_jump;

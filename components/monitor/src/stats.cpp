@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "flexstereo/common/measurements.hpp"
 #include "flexstereo/common/stats.hpp"
 
 namespace flexstereo::monitor {
@@ -85,13 +86,8 @@ Deviation deviation(const BaselinePrior& prior, const Pose& T) {
 }
 
 std::string status_name(uint8_t s) {
-  switch (s) {
-    case 0: return "UNINITIALIZED";
-    case 1: return "OK";
-    case 2: return "DEGRADED";
-    case 3: return "RESET";
-    default: return "UNKNOWN(" + std::to_string(s) + ")";
-  }
+  const auto h = health_status_from_code(s);
+  return h ? to_string(*h) : "unknown (" + std::to_string(s) + ")";
 }
 
 std::vector<std::string> source_names(uint8_t s) {

@@ -1,6 +1,7 @@
 #pragma once
 // The measurement types that cross stage boundaries (sim/dataset -> filter, vision -> filter).
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "flexstereo/common/baseline_prior.hpp"
@@ -24,7 +25,10 @@ struct ImuSample {
   double specific_force_variance = 0.0;
 };
 
-/// Outcome of the vision relative-pose stage for one stereo pair.
+/// Outcome of the vision relative-pose stage for one stereo pair. The values are
+/// flexstereo_msgs/VisualRelativePose's `status` codes (ACCEPTED=0 ... INVALID_INPUT=4), and the filter's
+/// health below is BaselineEstimate's `status` (UNINITIALIZED=0, OK=1, DEGRADED=2, RESET=3): the messages
+/// carry the enums as they are; core/convert.cpp checks both against the generated constants at compile time.
 enum class VisionStatus : uint8_t {
   kAccepted = 0,        // vision solution fused with the prior (MAP) and passed the k-sigma gate
   kRejectedGate = 1,    // solution beyond k sigma of the prior on some axis: prior substituted
@@ -32,6 +36,15 @@ enum class VisionStatus : uint8_t {
   kDegenerate = 3,      // geometry ill-conditioned (e.g. near-planar/near-pure-rotation): prior substituted
   kInvalidInput = 4,    // image size/encoding wrong: prior substituted
 };
+const char* to_string(VisionStatus s);  // "accepted" | "rejected_gate" | "feature_poor" | "degenerate" | "invalid_input"
+/// The status of a message code; nullopt for a code the message does not define.
+std::optional<VisionStatus> vision_status_from_code(uint8_t code);
+
+/// The relative filter's health (BaselineEstimate `status`).
+enum class HealthStatus : uint8_t { kUninitialized = 0, kOk = 1, kDegraded = 2, kReset = 3 };
+const char* to_string(HealthStatus s);  // "ok" | "degraded" | "reset" | "uninitialized"
+/// The status of a message code; nullopt for a code the message does not define.
+std::optional<HealthStatus> health_status_from_code(uint8_t code);
 
 
 /// A relative pose measurement for the EKF, at an image capture stamp, already in rig frames.
@@ -57,15 +70,5 @@ struct RelativePoseMeasurement {
   bool raw_vision_valid = false;
 };
 
-inline const char* to_string(VisionStatus s) {
-  switch (s) {
-    case VisionStatus::kAccepted: return "accepted";
-    case VisionStatus::kRejectedGate: return "rejected_gate";
-    case VisionStatus::kFeaturePoor: return "feature_poor";
-    case VisionStatus::kDegenerate: return "degenerate";
-    case VisionStatus::kInvalidInput: return "invalid_input";
-  }
-  return "unknown";
-}
 
 }  // namespace flexstereo

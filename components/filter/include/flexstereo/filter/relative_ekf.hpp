@@ -17,12 +17,7 @@
 
 namespace flexstereo::filter {
 
-/// Values are flexstereo_msgs/BaselineEstimate's `status` codes (UNINITIALIZED=0, OK=1, DEGRADED=2,
-/// RESET=3): the message carries the enum as is.
-enum class HealthStatus : uint8_t { kUninitialized = 0, kOk = 1, kDegraded = 2, kReset = 3 };
-const char* to_string(HealthStatus s);  // "ok" | "degraded" | "reset" | "uninitialized"
-/// The status of a message code; nullopt for a code the message does not define.
-std::optional<HealthStatus> health_status_from_code(uint8_t code);
+using flexstereo::HealthStatus;  // common/measurements.hpp: the enum and its message codes
 
 /// Estimate::sources bits.
 enum SourceBits : uint8_t { kSourceImu1 = 1, kSourceImu2 = 2, kSourceVision = 4, kSourcePrior = 8 };
