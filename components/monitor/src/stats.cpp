@@ -1,6 +1,7 @@
 #include "flexstereo/monitor/stats.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <set>
 
@@ -85,9 +86,13 @@ Deviation deviation(const BaselinePrior& prior, const Pose& T) {
   return out;
 }
 
+// The message's constant name (OK, DEGRADED, ...), as the other codes of the report (sources, levels).
 std::string status_name(uint8_t s) {
   const auto h = health_status_from_code(s);
-  return h ? to_string(*h) : "unknown (" + std::to_string(s) + ")";
+  if (!h) return "UNKNOWN(" + std::to_string(s) + ")";
+  std::string name = to_string(*h);
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return char(std::toupper(c)); });
+  return name;
 }
 
 std::vector<std::string> source_names(uint8_t s) {
