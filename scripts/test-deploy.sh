@@ -54,6 +54,7 @@ FLEX=$(readlink -f "$FLEX"); PROBE=$(readlink -f "$PROBE")
 BUILD=$(dirname "$(dirname "$FLEX")")   # build tree: the binaries find their libraries there (RPATH)
 ANALYZE="python3 $ROOT/tests/deploy/analyze.py"
 RECOVERY_S=2.0   # asserted bound on restart recovery, the target (docs/deployment.md: measured p50 and max)
+MAX_IMAGE_MB=250 # asserted bound on each runtime image (docs/deployment.md)
 
 ID="fsd$$"
 WORK=$(mktemp -d "/tmp/flexstereo-deploy.XXXXXX")
@@ -193,7 +194,16 @@ images_help() {
   for t in onboard ground; do
     podman run --rm "${ULIMITS[@]}" --entrypoint flexstereo "flexstereo-$t:$TAG" --help | grep -q "^Usage:" || return 1
   done
-  echo "flexstereo --help runs in both images ($(podman image inspect -f '{{.Size}}' "flexstereo-onboard:$TAG" | awk '{printf "%.0f MB", $1 / 1e6}'))"
+  echo "flexstereo --help runs in both images"
+}
+images_small() {  # each runtime image within MAX_IMAGE_MB (it must fit an onboard computer's storage)
+  local sizes="" t mb
+  for t in onboard ground; do
+    mb=$(podman image inspect -f '{{.Size}}' "flexstereo-$t:$TAG" | awk '{printf "%.0f", $1 / 1e6}')
+    sizes="$sizes $t $mb MB"
+    [ "$mb" -le "$MAX_IMAGE_MB" ] || { echo "flexstereo-$t is $mb MB (> $MAX_IMAGE_MB MB)"; return 1; }
+  done
+  echo "${sizes# } (limit $MAX_IMAGE_MB MB)"
 }
 locked_down() {  # every CTR: unprivileged user, read-only root filesystem
   for c in "$@"; do
@@ -209,6 +219,7 @@ locked_down() {  # every CTR: unprivileged user, read-only root filesystem
 # The images run as uid 10001: their identity keys must be readable by it (docs/deployment.md).
 chown 10001 "$WORK"/sec/*.key.pem "$WORK"/rogue/*.key.pem
 check "I images start with --help" images_help
+check "I images within the size limit" images_small
 
 if [ -z "$ONLY" ] || [ "$ONLY" = A ]; then
   echo "A: simple discovery, 20 % loss, restarts"
