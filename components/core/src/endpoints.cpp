@@ -45,13 +45,10 @@ void SubscriptionBase::on_data_available(eprosima::fastdds::dds::DataReader*) {
   if (!ready_) return;
   // One pending drain at a time: a burst of samples costs one executor task, not one per sample.
   if (drain_pending_.exchange(true)) return;
-  std::weak_ptr<std::atomic<bool>> alive = alive_;
-  executor_->post([this, alive] {
-    auto a = alive.lock();
-    if (!a || !*a) return;
+  executor_->post(tasks_.wrap([this] {
     drain_pending_ = false;
     drain();
-  });
+  }));
 }
 
 }  // namespace flexstereo::core

@@ -190,7 +190,7 @@ void ServiceServerBase::start() {
 }
 
 ServiceServerBase::~ServiceServerBase() {
-  *alive_ = false;
+  tasks_.stop();
   if (flush_timer_) ctx_.executor().cancel_timer(flush_timer_);
   delete_endpoints(ctx_.participant(), reader_, writer_);
 }
@@ -220,13 +220,10 @@ void ServiceServerBase::on_data_available(dds::DataReader*) {
     }
   }
   if (drain_pending_.exchange(true)) return;  // one drain task for a burst
-  std::weak_ptr<std::atomic<bool>> alive = alive_;
-  ctx_.executor().post([this, alive] {
-    auto a = alive.lock();
-    if (!a || !*a) return;
+  ctx_.executor().post(tasks_.wrap([this] {
     drain_pending_ = false;
     drain();
-  });
+  }));
 }
 
 void ServiceServerBase::WriterListener::on_publication_matched(dds::DataWriter*,
@@ -238,12 +235,8 @@ void ServiceServerBase::WriterListener::on_publication_matched(dds::DataWriter*,
     else if (status.current_count_change < 0) server_.matched_.erase(reader);
   }
   if (status.current_count_change <= 0 || !server_.ready_) return;
-  std::weak_ptr<std::atomic<bool>> alive = server_.alive_;
   ServiceServerBase* s = &server_;
-  server_.ctx_.executor().post([s, alive] {
-    auto a = alive.lock();
-    if (a && *a) s->flush();
-  });
+  server_.ctx_.executor().post(server_.tasks_.wrap([s] { s->flush(); }));
 }
 
 void ServiceServerBase::drain() {
@@ -346,7 +339,7 @@ void ServiceServerBase::flush() {
     ctx_.executor().cancel_timer(flush_timer_);
     flush_timer_ = 0;
   } else if (!pending_.empty() && !flush_timer_) {
-    flush_timer_ = ctx_.executor().add_timer(kReplyMatchTimeout / 10, [this] { flush(); });
+    flush_timer_ = ctx_.executor().add_timer(kReplyMatchTimeout / 10, tasks_.wrap([this] { flush(); }));
   }
 }
 
@@ -375,7 +368,7 @@ void ServiceClientBase::start() {
 }
 
 ServiceClientBase::~ServiceClientBase() {
-  *alive_ = false;
+  tasks_.stop();
   if (expire_timer_) ctx_.executor().cancel_timer(expire_timer_);
   delete_endpoints(ctx_.participant(), reader_, writer_);
 }
@@ -406,11 +399,9 @@ int64_t ServiceClientBase::send(const std::vector<uint8_t>& payload, std::chrono
   if (!writer_->write(&s, params)) return -1;
   const int64_t seq = to_int64(params.sample_identity().sequence_number());
   calls_[seq] = Call{std::move(done), Executor::Clock::now() + timeout};
-  std::weak_ptr<std::atomic<bool>> alive = alive_;
-  ctx_.executor().post([this, alive] {  // the expiry timer lives on the executor
-    auto a = alive.lock();
-    if (a && *a && !expire_timer_) expire_timer_ = ctx_.executor().add_timer(std::chrono::milliseconds(50), [this] { expire(); });
-  });
+  ctx_.executor().post(tasks_.wrap([this] {  // the expiry timer lives on the executor
+    if (!expire_timer_) expire_timer_ = ctx_.executor().add_timer(std::chrono::milliseconds(50), tasks_.wrap([this] { expire(); }));
+  }));
   return seq;
 }
 
@@ -432,13 +423,10 @@ void ServiceClientBase::on_data_available(dds::DataReader*) {
     }
   }
   if (!any || drain_pending_.exchange(true)) return;
-  std::weak_ptr<std::atomic<bool>> alive = alive_;
-  ctx_.executor().post([this, alive] {
-    auto a = alive.lock();
-    if (!a || !*a) return;
+  ctx_.executor().post(tasks_.wrap([this] {
     drain_pending_ = false;
     drain();
-  });
+  }));
 }
 
 void ServiceClientBase::drain() {

@@ -8,6 +8,7 @@
 #include <deque>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -53,6 +54,33 @@ class Executor {
   uint64_t callback_errors_ = 0;
   std::function<void(const std::string&)> on_error_;
   std::thread thread_;
+};
+
+/// For an object that posts work about itself to an executor and may be destroyed from another thread
+/// (a subscription, a service): work wrapped here runs under a lock, and not at all once stop() returned;
+/// stop() waits for a piece that is running. Call stop() first thing in the most-derived destructor,
+/// before any member the work uses is gone. The lock is recursive: stop() from inside the object's own
+/// work does not deadlock (the work must then not touch the object afterwards).
+class TaskGuard {
+ public:
+  template <class F>
+  std::function<void()> wrap(F f) const {
+    return [s = state_, f = std::move(f)]() mutable {
+      std::lock_guard<std::recursive_mutex> lock(s->mutex);
+      if (s->alive) f();
+    };
+  }
+  void stop() {
+    std::lock_guard<std::recursive_mutex> lock(state_->mutex);
+    state_->alive = false;
+  }
+
+ private:
+  struct State {
+    std::recursive_mutex mutex;
+    bool alive = true;
+  };
+  std::shared_ptr<State> state_ = std::make_shared<State>();
 };
 
 }  // namespace flexstereo::core

@@ -120,6 +120,8 @@ class ServiceServerBase : public eprosima::fastdds::dds::DataReaderListener {
   ServiceServerBase(Context& ctx, const std::string& name, const std::string& ros_type,
                     const std::string& request_dds_type, const std::string& reply_dds_type);
   void start();
+  /// First thing in the derived destructor: no request is handled any more (a running one is waited for).
+  void stop() { tasks_.stop(); }
   void count_callback_error();
 
  private:
@@ -158,7 +160,7 @@ class ServiceServerBase : public eprosima::fastdds::dds::DataReaderListener {
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::atomic<bool> ready_{false}, drain_pending_{false};
-  std::shared_ptr<std::atomic<bool>> alive_ = std::make_shared<std::atomic<bool>>(true);
+  TaskGuard tasks_;           // everything posted to the executor and the flush timer
   mutable std::mutex mutex_;  // matched_ (DDS threads) and stats_
   std::set<eprosima::fastrtps::rtps::GUID_t> matched_;
   ServiceStats stats_;
@@ -183,6 +185,7 @@ class ServiceServer : public ServiceServerBase {
         callback_(std::move(cb)) {
     start();
   }
+  ~ServiceServer() override { stop(); }
 
  private:
   template <class T>
@@ -248,7 +251,7 @@ class ServiceClientBase : public eprosima::fastdds::dds::DataReaderListener {
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::atomic<bool> ready_{false}, drain_pending_{false};
-  std::shared_ptr<std::atomic<bool>> alive_ = std::make_shared<std::atomic<bool>>(true);
+  TaskGuard tasks_;  // everything posted to the executor and the expiry timer
   std::mutex mutex_;
   std::map<int64_t, Call> calls_;  // by request sequence number
   std::vector<std::pair<int64_t, std::vector<uint8_t>>> replies_;  // taken, for the executor (mutex_)

@@ -49,7 +49,7 @@ class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
   std::atomic<bool> ready_{false}, drain_pending_{false};
   std::atomic<uint64_t> received_{0}, lost_{0};
   uint64_t lost_reported_ = 0;
-  std::shared_ptr<std::atomic<bool>> alive_ = std::make_shared<std::atomic<bool>>(true);
+  TaskGuard tasks_;  // the posted drains; stopped first in ~Subscription
 };
 
 template <class MsgT>
@@ -75,7 +75,7 @@ class Subscription : public SubscriptionBase {
     start();
   }
   ~Subscription() override {
-    *alive_ = false;
+    tasks_.stop();  // no drain runs from here on (a running one is waited for)
     participant_.forget_local_endpoint(reader_->guid());
     reader_->set_listener(nullptr);
     participant_.dds_subscriber()->delete_datareader(reader_);
