@@ -14,8 +14,9 @@ send_limit_bytes: 33554432   # backlog above which every frame is dropped (bound
 graph_poll_period_s: 0.5     # how often the discovered topic graph is checked for new / gone topics
 # Locks (docs/bridge.md, "Acting on the aircraft"). Read-only by default. clientPublish lets Foxglove
 # clients publish on the allowlisted topics only, services call the allowlisted ROS 2 services only,
-# parameters show and set the allowlisted live parameters only, and with any of them the bridge refuses to start without TLS and client authentication (a token and/or
-# client certificates). connectionGraph is read only.
+# parameters show and set the allowlisted live parameters only, and with any of them the bridge
+# refuses to start without TLS and client authentication (a token and/or client certificates).
+# connectionGraph is read only.
 # tls: true
 # certfile: /etc/flexstereo/bridge/cert.pem
 # keyfile: /etc/flexstereo/bridge/key.pem

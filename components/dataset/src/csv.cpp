@@ -151,13 +151,16 @@ void write_imu_csv(const std::string& path, const std::vector<ImuSample>& sample
   detail::write_text(path, s);
 }
 
-cv::Mat read_depth_tiff(const std::string& path) {
-  cv::Mat d;
+cv::Mat detail::read_image(const std::string& path, imageio::ReadMode mode) {
   try {
-    d = imageio::read_image(path, imageio::ReadMode::kUnchanged);
+    return imageio::read_image(path, mode);
   } catch (const imageio::ImageError& e) {
-    throw DatasetError(e.what());  // names the file and the reason
+    throw DatasetError(e.what());
   }
+}
+
+cv::Mat read_depth_tiff(const std::string& path) {
+  const cv::Mat d = detail::read_image(path, imageio::ReadMode::kUnchanged);
   if (d.type() != CV_32FC1) throw DatasetError(path + ": depth must be 32-bit float single channel");
   return d;
 }

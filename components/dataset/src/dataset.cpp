@@ -44,12 +44,7 @@ std::map<int64_t, std::string> read_image_list(const std::string& sensor_dir) {
 
 cv::Mat load_mono8(const std::string& path) {
   if (!fs::exists(path)) throw DatasetError(path + ": image file missing");
-  cv::Mat m;
-  try {
-    m = imageio::read_image(path, imageio::ReadMode::kUnchanged);
-  } catch (const imageio::ImageError& e) {
-    throw DatasetError(e.what());  // names the file and the reason
-  }
+  const cv::Mat m = detail::read_image(path, imageio::ReadMode::kUnchanged);
   if (m.type() != CV_8UC1) throw DatasetError(path + ": expected an 8-bit mono image");
   return m;
 }

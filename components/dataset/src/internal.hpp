@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/imageio/image_io.hpp"
 
 namespace flexstereo::dataset::detail {
 
@@ -18,5 +19,7 @@ double parse_double(const std::string& path, const CsvRow& r, size_t col);
 /// Pose rows "t, px, py, pz, qw, qx, qy, qz[, more...]".
 std::vector<StampedPose> read_pose_rows(const std::string& path, size_t min_cols);
 void write_text(const std::string& path, const std::string& text);
+/// An image file through imageio; its errors (which name the file and the reason) as DatasetError.
+cv::Mat read_image(const std::string& path, imageio::ReadMode mode);
 
 }  // namespace flexstereo::dataset::detail

@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "flexstereo/dataset/dataset.hpp"
-#include "flexstereo/imageio/image_io.hpp"
+#include "internal.hpp"
 
 namespace fs = std::filesystem;
 
@@ -46,11 +46,7 @@ void check_rotation(const Mat3& R, const std::string& where) {
 
 cv::Mat load_gray(const std::string& path) {
   if (!fs::exists(path)) throw DatasetError(path + ": image file missing");
-  try {
-    return imageio::read_image(path, imageio::ReadMode::kGrayscale);
-  } catch (const imageio::ImageError& e) {
-    throw DatasetError(e.what());  // names the file and the reason
-  }
+  return detail::read_image(path, imageio::ReadMode::kGrayscale);
 }
 
 void check_size(const cv::Mat& im, const PinholeCamera& cam, const std::string& path) {
