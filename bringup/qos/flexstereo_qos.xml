@@ -49,6 +49,21 @@
       </rtps>
     </participant>
 
+    <!-- Intra-process only: the participant ignores every participant of another process (and host)
+         and announces no locator, so it reaches only the readers and writers of its own process
+         (Fast DDS intra-process delivery; its multicast discovery has TTL 0) and no other participant
+         ever sends it a sample. The offline run (`flexstereo eval`: every component in one process, in
+         lockstep) uses it, so two offline runs, or a live pipeline beside one, never mix. -->
+    <participant profile_name="flexstereo_participant_isolated">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <ignoreParticipantFlags>FILTER_DIFFERENT_HOST|FILTER_DIFFERENT_PROCESS</ignoreParticipantFlags>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
     <!-- sensor: IMU and other high-rate streams. ROS sensor_data: KEEP_LAST 5, BEST_EFFORT, VOLATILE.
          Our own readers keep a deeper queue so a busy executor never loses IMU samples locally. -->
     <data_writer profile_name="sensor">

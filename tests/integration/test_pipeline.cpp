@@ -292,8 +292,9 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
 
   view.check(ds);
 
-  // The offline runner on the same flight, prior and parameters (vision.yaml's fixed RANSAC seed makes
-  // vision a function of the pair): what flew must be what the offline runner computes, but for latency.
+  // The offline run (the same components in one process, in lockstep, on the same flight, prior and
+  // parameters; vision.yaml's fixed RANSAC seed makes vision a function of the pair): what flew must be
+  // what the offline run computes, but for latency.
   ASSERT_EQ(run(kBin + " eval --dataset " + dir_ + "/dataset --prior " + dir_ + "/prior.yaml --out " + dir_ +
                 "/offline --no-plots --frames-step 5"),
             0);
@@ -323,11 +324,50 @@ TEST_F(Pipeline, ComponentsOverDdsProduceDepthAndAccurateEstimates) {
       EXPECT_GE(equal, flown.size() * 95 / 100) << "of " << flown.size();
     } else {
       // The live filter publishes its prediction between a pair's stamp and the arrival of that pair's
-      // vision (the offline runner has no latency), then replays exactly: estimates at the pair stamps
-      // coincide, and most others do.
+      // vision (in lockstep, vision arrives before the next IMU sample), then replays exactly: estimates
+      // at the pair stamps coincide, and most others do.
       EXPECT_GE(equal_at_pairs, at_pairs * 9 / 10) << "of " << at_pairs << " pair stamps";
       EXPECT_GE(equal, flown.size() / 2) << "of " << flown.size();
     }
+  }
+}
+
+// The offline run is a function of the flight: two runs at once on one domain (each on its own
+// intra-process-only participant) publish the same estimates and depth, every pair gets vision and a
+// depth map, and the study engine (the libraries without DDS) computes the same estimates.
+TEST_F(Pipeline, OfflineRunIsDeterministicIsolatedAndMatchesTheStudyEngine) {
+  test::export_domain(150 + ::getpid() % 50);
+  const std::string common = " eval --dataset " + dir_ + "/dataset --prior " + dir_ + "/prior.yaml --no-plots --frames-step 5";
+  auto a = std::async(std::launch::async, [&] { return run(kBin + common + " --out " + dir_ + "/lockstep_a"); });
+  auto b = std::async(std::launch::async, [&] { return run(kBin + common + " --out " + dir_ + "/lockstep_b"); });
+  ASSERT_EQ(a.get(), 0);
+  ASSERT_EQ(b.get(), 0);
+  ASSERT_EQ(run(kBin + common + " --engine libraries --out " + dir_ + "/libraries"), 0);
+
+  const size_t frames = dataset::Dataset::open(dir_ + "/dataset").frames().size();
+  const auto metrics = [&](const std::string& d) {
+    std::ifstream f(dir_ + "/" + d + "/metrics.json");
+    return nlohmann::json::parse(f);
+  };
+  const nlohmann::json ma = metrics("lockstep_a"), mb = metrics("lockstep_b");
+  EXPECT_EQ(ma.at("configs"), mb.at("configs")) << "two offline runs of one flight differ";
+  EXPECT_EQ(ma.at("flown").at("vision_measurements").get<size_t>(), frames);
+  EXPECT_EQ(ma.at("flown").at("depth_maps").get<size_t>(), frames) << "lockstep drops no pair";
+  for (const char* config : {"fixed", "imu_prior", "imu_only", "visual_prior", "full"}) {
+    SCOPED_TRACE(config);
+    const auto ea = read_estimates(dir_ + "/lockstep_a/estimates/" + config + "_T_i1_i2.csv");
+    const auto eb = read_estimates(dir_ + "/lockstep_b/estimates/" + config + "_T_i1_i2.csv");
+    const auto el = read_estimates(dir_ + "/libraries/estimates/" + config + "_T_i1_i2.csv");
+    ASSERT_EQ(ea.size(), eb.size());
+    ASSERT_EQ(ea.size(), el.size());
+    size_t same_ab = 0, same_al = 0;
+    for (const auto& [t, T] : ea) {
+      same_ab += eb.count(t) && pose_error(T, eb.at(t)).norm() == 0.0;
+      // The same libraries in the same order: equal but for the last bits of the arithmetic.
+      same_al += el.count(t) && pose_error(T, el.at(t)).norm() < 1e-9;
+    }
+    EXPECT_EQ(same_ab, ea.size());
+    EXPECT_EQ(same_al, ea.size());
   }
 }
 

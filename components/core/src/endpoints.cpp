@@ -43,11 +43,16 @@ void SubscriptionBase::on_data_available(eprosima::fastdds::dds::DataReader*) {
   // Fast DDS may call this from inside create_datareader (a latched sample delivered intra-process),
   // before reader_ is assigned: start() drains those once the subscription is complete.
   if (!ready_) return;
-  // One pending drain at a time: a burst of samples costs one executor task, not one per sample.
+  post_next();
+}
+
+void SubscriptionBase::post_next() {
+  // One queued task at a time. The task clears the flag before it takes: a sample arriving after its
+  // take queues a new task, one arriving before it is taken by it.
   if (drain_pending_.exchange(true)) return;
   executor_->post(tasks_.wrap([this] {
     drain_pending_ = false;
-    drain();
+    take_one();
   }));
 }
 

@@ -2,11 +2,23 @@
 
 #include <exception>
 
+#include "flexstereo/core/lockstep.hpp"
+
 namespace flexstereo::core {
 
-Executor::Executor(std::string name) : name_(std::move(name)), thread_([this] { run(); }) {}
+Executor::Executor(std::string name) : name_(std::move(name)), thread_([this] { run(); }) {
+  lockstep::add_executor(this);
+}
 
-Executor::~Executor() { stop(); }
+Executor::~Executor() {
+  lockstep::remove_executor(this);
+  stop();
+}
+
+bool Executor::idle() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stopping_ || (tasks_.empty() && !running_);
+}
 
 void Executor::post(std::function<void()> task) {
   {
@@ -59,9 +71,16 @@ void Executor::run() {
     if (!tasks_.empty()) {
       auto task = std::move(tasks_.front());
       tasks_.pop_front();
+      running_ = true;
       lock.unlock();
       invoke(task);
       lock.lock();
+      running_ = false;
+      if (tasks_.empty()) {
+        lock.unlock();
+        lockstep::notify();
+        lock.lock();
+      }
       continue;
     }
     // Earliest due timer, if any.
@@ -85,9 +104,16 @@ void Executor::run() {
     t.next += t.period;
     if (t.next < now) t.next = now + t.period;  // overrun: skip the missed ticks
     auto cb = t.cb;
+    running_ = true;
     lock.unlock();
     invoke(cb);
     lock.lock();
+    running_ = false;
+    if (tasks_.empty()) {
+      lock.unlock();
+      lockstep::notify();
+      lock.lock();
+    }
   }
 }
 

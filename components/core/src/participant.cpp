@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <typeinfo>
 
+#include "flexstereo/core/lockstep.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/core/service.hpp"
@@ -58,6 +59,7 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
+  lockstep::add_participant(publisher_, subscriber_);
   // rmw's QoS for ros_discovery_info, a protocol constant rather than tuning: reliable, transient local,
   // keep last 1 (docs/runtime.md).
   dds::DataWriterQos gq = dds::DATAWRITER_QOS_DEFAULT;
@@ -128,6 +130,7 @@ void Participant::publish_graph() {
 
 Participant::~Participant() {
   if (!participant_) return;
+  lockstep::remove_participant(publisher_, subscriber_);
   graph_writer_ = nullptr;  // deleted with the contained entities below
   participant_->set_listener(nullptr);
   participant_->delete_contained_entities();

@@ -157,14 +157,14 @@ class DepthComponent : public core::Component {
 
   void on_pair(const msg::StereoImagePair& m) {
     if (!rig_source_->accept_pair(m, diag_)) return;
-    pairs_.add_pair(msg::to_ns(m.header().stamp()), core::Context::now_ns(), m);
+    pairs_.add_pair(msg::to_ns(m.header().stamp()), ctx_.ros_now_ns(), m);
     process_pending();
   }
 
   void process_pending() {
     if (!depth_) return;
     const Pose T_c1_c2_prior = rig_source_->rig().T_c1_c2(rig_source_->prior().T_mu);
-    pairs_.poll(core::Context::now_ns(), T_c1_c2_prior, [this](const msg::StereoImagePair& pair, const PairMatch& r) {
+    pairs_.poll(ctx_.ros_now_ns(), T_c1_c2_prior, [this](const msg::StereoImagePair& pair, const PairMatch& r) {
       if (r.source == PairSource::kSkipped)
         diag_.set(core::DiagLevel::kWarn, "no baseline estimate at the pair stamp: frame skipped");
       else

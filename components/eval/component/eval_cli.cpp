@@ -1,5 +1,6 @@
 // `flexstereo eval`: the paper's evaluation end to end, progress on stderr, report path at the end. Lives
-// beside the components because --mcap decodes the recorded DDS samples.
+// beside the components because it runs them (the offline run: bringup/eval_pipeline.yaml in this
+// process, the player in lockstep, on an intra-process-only participant) and decodes what they recorded.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -10,6 +11,11 @@
 #include <sstream>
 #include <stdexcept>
 
+namespace fs = std::filesystem;
+
+#include "flexstereo/common/data_dir.hpp"
+#include "flexstereo/core/launch.hpp"
+#include "flexstereo/dataset/dataset.hpp"
 #include "flexstereo/eval/runner.hpp"
 #include "flexstereo/eval/components.hpp"
 #include "flexstereo/eval/summary.hpp"
@@ -22,7 +28,7 @@ namespace {
 struct EvalArgs {
   RunnerOptions runner;
   bool simulate = false;
-  std::string eval_params, configs, mcap;
+  std::string eval_params, configs, mcap, engine = "components";
   std::vector<std::string> summarize, compare, sweep;
   int frames_step = 0, max_depth_frames = -1;
   bool no_plots = false;
@@ -61,6 +67,46 @@ EvalResult evaluate_recorded(const EvalArgs& a, const EvalOptions& eo) {
                                        [&](const std::string& c) { return !estimates.count(c); }),
                         o.depth_configs.end());
   return evaluate_estimates(ds, estimates, o, a.runner.out_dir, &flown.record);
+}
+
+/// The offline run: the shipped pipeline's components on the flight, every one in this process, the
+/// player publishing each sample once the components are done with the last (core/lockstep.hpp), all
+/// on the flight's /clock; what they publish is recorded to OUT/flight.mcap and scored as --mcap is.
+EvalResult run_components_offline(EvalArgs a, const EvalOptions& eo) {
+  if (a.runner.noise_sweep)
+    throw std::runtime_error("eval: --noise-sweep re-runs the filters alone: use --engine libraries, or "
+                             "scripts/run-noise-sweep.sh for the sweep through the components");
+  if (a.runner.filter_overlays.size() > 1)
+    throw std::runtime_error("eval: --engine components takes one --filter-overlay (the launch file's filter_overlay)");
+  const PreparedFlight flight = prepare_flight(a.runner);
+  const std::string mcap = a.runner.out_dir + "/flight.mcap";
+  std::map<std::string, std::string> args = {{"dataset", fs::absolute(flight.dataset_dir).string()},
+                                             {"prior", fs::absolute(flight.prior_file).string()},
+                                             {"out", fs::absolute(mcap).string()},
+                                             {"lockstep", "true"},
+                                             {"participant_profile", "flexstereo_participant_isolated"}};
+  const auto file_arg = [&](const char* name, const std::string& path) {
+    if (path.empty()) return;
+    if (!fs::exists(path)) throw std::runtime_error("eval: parameter file not found: " + path);
+    args[name] = fs::absolute(path).string();
+  };
+  file_arg("vision_file", a.runner.vision_params);
+  file_arg("ekf_file", a.runner.filter_params);
+  if (!a.runner.filter_overlays.empty()) file_arg("filter_overlay", a.runner.filter_overlays.front());
+  const core::LaunchSpec spec = core::LaunchSpec::load(find_data("bringup/eval_pipeline.yaml"), args);
+  spdlog::info("eval: the components on {} in one process, in lockstep -> {}", flight.dataset_dir, mcap);
+  fs::remove(mcap);
+  const int rc = core::launch(spec, /*single_process=*/true, /*self_exe=*/"");
+  if (rc != 0) throw std::runtime_error("eval: the offline run of the components failed (exit " + std::to_string(rc) + ")");
+  a.mcap = mcap;
+  a.runner.dataset_dir = flight.dataset_dir;
+  EvalResult r = evaluate_recorded(a, eo);
+  // In lockstep every pair reaches vision; fewer means the run was stopped (a signal) before the end.
+  const size_t frames = dataset::Dataset::open(flight.dataset_dir).frames().size();
+  if (r.flown.vision_measurements < frames)
+    throw std::runtime_error("eval: the offline run stopped early: " + std::to_string(r.flown.vision_measurements) +
+                             " of " + std::to_string(frames) + " pairs reached vision (report left as partial)");
+  return r;
 }
 
 /// "LABEL=DIR" -> (LABEL, DIR); throws naming the option and the expected form.
@@ -117,7 +163,11 @@ void run(EvalArgs a) {
   if (a.max_depth_frames >= 0) eo.max_depth_frames = a.max_depth_frames;
   if (a.no_plots) eo.make_plots = false;
   spdlog::info("eval: options\n{}", eo.summary());
-  const EvalResult r = a.mcap.empty() ? run_offline_evaluation(a.runner, eo) : evaluate_recorded(a, eo);
+  if (a.engine != "components" && a.engine != "libraries")
+    throw std::runtime_error("eval: --engine must be components or libraries, not '" + a.engine + "'");
+  const EvalResult r = !a.mcap.empty()               ? evaluate_recorded(a, eo)
+                       : a.engine == "components" ? run_components_offline(a, eo)
+                                                  : run_offline_evaluation(a.runner, eo);
   std::printf("scene depth mean %.1f m\n", r.scene_depth_mean_m);
   for (const auto& [c, m] : r.configs) {
     std::printf("%-12s nrmse median %.3f  rmse roll %.3f deg  z %.1f mm", c.c_str(), m.nrmse_median, m.rmse_rot_deg.x(),
@@ -154,6 +204,11 @@ void add_eval_command(CLI::App& app) {
                   "multiple; several flights per multiple are averaged); writes OUT/noise_sweep.md, .json and the plot "
                   "(scripts/run-noise-sweep.sh)");
   cmd->add_flag("--simulate", a->simulate, "simulate a fresh flight into OUT/dataset (the default)");
+  cmd->add_option("--engine", a->engine,
+                  "without --mcap: `components` runs bringup/eval_pipeline.yaml's components in this process in "
+                  "lockstep (deterministic, every pair; OUT/flight.mcap), `libraries` the same stage libraries "
+                  "without DDS (a study engine: no latency, faster; needed for --noise-sweep)")
+      ->capture_default_str();
   cmd->add_option("--out", a->runner.out_dir, "output folder")->required();
   cmd->add_option("--frames-step", a->frames_step,
                   "offline depth maps on every Nth frame (default from eval.yaml: 10; with --mcap every recorded map is "

@@ -53,13 +53,6 @@ std::vector<StampedPose> to_series(const std::vector<filter::Estimate>& est) {
   return out;
 }
 
-double imu_rate_of(const std::vector<ImuSample>& imu) {
-  if (imu.size() < 3) throw std::runtime_error("eval: dataset has fewer than 3 IMU samples of rig 1");
-  std::vector<double> dt;
-  for (size_t i = 1; i < imu.size(); ++i) dt.push_back(double(imu[i].t_ns - imu[i - 1].t_ns));
-  return 1e9 / median(dt);
-}
-
 /// Vision once per frame, in time order: one stage sees the flight as the vision component does, so
 /// its prior is matched to the day by the pairs before each one (DayMatchedPrior).
 std::vector<RelativePoseMeasurement> run_vision(const dataset::Dataset& ds, const vision::VisionOptions& vo,
@@ -113,44 +106,50 @@ EvalOptions load_eval_options(const std::string& path_in) {
   return o;
 }
 
-EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo) {
+namespace {
+sim::SimOptions simulated_flight_options(const RunnerOptions& ro) {
+  sim::SimOptions so = sim::SimOptions::load(params_or_default(ro.sim_params, "sim"));
+  for (const std::string& s : ro.scenarios) so = so.overlay(scenario_file(s));
+  if (ro.sim_duration_s > 0) so.duration_s = ro.sim_duration_s;
+  if (ro.sim_seed >= 0) so.seed = static_cast<uint64_t>(ro.sim_seed);
+  return so;
+}
+}  // namespace
+
+PreparedFlight prepare_flight(const RunnerOptions& ro) {
   if (ro.out_dir.empty()) throw std::runtime_error("eval: --out DIR is required");
   for (const std::string& c : ro.configs) filter::mode_from_string(c);  // names checked before hours of work
   fs::create_directories(ro.out_dir);
+  PreparedFlight f;
 
   // ---- Dataset: given or simulated. ----
-  std::string data_dir = ro.dataset_dir;
-  sim::SimOptions so;
-  const std::string sim_path = params_or_default(ro.sim_params, "sim");
-  if (data_dir.empty()) {
-    so = sim::SimOptions::load(sim_path);
-    for (const std::string& s : ro.scenarios) so = so.overlay(scenario_file(s));
-    if (ro.sim_duration_s > 0) so.duration_s = ro.sim_duration_s;
-    if (ro.sim_seed >= 0) so.seed = static_cast<uint64_t>(ro.sim_seed);
-    data_dir = ro.out_dir + "/dataset";
-    if (fs::exists(data_dir + "/sensor.yaml")) {
-      spdlog::info("eval: reusing the simulated dataset in {} (delete it to re-simulate)", data_dir);
+  f.dataset_dir = ro.dataset_dir;
+  if (f.dataset_dir.empty()) {
+    const sim::SimOptions so = simulated_flight_options(ro);
+    f.dataset_dir = ro.out_dir + "/dataset";
+    if (fs::exists(f.dataset_dir + "/sensor.yaml")) {
+      spdlog::info("eval: reusing the simulated dataset in {} (delete it to re-simulate)", f.dataset_dir);
     } else {
-      spdlog::info("eval: simulating {:.0f} s into {}", so.duration_s, data_dir);
-      sim::run_to_dataset(so, data_dir, ro.threads, [](int done, int total) {
+      spdlog::info("eval: simulating {:.0f} s into {}", so.duration_s, f.dataset_dir);
+      sim::run_to_dataset(so, f.dataset_dir, ro.threads, [](int done, int total) {
         if (total > 0 && (done % std::max(1, total / 20) == 0 || done == total)) {
           spdlog::info("eval: rendering {}/{} frames", done, total);
         }
       });
     }
   }
-  const dataset::Dataset ds = dataset::Dataset::open(data_dir);
-  if (ds.gt_T_i1_i2().size() < 2) throw std::runtime_error("eval: dataset " + data_dir + " has no relative ground truth");
-  if (ds.frames().empty()) throw std::runtime_error("eval: dataset " + data_dir + " has no stereo frames");
+  const dataset::Dataset ds = dataset::Dataset::open(f.dataset_dir);
+  if (ds.gt_T_i1_i2().size() < 2) throw std::runtime_error("eval: dataset " + f.dataset_dir + " has no relative ground truth");
+  if (ds.frames().empty()) throw std::runtime_error("eval: dataset " + f.dataset_dir + " has no stereo frames");
 
   // ---- Prior: given, or from a separate calm calibration flight (as a user calibrates on the ground
   // or on a calm day); the evaluated flight's ground truth never enters the estimate. ----
-  BaselinePrior prior;
   if (!ro.prior_file.empty()) {
-    prior = BaselinePrior::load_for_rig(ro.prior_file, ds.rig());
+    f.prior_file = ro.prior_file;
+    f.prior = BaselinePrior::load_for_rig(ro.prior_file, ds.rig());
     spdlog::info("eval: wing prior from {}", ro.prior_file);
   } else {
-    sim::SimOptions co = sim::SimOptions::load(sim_path);
+    sim::SimOptions co = sim::SimOptions::load(params_or_default(ro.sim_params, "sim"));
     co.seed = static_cast<uint64_t>(ro.calib_seed);
     co.duration_s = ro.calib_duration_s;
     co.camera.enabled = false;
@@ -159,10 +158,23 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
     const dataset::Dataset calib_ds = dataset::Dataset::open(calib_dir);  // named: the range below refers into it
     std::vector<Pose> samples;
     for (const StampedPose& s : calib_ds.gt_T_i1_i2()) samples.push_back(s.T);
-    prior = calib::identify_prior(samples, calib::CalibOptions::load(params_or_default(ro.calib_params, "calib")));
-    spdlog::info("eval: wing prior from the calibration flight (seed {}, {:.0f} s)", ro.calib_seed, ro.calib_duration_s);
+    const BaselinePrior identified =
+        calib::identify_prior(samples, calib::CalibOptions::load(params_or_default(ro.calib_params, "calib")));
+    f.prior_file = ro.out_dir + "/prior.yaml";
+    identified.save(f.prior_file);
+    f.prior = BaselinePrior::load_for_rig(f.prior_file, ds.rig());  // what the components will read
+    spdlog::info("eval: wing prior from the calibration flight (seed {}, {:.0f} s): {}", ro.calib_seed,
+                 ro.calib_duration_s, f.prior_file);
   }
-  spdlog::info("eval: wing prior\n{}", calib::format_prior_table(prior));
+  spdlog::info("eval: wing prior\n{}", calib::format_prior_table(f.prior));
+  return f;
+}
+
+EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo) {
+  const PreparedFlight flight = prepare_flight(ro);
+  const std::string& data_dir = flight.dataset_dir;
+  const BaselinePrior& prior = flight.prior;
+  const dataset::Dataset ds = dataset::Dataset::open(data_dir);
 
   // ---- Vision once (shared by visual_prior and full); the prior substitute otherwise. ----
   // A rig with fewer than two IMUs cannot feed the IMU configurations; the report says which ran.
@@ -192,20 +204,14 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   // ---- EKF per configuration. ----
   filter::RelativeEkfOptions fo = filter::RelativeEkfOptions::load(params_or_default(ro.filter_params, "filter"));
   for (const std::string& f : ro.filter_overlays) fo = fo.overlay(f);
-  if (!ds.imu1().empty()) {
-    const double rate = imu_rate_of(ds.imu1());
-    if (std::abs(rate - fo.imu_rate_hz) > 0.01 * fo.imu_rate_hz) {
-      spdlog::info("eval: filter imu_rate_hz {:.1f} -> {:.1f} (measured in the dataset)", fo.imu_rate_hz, rate);
-      fo.imu_rate_hz = rate;
-    }
-  }
+  // imu_rate_hz stays as configured, as in the component: the EKF tracks the IMU period from the stamps.
   const auto est = run_filters(ds, prior, meas, fo, configs);
 
   EvalResult r = evaluate_estimates(ds, est, eo, ro.out_dir);
 
   // ---- IMU-noise sweep: re-simulate IMU + ground truth only (no images), same seed and flight. ----
   if (ro.noise_sweep) {
-    sim::SimOptions base = so;
+    sim::SimOptions base = ro.dataset_dir.empty() ? simulated_flight_options(ro) : sim::SimOptions();
     if (!ro.dataset_dir.empty()) {
       if (ds.sim_config_text().empty()) throw std::runtime_error("eval: --noise-sweep needs DIR/sim_config.yaml in " + data_dir);
       base = sim::SimOptions::from_config(ConfigNode::from_node(YAML::Load(ds.sim_config_text()), data_dir + "/sim_config.yaml"));

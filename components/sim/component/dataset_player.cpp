@@ -1,5 +1,7 @@
 // dataset_player: replays a dataset (flexstereo or real EuRoC) over DDS in real time, at a rate factor,
-// or paced by the slowest image-pair consumer, with the topics of SensorPublishers.
+// paced by the slowest image-pair consumer, or in lockstep with the components of its process (each
+// sample published once everything the last one caused is done: a deterministic run, as fast as the
+// components take it; core/lockstep.hpp), with the topics of SensorPublishers.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -7,6 +9,7 @@
 #include <condition_variable>
 #include <thread>
 
+#include "flexstereo/core/lockstep.hpp"
 #include "flexstereo/dataset/dataset.hpp"
 #include "flexstereo/sim/components.hpp"
 #include "sensor_publishers.hpp"
@@ -24,6 +27,11 @@ struct PlayerOptions {
   bool ground_truth = true;
   bool shutdown_when_done = true;  // request process shutdown once everything was published
   double drain_s = 1.0;            // time given to reliable readers after the last sample
+  // Lockstep: every component reading these topics runs in this process (`launch --single-process`);
+  // `rate` is then unused. A step still busy after `lockstep_timeout_s` fails the run: a result that
+  // stopped being a function of its input is not reported as one.
+  bool lockstep = false;
+  double lockstep_timeout_s = 60.0;
 };
 
 class DatasetPlayer : public core::Component {
@@ -39,11 +47,17 @@ class DatasetPlayer : public core::Component {
     o_.ground_truth = p.get<bool>("ground_truth", o_.ground_truth);
     o_.shutdown_when_done = p.get<bool>("shutdown_when_done", o_.shutdown_when_done);
     o_.drain_s = p.get_in_range("drain_s", o_.drain_s, 0.0, 60.0);
+    o_.lockstep = p.get<bool>("lockstep", o_.lockstep);
+    o_.lockstep_timeout_s = p.get_in_range("lockstep_timeout_s", o_.lockstep_timeout_s, 0.001, 3600.0);
     data_ = std::make_unique<dataset::Dataset>(dataset::Dataset::open(o_.dataset));
     for (const auto& what : data_->unavailable()) ctx.log().warn("dataset has no {}: not published", what);
     pubs_ = std::make_unique<SensorPublishers>(ctx, data_->rig(), o_.ground_truth && !data_->gt_T_i1_i2().empty());
-    ctx.log().info("playing {} ({} frames, {} + {} IMU samples) at rate {}", o_.dataset, data_->frames().size(),
-                   data_->imu1().size(), data_->imu2().size(), o_.rate);
+    if (o_.lockstep)
+      ctx.log().info("playing {} ({} frames, {} + {} IMU samples) in lockstep", o_.dataset, data_->frames().size(),
+                     data_->imu1().size(), data_->imu2().size());
+    else
+      ctx.log().info("playing {} ({} frames, {} + {} IMU samples) at rate {}", o_.dataset, data_->frames().size(),
+                     data_->imu1().size(), data_->imu2().size(), o_.rate);
     thread_ = std::thread([this] { play(); });
   }
 
@@ -94,6 +108,7 @@ class DatasetPlayer : public core::Component {
       wait_for_pipeline();
       const auto events = schedule();
       if (events.empty()) throw std::runtime_error("dataset holds nothing to play");
+      if (o_.lockstep) start_lockstep();
       const int64_t t0 = events.front().t_ns;
       const auto wall0 = std::chrono::steady_clock::now();
       size_t frames = 0;
@@ -103,7 +118,9 @@ class DatasetPlayer : public core::Component {
           left = data_->load_left(e.index);
           right = data_->load_right(e.index);
         }
-        if (o_.rate > 0.0) {
+        if (o_.lockstep) {
+          if (stopped()) return;
+        } else if (o_.rate > 0.0) {
           const auto due = wall0 + std::chrono::nanoseconds(static_cast<int64_t>((e.t_ns - t0) / o_.rate));
           if (!sleep_until(due)) return;
         } else if (stopped()) {
@@ -121,13 +138,14 @@ class DatasetPlayer : public core::Component {
             break;
           case kFrame:
             pubs_->pair(e.t_ns, left, right);
-            if (o_.rate == 0.0) pubs_->wait_pair_acknowledged(std::chrono::seconds(5));
+            if (o_.rate == 0.0 && !o_.lockstep) pubs_->wait_pair_acknowledged(std::chrono::seconds(5));
             if (++frames % 100 == 0) ctx_.log().info("played {}/{} frames", frames, data_->frames().size());
             break;
         }
+        if (o_.lockstep) step_done(e.t_ns);
       }
       ctx_.log().info("done: {} frames played", frames);
-      sleep_until(std::chrono::steady_clock::now() +
+      if (!o_.lockstep) sleep_until(std::chrono::steady_clock::now() +
                   std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o_.drain_s)));
       if (o_.shutdown_when_done) core::request_shutdown(0);
     } catch (const std::exception& e) {
@@ -149,6 +167,26 @@ class DatasetPlayer : public core::Component {
     }
     sleep_until(std::chrono::steady_clock::now() +
                 std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o_.start_delay_s)));
+  }
+
+  void start_lockstep() {
+    const std::string problem = core::lockstep::lockstep_problem();
+    if (!problem.empty()) throw std::runtime_error("lockstep impossible: " + problem);
+    if (pubs_->pair_subscribers_elsewhere() > 0)
+      throw std::runtime_error("lockstep: " + std::to_string(pubs_->pair_subscribers_elsewhere()) +
+                               " stereo-pair reader(s) in another process; run every component in one "
+                               "(flexstereo launch FILE --single-process)");
+    step_done(0);  // the latched prior and everything else of the start-up, processed
+  }
+
+  // After one sample: waits until everything it caused in this process is done.
+  void step_done(int64_t t_ns) {
+    std::string busy;
+    const auto timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        std::chrono::duration<double>(o_.lockstep_timeout_s));
+    if (!core::lockstep::wait_quiescent(timeout, &busy))
+      throw std::runtime_error("lockstep: the sample at t = " + std::to_string(t_ns * 1e-9) + " s still busy after " +
+                               std::to_string(o_.lockstep_timeout_s) + " s (" + busy + ")");
   }
 
   bool stopped() {

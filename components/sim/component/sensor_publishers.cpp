@@ -4,7 +4,7 @@
 
 namespace flexstereo::sim {
 
-SensorPublishers::SensorPublishers(core::Context& ctx, const StereoRig& rig, bool ground_truth) : rig_(rig), frames_(ctx.frames()) {
+SensorPublishers::SensorPublishers(core::Context& ctx, const StereoRig& rig, bool ground_truth) : participant_(ctx.participant()), rig_(rig), frames_(ctx.frames()) {
   imu1_ = ctx.create_publisher<msg::Imu>("imu1", "sensor");
   imu2_ = ctx.create_publisher<msg::Imu>("imu2", "sensor");
   pair_ = ctx.create_publisher<msg::StereoImagePair>("stereo/pair", "image_pair");
@@ -20,6 +20,13 @@ SensorPublishers::SensorPublishers(core::Context& ctx, const StereoRig& rig, boo
     gt_i_ = ctx.create_publisher<msg::PoseWithCovarianceStamped>("ground_truth/pose_i1_i2", "state");
     gt_c_ = ctx.create_publisher<msg::PoseWithCovarianceStamped>("ground_truth/pose_c1_c2", "state");
   }
+}
+
+size_t SensorPublishers::pair_subscribers_elsewhere() const {
+  size_t n = 0;
+  for (const core::EndpointInfo& e : participant_.topic_graph().endpoints())
+    n += !e.writer && !e.local && e.ros_topic == pair_->ros_topic();
+  return n;
 }
 
 int64_t SensorPublishers::stamp(int64_t t_ns) {

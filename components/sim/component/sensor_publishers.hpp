@@ -29,6 +29,8 @@ class SensorPublishers {
   void ground_truth(int64_t t_ns, const Pose& T_i1_i2);
   /// Readers matched on the stereo pair topic (used to wait for the pipeline before playing).
   size_t pair_subscribers() const { return pair_->matched(); }
+  /// Stereo-pair readers on the domain that are not in this process (from discovery).
+  size_t pair_subscribers_elsewhere() const;
   uint64_t pairs_published() const { return pair_->published(); }
   /// Paces "as fast as consumers take it": waits until every pair reader acknowledged the last pair.
   bool wait_pair_acknowledged(std::chrono::milliseconds timeout) { return pair_->wait_for_acknowledgments(timeout); }
@@ -37,6 +39,7 @@ class SensorPublishers {
   /// The published stamp of source time t; also advances /clock.
   int64_t stamp(int64_t t_ns);
 
+  core::Participant& participant_;
   StereoRig rig_;
   core::Frames frames_;
   bool wall_stamps_ = false, have_offset_ = false, have_clock_ = false;

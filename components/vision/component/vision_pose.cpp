@@ -135,7 +135,7 @@ class VisionPoseComponent : public core::Component {
 
   void publish(const msg::StereoImagePair& m, const VisionResult& r) {
     msg::VisualRelativePose out;
-    out.header().stamp(msg::to_time(core::Context::now_ns()));
+    out.header().stamp(msg::to_time(ctx_.ros_now_ns()));  // the node's clock: /clock under use_sim_time
     out.header().frame_id(ctx_.frames().cam1());
     out.stamp_pair(m.header().stamp());
     const Pose cam(r.q_c1_c2, r.t_dir_c1_c2);

@@ -31,6 +31,10 @@ class Executor {
   void cancel_timer(uint64_t id);
   /// Stops the thread after the task running now; pending tasks are dropped.
   void stop();
+  /// Nothing queued and nothing running (timers waiting for their tick do not count): what lockstep
+  /// replay waits for (core/lockstep.hpp).
+  bool idle() const;
+  const std::string& name() const { return name_; }
   /// Number of exceptions thrown by callbacks (each is logged by the handler, never fatal).
   uint64_t callback_errors() const { return callback_errors_; }
   void set_error_handler(std::function<void(const std::string&)> h) { on_error_ = std::move(h); }
@@ -45,12 +49,13 @@ class Executor {
   void invoke(const std::function<void()>& f);
 
   std::string name_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<std::function<void()>> tasks_;
   std::map<uint64_t, Timer> timers_;
   uint64_t next_timer_id_ = 1;
   bool stopping_ = false;
+  bool running_ = false;  // a task or timer callback is executing
   uint64_t callback_errors_ = 0;
   std::function<void(const std::string&)> on_error_;
   std::thread thread_;

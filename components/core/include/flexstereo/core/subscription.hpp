@@ -1,7 +1,10 @@
 #pragma once
 // Typed subscription over a DataReader. The DDS listener thread only flags "data available" and posts a
-// drain task to the owning component's executor; the user callback runs there, serialised with the
-// component's other callbacks, and takes every pending sample (no sample left behind, no busy wait).
+// task to the owning component's executor; the user callback runs there, serialised with the
+// component's other callbacks. Each task takes ONE sample and queues the next task behind whatever else
+// is waiting (like rclcpp's executor, one message per ready entity): a backlog on two topics (imu1 and
+// imu2 after the executor was held up) is then handled in arrival order, interleaved, not one topic's
+// whole burst before the other's. No sample is left behind, no busy wait.
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -39,9 +42,12 @@ class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
   void on_sample_lost(eprosima::fastdds::dds::DataReader*, const eprosima::fastdds::dds::SampleLostStatus& s) override {
     lost_ = s.total_count;
   }
-  virtual void drain() = 0;
+  /// Takes and handles one sample; false when there was none.
+  virtual bool take_one() = 0;
   /// Called at the end of the derived constructor: from then on data-available notifications drain.
   void start();
+  /// Queues the task for the next sample (unless one is queued): called by take_one() once it has a sample.
+  void post_next();
 
   std::string ros_topic_, role_;
   Executor* executor_ = nullptr;
@@ -84,11 +90,11 @@ class Subscription : public SubscriptionBase {
   Subscription& operator=(const Subscription&) = delete;
 
  private:
-  void drain() override {
-    MsgT msg;
+  bool take_one() override {
     eprosima::fastdds::dds::SampleInfo info;
-    while (reader_->take_next_sample(&msg, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
+    while (reader_->take_next_sample(&msg_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;  // disposal notices carry nothing to handle
+      post_next();
       ++received_;
       MessageInfo mi;
       mi.source_timestamp_ns = info.source_timestamp.to_ns();
@@ -96,12 +102,15 @@ class Subscription : public SubscriptionBase {
       const uint64_t lost = lost_;
       mi.lost_before = lost - lost_reported_;
       lost_reported_ = lost;
-      callback_(msg, mi);
+      callback_(msg_, mi);
+      return true;
     }
+    return false;
   }
 
   Participant& participant_;
   Callback callback_;
+  MsgT msg_;  // reused: a large message (an image pair) keeps its buffers between samples
 };
 
 }  // namespace flexstereo::core

@@ -1,9 +1,11 @@
 #pragma once
-// The offline evaluation runner behind `flexstereo eval`: dataset (or a fresh simulated flight, with
-// scenario overlays) -> wing prior from a prior file or a SEPARATE calibration flight (never the
-// evaluated flight's ground truth) -> vision once per frame (shared by visual_prior and full) -> the
-// EKF per configuration -> evaluate_estimates(). Optionally the IMU-noise sweep (IMU re-simulated with
-// the noise variances ×m, the filter told the true densities).
+// What `flexstereo eval` runs offline. prepare_flight(): the dataset (or a fresh simulated flight, with
+// scenario overlays) and the wing prior from a prior file or a SEPARATE calibration flight (never the
+// evaluated flight's ground truth). The components then run on it in one process, in lockstep
+// (eval_cli.cpp). run_offline_evaluation() is the study engine over the same libraries without DDS:
+// vision once per frame (shared by visual_prior and full), the EKF per configuration,
+// evaluate_estimates(); optionally the IMU-noise sweep (IMU re-simulated with the noise variances ×m,
+// the filter told the true densities), which re-runs only the filters.
 #include <string>
 #include <vector>
 
@@ -30,7 +32,17 @@ struct RunnerOptions {
   int threads = 2;                // simulator rendering workers (vision runs in time order)
 };
 
-/// Runs everything and writes OUT (see evaluate.hpp). Throws std::runtime_error naming what failed.
+struct PreparedFlight {
+  std::string dataset_dir;
+  std::string prior_file;  // as given, or OUT/prior.yaml identified from the calibration flight
+  BaselinePrior prior;
+};
+
+/// The dataset and the prior of an offline evaluation (simulating what is missing). Throws naming it.
+PreparedFlight prepare_flight(const RunnerOptions& options);
+
+/// The study engine: runs everything over the libraries and writes OUT (see evaluate.hpp). Throws
+/// std::runtime_error naming what failed.
 EvalResult run_offline_evaluation(const RunnerOptions& options, const EvalOptions& eval_options);
 
 /// EvalOptions from a file ("" = default_params_file("eval")); unknown keys fail.
