@@ -60,6 +60,12 @@ TEST(FlownRecording, ReadsEstimatesByModeDepthOnDemandAndCounts) {
       d.at<float>(0, 0) = NAN;
       r.put(depth, core::to_image_msg(d, 1000000000LL + k * 50000000LL, "c1"), uint64_t(1e9 + k * 5e7 + 1e6));
     }
+    const uint16_t vision = r.w.add_topic("/flexstereo/vision/relative_pose", "flexstereo_msgs/msg/VisualRelativePose");
+    for (uint8_t st : {0, 0, 0, 1, 3, 9}) {  // accepted ×3, rejected_gate, degenerate, an undefined code
+      msg::VisualRelativePose v;
+      v.status(st);
+      r.put(vision, v, 1700000000ULL);
+    }
     msg::DiagnosticArray a;
     a.status().resize(2);
     a.status()[1].level(1);
@@ -78,6 +84,11 @@ TEST(FlownRecording, ReadsEstimatesByModeDepthOnDemandAndCounts) {
   EXPECT_NEAR(f.record.cov_theta_p.at("full")[0](5, 5), 6e-6, 1e-18);
   EXPECT_EQ(f.record.status_counts.at("full").at("degraded"), 3u);
   EXPECT_EQ(f.record.status_counts.at("full").at("ok"), 48u);
+  EXPECT_EQ(f.record.counts.vision_measurements, 6u);
+  EXPECT_EQ(f.record.counts.vision_status.at("accepted"), 3u);
+  EXPECT_EQ(f.record.counts.vision_status.at("rejected_gate"), 1u);
+  EXPECT_EQ(f.record.counts.vision_status.at("degenerate"), 1u);
+  EXPECT_EQ(f.record.counts.vision_status.at("undefined_9"), 1u) << "an undefined code is counted as such, not dropped";
   EXPECT_EQ(f.record.counts.diagnostics, 2u);
   EXPECT_EQ(f.record.counts.diagnostics_not_ok, 1u);
   ASSERT_EQ(f.record.depth_stamps.size(), 4u);

@@ -81,6 +81,9 @@ FlownRecording read_flown_recording(const std::string& path, const EvalOptions& 
         ++rec.counts.depth_summaries;
       } else if (type == kVisionType) {
         ++rec.counts.vision_measurements;
+        const auto v = core::decode_cdr<msg::VisualRelativePose>(d, n, topic);
+        const auto st = vision_status_from_code(v.status());
+        ++rec.counts.vision_status[st ? to_string(*st) : "undefined_" + std::to_string(v.status())];
       } else if (type == kDiagnosticsType) {
         const auto a = core::decode_cdr<msg::DiagnosticArray>(d, n, topic);
         ++rec.counts.diagnostics;

@@ -61,6 +61,18 @@ std::string f(double x, const char* fmt = "%.3g") {
 
 std::string pct(double x) { return std::isfinite(x) ? f(100 * x, "%.1f") + " %" : "–"; }
 
+// " (accepted 790 = 98.6 %, contributing to the filter; rejected_gate 11)" from vision's status counts.
+std::string vision_breakdown(const FlownCounts& c) {
+  if (c.vision_status.empty() || c.vision_measurements == 0) return "";
+  const auto acc = c.vision_status.find("accepted");
+  const size_t accepted = acc == c.vision_status.end() ? 0 : acc->second;
+  std::string s = " (accepted " + std::to_string(accepted) + " = " +
+                  pct(double(accepted) / double(c.vision_measurements)) + ", contributing to the filter";
+  for (const auto& [status, n] : c.vision_status)
+    if (status != "accepted") s += "; " + status + " " + std::to_string(n);
+  return s + ")";
+}
+
 // How much of the scene gets depth at all: the share of the pixels that can have depth (rendered, in
 // the right camera's view, not occluded there) with an estimate, per band of rendered depth.
 std::string coverage_md(const EvalResult& r) {
@@ -120,7 +132,7 @@ std::string flown_markdown(const EvalResult& r) {
     << r.flown.depth_maps << " depth maps (" << pct(r.flown.pairs ? double(r.flown.depth_maps) / double(r.flown.pairs) : NAN)
     << "; it drops the pairs it cannot finish before the next one arrives, and best-effort maps can be lost on the way to "
        "the recorder) and " << r.flown.depth_summaries << " summaries. Vision published " << r.flown.vision_measurements
-    << " relative poses. /diagnostics: " << r.flown.diagnostics << " messages, " << r.flown.diagnostics_not_ok
+    << " relative poses" << vision_breakdown(r.flown) << ". /diagnostics: " << r.flown.diagnostics << " messages, " << r.flown.diagnostics_not_ok
     << " with a status above OK.\n\n";
   if (!published.empty()) {
     s << "Depth: **" << published << "**'s row scores every recorded map as published. The other configurations' maps "
@@ -264,6 +276,7 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
     j["flown"] = {{"source", c.source}, {"pairs", c.pairs}, {"depth_maps", c.depth_maps},
                   {"depth_summaries", c.depth_summaries}, {"vision_measurements", c.vision_measurements},
                   {"diagnostics", c.diagnostics}, {"diagnostics_not_ok", c.diagnostics_not_ok},
+                  {"vision_status", c.vision_status},
                   {"offline_depth_frames_step", r.frames_step}};
   }
   j["preview_depth_range_m"] = {o.preview_min_depth_m, o.preview_max_depth_m};

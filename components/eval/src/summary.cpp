@@ -214,6 +214,21 @@ Summary summarize_evaluations(const std::vector<std::string>& dirs, const std::s
     fj[f.text] = {{"value", available ? nlohmann::json(f.value) : nlohmann::json(nullptr)}, {"floor", f.floor}, {"pass", pass}};
   }
   out.json["floors"] = fj;
+  // Vision's share of pairs that contributed information (accepted, not a prior substitute).
+  std::vector<double> contributing;
+  for (const nlohmann::json& run : runs) {
+    if (!run.contains("flown") || !run.at("flown").contains("vision_status")) continue;
+    const nlohmann::json& fl = run.at("flown");
+    const double n = at(fl, "vision_measurements");
+    const nlohmann::json& st = fl.at("vision_status");
+    if (n > 0) contributing.push_back(100.0 * (st.contains("accepted") ? st.at("accepted").get<double>() : 0.0) / n);
+  }
+  if (!contributing.empty()) {
+    const Spread c = spread(contributing);
+    md << "\nVision contributed (accepted, not a prior substitute) on **" << fmt(c.mean) << " %** of the pairs"
+       << (c.n > 1 ? " (" + fmt(c.min) + "–" + fmt(c.max) + ")" : "") << "; goal ≥ 95 %.\n";
+    out.json["vision_contributing_percent"] = {{"mean", c.mean}, {"min", c.min}, {"max", c.max}, {"flights", c.n}};
+  }
   md << "\nThe paper's roll is its IMU + prior figure (its table gives no per-axis full row); its depth figures are at "
      << paper::kSceneDepthM << " m.\n\n"
      << "## Every configuration: mean (min–max over the flights)\n\n" << table.str() << "\nFlights:\n\n";

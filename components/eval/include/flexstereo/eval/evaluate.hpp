@@ -84,6 +84,9 @@ struct FlownCounts {
   std::string source;  // the recording; empty = the estimates were not recorded from DDS
   size_t pairs = 0, depth_maps = 0, depth_summaries = 0, vision_measurements = 0, diagnostics = 0,
          diagnostics_not_ok = 0;
+  // Vision's measurements by status (accepted, rejected_gate, feature_poor, degenerate, invalid_input):
+  // an accepted one contributes information to the filter, the others are prior substitutes.
+  std::map<std::string, size_t> vision_status;
 };
 
 /// What the path that flies recorded besides its estimates (`flexstereo eval --mcap`): the depth maps the
