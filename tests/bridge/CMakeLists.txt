@@ -2,9 +2,11 @@
 # real DDS against a websocketpp client and the reference Node.js client (test_bridge_component; npm
 # install of js/ in the build tree at test time, skipped when offline).
 flexstereo_add_gtest(test_bridge
-  SOURCES test_server.cpp
+  SOURCES test_server.cpp test_sessions.cpp
   DEPS flexstereo_bridge
   TIMEOUT 60)
+# test_sessions.cpp tests the library's protocol state without sockets (its private headers).
+target_include_directories(test_bridge PRIVATE ${PROJECT_SOURCE_DIR}/components/bridge/src)
 
 if(TARGET flexstereo_bridge_components)
   flexstereo_add_gtest(test_bridge_component

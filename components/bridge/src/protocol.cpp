@@ -263,6 +263,7 @@ Request parse_request(const std::string& text) {
     const auto it = j.find(set ? "parameters" : "parameterNames");
     if (it == j.end() || !it->is_array()) {
       r.errors.push_back(op + ": '" + (set ? "parameters" : "parameterNames") + "' must be an array");
+      r.op = Request::kNone;  // not "every parameter"
       return r;
     }
     for (const auto& p : *it) {
@@ -271,8 +272,27 @@ Request parse_request(const std::string& text) {
         r.errors.push_back(op + ": each entry needs a string name" + (set ? " and a value" : "") + ", got " + p.dump());
         continue;
       }
+      if (set && p.contains("type") && !p["type"].is_string()) {
+        r.errors.push_back(op + ": 'type' must be a string, got " + p.dump());
+        continue;
+      }
       r.parameter_names.push_back(*name);
-      if (set) r.parameters.push_back({{"name", *name}, {"value", p["value"]}});
+      if (!set) continue;
+      json entry = {{"name", *name}, {"value", p["value"]}};
+      if (p.contains("type")) entry["type"] = p["type"];  // float64: a double even when written as 3
+      r.parameters.push_back(std::move(entry));
+    }
+  } else if (op == "subscribeParameterUpdates" || op == "unsubscribeParameterUpdates") {
+    r.op = op[0] == 's' ? Request::kSubscribeParameters : Request::kUnsubscribeParameters;
+    const auto it = j.find("parameterNames");
+    if (it == j.end() || !it->is_array()) {
+      r.errors.push_back(op + ": 'parameterNames' must be an array");
+      r.op = Request::kNone;
+      return r;
+    }
+    for (const auto& p : *it) {
+      if (p.is_string()) r.parameter_names.push_back(p);
+      else r.errors.push_back(op + ": parameter names are strings, got " + p.dump());
     }
   } else if (op == "subscribeConnectionGraph") {
     r.op = Request::kSubscribeGraph;
@@ -280,7 +300,8 @@ Request parse_request(const std::string& text) {
     r.op = Request::kUnsubscribeGraph;
   } else {
     r.errors.push_back("unsupported op '" + op + "' (subscribe, unsubscribe, subscribeConnectionGraph, "
-                       "unsubscribeConnectionGraph, getParameters, setParameters, and with clientPublish "
+                       "unsubscribeConnectionGraph, getParameters, setParameters, subscribeParameterUpdates, "
+                       "unsubscribeParameterUpdates, and with clientPublish "
                        "advertise, unadvertise)");
   }
   return r;

@@ -60,14 +60,14 @@ struct ClientAdvertisement {
 struct Request {
   enum Op {
     kNone, kSubscribe, kUnsubscribe, kAdvertise, kUnadvertise, kSubscribeGraph, kUnsubscribeGraph,
-    kGetParameters, kSetParameters
+    kGetParameters, kSetParameters, kSubscribeParameters, kUnsubscribeParameters
   } op = kNone;
   std::vector<std::pair<uint32_t, uint32_t>> subscriptions;  // (subscription id, channel id)
   std::vector<uint32_t> subscription_ids;                    // unsubscribe
   std::vector<ClientAdvertisement> advertised;               // advertise
   std::vector<uint32_t> channel_ids;                         // unadvertise
-  std::vector<std::string> parameter_names;                  // getParameters; setParameters: each one's name
-  nlohmann::json parameters = nlohmann::json::array();       // setParameters: [{name, value}]
+  std::vector<std::string> parameter_names;                  // get, (un)subscribe; set: each one's name
+  nlohmann::json parameters = nlohmann::json::array();       // setParameters: [{name, value[, type]}]
   std::string request_id;                                    // get/setParameters `id` ("" if none)
   std::vector<std::string> errors;
 };

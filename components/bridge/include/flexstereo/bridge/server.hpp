@@ -83,6 +83,14 @@ struct ParameterRequest {
   std::string values_json;         // set: JSON array of {name, value}, only allowlisted names
 };
 
+/// Capability parametersSubscribe (with parameters): what the clients want updates of, allowlisted
+/// names only; `all` when some client asked for every parameter.
+struct ParameterSubscriptions {
+  bool all = false;
+  std::set<std::string> names;
+  bool empty() const { return !all && names.empty(); }
+};
+
 /// Capability connectionGraph: who publishes, subscribes and serves what. Ids name the DDS participants
 /// (a flexstereo process, a ROS 2 context).
 struct ConnectionGraph {
@@ -190,6 +198,12 @@ class Server {
   /// parameterValues for `request` (a JSON array of {name, value[, type]}); entries outside the allowlist
   /// are dropped here. Ignored if the client is gone, or for a set without a request id.
   void parameter_values(const ParameterRequest& request, const std::string& parameters_json);
+  /// What clients subscribed to with subscribeParameterUpdates (polled by the component).
+  ParameterSubscriptions parameter_subscriptions() const;
+  /// parameterValues (no id) of changed parameters, to each client subscribed to them.
+  void parameter_updates(const std::string& parameters_json);
+  /// A status message to one client (e.g. why a node refused a value); ignored if the client is gone.
+  void client_status(uint64_t client, int level, const std::string& message);
   /// The graph clients of connectionGraph see; each gets what changed since it last saw it.
   void set_connection_graph(const ConnectionGraph& graph);
 
