@@ -10,8 +10,8 @@ target_include_directories(test_bridge PRIVATE ${PROJECT_SOURCE_DIR}/components/
 
 if(TARGET flexstereo_bridge_components)
   flexstereo_add_gtest(test_bridge_component
-    SOURCES test_bridge_component.cpp test_bridge_js.cpp
-    DEPS flexstereo_bridge_components flexstereo_filter_components flexstereo_test_support nlohmann_json::nlohmann_json
+    SOURCES test_bridge_component.cpp test_bridge_js.cpp test_live_parameters.cpp
+    DEPS flexstereo_bridge_components flexstereo_filter_components flexstereo_vision_components flexstereo_test_support nlohmann_json::nlohmann_json
     TIMEOUT 120)
   target_compile_definitions(test_bridge_component PRIVATE
     FLEXSTEREO_BRIDGE_JS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/js"

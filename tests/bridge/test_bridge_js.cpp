@@ -21,6 +21,7 @@
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/core/services.hpp"
 #include "flexstereo/filter/components.hpp"
+#include "flexstereo/vision/components.hpp"
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
 #include "bridge_test_env.hpp"
 #include "node_package.hpp"
@@ -371,16 +372,9 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
 TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceAndShowsTheGraph) {
   const SecureFiles files;
   BridgeRun b(files.params("capabilities: [services, connectionGraph]\nservice_whitelist: ['/bridge_test/.*/reset']\n"));
-  BaselinePrior prior;  // at rest: 3 m along -y
-  prior.T_mu = Pose(Quat::Identity(), Vec3(0.0, -3.0, 0.0134));
-  prior.sigma << 0.033, 1.2e-4, 2.3e-4, 3e-4, 3e-3, 0.05;
-  prior.save(files.dir + "/prior.yaml");
-  StereoRig::paper_default().save(files.dir + "/sensor.yaml");
   filter::register_filter_components();
   core::Context filter_ctx("filter", "/bridge_test", b.peer_dds,
-                           ConfigNode::load_string("mode: imu_prior\nprior: " + files.dir + "/prior.yaml\nsensor: " +
-                                                       files.dir + "/sensor.yaml\n",
-                                                   "filter params"));
+                           ConfigNode::load_string("mode: imu_prior\n" + bridge::test::rig_params(files.dir), "filter params"));
   auto filter_component = core::ComponentRegistry::instance().create("baseline_filter", filter_ctx);
   core::Context other_ctx("other", "/bridge_test", b.peer_dds, ConfigNode());
   std::atomic<int> others{0};
@@ -394,6 +388,14 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
   const std::string req = hex_cdr(TriggerReq());
   const std::string creds = authed(b.port, files);
   auto run = run_secure_client;
+  // Without the token, or with a wrong one, the call never reaches the filter: the resets below are its
+  // first two.
+  const std::string wss = "wss://127.0.0.1:" + std::to_string(b.port) + "/";
+  for (const std::string url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
+    const auto j = run("'" + url + "' '" + files.cert + "' call /bridge_test/filter/reset " + req);
+    EXPECT_EQ(j.value("error", ""), "HTTP 401") << j.dump();
+    EXPECT_FALSE(j.contains("response"));
+  }
   for (int k = 1; k <= 2; ++k) {
     const auto j = run(creds + "call /bridge_test/filter/reset " + req);
     ASSERT_TRUE(j.contains("response")) << j.dump();
@@ -414,6 +416,9 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
     published = published || (t["name"] == "/bridge_test/estimate" && t["publisherIds"] == nlohmann::json::array({"peer_test"}));
   EXPECT_TRUE(served) << g.dump();
   EXPECT_TRUE(published) << g.dump();
+  bool filter_publishes = false;  // the stage's own output, from discovery
+  for (const auto& t : g["graph"]["publishedTopics"]) filter_publishes = filter_publishes || t["name"] == "/bridge_test/baseline";
+  EXPECT_TRUE(filter_publishes) << g.dump();
   b.stop();
   filter_ctx.stop();
   other_ctx.stop();
@@ -448,7 +453,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeGetsAndSetsAllowlistedParameters) {
     all = run(creds + "get ''");
     if (value_of(all, name).is_null()) std::this_thread::sleep_for(100ms);
   }
-  EXPECT_EQ(all["serverInfo"]["capabilities"], nlohmann::json::array({"parameters"}));
+  EXPECT_EQ(all["serverInfo"]["capabilities"], nlohmann::json::array({"parameters", "parametersSubscribe"}));
   EXPECT_EQ(value_of(all, name), 50) << all.dump();
   EXPECT_TRUE(value_of(all, "/bridge_test/depth.preview_rate_hz").is_null()) << "off the allowlist: not shown";
   const auto set = run(creds + "set '[{\"name\": \"" + name + "\", \"value\": 20}]'");
@@ -461,6 +466,93 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeGetsAndSetsAllowlistedParameters) {
   EXPECT_EQ(std::get<double>(*params->get("preview_rate_hz")), 2.0);
   b.stop();
   depth.stop();
+}
+
+namespace {
+
+/// The value of `name` in a secure_client.mjs answer (null when absent).
+nlohmann::json value_in(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_object() || !j.contains("parameters") || !j["parameters"].contains("parameters")) return nlohmann::json();
+  for (const auto& p : j["parameters"]["parameters"])
+    if (p["name"] == name) return p["value"];
+  return nlohmann::json();
+}
+
+/// The status messages of a secure_client.mjs answer, one string.
+std::string statuses(const nlohmann::json& j) {
+  std::string out;
+  for (const auto& s : j["statuses"]) out += s["message"].get<std::string>() + "\n";
+  return out;
+}
+
+}  // namespace
+
+// The real vision_pose stage behind the bridge: its live parameters read and set over DDS through the
+// allowlist, a value outside the range or one the stage's own checks refuse changes nothing and comes
+// back with the stage's reason, and a subscribed client hears of a change made by another tool.
+TEST_F(FoxgloveBridgeJs, SecureBridgeSetsLiveVisionParametersWithTheStagesRangeChecks) {
+  const SecureFiles files;
+  BridgeRun b(files.params("capabilities: [parameters]\nparameter_poll_period_s: 0.2\n"
+                           "param_whitelist: ['/bridge_test/vision\\.(gate|quality)\\..*']\n"));
+  vision::register_vision_components();
+  core::Context vision_ctx("vision", "/bridge_test", b.peer_dds,
+                           ConfigNode::load_string(bridge::test::rig_params(files.dir), "vision params"));
+  auto vision_component = core::ComponentRegistry::instance().create("vision_pose", vision_ctx);
+  const std::string creds = authed(b.port, files);
+  auto run = run_secure_client;
+  const std::string k = "/bridge_test/vision.gate.k", matches = "/bridge_test/vision.quality.min_matches";
+  nlohmann::json all;  // the graph is polled: wait until the bridge reaches the stage's parameter services
+  for (int i = 0; i < 50 && value_in(all, k).is_null(); ++i) {
+    all = run(creds + "get ''");
+    if (value_in(all, k).is_null()) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(value_in(all, k), 4.0) << all.dump();
+  EXPECT_EQ(value_in(all, matches), 40);
+  EXPECT_TRUE(value_in(all, "/bridge_test/vision.ransac.max_iterations").is_null()) << "off the allowlist";
+
+  // 3 with the float64 hint, as Foxglove sends a double that has no fraction.
+  auto j = run(creds + "set '[{\"name\": \"" + k + "\", \"value\": 3, \"type\": \"float64\"}]'");
+  EXPECT_EQ(value_in(j, k), 3.0) << j.dump();
+  EXPECT_TRUE(j["statuses"].empty()) << j.dump();
+  struct Refusal {
+    std::string name, value, reason;
+  };
+  const std::string float64 = ", \"type\": \"float64\"";  // JSON.stringify writes 500.0 as 500
+  for (const Refusal& r : {Refusal{k, "500" + float64, "outside [0.1, 100]"},
+                           Refusal{k, "5" + float64, "prior_band_k must be >= gate.k"},  // the stage's own check
+                           Refusal{matches, "10", "min_matches must be >= quality.min_inliers"}}) {
+    SCOPED_TRACE(r.name + " = " + r.value);
+    j = run(creds + "set '[{\"name\": \"" + r.name + "\", \"value\": " + r.value + "}]'");
+    EXPECT_EQ(value_in(j, r.name), r.name == k ? nlohmann::json(3.0) : nlohmann::json(40)) << "unchanged: " << j.dump();
+    EXPECT_NE(statuses(j).find(r.reason), std::string::npos) << j.dump();
+  }
+
+  // Another tool (here this test over DDS, as `ros2 param set` would) changes gate.k: the subscribed
+  // client gets the current value first, then the change.
+  core::Context tool("tool", "/bridge_test", b.peer_dds, ConfigNode());
+  auto set = tool.create_client<srv::SetParameters>("/bridge_test/vision/set_parameters");
+  ASSERT_TRUE(set->wait_for_service(5s));
+  const std::string ready = files.dir + "/updates_ready";
+  std::future<nlohmann::json> updates =
+      std::async(std::launch::async, [&] { return run(creds + "updates " + k + " 2 '" + ready + "'"); });
+  for (int i = 0; i < 300 && !std::filesystem::exists(ready); ++i) std::this_thread::sleep_for(50ms);
+  ASSERT_TRUE(std::filesystem::exists(ready)) << "no first update";
+  rcl_interfaces::srv::dds_::SetParameters_Request_ req;
+  msg::Parameter p;
+  p.name("gate.k");
+  p.value(core::to_msg(core::ParameterValue(2.5)));
+  req.parameters({p});
+  const auto res = set->call(req, 5s);
+  ASSERT_TRUE(res && res->results().size() == 1 && res->results()[0].successful());
+  const auto u = updates.get();
+  ASSERT_TRUE(u.contains("updates")) << u.dump();
+  ASSERT_EQ(u["updates"].size(), 2u) << u.dump();
+  EXPECT_EQ(u["updates"][0][0]["value"], 3.0) << u.dump();
+  EXPECT_EQ(u["updates"][1][0]["name"], k);
+  EXPECT_EQ(u["updates"][1][0]["value"], 2.5);
+  b.stop();
+  tool.stop();
+  vision_ctx.stop();
 }
 
 // Mutual TLS instead of a token: only a client whose certificate the configured CA signed gets in.

@@ -8,6 +8,7 @@ namespace flexstereo::bridge {
 
 namespace {
 
+constexpr int kStatusError = 2;  // Foxglove status level
 constexpr const char* kGetSuffix = "/get_parameters";
 constexpr const char* kGetType = "rcl_interfaces/srv/GetParameters";
 
@@ -49,6 +50,7 @@ struct ParameterBridge::Gather {
   ParameterRequest request;
   nlohmann::json values = nlohmann::json::array();
   int pending = 0;
+  std::function<void(const nlohmann::json&)> done;
 };
 
 ParameterBridge::ParameterBridge(core::Context& ctx, ServerLink& server, std::chrono::milliseconds timeout)
@@ -76,12 +78,40 @@ void ParameterBridge::update(const std::map<std::string, std::string>& services)
 }
 
 void ParameterBridge::on_request(const ParameterRequest& request) {
-  ctx_.executor().post([this, request] { handle(request); });
+  ctx_.executor().post([this, request] {
+    handle(request, [this, request](const nlohmann::json& values) {
+      server_.answer([&](Server& s) { s.parameter_values(request, values.dump()); });
+    });
+  });
 }
 
-void ParameterBridge::handle(const ParameterRequest& request) {
+void ParameterBridge::poll(const ParameterSubscriptions& subscriptions) {
+  if (polling_ || subscriptions.empty()) return;
+  polling_ = true;
+  ParameterRequest r;  // a get, answered to nobody: its values become updates
+  if (!subscriptions.all) r.names.assign(subscriptions.names.begin(), subscriptions.names.end());
+  handle(r, [this](const nlohmann::json& values) {
+    polling_ = false;
+    nlohmann::json changed = nlohmann::json::array();
+    for (const auto& v : values) {
+      std::string& last = polled_[v["name"].get<std::string>()];
+      const std::string now = v.dump();
+      if (now != last) changed.push_back(v);
+      last = now;
+    }
+    if (!changed.empty()) server_.answer([&](Server& s) { s.parameter_updates(changed.dump()); });
+  });
+}
+
+void ParameterBridge::refused(const ParameterRequest& request, const std::string& name, const std::string& reason) {
+  ctx_.log().warn("client {}: {} not set: {}", request.remote, name, reason);
+  server_.answer([&](Server& s) { s.client_status(request.client, kStatusError, "setParameters: " + name + " not set: " + reason); });
+}
+
+void ParameterBridge::handle(const ParameterRequest& request, std::function<void(const nlohmann::json&)> done) {
   auto g = std::make_shared<Gather>();
   g->request = request;
+  g->done = std::move(done);
   // "/node/name.parameter": node names hold no '.', so the first one ends the node.
   std::map<std::string, std::vector<std::string>> by_node;
   std::map<std::string, nlohmann::json> entries;  // set: name -> {name, value[, type]}
@@ -107,33 +137,37 @@ void ParameterBridge::handle(const ParameterRequest& request) {
     }
     SetReq req;
     std::vector<msg::Parameter> params;
+    std::vector<std::string> sent_names;  // the names in `params`, in order
     for (const std::string& n : names) {
       const auto& e = entries[node_name + "." + n];
       const auto v = from_json(e["value"], e);
-      if (!v) continue;  // not a ROS 2 scalar: the get below shows the value unchanged
+      if (!v) {
+        refused(request, node_name + "." + n, "not a ROS 2 bool, integer, double or string");
+        continue;
+      }
       msg::Parameter p;
       p.name(n);
       p.value(core::to_msg(*v));
       params.push_back(p);
+      sent_names.push_back(n);
     }
     req.parameters(params);
-    const std::string who = g->request.remote;
-    const bool sent = node.set->async_call(req, timeout_, [this, node_name, names, g, who](std::optional<SetRes> res) {
-      if (res)
-        for (std::size_t i = 0; i < res->results().size() && i < names.size(); ++i)
-          if (!res->results()[i].successful())
-            ctx_.log().warn("client {}: {}.{} not set: {}", who, node_name, names[i], res->results()[i].reason());
+    const bool sent = node.set->async_call(req, timeout_, [this, node_name, names, sent_names, g](std::optional<SetRes> res) {
+      if (!res) refused(g->request, node_name, "no answer from its set_parameters within " + std::to_string(timeout_.count()) + " ms");
+      else
+        for (std::size_t i = 0; i < res->results().size() && i < sent_names.size(); ++i)
+          if (!res->results()[i].successful()) refused(g->request, node_name + "." + sent_names[i], res->results()[i].reason());
       get(node_name, names, g);  // answer with what the node holds now
     });
     if (!sent) get(node_name, names, g);
   }
-  if (g->pending == 0) finish(*g);
+  if (g->pending == 0) g->done(g->values);
 }
 
 void ParameterBridge::get(const std::string& node_name, std::vector<std::string> names, std::shared_ptr<Gather> g) {
   // Looked up again each time: a node that went away meanwhile answers nothing, never a freed client.
-  auto done = [this, g] {
-    if (--g->pending == 0) finish(*g);
+  auto done = [g] {
+    if (--g->pending == 0) g->done(g->values);
   };
   const auto it = nodes_.find(node_name);
   if (it == nodes_.end()) return done();
@@ -156,10 +190,6 @@ void ParameterBridge::get(const std::string& node_name, std::vector<std::string>
     done();
   });
   if (!sent) done();
-}
-
-void ParameterBridge::finish(Gather& g) {
-  server_.answer([&](Server& s) { s.parameter_values(g.request, g.values.dump()); });
 }
 
 }  // namespace flexstereo::bridge

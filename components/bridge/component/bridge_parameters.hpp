@@ -3,13 +3,17 @@
 // parameter services (`<node>/get_parameters` of rcl_interfaces/srv/GetParameters, with set_ and list_
 // beside it) is reachable as `/node/name.parameter`, foxglove_bridge's naming. A client's get becomes
 // GetParameters (ListParameters first when it names none), a set becomes SetParameters followed by a
-// get, so the answer is what the node holds. Runs on the bridge component's executor; the server's io
-// thread only posts requests to it.
+// get, so the answer is what the node holds (a value the node refuses is reported to the client with its
+// reason). Subscribed parameters are polled with GetParameters and their changes sent as updates. Runs
+// on the bridge component's executor; the server's io thread only posts requests to it.
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <vector>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "flexstereo/bridge/server.hpp"
 #include "flexstereo/core/component.hpp"
@@ -26,18 +30,23 @@ class ParameterBridge {
   void update(const std::map<std::string, std::string>& services);
   /// From the io thread: queues the request for the executor.
   void on_request(const ParameterRequest& request);
+  /// Reads the subscribed parameters and sends those that changed since the last poll (or were not
+  /// seen before) to their subscribers. Executor only; skipped while the previous poll is unanswered.
+  void poll(const ParameterSubscriptions& subscriptions);
 
  private:
   struct Node;
   struct Gather;
-  void handle(const ParameterRequest& request);
+  void handle(const ParameterRequest& request, std::function<void(const nlohmann::json&)> done);
   void get(const std::string& node_name, std::vector<std::string> names, std::shared_ptr<Gather> g);
-  void finish(Gather& g);
+  void refused(const ParameterRequest& request, const std::string& name, const std::string& reason);
 
   core::Context& ctx_;
   ServerLink& server_;
   std::chrono::milliseconds timeout_;
   std::map<std::string, std::unique_ptr<Node>> nodes_;  // by node name
+  std::map<std::string, std::string> polled_;           // full name -> its last polled entry (JSON text)
+  bool polling_ = false;
 };
 
 }  // namespace flexstereo::bridge

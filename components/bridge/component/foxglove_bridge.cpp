@@ -127,6 +127,7 @@ class FoxgloveBridge : public core::Component {
                              &roles_.best_effort_large})
       ctx.participant().qos().check_role(*role, false);
     const double poll = p.get_in_range("graph_poll_period_s", 0.5, 0.01, 60.0);
+    const double parameter_poll = p.get_in_range("parameter_poll_period_s", 1.0, 0.05, 60.0);
 
     ServerOptions o = server_options(p, ctx.use_sim_time(), ctx.log());
     o.on_demand = [this](uint32_t, bool) { ctx_.executor().post([this] { sync_readers(); }); };
@@ -149,6 +150,7 @@ class FoxgloveBridge : public core::Component {
     const std::string url = (o.tls.enabled() ? "wss://" : "ws://") + o.address;
     const bool acting = !o.client_publish.topics.empty() || !o.services.empty() || !o.parameters.empty();
     connection_graph_ = o.connection_graph;
+    const bool parameters_on = !o.parameters.empty();  // o is moved into the server below
     const auto timeout = std::chrono::milliseconds(int64_t(1e3 * p.get_in_range("service_call_timeout_s", 5.0, 0.01, 600.0)));
     server_ = std::make_unique<Server>(std::move(o));
     link_ = std::make_unique<ServerLink>(*server_);
@@ -164,6 +166,10 @@ class FoxgloveBridge : public core::Component {
       });
     }
     ctx.create_timer(std::chrono::nanoseconds(int64_t(poll * 1e9)), [this] { refresh_graph(); });
+    if (parameters_on) {  // subscribeParameterUpdates: the nodes publish no parameter events, so poll
+      ctx.create_timer(std::chrono::nanoseconds(int64_t(parameter_poll * 1e9)),
+                       [this] { parameters_->poll(server_->parameter_subscriptions()); });
+    }
     ctx.executor().post([this] { refresh_graph(); });
   }
   ~FoxgloveBridge() override {

@@ -7,9 +7,11 @@
 //   graph                                 subscribe to the connection graph, print its first update
 //   get NAMES                             getParameters of the comma-separated NAMES ("" = all)
 //   set JSON                              setParameters of the JSON array [{name, value[, type]}]
+//   updates NAMES COUNT READY_FILE        subscribeParameterUpdates of NAMES ("" = all), create READY_FILE
+//                                         at the first update, print after COUNT updates
 // The reference client (@foxglove/ws-protocol FoxgloveClient over `ws`, wss:// with CA_FILE as the only
 // trusted root). Prints one JSON object: {opened, serverInfo, statuses, sent, services, response,
-// failure, graph, error}.
+// failure, graph, parameters, updates, error}.
 import fs from "node:fs";
 import rosmsg from "@foxglove/rosmsg";
 import rosmsg2 from "@foxglove/rosmsg2-serialization";
@@ -63,7 +65,16 @@ function maybeCall() {
   client.on("serviceCallFailure", (f) => { out.failure = f; finish(); });
 }
 client.on("connectionGraphUpdate", (g) => { out.graph = g; if (mode === "graph") finish(); });
-client.on("parameterValues", (p) => { out.parameters = p; finish(); });
+client.on("parameterValues", (p) => {
+  if (mode !== "updates") {
+    out.parameters = p;
+    return finish();
+  }
+  if (p.id !== undefined) return;  // an answer, not an update
+  (out.updates ??= []).push(p.parameters);
+  if (out.updates.length === 1) fs.writeFileSync(args[2], "");
+  if (out.updates.length >= Number(args[1])) finish();
+});
 client.on("serverInfo", async (info) => {
   out.serverInfo = info;
   if (mode === "connect") return finish();
@@ -71,6 +82,7 @@ client.on("serverInfo", async (info) => {
   if (mode === "graph") return client.subscribeConnectionGraph();
   if (mode === "get") return client.getParameters(args[0] ? args[0].split(",") : [], "g1");
   if (mode === "set") return client.setParameters(JSON.parse(args[0]), "s1");
+  if (mode === "updates") return client.subscribeParameterUpdates(args[0] ? args[0].split(",") : []);
   const [topic, type, hex, count, rate] = args;
   const id = client.advertise({ topic, encoding: "cdr", schemaName: type });
   const data = Uint8Array.from(Buffer.from(hex, "hex"));
