@@ -14,9 +14,9 @@ send_limit_bytes: 33554432   # backlog above which every frame is dropped (bound
 graph_poll_period_s: 0.5     # how often the discovered topic graph is checked for new / gone topics
 # Locks (docs/bridge.md, "Acting on the aircraft"). Read-only by default. clientPublish lets Foxglove
 # clients publish on the allowlisted topics only, services call the allowlisted ROS 2 services only,
-# parameters show and set the allowlisted live parameters only, and with any of them the bridge
-# refuses to start without TLS and client authentication (a token and/or client certificates).
-# connectionGraph is read only.
+# parameters show, set and follow (parametersSubscribe) the allowlisted live parameters only, and
+# with any of them the bridge refuses to start without TLS and client authentication (a token and/or
+# client certificates). connectionGraph is read only.
 # tls: true
 # certfile: /etc/flexstereo/bridge/cert.pem
 # keyfile: /etc/flexstereo/bridge/key.pem
@@ -26,7 +26,8 @@ graph_poll_period_s: 0.5     # how often the discovered topic graph is checked f
 # client_topic_whitelist: ['/flexstereo/operator/.*']
 # service_whitelist: ['/flexstereo/filter/reset']
 # param_whitelist: ['/flexstereo/depth\.matcher\..*', '/flexstereo/depth\.preview_.*']   # /node/name.parameter
-# service_call_timeout_s: 5.0     # no reply by then: the client gets a serviceCallFailure
+# service_call_timeout_s: 5.0     # no reply by then: the client gets a serviceCallFailure (parameter requests too)
+# parameter_poll_period_s: 1.0    # subscribed parameters (parametersSubscribe) are read this often; changes are sent
 # client_message_rate_hz: 50     # per client, JSON requests and published messages together
 # client_message_burst: 20
 # max_client_message_bytes: 1048576
