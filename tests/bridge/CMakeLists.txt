@@ -13,6 +13,8 @@ if(TARGET flexstereo_bridge_components)
     SOURCES test_bridge_component.cpp test_bridge_js.cpp test_live_parameters.cpp
     DEPS flexstereo_bridge_components flexstereo_filter_components flexstereo_vision_components flexstereo_test_support nlohmann_json::nlohmann_json
     TIMEOUT 120)
+  # the component's DDS side (bridge_services.hpp) is tested directly too
+  target_include_directories(test_bridge_component PRIVATE ${PROJECT_SOURCE_DIR}/components/bridge/component)
   target_compile_definitions(test_bridge_component PRIVATE
     FLEXSTEREO_BRIDGE_JS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/js"
     FLEXSTEREO_BRIDGE_JS_WORK="${CMAKE_CURRENT_BINARY_DIR}/js")

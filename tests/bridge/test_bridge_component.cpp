@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 
+#include "bridge_services.hpp"
 #include "bridge_test_env.hpp"
 #include "flexstereo/core/messages.hpp"
 #include "ws_test_client.hpp"
@@ -102,4 +103,44 @@ TEST(FoxgloveBridgeComponent, LazyReadersMatchingQosAndUnadvertise) {
   ASSERT_TRUE(un) << "a topic without writers is unadvertised";
   EXPECT_EQ((*un)["channelIds"], json::array({est}));
   bridge_ctx.stop();
+}
+
+// A service is offered while one participant has both its request reader and its reply writer (in
+// this process too: the bridge may share one with the stages); a client's endpoints, a lone request
+// reader or a pair split over two participants are no server.
+TEST(FoxgloveBridgeComponent, ServicesNeedARequestReaderAndAReplyWriterOfOneParticipant) {
+  std::vector<core::EndpointInfo> eps;
+  auto add = [&](uint8_t participant, bool writer, const std::string& dds_topic, const std::string& ros_type, bool local = false) {
+    core::EndpointInfo e;
+    e.guid.guidPrefix.value[0] = participant;
+    e.guid.entityId.value[3] = uint8_t(eps.size());
+    e.writer = writer;
+    e.local = local;
+    e.dds_topic = dds_topic;
+    e.ros_topic = dds_topic.rfind("rt/", 0) == 0 ? dds_topic.substr(2) : "";
+    e.ros_type = ros_type;
+    eps.push_back(e);
+  };
+  const std::string trigger = "std_srvs/srv/Trigger";
+  add(1, false, "rq/s/resetRequest", trigger + "_Request");  // a complete server
+  add(1, true, "rr/s/resetReply", trigger + "_Response");
+  add(2, false, "rq/s/get_parametersRequest", "rcl_interfaces/srv/GetParameters_Request", true);  // in this process
+  add(2, true, "rr/s/get_parametersReply", "rcl_interfaces/srv/GetParameters_Response", true);
+  add(3, true, "rq/s/resetRequest", trigger + "_Request");  // a client of /s/reset
+  add(3, false, "rr/s/resetReply", trigger + "_Response");
+  add(4, false, "rq/s/halfRequest", trigger + "_Request");  // no reply writer
+  add(5, false, "rq/s/splitRequest", trigger + "_Request");  // reply writer on another participant
+  add(6, true, "rr/s/splitReply", trigger + "_Response");
+  add(1, true, "rt/s/estimate", "flexstereo_msgs/msg/BaselineEstimate");
+  add(3, false, "rt/s/estimate", "flexstereo_msgs/msg/BaselineEstimate");
+  const auto services = bridge::discover_services(eps);
+  EXPECT_EQ(services, (std::map<std::string, std::string>{{"/s/get_parameters", "rcl_interfaces/srv/GetParameters"},
+                                                          {"/s/reset", trigger}}));
+  const auto g = bridge::connection_graph_of(eps, [](const core::EndpointInfo& e) {
+    return e.guid.guidPrefix.value[0] == 1 ? std::string("filter") : std::string();
+  });
+  EXPECT_EQ(g.services.at("/s/reset"), std::set<std::string>{"filter"});
+  EXPECT_EQ(g.services.size(), 2u);
+  EXPECT_EQ(g.published.at("/s/estimate"), std::set<std::string>{"filter"});
+  EXPECT_EQ(g.subscribed.at("/s/estimate").size(), 1u) << "unnamed: its GUID prefix";
 }

@@ -330,7 +330,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
   const std::string wss = "wss://127.0.0.1:" + std::to_string(port) + "/";
   auto run = run_secure_client;
   // No token, a wrong token, plain ws:// on the TLS port: nothing.
-  for (const std::string url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
+  for (const std::string& url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
     SCOPED_TRACE(url);
     const auto j = run("'" + url + "' '" + files.cert + "' connect");
     EXPECT_EQ(j.value("error", ""), "HTTP 401");
@@ -391,7 +391,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
   // Without the token, or with a wrong one, the call never reaches the filter: the resets below are its
   // first two.
   const std::string wss = "wss://127.0.0.1:" + std::to_string(b.port) + "/";
-  for (const std::string url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
+  for (const std::string& url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
     const auto j = run("'" + url + "' '" + files.cert + "' call /bridge_test/filter/reset " + req);
     EXPECT_EQ(j.value("error", ""), "HTTP 401") << j.dump();
     EXPECT_FALSE(j.contains("response"));
@@ -406,6 +406,14 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
     const std::string said = j["response"]["message"]["message"];  // decoded with the advertised schema
     EXPECT_NE(said.find("filter reset to the prior (requested reset #" + std::to_string(k)), std::string::npos) << said;
   }
+  // An id that was never advertised, and the advertised one in another encoding: refused by the bridge,
+  // nothing reaches DDS (the next reset is the filter's third).
+  auto failure = run(creds + "callid 999 cdr " + req);
+  EXPECT_NE(failure["failure"].value("message", "").find("unknown service id 999"), std::string::npos) << failure.dump();
+  failure = run(creds + "callid 1 json 7b7d");
+  EXPECT_NE(failure["failure"].value("message", "").find("only cdr"), std::string::npos) << failure.dump();
+  const auto third = run(creds + "call /bridge_test/filter/reset " + req);
+  EXPECT_NE(third["response"]["message"]["message"].get<std::string>().find("requested reset #3"), std::string::npos) << third.dump();
   EXPECT_EQ(others.load(), 0);
   const auto g = run(creds + "graph");
   ASSERT_TRUE(g.contains("graph")) << g.dump();

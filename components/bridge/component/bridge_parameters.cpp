@@ -53,8 +53,9 @@ struct ParameterBridge::Gather {
   std::function<void(const nlohmann::json&)> done;
 };
 
-ParameterBridge::ParameterBridge(core::Context& ctx, ServerLink& server, std::chrono::milliseconds timeout)
-    : ctx_(ctx), server_(server), timeout_(timeout) {}
+ParameterBridge::ParameterBridge(core::Context& ctx, ServerLink& server, std::chrono::milliseconds timeout,
+                                 int max_pending)
+    : ctx_(ctx), server_(server), timeout_(timeout), max_pending_(max_pending) {}
 
 ParameterBridge::~ParameterBridge() = default;
 
@@ -78,7 +79,18 @@ void ParameterBridge::update(const std::map<std::string, std::string>& services)
 }
 
 void ParameterBridge::on_request(const ParameterRequest& request) {
+  ++requests_;
+  if (pending_.fetch_add(1) >= max_pending_) {
+    pending_.fetch_sub(1);
+    ++refused_;
+    server_.answer([&](Server& s) {
+      s.client_status(request.client, kStatusError, "parameter request refused: too many requests in flight");
+      s.parameter_values(request, "[]");  // a request with an id is always answered
+    });
+    return;
+  }
   ctx_.executor().post([this, request] {
+    pending_.fetch_sub(1);
     handle(request, [this, request](const nlohmann::json& values) {
       server_.answer([&](Server& s) { s.parameter_values(request, values.dump()); });
     });
@@ -103,7 +115,8 @@ void ParameterBridge::poll(const ParameterSubscriptions& subscriptions) {
   });
 }
 
-void ParameterBridge::refused(const ParameterRequest& request, const std::string& name, const std::string& reason) {
+void ParameterBridge::refuse(const ParameterRequest& request, const std::string& name, const std::string& reason) {
+  ++refused_;
   ctx_.log().warn("client {}: {} not set: {}", request.remote, name, reason);
   server_.answer([&](Server& s) { s.client_status(request.client, kStatusError, "setParameters: " + name + " not set: " + reason); });
 }
@@ -142,7 +155,7 @@ void ParameterBridge::handle(const ParameterRequest& request, std::function<void
       const auto& e = entries[node_name + "." + n];
       const auto v = from_json(e["value"], e);
       if (!v) {
-        refused(request, node_name + "." + n, "not a ROS 2 bool, integer, double or string");
+        refuse(request, node_name + "." + n, "not a ROS 2 bool, integer, double or string");
         continue;
       }
       msg::Parameter p;
@@ -153,10 +166,10 @@ void ParameterBridge::handle(const ParameterRequest& request, std::function<void
     }
     req.parameters(params);
     const bool sent = node.set->async_call(req, timeout_, [this, node_name, names, sent_names, g](std::optional<SetRes> res) {
-      if (!res) refused(g->request, node_name, "no answer from its set_parameters within " + std::to_string(timeout_.count()) + " ms");
+      if (!res) refuse(g->request, node_name, "no answer from its set_parameters within " + std::to_string(timeout_.count()) + " ms");
       else
         for (std::size_t i = 0; i < res->results().size() && i < sent_names.size(); ++i)
-          if (!res->results()[i].successful()) refused(g->request, node_name + "." + sent_names[i], res->results()[i].reason());
+          if (!res->results()[i].successful()) refuse(g->request, node_name + "." + sent_names[i], res->results()[i].reason());
       get(node_name, names, g);  // answer with what the node holds now
     });
     if (!sent) get(node_name, names, g);

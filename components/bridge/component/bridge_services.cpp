@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <set>
+#include <utility>
 
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
 
@@ -36,29 +38,59 @@ std::string prefix_hex(const eprosima::fastrtps::rtps::GuidPrefix_t& p) {
 
 }  // namespace
 
+namespace {
+
+struct Served {
+  std::string type;
+  std::vector<const core::EndpointInfo*> providers;  // their request readers
+};
+
+/// Services whose server is complete: a participant (remote, or this one when the bridge shares a
+/// process with the stages) with a request reader on rq<name>Request of a `pkg/srv/Name_Request` type
+/// and a reply writer on rr<name>Reply; a half-discovered or half-gone server cannot answer. Clients,
+/// the bridge's own included, write requests and read replies, so never count.
+std::map<std::string, Served> served(const std::vector<core::EndpointInfo>& endpoints) {
+  std::set<std::pair<std::string, eprosima::fastrtps::rtps::GuidPrefix_t>> reply_writers;
+  for (const auto& e : endpoints)
+    if (e.writer) reply_writers.emplace(e.dds_topic, e.guid.guidPrefix);
+  std::map<std::string, Served> out;
+  for (const auto& e : endpoints) {
+    if (e.writer) continue;
+    const std::string name = core::service_of_request_topic(e.dds_topic), type = service_type_of_request(e.ros_type);
+    if (name.empty() || type.empty()) continue;
+    std::string reply;
+    try {
+      reply = core::service_reply_topic(name);
+    } catch (const std::exception&) {
+      continue;  // not a valid ROS name
+    }
+    if (!reply_writers.count({reply, e.guid.guidPrefix})) continue;
+    Served& s = out[name];
+    if (s.type.empty()) s.type = type;  // a name with two types keeps the first seen
+    if (s.type == type) s.providers.push_back(&e);
+  }
+  return out;
+}
+
+}  // namespace
+
 std::map<std::string, std::string> discover_services(const std::vector<core::EndpointInfo>& endpoints) {
   std::map<std::string, std::string> out;
-  for (const auto& e : endpoints) {
-    if (e.writer || e.local) continue;  // a server reads requests; our own clients are not servers
-    const std::string name = core::service_of_request_topic(e.dds_topic), type = service_type_of_request(e.ros_type);
-    if (!name.empty() && !type.empty()) out.emplace(name, type);
-  }
+  for (const auto& [name, s] : served(endpoints)) out.emplace(name, s.type);
   return out;
 }
 
 ConnectionGraph connection_graph_of(const std::vector<core::EndpointInfo>& endpoints,
                                     const std::function<std::string(const core::EndpointInfo&)>& name_of) {
   ConnectionGraph g;
-  for (const auto& e : endpoints) {
+  auto id_of = [&](const core::EndpointInfo& e) {
     std::string id = name_of(e);
-    if (id.empty()) id = prefix_hex(e.guid.guidPrefix);
-    if (!e.ros_topic.empty()) {
-      (e.writer ? g.published : g.subscribed)[e.ros_topic].insert(id);
-    } else if (!e.writer) {
-      const std::string name = core::service_of_request_topic(e.dds_topic);
-      if (!name.empty() && !service_type_of_request(e.ros_type).empty()) g.services[name].insert(id);
-    }
-  }
+    return id.empty() ? prefix_hex(e.guid.guidPrefix) : id;
+  };
+  for (const auto& e : endpoints)
+    if (!e.ros_topic.empty()) (e.writer ? g.published : g.subscribed)[e.ros_topic].insert(id_of(e));
+  for (const auto& [name, s] : served(endpoints))
+    for (const core::EndpointInfo* e : s.providers) g.services[name].insert(id_of(*e));
   return g;
 }
 
@@ -127,7 +159,7 @@ void ServiceBridge::forward(const ServiceCall& call) {
   if (it == services_.end() || !it->second.client) return respond(call, nullptr, "the service is no longer offered");
   const int64_t seq = it->second.client->send(call.payload, timeout_,
                                               [this, call](const std::vector<uint8_t>* reply) { respond(call, reply); });
-  if (seq < 0) respond(call, nullptr);
+  if (seq < 0) respond(call, nullptr, "DDS refused to write the request to " + call.service);
 }
 
 void ServiceBridge::respond(const ServiceCall& call, const std::vector<uint8_t>* reply, const std::string& why) {

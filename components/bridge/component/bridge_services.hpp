@@ -23,12 +23,13 @@ struct DiscoveredService {
   std::string name, type;
 };
 
-/// The services the endpoints offer (a remote request reader on `rq<name>Request` of `pkg::srv::dds_::
-/// Name_Request_`), by name; a name with two types keeps the first seen.
+/// The services the endpoints offer (a participant with a request reader on `rq<name>Request` of
+/// `pkg::srv::dds_::Name_Request_` and a reply writer on `rr<name>Reply`), by name; a name with two types
+/// keeps the first seen.
 std::map<std::string, std::string> discover_services(const std::vector<core::EndpointInfo>& endpoints);
 
 /// Who publishes, subscribes and serves what, ids being participant names (`name_of`, "" for an
-/// unknown participant: its GUID prefix then). ROS topics only; services by their request reader.
+/// unknown participant: its GUID prefix then). ROS topics only; services as discover_services sees them.
 ConnectionGraph connection_graph_of(const std::vector<core::EndpointInfo>& endpoints,
                                     const std::function<std::string(const core::EndpointInfo&)>& name_of);
 

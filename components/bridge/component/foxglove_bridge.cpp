@@ -155,7 +155,7 @@ class FoxgloveBridge : public core::Component {
     server_ = std::make_unique<Server>(std::move(o));
     link_ = std::make_unique<ServerLink>(*server_);
     services_ = std::make_unique<ServiceBridge>(ctx, *link_, timeout, max_pending_client_messages_);
-    parameters_ = std::make_unique<ParameterBridge>(ctx, *link_, timeout);
+    parameters_ = std::make_unique<ParameterBridge>(ctx, *link_, timeout, max_pending_client_messages_);
     ctx.log().info("Foxglove WebSocket server on {}:{}{}", url, server_->port(),
                    acting ? " (acting capabilities on allowlisted names, authenticated clients only)" : " (read only)");
     ctx.create_timer(std::chrono::seconds(1), [this] { update_diagnostics(); });
@@ -367,6 +367,8 @@ class FoxgloveBridge : public core::Component {
     diag_.count("service_calls", services_->calls());
     diag_.count("service_calls_answered", services_->answered());
     diag_.count("service_calls_failed", services_->failed());
+    diag_.count("parameter_requests", parameters_->requests());
+    diag_.count("parameter_requests_refused", parameters_->refused());
     std::lock_guard<std::mutex> lock(action_mutex_);
     diag_.count("client_actions", actions_);
     if (!last_action_.empty()) diag_.value("last_client_action", last_action_);

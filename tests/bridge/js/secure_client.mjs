@@ -4,6 +4,8 @@
 //                                         payload HEX at RATE_HZ (0: back to back), then wait 1 s
 //   call SERVICE HEX                      wait until SERVICE is advertised, call it with the CDR payload
 //                                         HEX, decode the response with the advertised response schema
+//   callid ID ENCODING HEX                call service id ID (advertised or not) in ENCODING at once,
+//                                         print the failure or the response's call id
 //   graph                                 subscribe to the connection graph, print its first update
 //   get NAMES                             getParameters of the comma-separated NAMES ("" = all)
 //   set JSON                              setParameters of the JSON array [{name, value[, type]}]
@@ -79,6 +81,12 @@ client.on("serverInfo", async (info) => {
   out.serverInfo = info;
   if (mode === "connect") return finish();
   if (mode === "call") return maybeCall();
+  if (mode === "callid") {
+    client.on("serviceCallResponse", (r) => { out.response = { callId: r.callId }; finish(); });
+    client.on("serviceCallFailure", (f) => { out.failure = f; finish(); });
+    const data = Uint8Array.from(Buffer.from(args[2], "hex"));
+    return client.sendServiceCallRequest({ serviceId: Number(args[0]), callId: 9, encoding: args[1], data });
+  }
   if (mode === "graph") return client.subscribeConnectionGraph();
   if (mode === "get") return client.getParameters(args[0] ? args[0].split(",") : [], "g1");
   if (mode === "set") return client.setParameters(JSON.parse(args[0]), "s1");
