@@ -644,3 +644,66 @@ TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
   b.stop();
   talker.stop();
 }
+
+// A client flooding the real filter's reset service with 10 000 calls per second: the token bucket
+// passes at most its rate on, the rest is dropped before any DDS work, and a 200 Hz DDS stream in the
+// bridge's own process keeps its rate.
+TEST_F(FoxgloveBridgeJs, ServiceCallFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
+  const SecureFiles files;
+  BridgeRun b(files.params("capabilities: [services]\nservice_whitelist: ['/bridge_test/filter/reset']\n"));
+  filter::register_filter_components();
+  core::Context filter_ctx("filter", "/bridge_test", b.peer_dds,
+                           ConfigNode::load_string("mode: imu_prior\n" + bridge::test::rig_params(files.dir), "filter params"));
+  auto filter_component = core::ComponentRegistry::instance().create("baseline_filter", filter_ctx);
+  core::Context talker("talker", "/bridge_test", b.peer_dds, ConfigNode());
+  auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
+  std::atomic<int> estimates{0};
+  auto est_sub = b.ctx->create_subscription<msg::BaselineEstimate>(
+      "estimate", "state", [&](const msg::BaselineEstimate&, const core::MessageInfo&) { ++estimates; });
+  std::atomic<bool> stop{false};
+  std::thread pub([&] {  // a 200 Hz stage
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; !stop; ++i) {
+      est_pub->publish(estimate(i));
+      std::this_thread::sleep_until(t0 + i * 5ms);
+    }
+  });
+  auto rate_over = [&](std::chrono::milliseconds w) {
+    const int n0 = estimates;
+    std::this_thread::sleep_for(w);
+    return double(estimates - n0) / (w.count() * 1e-3);
+  };
+  const std::string req = hex_cdr(std_srvs::srv::dds_::Trigger_Request_());
+  const std::string creds = authed(b.port, files);
+  std::this_thread::sleep_for(500ms);  // matched
+  const double before = rate_over(2000ms);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::future<nlohmann::json> flood = std::async(std::launch::async, [&] {
+    return run_secure_client(creds + "callflood /bridge_test/filter/reset " + req + " 20000 10000");
+  });
+  std::this_thread::sleep_for(500ms);  // the flood is on
+  const double during = rate_over(1500ms);
+  const auto j = flood.get();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stop = true;
+  pub.join();
+  // The filter counts its resets: the next one says how many of the flood reached it.
+  const auto next = run_secure_client(creds + "call /bridge_test/filter/reset " + req);
+  const std::string said = next["response"]["message"]["message"];
+  const auto hash = said.find("requested reset #");
+  ASSERT_NE(hash, std::string::npos) << next.dump();
+  const int resets = std::stoi(said.substr(hash + 17)) - 1;
+  std::cout << "estimate rate before " << before << " Hz, during the call flood " << during << " Hz; client sent "
+            << j["sent"] << " calls in " << seconds << " s, " << j["responses"] << " answered, " << j["failures"]
+            << " failed, the filter was reset " << resets << " times" << std::endl;
+  EXPECT_GE(j["sent"].get<int>(), 15000) << j.dump();
+  EXPECT_GT(before, 150.0);
+  EXPECT_GT(during, 0.9 * before);
+  // 50 Hz sustained + a burst of 20 over the flood and its 2 s tail.
+  EXPECT_LE(resets, int(20 + 50 * seconds));
+  EXPECT_GT(resets, 0);
+  EXPECT_EQ(j["responses"].get<int>() + j["failures"].get<int>(), resets) << "every passed call is answered";
+  b.stop();
+  talker.stop();
+  filter_ctx.stop();
+}

@@ -6,6 +6,8 @@
 //                                         HEX, decode the response with the advertised response schema
 //   callid ID ENCODING HEX                call service id ID (advertised or not) in ENCODING at once,
 //                                         print the failure or the response's call id
+//   callflood SERVICE HEX COUNT RATE_HZ   wait until SERVICE is advertised, send COUNT calls of HEX at
+//                                         RATE_HZ, wait 2 s, print how many got a response or a failure
 //   graph                                 subscribe to the connection graph, print its first update
 //   get NAMES                             getParameters of the comma-separated NAMES ("" = all)
 //   set JSON                              setParameters of the JSON array [{name, value[, type]}]
@@ -47,14 +49,31 @@ const services = new Map();
 client.on("advertiseServices", (list) => {
   for (const s of list) services.set(s.name, s);
   out.services = [...services.keys()];
-  if (mode === "call") maybeCall();
+  if (mode === "call" || mode === "callflood") maybeCall();
 });
 let called = false;
+async function flood(s, hex, count, rate) {
+  out.responses = 0;
+  out.failures = 0;
+  client.on("serviceCallResponse", () => { ++out.responses; });
+  client.on("serviceCallFailure", () => { ++out.failures; });
+  const data = Uint8Array.from(Buffer.from(hex, "hex"));
+  const period = Number(rate) > 0 ? 1000 / Number(rate) : 0;
+  const t0 = Date.now();
+  for (let i = 0; i < Number(count); ++i) {
+    client.sendServiceCallRequest({ serviceId: s.id, callId: i, encoding: "cdr", data });
+    ++out.sent;
+    const due = t0 + (i + 1) * period;
+    if (period > 0 && Date.now() < due && i % 10 === 9) await new Promise((r) => setTimeout(r, due - Date.now()));
+  }
+  setTimeout(() => finish(), 2000);
+}
 function maybeCall() {
   const [name, hex] = args;
   const s = services.get(name);
   if (called || !s || !out.serverInfo) return;
   called = true;
+  if (mode === "callflood") return flood(s, hex, args[2], args[3]);
   const data = Uint8Array.from(Buffer.from(hex, "hex"));
   client.sendServiceCallRequest({ serviceId: s.id, callId: 7, encoding: "cdr", data });
   client.on("serviceCallResponse", (r) => {
@@ -80,7 +99,7 @@ client.on("parameterValues", (p) => {
 client.on("serverInfo", async (info) => {
   out.serverInfo = info;
   if (mode === "connect") return finish();
-  if (mode === "call") return maybeCall();
+  if (mode === "call" || mode === "callflood") return maybeCall();
   if (mode === "callid") {
     client.on("serviceCallResponse", (r) => { out.response = { callId: r.callId }; finish(); });
     client.on("serviceCallFailure", (f) => { out.failure = f; finish(); });
