@@ -3,6 +3,8 @@
 // (topic, type) with type support and a ros2msg schema is advertised with encoding cdr, and a DDS reader
 // exists only while some client subscribes (lazy, as ROS's foxglove_bridge). CDR payloads are forwarded
 // unchanged. All DDS work runs on this component's executor; the server's io thread only posts here.
+// The acting capabilities' DDS sides: bridge_publish (clientPublish), bridge_services (services and the
+// connection graph), bridge_parameters (parameters).
 //   parameters: see bringup/params/bridge.yaml
 #include <algorithm>
 #include <atomic>
@@ -13,6 +15,7 @@
 #include <set>
 
 #include "bridge_parameters.hpp"
+#include "bridge_publish.hpp"
 #include "bridge_services.hpp"
 #include "flexstereo/bridge/server.hpp"
 #include "flexstereo/bridge/components.hpp"
@@ -131,14 +134,12 @@ class FoxgloveBridge : public core::Component {
 
     ServerOptions o = server_options(p, ctx.use_sim_time(), ctx.log());
     o.on_demand = [this](uint32_t, bool) { ctx_.executor().post([this] { sync_readers(); }); };
-    client_role_ = p.get<std::string>("client_publish_role", "state");
-    ctx.participant().qos().check_role(client_role_, true);
-    max_pending_client_messages_ = p.get_int_in_range("max_pending_client_messages", 64, 1, 100000);
-    o.on_client_advertise = [this](const ClientChannel& c, std::string& why) { return on_client_advertise(c, why); };
-    o.on_client_unadvertise = [this](const ClientChannel& c) {
-      ctx_.executor().post([this, c] { release_client_publisher(c); });
-    };
-    o.on_client_message = [this](const ClientChannel& c, const uint8_t* d, std::size_t n) { on_client_message(c, d, n); };
+    const int max_pending = p.get_int_in_range("max_pending_client_messages", 64, 1, 100000);
+    publish_ = std::make_unique<PublishBridge>(ctx, p.get<std::string>("client_publish_role", "state"), max_pending,
+                                               [this](const std::string& what) { note_action(what); });
+    o.on_client_advertise = [this](const ClientChannel& c, std::string& why) { return publish_->on_advertise(c, why); };
+    o.on_client_unadvertise = [this](const ClientChannel& c) { publish_->on_unadvertise(c); };
+    o.on_client_message = [this](const ClientChannel& c, const uint8_t* d, std::size_t n) { publish_->on_message(c, d, n); };
     o.on_service_call = [this](const ServiceCall& c) {
       note_action("client " + c.remote + " calls " + c.service + " (call " + std::to_string(c.call_id) + ")");
       services_->on_call(c);
@@ -154,8 +155,8 @@ class FoxgloveBridge : public core::Component {
     const auto timeout = std::chrono::milliseconds(int64_t(1e3 * p.get_in_range("service_call_timeout_s", 5.0, 0.01, 600.0)));
     server_ = std::make_unique<Server>(std::move(o));
     link_ = std::make_unique<ServerLink>(*server_);
-    services_ = std::make_unique<ServiceBridge>(ctx, *link_, timeout, max_pending_client_messages_);
-    parameters_ = std::make_unique<ParameterBridge>(ctx, *link_, timeout, max_pending_client_messages_);
+    services_ = std::make_unique<ServiceBridge>(ctx, *link_, timeout, max_pending);
+    parameters_ = std::make_unique<ParameterBridge>(ctx, *link_, timeout, max_pending);
     ctx.log().info("Foxglove WebSocket server on {}:{}{}", url, server_->port(),
                    acting ? " (acting capabilities on allowlisted names, authenticated clients only)" : " (read only)");
     ctx.create_timer(std::chrono::seconds(1), [this] { update_diagnostics(); });
@@ -178,7 +179,7 @@ class FoxgloveBridge : public core::Component {
     server_.reset();  // no more demand or client callbacks
     ctx_.stop();      // queued client messages are dropped, not run against freed publishers
     channels_.clear();
-    client_pubs_.clear();
+    publish_.reset();
     services_.reset();
     parameters_.reset();
   }
@@ -289,60 +290,6 @@ class FoxgloveBridge : public core::Component {
     }
   }
 
-  // clientPublish. Advertise checks run on the server's io thread; publishers live on this executor. A
-  // flood is cut in the server (token bucket); what passes is queued here with a bound, so the io thread
-  // never waits on DDS and DDS never waits on a client.
-  bool on_client_advertise(const ClientChannel& c, std::string& why) {
-    if (!core::has_raw_type_support(c.schema_name)) {
-      why = "type '" + c.schema_name + "' has no type support here";
-      return false;
-    }
-    note_action("client " + c.remote + " advertised " + c.topic + " [" + c.schema_name + "]");
-    return true;
-  }
-
-  void on_client_message(const ClientChannel& c, const uint8_t* d, std::size_t n) {
-    if (pending_client_messages_.fetch_add(1) >= max_pending_client_messages_) {
-      pending_client_messages_.fetch_sub(1);
-      ++client_messages_dropped_;
-      return;
-    }
-    ctx_.executor().post([this, c, payload = std::vector<uint8_t>(d, d + n)] {
-      pending_client_messages_.fetch_sub(1);
-      publish_for_client(c, payload);
-    });
-  }
-
-  void publish_for_client(const ClientChannel& c, const std::vector<uint8_t>& payload) {
-    const Key key{c.topic, c.schema_name};
-    auto it = client_pubs_.find(key);
-    if (it == client_pubs_.end()) {
-      try {
-        it = client_pubs_.emplace(key, ClientPublisher{core::create_raw_publisher(ctx_, c.schema_name, c.topic, client_role_), {}}).first;
-      } catch (const std::exception& e) {
-        ++client_messages_invalid_;
-        note_action("client " + c.remote + ": cannot publish " + c.topic + ": " + e.what());
-        return;
-      }
-    }
-    if (it->second.users.insert({c.client, c.id}).second)
-      note_action("client " + c.remote + " publishes on " + c.topic);
-    try {
-      it->second.pub->publish(payload.data(), payload.size());
-      ++client_messages_published_;
-    } catch (const std::invalid_argument& e) {  // not a valid CDR payload of the type
-      if (client_messages_invalid_++ == 0) ctx_.log().warn("client {} sent an invalid {} on {}: {}", c.remote, c.schema_name, c.topic, e.what());
-    }
-  }
-
-  void release_client_publisher(const ClientChannel& c) {
-    note_action("client " + c.remote + " stopped publishing on " + c.topic);
-    const auto it = client_pubs_.find({c.topic, c.schema_name});
-    if (it == client_pubs_.end()) return;
-    it->second.users.erase({c.client, c.id});
-    if (it->second.users.empty()) client_pubs_.erase(it);
-  }
-
   /// Every action a client takes: logged with its address and kept for /diagnostics.
   void note_action(const std::string& what) {
     ctx_.log().info("{}", what);
@@ -361,9 +308,9 @@ class FoxgloveBridge : public core::Component {
     diag_.count("clients", clients.size());
     diag_.count("client_messages_accepted", accepted);  // of the clients connected now
     diag_.count("client_messages_refused", refused);
-    diag_.count("client_messages_published", client_messages_published_);
-    diag_.count("client_messages_dropped_queue_full", client_messages_dropped_);
-    diag_.count("client_messages_invalid", client_messages_invalid_);
+    diag_.count("client_messages_published", publish_->published());
+    diag_.count("client_messages_dropped_queue_full", publish_->dropped_queue_full());
+    diag_.count("client_messages_invalid", publish_->invalid());
     diag_.count("service_calls", services_->calls());
     diag_.count("service_calls_answered", services_->answered());
     diag_.count("service_calls_failed", services_->failed());
@@ -374,18 +321,7 @@ class FoxgloveBridge : public core::Component {
     if (!last_action_.empty()) diag_.value("last_client_action", last_action_);
   }
 
-  struct ClientPublisher {
-    std::unique_ptr<core::RawPublisher> pub;
-    std::set<std::pair<uint64_t, uint32_t>> users;  // (client, client channel id)
-  };
-
   core::Diagnostics diag_{ctx_};
-  std::string client_role_;
-  int max_pending_client_messages_ = 64;
-  std::atomic<int> pending_client_messages_{0};
-  std::atomic<uint64_t> client_messages_dropped_{0};
-  uint64_t client_messages_published_ = 0, client_messages_invalid_ = 0;
-  std::map<Key, ClientPublisher> client_pubs_;
   std::mutex action_mutex_;
   std::string last_action_;
   uint64_t actions_ = 0;
@@ -395,6 +331,7 @@ class FoxgloveBridge : public core::Component {
   core::ReaderRoles roles_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<ServerLink> link_;
+  std::unique_ptr<PublishBridge> publish_;
   std::unique_ptr<ServiceBridge> services_;
   std::unique_ptr<ParameterBridge> parameters_;
   bool connection_graph_ = false;
