@@ -1,6 +1,7 @@
-# Foxglove bridge: the protocol library against a websocketpp client (test_bridge), and the component over
-# real DDS against a websocketpp client and the reference Node.js client (test_bridge_component; npm
-# install of js/ in the build tree at test time, skipped when offline).
+# Foxglove bridge: the protocol library against a websocketpp client and its protocol state without
+# sockets (test_bridge), and the component over real DDS with real stages (filter, vision_pose) against
+# a websocketpp client and the reference Node.js client (test_bridge_component; npm install of js/ in
+# the build tree at test time, skipped when offline).
 flexstereo_add_gtest(test_bridge
   SOURCES test_server.cpp test_sessions.cpp
   DEPS flexstereo_bridge
