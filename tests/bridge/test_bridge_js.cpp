@@ -536,15 +536,16 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeSetsLiveVisionParametersWithTheStagesRangeC
   }
 
   // Another tool (here this test over DDS, as `ros2 param set` would) changes gate.k: the subscribed
-  // client gets the current value first, then the change.
+  // client hears of it at the next poll.
   core::Context tool("tool", "/bridge_test", b.peer_dds, ConfigNode());
   auto set = tool.create_client<srv::SetParameters>("/bridge_test/vision/set_parameters");
   ASSERT_TRUE(set->wait_for_service(5s));
   const std::string ready = files.dir + "/updates_ready";
   std::future<nlohmann::json> updates =
-      std::async(std::launch::async, [&] { return run(creds + "updates " + k + " 2 '" + ready + "'"); });
+      std::async(std::launch::async, [&] { return run(creds + "updates " + k + " 1 '" + ready + "'"); });
   for (int i = 0; i < 300 && !std::filesystem::exists(ready); ++i) std::this_thread::sleep_for(50ms);
-  ASSERT_TRUE(std::filesystem::exists(ready)) << "no first update";
+  ASSERT_TRUE(std::filesystem::exists(ready)) << "not subscribed";
+  std::this_thread::sleep_for(500ms);  // a poll (0.2 s) has seen the value before the change
   rcl_interfaces::srv::dds_::SetParameters_Request_ req;
   msg::Parameter p;
   p.name("gate.k");
@@ -554,10 +555,18 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeSetsLiveVisionParametersWithTheStagesRangeC
   ASSERT_TRUE(res && res->results().size() == 1 && res->results()[0].successful());
   const auto u = updates.get();
   ASSERT_TRUE(u.contains("updates")) << u.dump();
-  ASSERT_EQ(u["updates"].size(), 2u) << u.dump();
-  EXPECT_EQ(u["updates"][0][0]["value"], 3.0) << u.dump();
-  EXPECT_EQ(u["updates"][1][0]["name"], k);
-  EXPECT_EQ(u["updates"][1][0]["value"], 2.5);
+  ASSERT_EQ(u["updates"].size(), 1u) << u.dump();
+  EXPECT_EQ(u["updates"][0], nlohmann::json::array({{{"name", k}, {"value", 2.5}, {"type", "float64"}}})) << u.dump();
+  // A set through the bridge reaches the other subscribed clients too.
+  std::filesystem::remove(ready);
+  updates = std::async(std::launch::async, [&] { return run(creds + "updates '' 1 '" + ready + "'"); });
+  for (int i = 0; i < 300 && !std::filesystem::exists(ready); ++i) std::this_thread::sleep_for(50ms);
+  std::this_thread::sleep_for(200ms);  // the subscription reached the server
+  j = run(creds + "set '[{\"name\": \"" + matches + "\", \"value\": 45}]'");
+  EXPECT_EQ(value_in(j, matches), 45) << j.dump();
+  const auto u2 = updates.get();
+  ASSERT_TRUE(u2.contains("updates")) << u2.dump();
+  EXPECT_EQ(u2["updates"][0], nlohmann::json::array({{{"name", matches}, {"value", 45}}})) << u2.dump();
   b.stop();
   tool.stop();
   vision_ctx.stop();

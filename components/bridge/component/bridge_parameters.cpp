@@ -93,6 +93,7 @@ void ParameterBridge::on_request(const ParameterRequest& request) {
     pending_.fetch_sub(1);
     handle(request, [this, request](const nlohmann::json& values) {
       server_.answer([&](Server& s) { s.parameter_values(request, values.dump()); });
+      if (request.set) notify_changes(values);  // subscribers hear of it now, not at the next poll
     });
   });
 }
@@ -104,15 +105,19 @@ void ParameterBridge::poll(const ParameterSubscriptions& subscriptions) {
   if (!subscriptions.all) r.names.assign(subscriptions.names.begin(), subscriptions.names.end());
   handle(r, [this](const nlohmann::json& values) {
     polling_ = false;
-    nlohmann::json changed = nlohmann::json::array();
-    for (const auto& v : values) {
-      std::string& last = polled_[v["name"].get<std::string>()];
-      const std::string now = v.dump();
-      if (now != last) changed.push_back(v);
-      last = now;
-    }
-    if (!changed.empty()) server_.answer([&](Server& s) { s.parameter_updates(changed.dump()); });
+    notify_changes(values);
   });
+}
+
+void ParameterBridge::notify_changes(const nlohmann::json& values) {
+  nlohmann::json changed = nlohmann::json::array();
+  for (const auto& v : values) {
+    const auto seen = polled_.emplace(v["name"].get<std::string>(), v.dump());
+    if (seen.second || seen.first->second == v.dump()) continue;
+    seen.first->second = v.dump();
+    changed.push_back(v);
+  }
+  if (!changed.empty()) server_.answer([&](Server& s) { s.parameter_updates(changed.dump()); });
 }
 
 void ParameterBridge::refuse(const ParameterRequest& request, const std::string& name, const std::string& reason) {

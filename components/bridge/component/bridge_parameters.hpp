@@ -4,8 +4,9 @@
 // beside it) is reachable as `/node/name.parameter`, foxglove_bridge's naming. A client's get becomes
 // GetParameters (ListParameters first when it names none), a set becomes SetParameters followed by a
 // get, so the answer is what the node holds (a value the node refuses is reported to the client with its
-// reason). Subscribed parameters are polled with GetParameters and their changes sent as updates. Runs
-// on the bridge component's executor; the server's io thread only posts requests to it.
+// reason). Subscribed parameters are polled with GetParameters; their changes, and a set's results at
+// once, are sent as updates. Runs on the bridge component's executor; the server's io thread only posts
+// requests to it.
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -33,8 +34,8 @@ class ParameterBridge {
   void update(const std::map<std::string, std::string>& services);
   /// From the io thread: queues the request for the executor (bounded).
   void on_request(const ParameterRequest& request);
-  /// Reads the subscribed parameters and sends those that changed since the last poll (or were not
-  /// seen before) to their subscribers. Executor only; skipped while the previous poll is unanswered.
+  /// Reads the subscribed parameters and sends those that changed since they were last seen to their
+  /// subscribers. Executor only; skipped while the previous poll is unanswered.
   void poll(const ParameterSubscriptions& subscriptions);
 
   uint64_t requests() const { return requests_; }  // get and set requests of clients
@@ -46,6 +47,9 @@ class ParameterBridge {
   void handle(const ParameterRequest& request, std::function<void(const nlohmann::json&)> done);
   void get(const std::string& node_name, std::vector<std::string> names, std::shared_ptr<Gather> g);
   void refuse(const ParameterRequest& request, const std::string& name, const std::string& reason);
+  /// Values that differ from the last ones seen go to their subscribers (a first sight is only noted:
+  /// clients read current values with getParameters, as from foxglove_bridge).
+  void notify_changes(const nlohmann::json& values);
 
   core::Context& ctx_;
   ServerLink& server_;

@@ -175,10 +175,10 @@ class FoxgloveBridge : public core::Component {
   }
   ~FoxgloveBridge() override {
     clock_sub_.reset();
-    link_->close();   // service and parameter answers still on their way are dropped
-    server_.reset();  // no more demand or client callbacks
-    ctx_.stop();      // queued client messages are dropped, not run against freed publishers
-    channels_.clear();
+    link_->close();     // service and parameter answers still on their way are dropped
+    ctx_.stop();        // queued work is dropped, not run against what is freed below
+    channels_.clear();  // no DDS reader publishes into the server any more
+    server_.reset();    // no more demand or client callbacks
     publish_.reset();
     services_.reset();
     parameters_.reset();

@@ -149,6 +149,14 @@ std::vector<std::shared_ptr<Link>> Sessions::links() const {
   return out;
 }
 
+void Sessions::drop_clients() {
+  std::map<uint64_t, Client> gone;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    gone.swap(clients_);
+  }
+}
+
 std::size_t Sessions::count() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return clients_.size();

@@ -51,6 +51,9 @@ class Sessions {
   /// The open links, for closing them at shutdown; `count()` how many remain.
   std::vector<std::shared_ptr<Link>> links() const;
   std::size_t count() const;
+  /// At shutdown, once the io thread has stopped: forgets the clients still connected, so their
+  /// connections go while the transport's io service still exists.
+  void drop_clients();
   const ServerOptions& options() const { return opt_; }
   void log(int level, const std::string& text) const {
     if (opt_.log) opt_.log(level, text);

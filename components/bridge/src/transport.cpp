@@ -144,6 +144,7 @@ class WsTransport : public Transport {
       std::this_thread::sleep_for(kClosePoll);
     ws_.stop();
     if (io_.joinable()) io_.join();
+    sessions_.drop_clients();  // a connection must not outlive ws_'s io service
   }
 
   uint16_t port() const override { return bound_port_; }

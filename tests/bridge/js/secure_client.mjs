@@ -12,7 +12,7 @@
 //   get NAMES                             getParameters of the comma-separated NAMES ("" = all)
 //   set JSON                              setParameters of the JSON array [{name, value[, type]}]
 //   updates NAMES COUNT READY_FILE        subscribeParameterUpdates of NAMES ("" = all), create READY_FILE
-//                                         at the first update, print after COUNT updates
+//                                         once subscribed, print after COUNT updates
 // The reference client (@foxglove/ws-protocol FoxgloveClient over `ws`, wss:// with CA_FILE as the only
 // trusted root). Prints one JSON object: {opened, serverInfo, statuses, sent, services, response,
 // failure, graph, parameters, updates, error}.
@@ -93,7 +93,6 @@ client.on("parameterValues", (p) => {
   }
   if (p.id !== undefined) return;  // an answer, not an update
   (out.updates ??= []).push(p.parameters);
-  if (out.updates.length === 1) fs.writeFileSync(args[2], "");
   if (out.updates.length >= Number(args[1])) finish();
 });
 client.on("serverInfo", async (info) => {
@@ -109,7 +108,10 @@ client.on("serverInfo", async (info) => {
   if (mode === "graph") return client.subscribeConnectionGraph();
   if (mode === "get") return client.getParameters(args[0] ? args[0].split(",") : [], "g1");
   if (mode === "set") return client.setParameters(JSON.parse(args[0]), "s1");
-  if (mode === "updates") return client.subscribeParameterUpdates(args[0] ? args[0].split(",") : []);
+  if (mode === "updates") {
+    client.subscribeParameterUpdates(args[0] ? args[0].split(",") : []);
+    return fs.writeFileSync(args[2], "");
+  }
   const [topic, type, hex, count, rate] = args;
   const id = client.advertise({ topic, encoding: "cdr", schemaName: type });
   const data = Uint8Array.from(Buffer.from(hex, "hex"));
