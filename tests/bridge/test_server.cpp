@@ -348,3 +348,18 @@ TEST(BridgeServer, RepliesToAClientThatReadsNothingStayWithinTheSendLimit) {
   const std::size_t backlog = server.clients().at(0).backlog_bytes;
   EXPECT_LE(backlog, opt.send_limit_bytes + big_status.size() + 1024) << "backlog " << backlog << " bytes";
 }
+
+// A client that never answers the close handshake: the server still shuts down within its grace, and
+// the connection goes before the io service it belongs to (a sanitized build sees any use after free).
+TEST(BridgeServer, ShutsDownWithAClientThatNeverAnswersTheClose) {
+  auto server = std::make_unique<Server>(local_options());
+  const uint32_t ch = server->add_channel(channel("/t/a"));
+  StalledClient stalled(server->port(), ch);
+  ASSERT_TRUE(stalled.ok());
+  ASSERT_TRUE(eventually([&] { return server->subscribers(ch) == 1; }));
+  const auto big = bytes(256u << 10, 1);
+  for (int i = 0; i < 20; ++i) server->publish(ch, uint64_t(i), big.data(), big.size());  // its socket is full
+  const auto t0 = std::chrono::steady_clock::now();
+  server.reset();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+}
