@@ -22,7 +22,7 @@ graph_poll_period_s: 0.5     # how often the discovered topic graph is checked f
 # keyfile: /etc/flexstereo/bridge/key.pem
 # client_ca_file: /etc/flexstereo/bridge/operators-ca.pem   # clients need a certificate this CA signed
 # auth_token_file: /etc/flexstereo/bridge/token              # >= 16 characters; clients add ?token=... to the URL
-# capabilities: [clientPublish, services, parameters, connectionGraph]
+# capabilities: [clientPublish, services, parameters, parametersSubscribe, connectionGraph]
 # client_topic_whitelist: ['/flexstereo/operator/.*']
 # service_whitelist: ['/flexstereo/filter/reset']
 # param_whitelist: ['/flexstereo/depth\.matcher\..*', '/flexstereo/depth\.preview_.*']   # /node/name.parameter

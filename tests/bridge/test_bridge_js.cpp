@@ -299,7 +299,8 @@ TEST(FoxgloveBridgeLocks, ActingCapabilitiesWithoutTlsOrAuthenticationAreRefused
                                   "capabilities: [services]\nservice_whitelist: ['/x']\n",
                                   "capabilities: [services]\n",
                                   "capabilities: [parameters]\nparam_whitelist: ['/x']\n",
-                                  "capabilities: [parameters]\n"}) {
+                                  "capabilities: [parameters]\n",
+                                  "capabilities: [parametersSubscribe]\n"}) {
     core::Context ctx("foxglove_bridge", "/bridge_test", dds, bridge::test::bridge_params(port, extra));
     try {
       auto b = core::ComponentRegistry::instance().create("foxglove_bridge", ctx);
@@ -461,7 +462,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeGetsAndSetsAllowlistedParameters) {
     all = run(creds + "get ''");
     if (value_of(all, name).is_null()) std::this_thread::sleep_for(100ms);
   }
-  EXPECT_EQ(all["serverInfo"]["capabilities"], nlohmann::json::array({"parameters", "parametersSubscribe"}));
+  EXPECT_EQ(all["serverInfo"]["capabilities"], nlohmann::json::array({"parameters"})) << "no parametersSubscribe unless named";
   EXPECT_EQ(value_of(all, name), 50) << all.dump();
   EXPECT_TRUE(value_of(all, "/bridge_test/depth.preview_rate_hz").is_null()) << "off the allowlist: not shown";
   const auto set = run(creds + "set '[{\"name\": \"" + name + "\", \"value\": 20}]'");
@@ -500,7 +501,7 @@ std::string statuses(const nlohmann::json& j) {
 // back with the stage's reason, and a subscribed client hears of a change made by another tool.
 TEST_F(FoxgloveBridgeJs, SecureBridgeSetsLiveVisionParametersWithTheStagesRangeChecks) {
   const SecureFiles files;
-  BridgeRun b(files.params("capabilities: [parameters]\nparameter_poll_period_s: 0.2\n"
+  BridgeRun b(files.params("capabilities: [parameters, parametersSubscribe]\nparameter_poll_period_s: 0.2\n"
                            "param_whitelist: ['/bridge_test/vision\\.(gate|quality)\\..*']\n"));
   vision::register_vision_components();
   core::Context vision_ctx("vision", "/bridge_test", b.peer_dds,

@@ -39,6 +39,7 @@ ServerOptions acting() {
   o.auth_token = "0123456789abcdef0123";
   o.services = {"/flexstereo/filter/reset"};
   o.parameters = {"/flexstereo/depth\\.matcher\\..*"};
+  o.parameters_subscribe = true;
   return o;
 }
 
@@ -127,6 +128,16 @@ TEST(BridgeSessions, ParametersSubscribeIsAdvertisedOnlyWithParameters) {
   a.open(l2, "1.2.3.4:6", protocol::kSubprotocolV1);
   EXPECT_EQ(l2->ops("serverInfo").at(0)["capabilities"], json::array({"services", "parameters", "parametersSubscribe"}));
   EXPECT_EQ(l2->ops("serverInfo").at(0)["supportedEncodings"], json::array({"cdr"}));
+
+  ServerOptions no_updates = acting();  // parameters without parametersSubscribe
+  no_updates.parameters_subscribe = false;
+  Sessions n(no_updates);
+  auto l3 = std::make_shared<FakeLink>();
+  const uint64_t id3 = n.open(l3, "1.2.3.4:7", protocol::kSubprotocolV1);
+  EXPECT_EQ(l3->ops("serverInfo").at(0)["capabilities"], json::array({"services", "parameters"}));
+  n.on_text(id3, R"({"op":"subscribeParameterUpdates","parameterNames":[]})");
+  EXPECT_EQ(l3->ops("status").size(), 1u);
+  EXPECT_TRUE(n.parameter_subscriptions().empty());
 }
 
 TEST(BridgeSessions, OnlyAllowlistedServicesAreAdvertisedAndCallable) {

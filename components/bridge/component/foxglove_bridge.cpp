@@ -62,10 +62,12 @@ ServerOptions server_options(const ConfigNode& p, bool use_sim_time, spdlog::log
   }
   if (p.has("auth_token_file")) o.auth_token = read_token(p, "auth_token_file");
   for (const auto& cap : p.get<std::vector<std::string>>("capabilities", {})) {
-    if (cap != "clientPublish" && cap != "time" && cap != "services" && cap != "connectionGraph" && cap != "parameters")
+    if (cap != "clientPublish" && cap != "time" && cap != "services" && cap != "connectionGraph" && cap != "parameters" &&
+        cap != "parametersSubscribe")
       throw p.error("capabilities", "'" + cap +
-                                        "' (supported: clientPublish, services, parameters, connectionGraph; time "
-                                        "follows use_sim_time)");
+                                        "' (supported: clientPublish, services, parameters, parametersSubscribe, "
+                                        "connectionGraph; time follows use_sim_time)");
+    if (cap == "parametersSubscribe") o.parameters_subscribe = true;
     if (cap == "clientPublish") {
       o.client_publish.topics = p.get<std::vector<std::string>>("client_topic_whitelist", {});
       if (o.client_publish.topics.empty())
@@ -81,6 +83,8 @@ ServerOptions server_options(const ConfigNode& p, bool use_sim_time, spdlog::log
       if (o.parameters.empty()) throw p.error("param_whitelist", "parameters needs the parameters clients may see and set");
     }
   }
+  if (o.parameters_subscribe && o.parameters.empty())
+    throw p.error("capabilities", "parametersSubscribe needs parameters (and its param_whitelist)");
   o.client_publish.max_rate_hz = p.get_in_range("client_message_rate_hz", o.client_publish.max_rate_hz, 0.1, 1e4);
   o.client_publish.burst = p.get_in_range("client_message_burst", o.client_publish.burst, 1.0, 1e4);
   o.client_publish.max_message_bytes =
@@ -151,7 +155,7 @@ class FoxgloveBridge : public core::Component {
     const std::string url = (o.tls.enabled() ? "wss://" : "ws://") + o.address;
     const bool acting = !o.client_publish.topics.empty() || !o.services.empty() || !o.parameters.empty();
     connection_graph_ = o.connection_graph;
-    const bool parameters_on = !o.parameters.empty();  // o is moved into the server below
+    const bool parameter_updates = o.parameters_subscribe;  // o is moved into the server below
     const auto timeout = std::chrono::milliseconds(int64_t(1e3 * p.get_in_range("service_call_timeout_s", 5.0, 0.01, 600.0)));
     server_ = std::make_unique<Server>(std::move(o));
     link_ = std::make_unique<ServerLink>(*server_);
@@ -167,7 +171,7 @@ class FoxgloveBridge : public core::Component {
       });
     }
     ctx.create_timer(std::chrono::nanoseconds(int64_t(poll * 1e9)), [this] { refresh_graph(); });
-    if (parameters_on) {  // subscribeParameterUpdates: the nodes publish no parameter events, so poll
+    if (parameter_updates) {  // the nodes publish no parameter events, so subscribed ones are polled
       ctx.create_timer(std::chrono::nanoseconds(int64_t(parameter_poll * 1e9)),
                        [this] { parameters_->poll(server_->parameter_subscriptions()); });
     }

@@ -29,7 +29,7 @@ void Sessions::parameter_request(Client& c, const protocol::Request& req) {
 
 void Sessions::subscribe_parameters(Client& c, const protocol::Request& req) {
   const bool on = req.op == protocol::Request::kSubscribeParameters;
-  if (!parameters())
+  if (!parameters_subscribe())
     return status(c, protocol::kError, std::string(on ? "subscribe" : "unsubscribe") +
                                            "ParameterUpdates: this server has no parametersSubscribe capability");
   if (!on && req.parameter_names.empty()) {  // "leave empty to unsubscribe from all"

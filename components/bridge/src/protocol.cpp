@@ -283,7 +283,7 @@ Request parse_request(const std::string& text) {
       r.parameters.push_back(std::move(entry));
     }
   } else if (op == "subscribeParameterUpdates" || op == "unsubscribeParameterUpdates") {
-    r.op = op[0] == 's' ? Request::kSubscribeParameters : Request::kUnsubscribeParameters;
+    r.op = op == "subscribeParameterUpdates" ? Request::kSubscribeParameters : Request::kUnsubscribeParameters;
     const auto it = j.find("parameterNames");
     if (it == j.end() || !it->is_array()) {
       r.errors.push_back(op + ": 'parameterNames' must be an array");

@@ -48,10 +48,8 @@ std::vector<std::string> Sessions::capabilities() const {
   if (opt_.time_capability) caps.push_back("time");
   if (client_publish()) caps.push_back("clientPublish");
   if (services()) caps.push_back("services");
-  if (parameters()) {
-    caps.push_back("parameters");
-    caps.push_back("parametersSubscribe");
-  }
+  if (parameters()) caps.push_back("parameters");
+  if (parameters_subscribe()) caps.push_back("parametersSubscribe");
   if (opt_.connection_graph) caps.push_back("connectionGraph");
   return caps;
 }

@@ -110,6 +110,7 @@ class Sessions {
   bool client_publish() const { return !publish_patterns_.empty(); }
   bool services() const { return !service_patterns_.empty(); }
   bool parameters() const { return !parameter_patterns_.empty(); }
+  bool parameters_subscribe() const { return parameters() && opt_.parameters_subscribe; }
   bool parameter_allowed(const std::string& name) const { return matches_any(parameter_patterns_, name); }
   std::vector<std::string> capabilities() const;
   Client* find(uint64_t id);

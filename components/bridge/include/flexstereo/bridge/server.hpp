@@ -141,6 +141,9 @@ struct ServerOptions {
   /// neither shown nor set. Called on the io thread: only enqueue.
   std::vector<std::string> parameters;
   std::function<void(const ParameterRequest&)> on_parameter_request;
+  /// Capability parametersSubscribe (with parameters): clients may subscribe to parameter updates,
+  /// which the owner sends with parameter_updates().
+  bool parameters_subscribe = false;
   /// Capability connectionGraph (read only): clients may subscribe to set_connection_graph()'s graph.
   bool connection_graph = false;
   /// Diagnostics sink (level 0 info, 1 warning, 2 error); default: silent.
