@@ -4,7 +4,6 @@
 // mutex guards it all; nothing here blocks on a socket or on DDS. The definitions live by concern:
 // sessions.cpp (connect, dispatch, sending, rate limit), channels.cpp (data path), client_publish.cpp,
 // service_calls.cpp, parameters.cpp, connection_graph.cpp.
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <limits>

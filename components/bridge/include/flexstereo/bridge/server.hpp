@@ -169,8 +169,8 @@ struct ClientStats {
 class Server {
  public:
   /// Binds and starts the io thread; throws std::runtime_error naming address:port if it cannot listen.
-  /// Throws std::invalid_argument on options that would open an unlocked door (clientPublish or
-  /// services without TLS or authentication) or unreadable TLS files.
+  /// Throws std::invalid_argument on options that would open an unlocked door (clientPublish, services
+  /// or parameters without TLS or authentication) or unreadable TLS files.
   explicit Server(ServerOptions options);
   /// Closes every connection and joins the io thread.
   ~Server();
