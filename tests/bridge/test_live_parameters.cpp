@@ -1,7 +1,9 @@
-// The ROS 2 parameter services of a live stage over DDS (the bridge's parameters capability and
-// `ros2 param` rely on them): the real vision_pose component on one participant, a tool on another
-// lists, describes, reads and sets its parameters; a value outside the declared range, one the stage's
-// own checks refuse, or one of the wrong type is answered unsuccessful with the reason and changes nothing.
+// The ROS 2 parameter services of a live stage over DDS, as the bridge's parameters capability uses
+// them: the real vision_pose component on one participant, a tool on another (found by discovery, as
+// the bridge is) lists, describes, reads and sets its parameters; a value outside the declared range,
+// one the stage's own checks refuse, or one of the wrong type is answered unsuccessful with the reason
+// and changes nothing. (tests/integration/test_live_parameters.cpp sets depth and vision parameters
+// from the stages' own participant.)
 #include <gtest/gtest.h>
 
 #include <filesystem>
