@@ -21,6 +21,7 @@
 #include "flexstereo/core/raw_topic.hpp"
 #include "flexstereo/core/services.hpp"
 #include "flexstereo/filter/components.hpp"
+#include "flexstereo/vision/components.hpp"
 #include "flexstereo_msgs/ros2msg_schemas.hpp"
 #include "bridge_test_env.hpp"
 #include "node_package.hpp"
@@ -298,7 +299,8 @@ TEST(FoxgloveBridgeLocks, ActingCapabilitiesWithoutTlsOrAuthenticationAreRefused
                                   "capabilities: [services]\nservice_whitelist: ['/x']\n",
                                   "capabilities: [services]\n",
                                   "capabilities: [parameters]\nparam_whitelist: ['/x']\n",
-                                  "capabilities: [parameters]\n"}) {
+                                  "capabilities: [parameters]\n",
+                                  "capabilities: [parametersSubscribe]\n"}) {
     core::Context ctx("foxglove_bridge", "/bridge_test", dds, bridge::test::bridge_params(port, extra));
     try {
       auto b = core::ComponentRegistry::instance().create("foxglove_bridge", ctx);
@@ -329,7 +331,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
   const std::string wss = "wss://127.0.0.1:" + std::to_string(port) + "/";
   auto run = run_secure_client;
   // No token, a wrong token, plain ws:// on the TLS port: nothing.
-  for (const std::string url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
+  for (const std::string& url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
     SCOPED_TRACE(url);
     const auto j = run("'" + url + "' '" + files.cert + "' connect");
     EXPECT_EQ(j.value("error", ""), "HTTP 401");
@@ -371,16 +373,9 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
 TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceAndShowsTheGraph) {
   const SecureFiles files;
   BridgeRun b(files.params("capabilities: [services, connectionGraph]\nservice_whitelist: ['/bridge_test/.*/reset']\n"));
-  BaselinePrior prior;  // at rest: 3 m along -y
-  prior.T_mu = Pose(Quat::Identity(), Vec3(0.0, -3.0, 0.0134));
-  prior.sigma << 0.033, 1.2e-4, 2.3e-4, 3e-4, 3e-3, 0.05;
-  prior.save(files.dir + "/prior.yaml");
-  StereoRig::paper_default().save(files.dir + "/sensor.yaml");
   filter::register_filter_components();
   core::Context filter_ctx("filter", "/bridge_test", b.peer_dds,
-                           ConfigNode::load_string("mode: imu_prior\nprior: " + files.dir + "/prior.yaml\nsensor: " +
-                                                       files.dir + "/sensor.yaml\n",
-                                                   "filter params"));
+                           ConfigNode::load_string("mode: imu_prior\n" + bridge::test::rig_params(files.dir), "filter params"));
   auto filter_component = core::ComponentRegistry::instance().create("baseline_filter", filter_ctx);
   core::Context other_ctx("other", "/bridge_test", b.peer_dds, ConfigNode());
   std::atomic<int> others{0};
@@ -394,6 +389,14 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
   const std::string req = hex_cdr(TriggerReq());
   const std::string creds = authed(b.port, files);
   auto run = run_secure_client;
+  // Without the token, or with a wrong one, the call never reaches the filter: the resets below are its
+  // first two.
+  const std::string wss = "wss://127.0.0.1:" + std::to_string(b.port) + "/";
+  for (const std::string& url : {wss, wss + "?token=flexstereo-test-token-0123456789abcdeX"}) {
+    const auto j = run("'" + url + "' '" + files.cert + "' call /bridge_test/filter/reset " + req);
+    EXPECT_EQ(j.value("error", ""), "HTTP 401") << j.dump();
+    EXPECT_FALSE(j.contains("response"));
+  }
   for (int k = 1; k <= 2; ++k) {
     const auto j = run(creds + "call /bridge_test/filter/reset " + req);
     ASSERT_TRUE(j.contains("response")) << j.dump();
@@ -404,6 +407,14 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
     const std::string said = j["response"]["message"]["message"];  // decoded with the advertised schema
     EXPECT_NE(said.find("filter reset to the prior (requested reset #" + std::to_string(k)), std::string::npos) << said;
   }
+  // An id that was never advertised, and the advertised one in another encoding: refused by the bridge,
+  // nothing reaches DDS (the next reset is the filter's third).
+  auto failure = run(creds + "callid 999 cdr " + req);
+  EXPECT_NE(failure["failure"].value("message", "").find("unknown service id 999"), std::string::npos) << failure.dump();
+  failure = run(creds + "callid 1 json 7b7d");
+  EXPECT_NE(failure["failure"].value("message", "").find("only cdr"), std::string::npos) << failure.dump();
+  const auto third = run(creds + "call /bridge_test/filter/reset " + req);
+  EXPECT_NE(third["response"]["message"]["message"].get<std::string>().find("requested reset #3"), std::string::npos) << third.dump();
   EXPECT_EQ(others.load(), 0);
   const auto g = run(creds + "graph");
   ASSERT_TRUE(g.contains("graph")) << g.dump();
@@ -414,6 +425,9 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
     published = published || (t["name"] == "/bridge_test/estimate" && t["publisherIds"] == nlohmann::json::array({"peer_test"}));
   EXPECT_TRUE(served) << g.dump();
   EXPECT_TRUE(published) << g.dump();
+  bool filter_publishes = false;  // the stage's own output, from discovery
+  for (const auto& t : g["graph"]["publishedTopics"]) filter_publishes = filter_publishes || t["name"] == "/bridge_test/baseline";
+  EXPECT_TRUE(filter_publishes) << g.dump();
   b.stop();
   filter_ctx.stop();
   other_ctx.stop();
@@ -448,7 +462,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeGetsAndSetsAllowlistedParameters) {
     all = run(creds + "get ''");
     if (value_of(all, name).is_null()) std::this_thread::sleep_for(100ms);
   }
-  EXPECT_EQ(all["serverInfo"]["capabilities"], nlohmann::json::array({"parameters"}));
+  EXPECT_EQ(all["serverInfo"]["capabilities"], nlohmann::json::array({"parameters"})) << "no parametersSubscribe unless named";
   EXPECT_EQ(value_of(all, name), 50) << all.dump();
   EXPECT_TRUE(value_of(all, "/bridge_test/depth.preview_rate_hz").is_null()) << "off the allowlist: not shown";
   const auto set = run(creds + "set '[{\"name\": \"" + name + "\", \"value\": 20}]'");
@@ -461,6 +475,102 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeGetsAndSetsAllowlistedParameters) {
   EXPECT_EQ(std::get<double>(*params->get("preview_rate_hz")), 2.0);
   b.stop();
   depth.stop();
+}
+
+namespace {
+
+/// The value of `name` in a secure_client.mjs answer (null when absent).
+nlohmann::json value_in(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_object() || !j.contains("parameters") || !j["parameters"].contains("parameters")) return nlohmann::json();
+  for (const auto& p : j["parameters"]["parameters"])
+    if (p["name"] == name) return p["value"];
+  return nlohmann::json();
+}
+
+/// The status messages of a secure_client.mjs answer, one string.
+std::string statuses(const nlohmann::json& j) {
+  std::string out;
+  for (const auto& s : j["statuses"]) out += s["message"].get<std::string>() + "\n";
+  return out;
+}
+
+}  // namespace
+
+// The real vision_pose stage behind the bridge: its live parameters read and set over DDS through the
+// allowlist, a value outside the range or one the stage's own checks refuse changes nothing and comes
+// back with the stage's reason, and a subscribed client hears of a change made by another tool.
+TEST_F(FoxgloveBridgeJs, SecureBridgeSetsLiveVisionParametersWithTheStagesRangeChecks) {
+  const SecureFiles files;
+  BridgeRun b(files.params("capabilities: [parameters, parametersSubscribe]\nparameter_poll_period_s: 0.2\n"
+                           "param_whitelist: ['/bridge_test/vision\\.(gate|quality)\\..*']\n"));
+  vision::register_vision_components();
+  core::Context vision_ctx("vision", "/bridge_test", b.peer_dds,
+                           ConfigNode::load_string(bridge::test::rig_params(files.dir), "vision params"));
+  auto vision_component = core::ComponentRegistry::instance().create("vision_pose", vision_ctx);
+  const std::string creds = authed(b.port, files);
+  auto run = run_secure_client;
+  const std::string k = "/bridge_test/vision.gate.k", matches = "/bridge_test/vision.quality.min_matches";
+  nlohmann::json all;  // the graph is polled: wait until the bridge reaches the stage's parameter services
+  for (int i = 0; i < 50 && value_in(all, k).is_null(); ++i) {
+    all = run(creds + "get ''");
+    if (value_in(all, k).is_null()) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(value_in(all, k), 4.0) << all.dump();
+  EXPECT_EQ(value_in(all, matches), 40);
+  EXPECT_TRUE(value_in(all, "/bridge_test/vision.ransac.max_iterations").is_null()) << "off the allowlist";
+
+  // 3 with the float64 hint, as Foxglove sends a double that has no fraction.
+  auto j = run(creds + "set '[{\"name\": \"" + k + "\", \"value\": 3, \"type\": \"float64\"}]'");
+  EXPECT_EQ(value_in(j, k), 3.0) << j.dump();
+  EXPECT_TRUE(j["statuses"].empty()) << j.dump();
+  struct Refusal {
+    std::string name, value, reason;
+  };
+  const std::string float64 = ", \"type\": \"float64\"";  // JSON.stringify writes 500.0 as 500
+  for (const Refusal& r : {Refusal{k, "500" + float64, "outside [0.1, 100]"},
+                           Refusal{k, "5" + float64, "prior_band_k must be >= gate.k"},  // the stage's own check
+                           Refusal{matches, "10", "min_matches must be >= quality.min_inliers"}}) {
+    SCOPED_TRACE(r.name + " = " + r.value);
+    j = run(creds + "set '[{\"name\": \"" + r.name + "\", \"value\": " + r.value + "}]'");
+    EXPECT_EQ(value_in(j, r.name), r.name == k ? nlohmann::json(3.0) : nlohmann::json(40)) << "unchanged: " << j.dump();
+    EXPECT_NE(statuses(j).find(r.reason), std::string::npos) << j.dump();
+  }
+
+  // Another tool (here this test over DDS, as `ros2 param set` would) changes gate.k: the subscribed
+  // client hears of it at the next poll.
+  core::Context tool("tool", "/bridge_test", b.peer_dds, ConfigNode());
+  auto set = tool.create_client<srv::SetParameters>("/bridge_test/vision/set_parameters");
+  ASSERT_TRUE(set->wait_for_service(5s));
+  const std::string ready = files.dir + "/updates_ready";
+  std::future<nlohmann::json> updates =
+      std::async(std::launch::async, [&] { return run(creds + "updates " + k + " 1 '" + ready + "'"); });
+  for (int i = 0; i < 300 && !std::filesystem::exists(ready); ++i) std::this_thread::sleep_for(50ms);
+  ASSERT_TRUE(std::filesystem::exists(ready)) << "not subscribed";
+  std::this_thread::sleep_for(500ms);  // a poll (0.2 s) has seen the value before the change
+  rcl_interfaces::srv::dds_::SetParameters_Request_ req;
+  msg::Parameter p;
+  p.name("gate.k");
+  p.value(core::to_msg(core::ParameterValue(2.5)));
+  req.parameters({p});
+  const auto res = set->call(req, 5s);
+  ASSERT_TRUE(res && res->results().size() == 1 && res->results()[0].successful());
+  const auto u = updates.get();
+  ASSERT_TRUE(u.contains("updates")) << u.dump();
+  ASSERT_EQ(u["updates"].size(), 1u) << u.dump();
+  EXPECT_EQ(u["updates"][0], nlohmann::json::array({{{"name", k}, {"value", 2.5}, {"type", "float64"}}})) << u.dump();
+  // A set through the bridge reaches the other subscribed clients too.
+  std::filesystem::remove(ready);
+  updates = std::async(std::launch::async, [&] { return run(creds + "updates '' 1 '" + ready + "'"); });
+  for (int i = 0; i < 300 && !std::filesystem::exists(ready); ++i) std::this_thread::sleep_for(50ms);
+  std::this_thread::sleep_for(200ms);  // the subscription reached the server
+  j = run(creds + "set '[{\"name\": \"" + matches + "\", \"value\": 45}]'");
+  EXPECT_EQ(value_in(j, matches), 45) << j.dump();
+  const auto u2 = updates.get();
+  ASSERT_TRUE(u2.contains("updates")) << u2.dump();
+  EXPECT_EQ(u2["updates"][0], nlohmann::json::array({{{"name", matches}, {"value", 45}}})) << u2.dump();
+  b.stop();
+  tool.stop();
+  vision_ctx.stop();
 }
 
 // Mutual TLS instead of a token: only a client whose certificate the configured CA signed gets in.
@@ -543,4 +653,67 @@ TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
   EXPECT_GT(cmds.load(), 0);
   b.stop();
   talker.stop();
+}
+
+// A client flooding the real filter's reset service with 10 000 calls per second: the token bucket
+// passes at most its rate on, the rest is dropped before any DDS work, and a 200 Hz DDS stream in the
+// bridge's own process keeps its rate.
+TEST_F(FoxgloveBridgeJs, ServiceCallFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
+  const SecureFiles files;
+  BridgeRun b(files.params("capabilities: [services]\nservice_whitelist: ['/bridge_test/filter/reset']\n"));
+  filter::register_filter_components();
+  core::Context filter_ctx("filter", "/bridge_test", b.peer_dds,
+                           ConfigNode::load_string("mode: imu_prior\n" + bridge::test::rig_params(files.dir), "filter params"));
+  auto filter_component = core::ComponentRegistry::instance().create("baseline_filter", filter_ctx);
+  core::Context talker("talker", "/bridge_test", b.peer_dds, ConfigNode());
+  auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
+  std::atomic<int> estimates{0};
+  auto est_sub = b.ctx->create_subscription<msg::BaselineEstimate>(
+      "estimate", "state", [&](const msg::BaselineEstimate&, const core::MessageInfo&) { ++estimates; });
+  std::atomic<bool> stop{false};
+  std::thread pub([&] {  // a 200 Hz stage
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; !stop; ++i) {
+      est_pub->publish(estimate(i));
+      std::this_thread::sleep_until(t0 + i * 5ms);
+    }
+  });
+  auto rate_over = [&](std::chrono::milliseconds w) {
+    const int n0 = estimates;
+    std::this_thread::sleep_for(w);
+    return double(estimates - n0) / (w.count() * 1e-3);
+  };
+  const std::string req = hex_cdr(std_srvs::srv::dds_::Trigger_Request_());
+  const std::string creds = authed(b.port, files);
+  std::this_thread::sleep_for(500ms);  // matched
+  const double before = rate_over(2000ms);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::future<nlohmann::json> flood = std::async(std::launch::async, [&] {
+    return run_secure_client(creds + "callflood /bridge_test/filter/reset " + req + " 20000 10000");
+  });
+  std::this_thread::sleep_for(500ms);  // the flood is on
+  const double during = rate_over(1500ms);
+  const auto j = flood.get();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stop = true;
+  pub.join();
+  // The filter counts its resets: the next one says how many of the flood reached it.
+  const auto next = run_secure_client(creds + "call /bridge_test/filter/reset " + req);
+  const std::string said = next["response"]["message"]["message"];
+  const auto hash = said.find("requested reset #");
+  ASSERT_NE(hash, std::string::npos) << next.dump();
+  const int resets = std::stoi(said.substr(hash + 17)) - 1;
+  std::cout << "estimate rate before " << before << " Hz, during the call flood " << during << " Hz; client sent "
+            << j["sent"] << " calls in " << seconds << " s, " << j["responses"] << " answered, " << j["failures"]
+            << " failed, the filter was reset " << resets << " times" << std::endl;
+  EXPECT_GE(j["sent"].get<int>(), 15000) << j.dump();
+  EXPECT_GT(before, 150.0);
+  EXPECT_GT(during, 0.9 * before);
+  // 50 Hz sustained + a burst of 20 over the flood and its 2 s tail.
+  EXPECT_LE(resets, int(20 + 50 * seconds));
+  EXPECT_GT(resets, 0);
+  EXPECT_EQ(j["responses"].get<int>() + j["failures"].get<int>(), resets) << "every passed call is answered";
+  b.stop();
+  talker.stop();
+  filter_ctx.stop();
 }

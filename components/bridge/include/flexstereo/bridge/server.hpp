@@ -83,6 +83,14 @@ struct ParameterRequest {
   std::string values_json;         // set: JSON array of {name, value}, only allowlisted names
 };
 
+/// Capability parametersSubscribe (with parameters): what the clients want updates of, allowlisted
+/// names only; `all` when some client asked for every parameter.
+struct ParameterSubscriptions {
+  bool all = false;
+  std::set<std::string> names;
+  bool empty() const { return !all && names.empty(); }
+};
+
 /// Capability connectionGraph: who publishes, subscribes and serves what. Ids name the DDS participants
 /// (a flexstereo process, a ROS 2 context).
 struct ConnectionGraph {
@@ -133,6 +141,9 @@ struct ServerOptions {
   /// neither shown nor set. Called on the io thread: only enqueue.
   std::vector<std::string> parameters;
   std::function<void(const ParameterRequest&)> on_parameter_request;
+  /// Capability parametersSubscribe (with parameters): clients may subscribe to parameter updates,
+  /// which the owner sends with parameter_updates().
+  bool parameters_subscribe = false;
   /// Capability connectionGraph (read only): clients may subscribe to set_connection_graph()'s graph.
   bool connection_graph = false;
   /// Diagnostics sink (level 0 info, 1 warning, 2 error); default: silent.
@@ -158,8 +169,8 @@ struct ClientStats {
 class Server {
  public:
   /// Binds and starts the io thread; throws std::runtime_error naming address:port if it cannot listen.
-  /// Throws std::invalid_argument on options that would open an unlocked door (clientPublish or
-  /// services without TLS or authentication) or unreadable TLS files.
+  /// Throws std::invalid_argument on options that would open an unlocked door (clientPublish, services
+  /// or parameters without TLS or authentication) or unreadable TLS files.
   explicit Server(ServerOptions options);
   /// Closes every connection and joins the io thread.
   ~Server();
@@ -190,6 +201,12 @@ class Server {
   /// parameterValues for `request` (a JSON array of {name, value[, type]}); entries outside the allowlist
   /// are dropped here. Ignored if the client is gone, or for a set without a request id.
   void parameter_values(const ParameterRequest& request, const std::string& parameters_json);
+  /// What clients subscribed to with subscribeParameterUpdates (polled by the component).
+  ParameterSubscriptions parameter_subscriptions() const;
+  /// parameterValues (no id) of changed parameters, to each client subscribed to them.
+  void parameter_updates(const std::string& parameters_json);
+  /// A status message to one client (e.g. why a node refused a value); ignored if the client is gone.
+  void client_status(uint64_t client, int level, const std::string& message);
   /// The graph clients of connectionGraph see; each gets what changed since it last saw it.
   void set_connection_graph(const ConnectionGraph& graph);
 
