@@ -17,6 +17,19 @@ P1: 200                       # sgbm only
 P2: 400                       # sgbm only
 sgbm_mode: sgbm               # sgbm only: sgbm | hh | 3way
 
+disparity_search:             # which disparities are searched at which resolution (docs/depth.md, "Disparity search")
+  mode: full                  # full: all of [min_disparity, +disparity_range) at full resolution |
+                              #   split: [min_disparity, split_disparity_px) at full resolution (far: precision),
+                              #   the whole range at half resolution (near: 1/4 of the pixels); a pixel the half-
+                              #   resolution pass puts at >= split_disparity_px takes it (never placed far)
+  split_disparity_px: 32      # split: full-resolution range ends here (min_disparity + a multiple of 16)
+  near_window_size: 9         # split: BM window at half resolution (odd; 9 ≈ 18 full-resolution px)
+  near_texture_scale: 1.0     # split: half-resolution texture_threshold = this x texture_threshold
+  far_agreement_px: 2.0       # split: a full-resolution disparity stands only where the half-resolution pass (whole
+                              #   range) found one within this [px]: the far pass never sees near disparities, so a
+                              #   near pixel can pass its uniqueness test on a wrong far minimum; < 0 switches it off
+  fill_from_half: false       # split: pixels the full-resolution pass leaves invalid take a valid half-resolution disparity
+
 rectify_alpha: 0.5            # stereoRectify alpha: 0 = only valid pixels (zoom in), 1 = keep all, -1 = OpenCV;
                               #   0.5: about the raw focal length, twice the coverage of 0 (docs/depth.md)
 rebuild_threshold_px: 0.1     # rebuild rectification maps when the pose moved this much (epipolar shift)

@@ -1,13 +1,19 @@
-// Rectify + StereoBM at 720x480, 128 disparities, with the shipped bringup/params/depth.yaml, through
-// StereoDepth against the bare OpenCV calls (remap x2 + StereoBM::compute with the same maps and
+// Rectify + StereoBM at 720x480, 128 disparities, with the shipped bringup/params/depth.yaml (outputs as
+// the depth component asks for them: no preview, which it colour-maps itself), through StereoDepth against the bare OpenCV calls (remap x2 + StereoBM::compute with the same maps and
 // parameters) on the same images. The bare calls do not match the left border (match_left_border), so
 // the ratio includes what that costs.
 // BM_Interleaved times both back to back in every iteration (robust to load on a shared machine) and
-// reports ratio = median(ours) / median(bare).
+// reports ratio = median(ours) / median(bare); /0 is depth.yaml as shipped, /1 with disparity_search
+// full (every disparity at full resolution), /2 with split; then the image scale and disparity range.
+// BM_InterleavedFlight does the same on rendered pairs of a simulated flight (true pose; one stage per
+// pair, so no map rebuilds are timed): `bench_depth --flight DIR [--flight-pairs N]` (flexstereo sim).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -15,6 +21,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "flexstereo/dataset/dataset.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
 #include "synthetic_scene.hpp"
 
@@ -28,9 +35,55 @@ const fd::DepthOptions& shipped() {
   static const fd::DepthOptions o = [] {
     const flexstereo::ConfigNode c =
         flexstereo::ConfigNode::load_file(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/depth.yaml");
-    return fd::DepthOptions::from_config(c);
+    fd::DepthOptions d = fd::DepthOptions::from_config(c);
+    d.output_preview = false;  // as the depth component runs the stage (it colour-maps at preview_rate_hz)
+    return d;
   }();
   return o;
+}
+
+// Variant 0: depth.yaml as shipped; 1: disparity_search full; 2: split (depth.yaml's split parameters);
+// 3: the depth.yaml given with --params.
+// `disparities` > 0 replaces disparity_range (the split point stays where depth.yaml puts it).
+std::string g_params;  // --params FILE: variant 3
+
+fd::DepthOptions variant(int64_t v, int64_t disparities = 0) {
+  fd::DepthOptions o = shipped();
+  if (v == 3) {
+    if (g_params.empty()) throw std::runtime_error("variant 3 needs --params FILE");
+    const flexstereo::ConfigNode c = flexstereo::ConfigNode::load_file(g_params);
+    o = fd::DepthOptions::from_config(c);
+    o.output_preview = false;
+  }
+  if (v == 1) o.search.mode = fd::DisparitySearch::kFull;
+  if (v == 2) o.search.mode = fd::DisparitySearch::kSplit;
+  if (disparities > 0) o.matcher.num_disparities = int(disparities);
+  o.validate();
+  return o;
+}
+
+// Disparities searched per full-resolution pixel (the half-resolution pass counts a quarter).
+double searched(const fd::DepthOptions& o) {
+  if (o.search.mode == fd::DisparitySearch::kFull) return o.matcher.num_disparities;
+  return fd::full_pass_options(o.matcher, o.search).num_disparities +
+         fd::near_pass_options(o.matcher, o.search).num_disparities / 4.0;
+}
+
+std::string g_flight;    // --flight DIR
+int g_flight_pairs = 12; // --flight-pairs N, spread over the flight
+
+/// The rig with every image dimension scaled by `s` (same field of view, s² the pixels).
+StereoRig scaled_rig(int s) {
+  StereoRig rig = StereoRig::paper_default();
+  for (flexstereo::PinholeCamera* c : {&rig.cam1, &rig.cam2}) {
+    c->width *= s;
+    c->height *= s;
+    c->fx *= s;
+    c->fy *= s;
+    c->cx = (c->cx + 0.5) * s - 0.5;
+    c->cy = (c->cy + 0.5) * s - 0.5;
+  }
+  return rig;
 }
 
 struct Scene {
@@ -38,10 +91,18 @@ struct Scene {
   Pose T_c1_c2 = rig.T_c1_c2(rig.T_i1_i2_nominal);
   cv::Mat left, right;
   cv::Mat m1x, m1y, m2x, m2y;  // bare pipeline's maps (same as StereoDepth builds)
-  Scene() {
+  explicit Scene(int scale = 1) : rig(scaled_rig(scale)) {
     const cv::Mat tex = fd::test::make_texture(2400, 1800);
     left = fd::test::render_plane(tex, 0.05, 40.0, rig.cam1, Pose());
     right = fd::test::render_plane(tex, 0.05, 40.0, rig.cam2, T_c1_c2);
+    build_maps();
+  }
+  Scene(const StereoRig& r, const Pose& T, cv::Mat l, cv::Mat rr) : rig(r), T_c1_c2(T), left(l), right(rr) {
+    if (rig.cam1.has_distortion() || rig.cam2.has_distortion())
+      throw std::runtime_error("bench_depth --flight: the bare pipeline here has no lens model (use a flight without one)");
+    build_maps();
+  }
+  void build_maps() {
     const Pose T_c2_c1 = T_c1_c2.inverse();
     cv::Matx33d R, K1, K2;
     cv::eigen2cv(Eigen::Matrix3d(T_c2_c1.q.toRotationMatrix()), R);
@@ -57,13 +118,14 @@ struct Scene {
   }
 };
 
-const Scene& scene() {
-  static const Scene s;
-  return s;
+const Scene& scene(int64_t scale = 1) {
+  static const Scene s1(1), s2(2);
+  return scale == 2 ? s2 : s1;
 }
 
 struct Bare {
-  cv::Ptr<cv::StereoMatcher> bm = fd::create_matcher(shipped().matcher);
+  explicit Bare(int64_t disparities = 0) : bm(fd::create_matcher(variant(1, disparities).matcher)) {}
+  cv::Ptr<cv::StereoMatcher> bm;
   cv::Mat rl, rr, disp;
   void run(const Scene& s) {
     cv::remap(s.left, rl, s.m1x, s.m1y, cv::INTER_LINEAR);
@@ -71,6 +133,16 @@ struct Bare {
     bm->compute(rl, rr, disp);
   }
 };
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0, Clock::time_point t1) {
+  return std::chrono::duration<double, std::milli>(t1 - t0).count();
+}
 
 void BM_BareOpenCv(benchmark::State& state) {
   const Scene& s = scene();
@@ -82,8 +154,8 @@ void BM_BareOpenCv(benchmark::State& state) {
 }
 
 void BM_StereoDepth(benchmark::State& state) {
-  const Scene& s = scene();
-  fd::StereoDepth stage(s.rig, shipped());
+  const Scene& s = scene(1);
+  fd::StereoDepth stage(s.rig, variant(state.range(0)));
   fd::DepthFrame f;
   for (auto _ : state) {
     stage.process(s.left, s.right, s.T_c1_c2, f);
@@ -92,35 +164,119 @@ void BM_StereoDepth(benchmark::State& state) {
   state.counters["valid_fraction"] = f.obstacle.valid_fraction_image;
 }
 
+// Args: variant, image scale (1: 720×480, 2: 1440×960), disparity_range (0: depth.yaml's).
 void BM_Interleaved(benchmark::State& state) {
-  const Scene& s = scene();
-  Bare bare;
-  fd::StereoDepth stage(s.rig, shipped());
+  const Scene& s = scene(state.range(1));
+  Bare bare(state.range(2));
+  const fd::DepthOptions o = variant(state.range(0), state.range(2));
+  fd::StereoDepth stage(s.rig, o);
   fd::DepthFrame f;
   std::vector<double> t_bare, t_ours;
-  using clock = std::chrono::steady_clock;
   for (auto _ : state) {
-    const auto t0 = clock::now();
+    const auto t0 = Clock::now();
     bare.run(s);
-    const auto t1 = clock::now();
+    const auto t1 = Clock::now();
     stage.process(s.left, s.right, s.T_c1_c2, f);
-    const auto t2 = clock::now();
-    t_bare.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    t_ours.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+    const auto t2 = Clock::now();
+    t_bare.push_back(ms_since(t0, t1));
+    t_ours.push_back(ms_since(t1, t2));
   }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   const double mb = median(t_bare), mo = median(t_ours);
   state.counters["bare_ms"] = mb;
   state.counters["ours_ms"] = mo;
   state.counters["ratio"] = mo / mb;
+  state.counters["searched"] = searched(o);
+}
+
+// Rendered pairs of a flight, cycled; ratio = median over iterations of (ours / bare) on the same pair.
+void BM_InterleavedFlight(benchmark::State& state) {
+  if (g_flight.empty()) {
+    state.SkipWithError("no --flight DIR given");
+    return;
+  }
+  static std::vector<std::unique_ptr<Scene>> pairs = [] {
+    std::vector<std::unique_ptr<Scene>> v;
+    const auto ds = flexstereo::dataset::Dataset::open(g_flight);
+    const size_t n = ds.frames().size(), k = size_t(std::max(1, g_flight_pairs));
+    for (size_t j = 0; j < k && n > 0; ++j) {
+      const size_t i = std::min(n - 1, (j * n) / k + n / (2 * k));
+      const auto T = ds.gt_T_c1_c2_at(ds.frames()[i].t_ns);
+      if (T) v.push_back(std::make_unique<Scene>(ds.rig(), *T, ds.load_left(i), ds.load_right(i)));
+    }
+    return v;
+  }();
+  if (pairs.empty()) {
+    state.SkipWithError("no pair with a true pose in the flight");
+    return;
+  }
+  Bare bare;
+  std::vector<std::unique_ptr<fd::StereoDepth>> stages;
+  const fd::DepthOptions o = variant(state.range(0));
+  for (const auto& p : pairs) stages.push_back(std::make_unique<fd::StereoDepth>(p->rig, o));
+  fd::DepthFrame f;
+  for (size_t i = 0; i < pairs.size(); ++i) stages[i]->process(pairs[i]->left, pairs[i]->right, pairs[i]->T_c1_c2, f);
+  std::vector<double> t_bare, t_ours, ratio;
+  size_t i = 0;
+  for (auto _ : state) {
+    const Scene& s = *pairs[i];
+    const auto t0 = Clock::now();
+    bare.run(s);
+    const auto t1 = Clock::now();
+    stages[i]->process(s.left, s.right, s.T_c1_c2, f);
+    const auto t2 = Clock::now();
+    t_bare.push_back(ms_since(t0, t1));
+    t_ours.push_back(ms_since(t1, t2));
+    ratio.push_back(t_ours.back() / t_bare.back());
+    i = (i + 1) % pairs.size();
+  }
+  state.counters["bare_ms"] = median(t_bare);
+  state.counters["ours_ms"] = median(t_ours);
+  state.counters["ratio"] = median(ratio);
+  state.counters["searched"] = searched(o);
 }
 
 }  // namespace
 
 BENCHMARK(BM_BareOpenCv)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_StereoDepth)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Interleaved)->Unit(benchmark::kMillisecond)->MinTime(3.0);
-BENCHMARK_MAIN();
+BENCHMARK(BM_StereoDepth)->Unit(benchmark::kMillisecond)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK(BM_Interleaved)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0)
+    ->Args({0, 1, 0})
+    ->Args({1, 1, 0})
+    ->Args({2, 1, 0})
+    ->Args({1, 2, 0})     // 1440×960, the same 128 disparities (depth range doubled: nearest point twice as far)
+    ->Args({2, 2, 0})
+    ->Args({1, 2, 256})   // 1440×960 with the 720×480 depth range
+    ->Args({2, 2, 256})
+    ->Args({3, 1, 0});  // --params FILE
+BENCHMARK(BM_InterleavedFlight)->Unit(benchmark::kMillisecond)->MinTime(3.0)->Arg(0)->Arg(1)->Arg(2)->Arg(3);
+
+int main(int argc, char** argv) {
+  // Our own flags first (Google Benchmark rejects unknown ones).
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    const bool has_value = i + 1 < argc;
+    if (std::strcmp(argv[i], "--flight") == 0 && has_value) {
+      g_flight = argv[++i];
+    } else if (std::strcmp(argv[i], "--params") == 0 && has_value) {
+      g_params = argv[++i];
+    } else if (std::strcmp(argv[i], "--flight-pairs") == 0 && has_value) {
+      g_flight_pairs = std::atoi(argv[++i]);
+    } else if (std::strcmp(argv[i], "--help") == 0) {
+      std::printf("bench_depth [--flight DIR [--flight-pairs N]] [--params depth.yaml] [Google Benchmark flags]\n"
+                  "  BM_Interleaved/{0 shipped, 1 full, 2 split}/{scale 1|2}/{disparities, 0: depth.yaml}: StereoDepth vs bare\n"
+                  "    OpenCV BM (same disparities), same pair\n"
+                  "  BM_InterleavedFlight/{1 full, 2 split}: the same on N rendered pairs of a flight\n\n");
+      rest.push_back(argv[i]);
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  int n = int(rest.size());
+  benchmark::Initialize(&n, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

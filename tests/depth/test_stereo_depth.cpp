@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 #include "flexstereo/depth/stamp_decimator.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
@@ -290,6 +291,200 @@ TEST(StereoDepth, SgbmIsSelectable) {
   const DepthStats s = stats(f.depth_m, 8.0);
   EXPECT_GT(s.valid_fraction, 0.5);
   EXPECT_LT(s.mean_rel_err, 0.01);
+}
+
+// Split search: the far range at full resolution, the whole range at half resolution.
+DepthOptions split_options() {
+  DepthOptions o = test_options();
+  o.matcher.match_left_border = true;
+  o.search.mode = DisparitySearch::kSplit;
+  o.search.split_disparity_px = 32;  // of 64
+  return o;
+}
+
+cv::Mat near_patch_scene(const PinholeCamera& cam, const Pose& T, double z_far, double z_near, cv::Mat* near_mask) {
+  static const cv::Mat far_tex = make_texture(2400, 1800, 5);  // 0.01 m/px: covers the view at 16 m
+  static const cv::Mat near_tex = make_texture(96, 96, 11);
+  const cv::Mat white(near_tex.size(), CV_8UC1, cv::Scalar(255));
+  cv::Mat img = render_plane(far_tex, 0.01, z_far, cam, T);
+  const cv::Mat patch = render_plane(near_tex, 0.005, z_near, cam, T);
+  const cv::Mat mask = render_plane(white, 0.005, z_near, cam, T) > 128;
+  patch.copyTo(img, mask);
+  if (near_mask) *near_mask = mask;
+  return img;
+}
+
+// A far plane (d = 12.5 px, below the split): full-resolution depth as in full mode.
+TEST(StereoDepth, SplitMatchesTheFarRangeAtFullResolution) {
+  const StereoRig rig = small_rig();
+  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
+  const double Z = 16.0;  // d = 400 * 0.5 / 16 = 12.5 px
+  const cv::Mat left = render_plane(texture(), 0.01, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(texture(), 0.01, Z, rig.cam2, T_c1_c2);
+  DepthOptions o = split_options();
+  o.search.mode = DisparitySearch::kFull;
+  const DepthFrame full = StereoDepth(rig, o).process(left, right, T_c1_c2);
+  const DepthFrame split = StereoDepth(rig, split_options()).process(left, right, T_c1_c2);
+  ASSERT_TRUE(full.ok() && split.ok());
+  EXPECT_FALSE(full.search.split);
+  EXPECT_TRUE(split.search.split);
+  const DepthStats sf = stats(full.depth_m, Z), ss = stats(split.depth_m, Z);
+  EXPECT_GT(ss.valid_fraction, 0.98 * sf.valid_fraction);
+  EXPECT_LT(ss.mean_rel_err, 0.01);
+  EXPECT_EQ(ss.zeros_or_negative, 0);
+  int both = 0, same = 0;
+  for (int v = 0; v < full.depth_m.rows; ++v) {
+    for (int u = 0; u < full.depth_m.cols; ++u) {
+      const float a = full.depth_m.at<float>(v, u), b = split.depth_m.at<float>(v, u);
+      if (std::isnan(a) || std::isnan(b)) continue;
+      ++both;
+      same += std::abs(a - b) <= 1e-4f * a;
+    }
+  }
+  ASSERT_GT(both, 0);
+  EXPECT_GT(double(same) / both, 0.99);
+  EXPECT_LT(double(split.search.near_from_half), 0.01 * both) << "half resolution placed the far plane near";
+  // Invalid disparities keep the ROS convention of the whole range (< min_disparity).
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(split.disparity_px, &lo, &hi);
+  EXPECT_LT(lo, split.disparity_info.min_disparity);
+  EXPECT_EQ(split.disparity_info.max_disparity, float(o.matcher.min_disparity + o.matcher.num_disparities - 1));
+}
+
+// A near obstacle (d = 50 px, beyond the split) over a far plane (d = 12.5 px): the obstacle gets its
+// depth from the half-resolution pass and no pixel of it is placed far; the plane keeps full precision.
+TEST(StereoDepth, SplitNeverPlacesANearObstacleFar) {
+  const StereoRig rig = small_rig();
+  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
+  const double Z_far = 16.0, Z_near = 4.0;
+  cv::Mat near_mask;
+  const cv::Mat left = near_patch_scene(rig.cam1, Pose(), Z_far, Z_near, &near_mask);
+  const cv::Mat right = near_patch_scene(rig.cam2, T_c1_c2, Z_far, Z_near, nullptr);
+  const DepthOptions o = split_options();
+  const DepthFrame f = StereoDepth(rig, o).process(left, right, T_c1_c2);
+  ASSERT_TRUE(f.ok());
+  EXPECT_GT(f.search.near_from_half, 0u);
+  // Where the full-resolution far pass cannot reach: the obstacle and its half window around it.
+  cv::Mat around;
+  cv::dilate(near_mask, around, cv::Mat(), cv::Point(-1, -1), o.matcher.block_size);
+  cv::Mat interior;
+  cv::erode(near_mask, interior, cv::Mat(), cv::Point(-1, -1), o.search.near_window_size);
+  int n = 0, close = 0, too_far = 0;
+  for (int v = 0; v < interior.rows; ++v) {
+    for (int u = 0; u < interior.cols; ++u) {
+      if (!interior.at<uint8_t>(v, u)) continue;
+      ++n;
+      const float z = f.depth_m.at<float>(v, u);
+      if (std::isnan(z)) continue;
+      close += std::abs(z - Z_near) < 0.05 * Z_near;
+      too_far += z > 1.25 * Z_near;
+    }
+  }
+  ASSERT_GT(n, 200);
+  EXPECT_GT(double(close) / n, 0.5);
+  EXPECT_EQ(too_far, 0);
+  // The far plane away from the obstacle: full-resolution precision.
+  const DepthStats far = stats(f.depth_m.rowRange(0, 40), Z_far);
+  EXPECT_GT(far.valid_fraction, 0.5);
+  EXPECT_LT(far.mean_rel_err, 0.01);
+}
+
+// A plane just beyond the split (d = 40 px): its depth comes from half resolution, never from a
+// full-resolution minimum clamped on the far range's edge.
+TEST(StereoDepth, SplitRejectsFarRangeEdgeMinima) {
+  const StereoRig rig = small_rig();
+  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
+  const double Z = 5.0;  // d = 40 px
+  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  const DepthFrame f = StereoDepth(rig, split_options()).process(left, right, T_c1_c2);
+  ASSERT_TRUE(f.ok());
+  EXPECT_GT(f.search.near_from_half, 0u);
+  const DepthStats s = stats(f.depth_m, Z);
+  EXPECT_GT(s.valid_fraction, 0.4);
+  EXPECT_LT(s.mean_rel_err, 0.03);   // half-resolution precision
+  EXPECT_LT(s.max_rel_err, 0.25);    // nothing at the edge (d = 31 px: 29 % too far)
+}
+
+// Nothing to match (textureless): both passes give nothing, no depth anywhere.
+TEST(StereoDepth, SplitTexturelessIsNaN) {
+  const StereoRig rig = small_rig();
+  const cv::Mat flat(rig.cam1.height, rig.cam1.width, CV_8UC1, cv::Scalar(90));
+  DepthOptions o = split_options();
+  o.search.fill_from_half = true;
+  const DepthFrame f = StereoDepth(rig, o).process(flat, flat, Pose(Quat::Identity(), Vec3(0.5, 0, 0)));
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(cv::countNonZero(f.depth_m == f.depth_m), 0);
+  EXPECT_EQ(f.search.near_from_half + f.search.filled_from_half, 0u);
+  // No positive disparity (the black padding's edge matches itself at d = 0 in identical images: no depth).
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(f.disparity_px, &lo, &hi);
+  EXPECT_LE(hi, 0.0);
+}
+
+// fill_from_half: holes of the far pass take the half-resolution disparity; coverage only grows.
+TEST(StereoDepth, SplitFillFromHalfOnlyAddsPixels) {
+  const StereoRig rig = small_rig();
+  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
+  const cv::Mat left = near_patch_scene(rig.cam1, Pose(), 16.0, 4.0, nullptr);
+  const cv::Mat right = near_patch_scene(rig.cam2, T_c1_c2, 16.0, 4.0, nullptr);
+  DepthOptions o = split_options();
+  const DepthFrame a = StereoDepth(rig, o).process(left, right, T_c1_c2);
+  o.search.fill_from_half = true;
+  const DepthFrame b = StereoDepth(rig, o).process(left, right, T_c1_c2);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const cv::Mat va = a.depth_m == a.depth_m, vb = b.depth_m == b.depth_m;
+  EXPECT_EQ(cv::countNonZero(va & ~vb), 0);
+  EXPECT_EQ(size_t(cv::countNonZero(vb & ~va)), b.search.filled_from_half);
+}
+
+TEST(DepthOptions, SplitIsValidated) {
+  DepthOptions o;
+  o.search.mode = DisparitySearch::kSplit;
+  EXPECT_NO_THROW(o.validate());
+  o.matcher.type = MatcherType::kSGBM;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  for (int bad : {0, 24, 128, 160}) {
+    o = DepthOptions();
+    o.search.mode = DisparitySearch::kSplit;
+    o.search.split_disparity_px = bad;
+    EXPECT_THROW(o.validate(), std::invalid_argument) << bad;
+  }
+  YAML::Node n = YAML::Load("{disparity_search: {mode: everywhere}}");
+  try {
+    DepthOptions::from_config(ConfigNode::from_node(n, "inline.yaml"));
+    FAIL() << "bad mode accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("mode"), std::string::npos) << e.what();
+  }
+  n = YAML::Load("{disparity_search: {mode: split, split_disparity_px: 40}}");
+  try {
+    DepthOptions::from_config(ConfigNode::from_node(n, "inline.yaml"));
+    FAIL() << "split not a multiple of 16 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("split_disparity_px"), std::string::npos) << e.what();
+  }
+  const MatcherOptions h = near_pass_options(MatcherOptions{}, SearchOptions{});
+  EXPECT_EQ(h.min_disparity, 0);
+  EXPECT_EQ(h.num_disparities, 64);  // 128 halved
+  EXPECT_EQ(h.block_size, SearchOptions{}.near_window_size);
+  EXPECT_EQ(h.speckle_size, MatcherOptions{}.speckle_size / 4);
+  SearchOptions s;
+  s.mode = DisparitySearch::kSplit;
+  EXPECT_EQ(full_pass_options(MatcherOptions{}, s).num_disparities, s.split_disparity_px);
+}
+
+TEST(ColorizeDepth, NearIsRedFarIsBlueInvalidIsBlack) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const cv::Mat depth = (cv::Mat_<float>(1, 6) << nan, 5.f, 500.f, 0.f, -1.f, 1e4f);
+  const cv::Mat bgr = colorize_depth(depth, 5.0, 500.0);
+  ASSERT_EQ(bgr.type(), CV_8UC3);
+  for (int u : {0, 3, 4}) EXPECT_EQ(bgr.at<cv::Vec3b>(0, u), cv::Vec3b(0, 0, 0)) << u;
+  const cv::Vec3b near = bgr.at<cv::Vec3b>(0, 1), far = bgr.at<cv::Vec3b>(0, 2), beyond = bgr.at<cv::Vec3b>(0, 5);
+  EXPECT_GT(near[2], near[0]);  // red
+  EXPECT_GT(far[0], far[2]);    // blue
+  EXPECT_EQ(beyond, far);       // clamped to the scale
+  EXPECT_NE(far, cv::Vec3b(0, 0, 0));
 }
 
 TEST(DepthOptions, LoadsTheShippedYamlAndNamesBadKeys) {

@@ -41,6 +41,39 @@ DepthOptions DepthOptions::from_config(const ConfigNode& c) {
   m.match_left_border = c.get<bool>("match_left_border", m.match_left_border);
   m.match_brightness = c.get<bool>("match_brightness", m.match_brightness);
 
+  const ConfigNode se = c.child("disparity_search");
+  SearchOptions& s = o.search;
+  const std::string mode = se.get<std::string>("mode", "full");
+  if (mode == "full") {
+    s.mode = DisparitySearch::kFull;
+  } else if (mode == "split") {
+    s.mode = DisparitySearch::kSplit;
+  } else {
+    throw se.error("mode", "must be 'full' or 'split' (got '" + mode + "')");
+  }
+  s.split_disparity_px = se.get_int_in_range("split_disparity_px", s.split_disparity_px, 1, 4096);
+  s.near_window_size = se.get_int_in_range("near_window_size", s.near_window_size, 5, 255);
+  s.near_texture_scale = se.get_in_range("near_texture_scale", s.near_texture_scale, 0.0, 100.0);
+  s.fill_from_half = se.get<bool>("fill_from_half", s.fill_from_half);
+  s.far_agreement_px = se.get_in_range("far_agreement_px", s.far_agreement_px, -1.0, 4096.0);
+
+  const std::string post = c.get<std::string>("post_filter", "none");
+  if (post == "none") {
+    o.post_filter = PostFilter::kNone;
+  } else if (post == "wls") {
+    o.post_filter = PostFilter::kWls;
+  } else {
+    throw c.error("post_filter", "must be 'none' or 'wls' (got '" + post + "')");
+  }
+  const ConfigNode wn = c.child("wls");
+  WlsOptions& w = o.wls;
+  w.lambda = wn.get_in_range("lambda", w.lambda, 0.0, 1e9);
+  w.sigma_color = wn.get_in_range("sigma_color", w.sigma_color, 0.0, 1e3);
+  w.lrc_threshold = wn.get_int_in_range("lrc_threshold", w.lrc_threshold, 0, 1 << 16);
+  w.match_scale = wn.get_int_in_range("match_scale", w.match_scale, 1, 2);
+  w.support_window_px = wn.get_int_in_range("support_window_px", w.support_window_px, 1, 255);
+  w.min_support = wn.get_in_range("min_support", w.min_support, 0.0, 1.0);
+
   o.rectify_alpha = c.get_in_range("rectify_alpha", o.rectify_alpha, -1.0, 1.0);
   o.rebuild_threshold_px = c.get_in_range("rebuild_threshold_px", o.rebuild_threshold_px, 0.0, 1e3);
 
@@ -83,6 +116,30 @@ void DepthOptions::validate() const {
   if (m.prefilter_cap < 1 || m.prefilter_cap > 63) bad("prefilter_cap must be in [1, 63]");
   if (m.type == MatcherType::kSGBM && m.sgbm_p2 <= m.sgbm_p1) bad("P2 must be greater than P1");
   if (m.sgbm_mode != "sgbm" && m.sgbm_mode != "hh" && m.sgbm_mode != "3way") bad("sgbm_mode must be sgbm|hh|3way");
+  const SearchOptions& s = search;
+  if (s.mode == DisparitySearch::kSplit) {
+    if (m.type != MatcherType::kBM) bad("disparity_search.mode split needs stereo_algorithm bm");
+    if (m.min_disparity < 0) bad("disparity_search.mode split needs min_disparity >= 0");
+    const int far = s.split_disparity_px - m.min_disparity;
+    if (far <= 0 || far % 16 != 0 || s.split_disparity_px >= m.min_disparity + m.num_disparities) {
+      bad("disparity_search.split_disparity_px must be min_disparity + a positive multiple of 16, below "
+          "min_disparity + disparity_range");
+    }
+    if (s.near_window_size % 2 == 0 || s.near_window_size < 5 || s.near_window_size > 255) {
+      bad("disparity_search.near_window_size must be odd in [5, 255]");
+    }
+    if (!(s.near_texture_scale >= 0.0)) bad("disparity_search.near_texture_scale must be >= 0");
+  }
+  if (post_filter == PostFilter::kWls) {
+    if (s.mode != DisparitySearch::kFull) bad("post_filter wls needs disparity_search.mode full");
+    const WlsOptions& w = wls;
+    if (w.match_scale != 1 && w.match_scale != 2) bad("wls.match_scale must be 1 or 2");
+    if (w.support_window_px < 1 || w.support_window_px % 2 == 0) bad("wls.support_window_px must be odd and >= 1");
+    if (!(w.min_support >= 0.0 && w.min_support <= 1.0)) bad("wls.min_support must be in [0, 1]");
+    if (!(w.lambda >= 0.0)) bad("wls.lambda must be >= 0");
+    if (!(w.sigma_color > 0.0)) bad("wls.sigma_color must be > 0");
+    if (w.lrc_threshold < 0) bad("wls.lrc_threshold must be >= 0");
+  }
   if (!(rectify_alpha >= -1.0 && rectify_alpha <= 1.0)) bad("rectify_alpha must be in [-1, 1]");
   if (!(rebuild_threshold_px >= 0.0)) bad("rebuild_threshold_px must be >= 0");
   if (!(preview_min_depth_m > 0.0 && preview_max_depth_m > preview_min_depth_m)) {
@@ -110,6 +167,19 @@ std::string DepthOptions::summary() const {
     << " match_left_border=" << (m.match_left_border ? "true" : "false")
     << " match_brightness=" << (m.match_brightness ? "true" : "false");
   if (m.type == MatcherType::kSGBM) s << " P1=" << m.sgbm_p1 << " P2=" << m.sgbm_p2 << " sgbm_mode=" << m.sgbm_mode;
+  const SearchOptions& se = search;
+  s << "\ndepth: disparity_search mode=" << (se.mode == DisparitySearch::kFull ? "full" : "split");
+  if (se.mode == DisparitySearch::kSplit) {
+    s << " split_disparity_px=" << se.split_disparity_px << " near_window_size=" << se.near_window_size
+      << " near_texture_scale=" << se.near_texture_scale << " far_agreement_px=" << se.far_agreement_px
+      << " fill_from_half=" << (se.fill_from_half ? "true" : "false");
+  }
+  s << "\ndepth: post_filter=" << (post_filter == PostFilter::kWls ? "wls" : "none");
+  if (post_filter == PostFilter::kWls) {
+    s << " lambda=" << wls.lambda << " sigma_color=" << wls.sigma_color << " lrc_threshold=" << wls.lrc_threshold
+      << " match_scale=" << wls.match_scale << " support_window_px=" << wls.support_window_px
+      << " min_support=" << wls.min_support;
+  }
   s << "\ndepth: rectify_alpha=" << rectify_alpha << " rebuild_threshold_px=" << rebuild_threshold_px
     << " outputs{disparity=" << output_disparity << " point_cloud=" << output_point_cloud
     << " obstacle=" << output_obstacle << " preview=" << output_preview << "} preview=[" << preview_min_depth_m

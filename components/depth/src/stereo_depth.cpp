@@ -8,6 +8,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc/disparity_filter.hpp>
 
 namespace flexstereo::depth {
 namespace {
@@ -44,6 +45,8 @@ bool is_fisheye(const PinholeCamera& c) {
 /// cv::undistortPoints leave ~0.1 px near the corners of strong lenses (KITTI k1 = -0.37); iterate to
 /// convergence instead.
 constexpr int kUndistortMaxIterations = 50;
+/// match_brightness: the means are taken on every this-many-th row (still ~ 10⁵ pixels at 720×480).
+constexpr int kBrightnessRowStride = 4;
 constexpr double kUndistortEpsilon = 1e-10;
 
 void undistort_normalised(const PinholeCamera& c, const std::vector<cv::Point2f>& px, std::vector<cv::Point2f>& out) {
@@ -86,6 +89,35 @@ cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m) {
                                 m.speckle_range, mode);
 }
 
+MatcherOptions full_pass_options(const MatcherOptions& m, const SearchOptions& s) {
+  MatcherOptions f = m;
+  if (s.mode == DisparitySearch::kSplit) f.num_disparities = s.split_disparity_px - m.min_disparity;
+  return f;
+}
+
+namespace {
+/// The disparity range of `m` in half-resolution pixels (rounded out to a multiple of 16).
+MatcherOptions halved(const MatcherOptions& m) {
+  MatcherOptions h = m;
+  h.min_disparity = m.min_disparity >= 0 ? m.min_disparity / 2 : -((1 - m.min_disparity) / 2);
+  const int top = (m.min_disparity + m.num_disparities + 1) / 2;  // half-resolution px, rounded up
+  h.num_disparities = (top - h.min_disparity + 15) / 16 * 16;
+  h.speckle_size = m.speckle_size / 4;  // a quarter of the pixels per area
+  return h;
+}
+}  // namespace
+
+MatcherOptions near_pass_options(const MatcherOptions& m, const SearchOptions& s) {
+  MatcherOptions h = halved(m);
+  h.block_size = s.near_window_size;
+  h.texture_threshold = int(std::lround(s.near_texture_scale * m.texture_threshold));
+  return h;
+}
+
+MatcherOptions wls_pass_options(const MatcherOptions& m, const WlsOptions& w) {
+  return w.match_scale == 2 ? halved(m) : m;
+}
+
 StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : rig_(rig), opt_(options) {
   opt_.validate();
   rig_.cam1.validate("StereoDepth: rig.cam1");
@@ -93,7 +125,20 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
   if (rig_.cam1.width != rig_.cam2.width || rig_.cam1.height != rig_.cam2.height) {
     throw std::invalid_argument("StereoDepth: cam1 and cam2 must have the same image size");
   }
-  matcher_ = create_matcher(opt_.matcher);
+  if (opt_.post_filter == PostFilter::kWls) {
+    // The filter switches the left matcher's own filters off (uniqueness, speckle, left-right check):
+    // the confidence replaces them.
+    matcher_ = create_matcher(wls_pass_options(opt_.matcher, opt_.wls));
+    auto wls = cv::ximgproc::createDisparityWLSFilter(matcher_);
+    wls->setLambda(opt_.wls.lambda);
+    wls->setSigmaColor(opt_.wls.sigma_color);
+    wls->setLRCthresh(opt_.wls.lrc_threshold);
+    right_matcher_ = cv::ximgproc::createRightMatcher(matcher_);
+    wls_ = wls;
+  } else {
+    matcher_ = create_matcher(full_pass_options(opt_.matcher, opt_.search));
+  }
+  if (opt_.search.mode == DisparitySearch::kSplit) near_matcher_ = create_matcher(near_pass_options(opt_.matcher, opt_.search));
   // Normalised undistorted ray of every raw left pixel: independent of T_c1_c2, computed once.
   const PinholeCamera& c = rig_.cam1;
   std::vector<cv::Point2f> px;
@@ -120,6 +165,14 @@ void StereoDepth::set_matcher_thresholds(const MatcherOptions& m) {
   fixed("sgbm_mode", m.sgbm_mode == o.sgbm_mode);
   fixed("match_left_border", m.match_left_border == o.match_left_border);
   fixed("match_brightness", m.match_brightness == o.match_brightness);
+  if (opt_.post_filter == PostFilter::kWls) {
+    // The WLS filter owns the matcher's filters (its confidence replaces them).
+    fixed("uniqueness_ratio (post_filter wls)", m.uniqueness_ratio == o.uniqueness_ratio);
+    fixed("speckle_size (post_filter wls)", m.speckle_size == o.speckle_size);
+    fixed("speckle_range (post_filter wls)", m.speckle_range == o.speckle_range);
+    fixed("texture_threshold (post_filter wls)", m.texture_threshold == o.texture_threshold);
+    fixed("disp12_max_diff (post_filter wls)", m.disp12_max_diff == o.disp12_max_diff);
+  }
   auto non_negative = [](const char* field, int v) {
     if (v < 0) throw std::invalid_argument(std::string("matcher.") + field + " must be >= 0");
   };
@@ -127,15 +180,19 @@ void StereoDepth::set_matcher_thresholds(const MatcherOptions& m) {
   non_negative("speckle_size", m.speckle_size);
   non_negative("speckle_range", m.speckle_range);
   non_negative("texture_threshold", m.texture_threshold);
-  matcher_->setSpeckleWindowSize(m.speckle_size);
-  matcher_->setSpeckleRange(m.speckle_range);
-  matcher_->setDisp12MaxDiff(m.disp12_max_diff);
-  if (auto bm = matcher_.dynamicCast<cv::StereoBM>()) {
-    bm->setTextureThreshold(m.texture_threshold);
-    bm->setUniquenessRatio(m.uniqueness_ratio);
-  } else if (auto sgbm = matcher_.dynamicCast<cv::StereoSGBM>()) {
-    sgbm->setUniquenessRatio(m.uniqueness_ratio);
-  }
+  auto apply = [](cv::StereoMatcher& matcher, const MatcherOptions& t) {
+    matcher.setSpeckleWindowSize(t.speckle_size);
+    matcher.setSpeckleRange(t.speckle_range);
+    matcher.setDisp12MaxDiff(t.disp12_max_diff);
+    if (auto* bm = dynamic_cast<cv::StereoBM*>(&matcher)) {
+      bm->setTextureThreshold(t.texture_threshold);
+      bm->setUniquenessRatio(t.uniqueness_ratio);
+    } else if (auto* sgbm = dynamic_cast<cv::StereoSGBM*>(&matcher)) {
+      sgbm->setUniquenessRatio(t.uniqueness_ratio);
+    }
+  };
+  apply(*matcher_, m);
+  if (near_matcher_) apply(*near_matcher_, near_pass_options(m, opt_.search));
   opt_.matcher = m;
 }
 
@@ -271,7 +328,9 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   }
 
   const MatcherOptions& m = opt_.matcher;
-  const int pad = m.match_left_border ? m.min_disparity + m.num_disparities : 0;
+  const bool split = opt_.search.mode == DisparitySearch::kSplit;
+  const MatcherOptions full = full_pass_options(m, opt_.search);
+  const int pad = m.match_left_border ? full.min_disparity + full.num_disparities : 0;
   if (pad > 0) {
     // Remap into views of padded buffers whose left `pad` columns stay black.
     const int W = rig_.cam1.width, H = rig_.cam1.height;
@@ -284,18 +343,31 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   cv::remap(left, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
   cv::remap(right, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
   if (m.match_brightness) {
-    // Means over the pixels both rectified images show (black = outside a camera's view).
-    cv::compare(rect_left_, 0, both_, cv::CMP_GT);
-    cv::bitwise_and(both_, rect_right_ > 0, both_);
-    const double l = cv::mean(rect_left_, both_)[0], r = cv::mean(rect_right_, both_)[0];
+    // Means over the pixels both rectified images show (black = outside a camera's view), on every
+    // kBrightnessRowStride-th row: a mean over tens of thousands of pixels, at a fraction of the cost.
+    const auto rows = [](const cv::Mat& im) {
+      return cv::Mat((im.rows + kBrightnessRowStride - 1) / kBrightnessRowStride, im.cols, im.type(), im.data,
+                     im.step[0] * kBrightnessRowStride);
+    };
+    const cv::Mat l_rows = rows(rect_left_), r_rows = rows(rect_right_);
+    cv::compare(l_rows, 0, both_, cv::CMP_GT);
+    cv::compare(r_rows, 0, mask_, cv::CMP_GT);
+    cv::bitwise_and(both_, mask_, both_);
+    const double l = cv::mean(l_rows, both_)[0], r = cv::mean(r_rows, both_)[0];
     if (l > 0.0 && r > 0.0) rect_right_.convertTo(rect_right_, -1, l / r);
   }
-  if (pad > 0) {
+
+  const bool wls = opt_.post_filter == PostFilter::kWls;
+  if (wls) {
+    match_wls();
+  } else if (pad > 0) {
     matcher_->compute(padded_left_, padded_right_, padded_disp_);
     padded_disp_.colRange(pad, padded_disp_.cols).copyTo(disp16_);  // continuous: disparity_to_depth indexes it
   } else {
     matcher_->compute(rect_left_, rect_right_, disp16_);
   }
+  out.search = SearchInfo{};
+  if (split) match_near_half(out.search);
 
   disparity_to_depth(b, out);
   if (opt_.output_disparity) {
@@ -327,6 +399,101 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   }
   out.status = DepthStatus::kOk;
   out.message.clear();
+}
+
+void StereoDepth::make_half_pair(int pad) {
+  const int w = (rect_left_.cols + 1) / 2, h = (rect_left_.rows + 1) / 2;
+  for (cv::Mat* p : {&half_padded_left_, &half_padded_right_}) {
+    if (p->rows != h || p->cols != w + pad) *p = cv::Mat::zeros(h, w + pad, CV_8UC1);
+  }
+  half_left_ = half_padded_left_.colRange(pad, pad + w);
+  half_right_ = half_padded_right_.colRange(pad, pad + w);
+  // INTER_AREA: each half-resolution pixel the mean of its 2×2 (no aliasing of the texture).
+  cv::resize(rect_left_, half_left_, half_left_.size(), 0, 0, cv::INTER_AREA);
+  cv::resize(rect_right_, half_right_, half_right_.size(), 0, 0, cv::INTER_AREA);
+}
+
+void StereoDepth::match_wls() {
+  const MatcherOptions& m = opt_.matcher;
+  const WlsOptions& w = opt_.wls;
+  const MatcherOptions mo = wls_pass_options(m, w);
+  const int W = rect_left_.cols, H = rect_left_.rows;
+  const int pad = m.match_left_border ? mo.min_disparity + mo.num_disparities : 0;
+  cv::Mat L, R;
+  if (w.match_scale == 2) {
+    make_half_pair(pad);
+    L = half_padded_left_;
+    R = half_padded_right_;
+  } else if (m.match_left_border) {
+    L = padded_left_;
+    R = padded_right_;
+  } else {
+    L = rect_left_;
+    R = rect_right_;
+  }
+  matcher_->compute(L, R, padded_disp_);
+  right_matcher_->compute(R, L, wls_right_disp_);
+  auto* filter = static_cast<cv::ximgproc::DisparityWLSFilter*>(wls_.get());
+  filter->filter(padded_disp_, L, wls_filtered_, wls_right_disp_);
+  // Pixels whose neighbourhood had too little left-right-consistent support: invalid, not interpolated.
+  const cv::Mat conf = filter->getConfidenceMap();  // CV_32F, 0..255
+  cv::boxFilter(conf, wls_support_, CV_32F, cv::Size(w.support_window_px, w.support_window_px));
+  cv::compare(wls_support_, w.min_support * 255.0, mask_, cv::CMP_LT);
+  const int16_t invalid = int16_t((m.min_disparity - 1) * 16);
+  wls_filtered_.setTo(invalid, mask_);
+  const cv::Mat valid = wls_filtered_.colRange(pad, wls_filtered_.cols);
+  if (w.match_scale == 2) {
+    cv::resize(valid, disp16_, cv::Size(W, H), 0, 0, cv::INTER_NEAREST);
+    cv::add(disp16_, disp16_, disp16_);  // half-resolution px -> full-resolution px
+  } else {
+    valid.copyTo(disp16_);
+  }
+}
+
+void StereoDepth::match_near_half(SearchInfo& info) {
+  const MatcherOptions& m = opt_.matcher;
+  const MatcherOptions near = near_pass_options(m, opt_.search);
+  const int W = rect_left_.cols, H = rect_left_.rows;
+  const int pad = m.match_left_border ? near.min_disparity + near.num_disparities : 0;
+  // One StereoBM call over the whole half-resolution pair.
+  make_half_pair(pad);
+  near_matcher_->compute(half_padded_left_, half_padded_right_, half_padded_disp_);
+  const int w = half_left_.cols;
+  half_disp_ = half_padded_disp_.colRange(pad, pad + w);
+  // Back to the full-resolution grid (each half pixel covers 2×2) and to full-resolution pixels (×2).
+  cv::resize(half_disp_, near_up_, cv::Size(W, H), 0, 0, cv::INTER_NEAREST);
+  cv::add(near_up_, near_up_, near_up_);
+
+  const int split16 = opt_.search.split_disparity_px * 16;
+  // A full-resolution minimum on the far range's near edge (OpenCV reports it without sub-pixel
+  // refinement, exactly at (split - 1)·16): the true disparity may lie beyond it, so it is never kept
+  // (never clamped to the edge). Such a pixel takes the half-resolution result instead, invalid or not
+  // (that pass's invalid values stay below min_disparity·16).
+  cv::compare(disp16_, split16 - 16, mask_, cv::CMP_GE);
+  info.far_edge_rejected = size_t(cv::countNonZero(mask_));
+  near_up_.copyTo(disp16_, mask_);
+  if (opt_.search.far_agreement_px >= 0.0) {
+    // The far pass's disparity stands only where the whole-range half-resolution pass agrees with it.
+    cv::absdiff(disp16_, near_up_, hole_);
+    cv::compare(hole_, opt_.search.far_agreement_px * 16.0, mask_, cv::CMP_GT);
+    cv::compare(disp16_, m.min_disparity * 16, hole_, cv::CMP_GE);  // valid in the far pass
+    cv::bitwise_and(mask_, hole_, mask_);
+    info.far_disagreeing = size_t(cv::countNonZero(mask_));
+    disp16_.setTo(int16_t((m.min_disparity - 1) * 16), mask_);
+  }
+  // Near pixels: whatever the far pass found, a half-resolution disparity >= the split wins.
+  cv::compare(near_up_, split16, mask_, cv::CMP_GE);
+  info.near_from_half = size_t(cv::countNonZero(mask_));
+  near_up_.copyTo(disp16_, mask_);
+  if (opt_.search.fill_from_half) {
+    // Holes the far pass left take a valid half-resolution disparity (below the split, at half precision).
+    cv::compare(disp16_, std::max(1, m.min_disparity) * 16, hole_, cv::CMP_LT);
+    cv::compare(near_up_, std::max(1, m.min_disparity) * 16, mask_, cv::CMP_GE);
+    cv::bitwise_and(hole_, mask_, mask_);
+    info.filled_from_half = size_t(cv::countNonZero(mask_));
+    near_up_.copyTo(disp16_, mask_);
+  }
+  info.split = true;
 }
 
 void StereoDepth::disparity_to_depth(double baseline_m, DepthFrame& out) const {
@@ -394,23 +561,18 @@ void StereoDepth::summarise_obstacle(DepthFrame& out) const {
 
 cv::Mat colorize_depth(const cv::Mat& depth_m, double min_depth_m, double max_depth_m) {
   CV_Assert(depth_m.type() == CV_32FC1 && min_depth_m > 0 && max_depth_m > min_depth_m);
-  // Inverse depth spreads the near range (what matters for avoidance) over the colour scale.
-  const float inv_lo = float(1.0 / max_depth_m), inv_hi = float(1.0 / min_depth_m);
-  cv::Mat gray(depth_m.size(), CV_8UC1), mask(depth_m.size(), CV_8UC1);
-  for (int v = 0; v < depth_m.rows; ++v) {
-    const float* z = depth_m.ptr<float>(v);
-    uint8_t* g = gray.ptr<uint8_t>(v);
-    uint8_t* m = mask.ptr<uint8_t>(v);
-    for (int u = 0; u < depth_m.cols; ++u) {
-      const bool ok = std::isfinite(z[u]) && z[u] > 0.f;
-      const float s = ok ? std::clamp((1.f / z[u] - inv_lo) / (inv_hi - inv_lo), 0.f, 1.f) : 0.f;
-      g[u] = uint8_t(255.f * s + 0.5f);
-      m[u] = ok ? 0 : 255;
-    }
-  }
+  // Inverse depth spreads the near range (what matters for avoidance) over the colour scale; whole-image
+  // OpenCV operations (vectorised), the conversion to 8 bits clamps to the scale.
+  const double inv_lo = 1.0 / max_depth_m, inv_hi = 1.0 / min_depth_m;
+  cv::Mat inv, gray, invalid, not_positive;
+  cv::divide(1.0, depth_m, inv);
+  inv.convertTo(gray, CV_8U, 255.0 / (inv_hi - inv_lo), -255.0 * inv_lo / (inv_hi - inv_lo));
+  cv::compare(depth_m, depth_m, invalid, cv::CMP_NE);  // NaN
+  cv::compare(depth_m, 0.0, not_positive, cv::CMP_LE);
+  cv::bitwise_or(invalid, not_positive, invalid);
   cv::Mat bgr;
   cv::applyColorMap(gray, bgr, cv::COLORMAP_JET);
-  bgr.setTo(cv::Scalar::all(0), mask);
+  bgr.setTo(cv::Scalar::all(0), invalid);
   return bgr;
 }
 

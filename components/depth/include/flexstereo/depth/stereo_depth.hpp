@@ -58,8 +58,57 @@ struct ObstacleOptions {
   int sample_stride = 2;              // every Nth pixel in x and y (cost, not accuracy)
 };
 
+/// Which disparities are searched at which resolution (docs/depth.md, "Disparity search").
+enum class DisparitySearch {
+  kFull,   // every disparity of [min_disparity, min_disparity + num_disparities) at full resolution
+  kSplit,  // far range [min_disparity, split_disparity_px) at full resolution; the whole range at half
+           // resolution, whose disparities >= split_disparity_px win (a near pixel is never placed far)
+};
+
+struct SearchOptions {
+  DisparitySearch mode = DisparitySearch::kFull;
+  int split_disparity_px = 32;      // split: full-resolution range ends here; multiple of 16 above min_disparity
+  int near_window_size = 9;         // split: BM window of the half-resolution pass (odd, 5..255)
+  double near_texture_scale = 1.0;  // split: half-resolution texture_threshold = this × texture_threshold
+  // split: a full-resolution (far) disparity is kept only where the half-resolution pass found one within
+  // this many px of it: the far pass never sees the near disparities, so a near pixel can find a wrong
+  // minimum there that passes its uniqueness test; the half-resolution pass saw the whole range. < 0: off.
+  double far_agreement_px = 2.0;
+  // split: pixels the full-resolution pass leaves invalid take a valid half-resolution disparity of any
+  // range (coverage at half the precision there).
+  bool fill_from_half = false;
+};
+
+/// Post-filter of the matcher's disparity (docs/depth.md, "Quality mode").
+enum class PostFilter {
+  kNone,
+  kWls,  // OpenCV ximgproc's DisparityWLSFilter: left and right disparities, left-right confidence,
+         // edge-aware weighted least squares guided by the rectified left image
+};
+
+struct WlsOptions {
+  double lambda = 8000.0;     // regularisation (smoothness) of the weighted least squares
+  double sigma_color = 1.5;   // how strongly guide-image edges stop the smoothing
+  int lrc_threshold = 24;     // left-right consistency threshold [1/16 px] of the confidence
+  int match_scale = 2;        // match and filter at 1/match_scale resolution (1 or 2), back by nearest
+  int support_window_px = 9;  // window (match resolution, odd) over which the confidence is averaged ...
+  double min_support = 0.5;   // ... invalid where that mean confidence is below this fraction of full
+};
+
+/// What the last frame's disparity search did (split), for diagnostics and tests.
+struct SearchInfo {
+  bool split = false;
+  size_t near_from_half = 0;    // rectified pixels given the half-resolution disparity (>= split)
+  size_t filled_from_half = 0;  // fill_from_half: pixels below the split filled from the half-resolution pass
+  size_t far_disagreeing = 0;   // far-pass disparities dropped: the half-resolution pass disagreed or had none
+  size_t far_edge_rejected = 0; // full-resolution minima on the far range's near edge (half resolution's result instead)
+};
+
 struct DepthOptions {
   MatcherOptions matcher;
+  SearchOptions search;
+  PostFilter post_filter = PostFilter::kNone;
+  WlsOptions wls;
   ObstacleOptions obstacle;
   /// stereoRectify free scaling: 0 = rectified images show only valid pixels (zoomed, no black border;
   /// the overlap is all stereo can use), 1 = all source pixels kept, -1 = OpenCV default.
@@ -113,6 +162,7 @@ struct DepthFrame {
   cv::Mat points_c1;              // CV_32FC3 (x, y, z) in c1 [m], NaN = invalid (if requested)
   cv::Mat preview_bgr;            // CV_8UC3 (if requested)
   ObstacleSummary obstacle;       // (if requested)
+  SearchInfo search;              // what the disparity search did
   bool maps_rebuilt = false;
   bool ok() const { return status == DepthStatus::kOk; }
 };
@@ -146,10 +196,19 @@ class StereoDepth {
   bool rebuild_maps(const Pose& T_c1_c2, std::string& why);
   void disparity_to_depth(double baseline_m, DepthFrame& out) const;
   void summarise_obstacle(DepthFrame& out) const;
+  /// split: half-resolution pass over the whole range, merged into disp16_ (the full-resolution far pass).
+  void match_near_half(SearchInfo& info);
+  /// INTER_AREA half-resolution pair into the half_padded_* buffers (left-padded by `pad` black columns).
+  void make_half_pair(int pad);
+  /// post_filter wls: left and right disparities, filtered, low-confidence pixels invalid, into disp16_.
+  void match_wls();
 
   StereoRig rig_;
   DepthOptions opt_;
-  cv::Ptr<cv::StereoMatcher> matcher_;
+  cv::Ptr<cv::StereoMatcher> matcher_;       // split: the full-resolution far pass
+  cv::Ptr<cv::StereoMatcher> near_matcher_;  // split: the half-resolution pass
+  cv::Ptr<cv::StereoMatcher> right_matcher_; // wls: right-view disparities
+  cv::Ptr<cv::Algorithm> wls_;               // wls: cv::ximgproc::DisparityWLSFilter (kept out of this header)
   bool have_maps_ = false;
   Pose T_maps_;                         // pose the maps were built for
   cv::Mat map1x_, map1y_, map2x_, map2y_;  // CV_16SC2 + CV_16UC1 fixed-point maps
@@ -167,11 +226,21 @@ class StereoDepth {
   cv::Mat rect_left_, rect_right_, disp16_;
   cv::Mat padded_left_, padded_right_, padded_disp_;  // match_left_border: rect_* are views into padded_*
   cv::Mat both_;                                       // match_brightness: pixels both images show
+  cv::Mat half_padded_left_, half_padded_right_, half_padded_disp_, half_left_, half_right_, half_disp_;  // split
+  cv::Mat near_up_, mask_, hole_;                                                                        // split merge
+  cv::Mat wls_right_disp_, wls_filtered_, wls_support_;                                                  // wls
   int rebuilds_ = 0;
 };
 
 /// The OpenCV matcher for these options (also what "bare OpenCV" comparisons use).
 cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m);
+/// The matchers of a disparity search: full resolution (split: [min_disparity, split_disparity_px)) and,
+/// for split, the half-resolution pass over the whole range halved (rounded up to a multiple of 16),
+/// `near_window_size`, texture × `near_texture_scale`, speckle area / 4, disparities in half-resolution px.
+MatcherOptions full_pass_options(const MatcherOptions& m, const SearchOptions& s);
+MatcherOptions near_pass_options(const MatcherOptions& m, const SearchOptions& s);
+/// The matcher of post_filter wls (match_scale 2: the range halved as for split's half-resolution pass).
+MatcherOptions wls_pass_options(const MatcherOptions& m, const WlsOptions& w);
 
 /// Colour-mapped inverse depth (JET, near = red), NaN black; used for the preview and the reports.
 cv::Mat colorize_depth(const cv::Mat& depth_m, double min_depth_m, double max_depth_m);
