@@ -474,6 +474,69 @@ TEST(DepthOptions, SplitIsValidated) {
   EXPECT_EQ(full_pass_options(MatcherOptions{}, s).num_disparities, s.split_disparity_px);
 }
 
+DepthOptions wls_options(int match_scale) {
+  DepthOptions o = test_options();
+  o.matcher.type = MatcherType::kSGBM;
+  o.matcher.sgbm_mode = "3way";
+  o.matcher.block_size = 5;
+  o.matcher.match_left_border = true;
+  o.post_filter = PostFilter::kWls;
+  o.wls.match_scale = match_scale;
+  return o;
+}
+
+// SGBM + WLS on a plane: dense, metric, at full and half matching resolution.
+TEST(StereoDepth, WlsPostFilterGivesDenseMetricDepth) {
+  const StereoRig rig = small_rig();
+  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
+  const double Z = 8.0;  // d = 25 px
+  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  for (int scale : {1, 2}) {
+    const DepthFrame f = StereoDepth(rig, wls_options(scale)).process(left, right, T_c1_c2);
+    ASSERT_TRUE(f.ok()) << f.message;
+    const DepthStats s = stats(f.depth_m, Z);
+    EXPECT_GT(s.valid_fraction, 0.8) << scale;
+    EXPECT_LT(s.mean_rel_err, 0.02) << scale;
+    EXPECT_EQ(s.zeros_or_negative, 0) << scale;
+  }
+}
+
+// Nothing consistent to filter (textureless): no confidence anywhere, so no depth (not interpolated).
+TEST(StereoDepth, WlsPostFilterTexturelessIsNaN) {
+  const StereoRig rig = small_rig();
+  const cv::Mat flat(rig.cam1.height, rig.cam1.width, CV_8UC1, cv::Scalar(90));
+  const DepthFrame f = StereoDepth(rig, wls_options(2)).process(flat, flat, Pose(Quat::Identity(), Vec3(0.5, 0, 0)));
+  ASSERT_TRUE(f.ok());
+  EXPECT_LT(cv::countNonZero(f.depth_m == f.depth_m), int(0.01 * f.depth_m.total()));
+}
+
+TEST(DepthOptions, WlsIsValidated) {
+  DepthOptions o = wls_options(2);
+  EXPECT_NO_THROW(o.validate());
+  o.wls.match_scale = 3;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o = wls_options(2);
+  o.search.mode = DisparitySearch::kSplit;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o = wls_options(2);
+  o.wls.support_window_px = 4;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  YAML::Node n = YAML::Load("{post_filter: bilateral}");
+  try {
+    DepthOptions::from_config(ConfigNode::from_node(n, "inline.yaml"));
+    FAIL() << "bad post_filter accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("post_filter"), std::string::npos) << e.what();
+  }
+  // Thresholds the filter owns cannot change while running.
+  const StereoRig rig = small_rig();
+  StereoDepth stage(rig, wls_options(2));
+  MatcherOptions m = stage.options().matcher;
+  m.uniqueness_ratio += 5;
+  EXPECT_THROW(stage.set_matcher_thresholds(m), std::invalid_argument);
+}
+
 TEST(ColorizeDepth, NearIsRedFarIsBlueInvalidIsBlack) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const cv::Mat depth = (cv::Mat_<float>(1, 6) << nan, 5.f, 500.f, 0.f, -1.f, 1e4f);
