@@ -30,6 +30,8 @@ disparity_search:             # which disparities are searched at which resoluti
                               #   near pixel can pass its uniqueness test on a wrong far minimum; < 0 switches it off
   fill_from_half: false       # split: pixels the full-resolution pass leaves invalid take a valid half-resolution disparity
 
+post_filter: none             # none | wls (SGBM + ximgproc WLS filter: bringup/params/depth_quality.yaml)
+
 rectify_alpha: 0.5            # stereoRectify alpha: 0 = only valid pixels (zoom in), 1 = keep all, -1 = OpenCV;
                               #   0.5: about the raw focal length, twice the coverage of 0 (docs/depth.md)
 rebuild_threshold_px: 0.1     # rebuild rectification maps when the pose moved this much (epipolar shift)

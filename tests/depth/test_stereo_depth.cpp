@@ -487,6 +487,7 @@ DepthOptions wls_options(int match_scale) {
 
 // SGBM + WLS on a plane: dense, metric, at full and half matching resolution.
 TEST(StereoDepth, WlsPostFilterGivesDenseMetricDepth) {
+  if (!wls_available()) GTEST_SKIP() << "built without OpenCV ximgproc";
   const StereoRig rig = small_rig();
   const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
   const double Z = 8.0;  // d = 25 px
@@ -504,6 +505,7 @@ TEST(StereoDepth, WlsPostFilterGivesDenseMetricDepth) {
 
 // Nothing consistent to filter (textureless): no confidence anywhere, so no depth (not interpolated).
 TEST(StereoDepth, WlsPostFilterTexturelessIsNaN) {
+  if (!wls_available()) GTEST_SKIP() << "built without OpenCV ximgproc";
   const StereoRig rig = small_rig();
   const cv::Mat flat(rig.cam1.height, rig.cam1.width, CV_8UC1, cv::Scalar(90));
   const DepthFrame f = StereoDepth(rig, wls_options(2)).process(flat, flat, Pose(Quat::Identity(), Vec3(0.5, 0, 0)));
@@ -512,6 +514,7 @@ TEST(StereoDepth, WlsPostFilterTexturelessIsNaN) {
 }
 
 TEST(DepthOptions, WlsIsValidated) {
+  if (!wls_available()) GTEST_SKIP() << "built without OpenCV ximgproc";
   DepthOptions o = wls_options(2);
   EXPECT_NO_THROW(o.validate());
   o.wls.match_scale = 3;
@@ -558,6 +561,13 @@ TEST(DepthOptions, LoadsTheShippedYamlAndNamesBadKeys) {
   EXPECT_EQ(o.matcher.type, MatcherType::kBM);
   EXPECT_EQ(o.matcher.num_disparities, 128);
   EXPECT_FALSE(o.summary().empty());
+  if (wls_available()) {
+    const ConfigNode q = ConfigNode::load_file(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/depth_quality.yaml");
+    const DepthOptions oq = DepthOptions::from_config(q);
+    EXPECT_NO_THROW(q.check_all_used());
+    EXPECT_EQ(oq.post_filter, PostFilter::kWls);
+    EXPECT_EQ(oq.matcher.type, MatcherType::kSGBM);
+  }
 
   YAML::Node n = YAML::Load("{disparity_range: 100}");
   try {

@@ -8,7 +8,9 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#ifdef FLEXSTEREO_HAVE_XIMGPROC
 #include <opencv2/ximgproc/disparity_filter.hpp>
+#endif
 
 namespace flexstereo::depth {
 namespace {
@@ -89,6 +91,14 @@ cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m) {
                                 m.speckle_range, mode);
 }
 
+bool wls_available() {
+#ifdef FLEXSTEREO_HAVE_XIMGPROC
+  return true;
+#else
+  return false;
+#endif
+}
+
 MatcherOptions full_pass_options(const MatcherOptions& m, const SearchOptions& s) {
   MatcherOptions f = m;
   if (s.mode == DisparitySearch::kSplit) f.num_disparities = s.split_disparity_px - m.min_disparity;
@@ -126,6 +136,7 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
     throw std::invalid_argument("StereoDepth: cam1 and cam2 must have the same image size");
   }
   if (opt_.post_filter == PostFilter::kWls) {
+#ifdef FLEXSTEREO_HAVE_XIMGPROC
     // The filter switches the left matcher's own filters off (uniqueness, speckle, left-right check):
     // the confidence replaces them.
     matcher_ = create_matcher(wls_pass_options(opt_.matcher, opt_.wls));
@@ -135,6 +146,7 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
     wls->setLRCthresh(opt_.wls.lrc_threshold);
     right_matcher_ = cv::ximgproc::createRightMatcher(matcher_);
     wls_ = wls;
+#endif
   } else {
     matcher_ = create_matcher(full_pass_options(opt_.matcher, opt_.search));
   }
@@ -414,6 +426,7 @@ void StereoDepth::make_half_pair(int pad) {
 }
 
 void StereoDepth::match_wls() {
+#ifdef FLEXSTEREO_HAVE_XIMGPROC
   const MatcherOptions& m = opt_.matcher;
   const WlsOptions& w = opt_.wls;
   const MatcherOptions mo = wls_pass_options(m, w);
@@ -448,6 +461,7 @@ void StereoDepth::match_wls() {
   } else {
     valid.copyTo(disp16_);
   }
+#endif
 }
 
 void StereoDepth::match_near_half(SearchInfo& info) {

@@ -232,6 +232,9 @@ class StereoDepth {
   int rebuilds_ = 0;
 };
 
+/// Whether this build has OpenCV ximgproc (post_filter wls); without it validate() refuses wls.
+bool wls_available();
+
 /// The OpenCV matcher for these options (also what "bare OpenCV" comparisons use).
 cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m);
 /// The matchers of a disparity search: full resolution (split: [min_disparity, split_disparity_px)) and,
