@@ -144,9 +144,10 @@ double ms_since(Clock::time_point t0, Clock::time_point t1) {
   return std::chrono::duration<double, std::milli>(t1 - t0).count();
 }
 
+// Bare remap + StereoBM at 720×480 with `range(0)` disparities: what StereoBM's cost does with the range.
 void BM_BareOpenCv(benchmark::State& state) {
   const Scene& s = scene();
-  Bare bare;
+  Bare bare(state.range(0));
   for (auto _ : state) {
     bare.run(s);
     benchmark::DoNotOptimize(bare.disp.data);
@@ -237,7 +238,7 @@ void BM_InterleavedFlight(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_BareOpenCv)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BareOpenCv)->Unit(benchmark::kMillisecond)->Arg(16)->Arg(32)->Arg(48)->Arg(64)->Arg(96)->Arg(128);
 BENCHMARK(BM_StereoDepth)->Unit(benchmark::kMillisecond)->Arg(0)->Arg(1)->Arg(2);
 BENCHMARK(BM_Interleaved)
     ->Unit(benchmark::kMillisecond)
