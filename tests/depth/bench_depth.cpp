@@ -1,10 +1,12 @@
 // Rectify + StereoBM at 720x480, 128 disparities, with the shipped bringup/params/depth.yaml (outputs as
-// the depth component asks for them: no preview, which it colour-maps itself), through StereoDepth against the bare OpenCV calls (remap x2 + StereoBM::compute with the same maps and
-// parameters) on the same images. The bare calls do not match the left border (match_left_border), so
-// the ratio includes what that costs.
+// the depth component asks for them: no preview, which it colour-maps itself), through StereoDepth
+// against the bare OpenCV calls (remap x2 + StereoBM::compute with the same maps and parameters) on the
+// same images. The bare calls do not match the left border (match_left_border), so the ratio includes
+// what that costs.
 // BM_Interleaved times both back to back in every iteration (robust to load on a shared machine) and
 // reports ratio = median(ours) / median(bare); /0 is depth.yaml as shipped, /1 with disparity_search
-// full (every disparity at full resolution), /2 with split; then the image scale and disparity range.
+// full (every disparity at full resolution), /2 with split, /3 the --params file; then the image scale
+// (2: 1440x960) and the disparity range (0: depth.yaml's). BM_BareOpenCv/N: bare BM with N disparities.
 // BM_InterleavedFlight does the same on rendered pairs of a simulated flight (true pose; one stage per
 // pair, so no map rebuilds are timed): `bench_depth --flight DIR [--flight-pairs N]` (flexstereo sim).
 #include <benchmark/benchmark.h>
@@ -268,7 +270,7 @@ int main(int argc, char** argv) {
       std::printf("bench_depth [--flight DIR [--flight-pairs N]] [--params depth.yaml] [Google Benchmark flags]\n"
                   "  BM_Interleaved/{0 shipped, 1 full, 2 split}/{scale 1|2}/{disparities, 0: depth.yaml}: StereoDepth vs bare\n"
                   "    OpenCV BM (same disparities), same pair\n"
-                  "  BM_InterleavedFlight/{1 full, 2 split}: the same on N rendered pairs of a flight\n\n");
+                  "  BM_InterleavedFlight/{0 shipped, 1 full, 2 split, 3 --params}: the same on N rendered pairs of a flight\n\n");
       rest.push_back(argv[i]);
     } else {
       rest.push_back(argv[i]);
