@@ -5,7 +5,7 @@
 flexstereo_add_gtest(test_bridge
   SOURCES test_server.cpp test_sessions.cpp
   DEPS flexstereo_bridge
-  TIMEOUT 60)
+  TIMEOUT 60 LABELS bridge)
 # test_sessions.cpp tests the library's protocol state without sockets (its private headers).
 target_include_directories(test_bridge PRIVATE ${PROJECT_SOURCE_DIR}/components/bridge/src)
 
@@ -13,7 +13,7 @@ if(TARGET flexstereo_bridge_components)
   flexstereo_add_gtest(test_bridge_component
     SOURCES test_bridge_component.cpp test_bridge_js.cpp test_live_parameters.cpp
     DEPS flexstereo_bridge_components flexstereo_filter_components flexstereo_vision_components flexstereo_test_support nlohmann_json::nlohmann_json
-    TIMEOUT 120)
+    TIMEOUT 120 LABELS bridge)
   # the component's DDS side (bridge_services.hpp) is tested directly too
   target_include_directories(test_bridge_component PRIVATE ${PROJECT_SOURCE_DIR}/components/bridge/component)
   target_compile_definitions(test_bridge_component PRIVATE

@@ -131,7 +131,8 @@ void DepthOptions::validate() const {
     if (!(s.near_texture_scale >= 0.0)) bad("disparity_search.near_texture_scale must be >= 0");
   }
   if (post_filter == PostFilter::kWls) {
-    if (!wls_available()) bad("post_filter wls: this build has no OpenCV ximgproc (install libopencv-contrib-dev, rebuild)");
+    std::string why;
+    if (!wls_available(&why)) bad("post_filter wls: " + why);
     if (s.mode != DisparitySearch::kFull) bad("post_filter wls needs disparity_search.mode full");
     const WlsOptions& w = wls;
     if (w.match_scale != 1 && w.match_scale != 2) bad("wls.match_scale must be 1 or 2");

@@ -8,9 +8,8 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
-#ifdef FLEXSTEREO_HAVE_XIMGPROC
-#include <opencv2/ximgproc/disparity_filter.hpp>
-#endif
+
+#include "wls_plugin.hpp"
 
 namespace flexstereo::depth {
 namespace {
@@ -91,13 +90,7 @@ cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m) {
                                 m.speckle_range, mode);
 }
 
-bool wls_available() {
-#ifdef FLEXSTEREO_HAVE_XIMGPROC
-  return true;
-#else
-  return false;
-#endif
-}
+bool wls_available(std::string* why) { return wls::load(why) != nullptr; }
 
 MatcherOptions full_pass_options(const MatcherOptions& m, const SearchOptions& s) {
   MatcherOptions f = m;
@@ -128,6 +121,10 @@ MatcherOptions wls_pass_options(const MatcherOptions& m, const WlsOptions& w) {
   return w.match_scale == 2 ? halved(m) : m;
 }
 
+StereoDepth::~StereoDepth() = default;
+StereoDepth::StereoDepth(StereoDepth&&) noexcept = default;
+StereoDepth& StereoDepth::operator=(StereoDepth&&) noexcept = default;
+
 StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : rig_(rig), opt_(options) {
   opt_.validate();
   rig_.cam1.validate("StereoDepth: rig.cam1");
@@ -136,17 +133,13 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
     throw std::invalid_argument("StereoDepth: cam1 and cam2 must have the same image size");
   }
   if (opt_.post_filter == PostFilter::kWls) {
-#ifdef FLEXSTEREO_HAVE_XIMGPROC
     // The filter switches the left matcher's own filters off (uniqueness, speckle, left-right check):
     // the confidence replaces them.
+    std::string why;
+    const wls::CreateFn create = wls::load(&why);
+    if (!create) throw std::invalid_argument("StereoDepth: post_filter wls: " + why);
     matcher_ = create_matcher(wls_pass_options(opt_.matcher, opt_.wls));
-    auto wls = cv::ximgproc::createDisparityWLSFilter(matcher_);
-    wls->setLambda(opt_.wls.lambda);
-    wls->setSigmaColor(opt_.wls.sigma_color);
-    wls->setLRCthresh(opt_.wls.lrc_threshold);
-    right_matcher_ = cv::ximgproc::createRightMatcher(matcher_);
-    wls_ = wls;
-#endif
+    wls_.reset(create(matcher_, opt_.wls.lambda, opt_.wls.sigma_color, opt_.wls.lrc_threshold));
   } else {
     matcher_ = create_matcher(full_pass_options(opt_.matcher, opt_.search));
   }
@@ -426,7 +419,6 @@ void StereoDepth::make_half_pair(int pad) {
 }
 
 void StereoDepth::match_wls() {
-#ifdef FLEXSTEREO_HAVE_XIMGPROC
   const MatcherOptions& m = opt_.matcher;
   const WlsOptions& w = opt_.wls;
   const MatcherOptions mo = wls_pass_options(m, w);
@@ -445,12 +437,9 @@ void StereoDepth::match_wls() {
     R = rect_right_;
   }
   matcher_->compute(L, R, padded_disp_);
-  right_matcher_->compute(R, L, wls_right_disp_);
-  auto* filter = static_cast<cv::ximgproc::DisparityWLSFilter*>(wls_.get());
-  filter->filter(padded_disp_, L, wls_filtered_, wls_right_disp_);
+  wls_->run(L, R, padded_disp_, wls_filtered_, wls_confidence_);
   // Pixels whose neighbourhood had too little left-right-consistent support: invalid, not interpolated.
-  const cv::Mat conf = filter->getConfidenceMap();  // CV_32F, 0..255
-  cv::boxFilter(conf, wls_support_, CV_32F, cv::Size(w.support_window_px, w.support_window_px));
+  cv::boxFilter(wls_confidence_, wls_support_, CV_32F, cv::Size(w.support_window_px, w.support_window_px));
   cv::compare(wls_support_, w.min_support * 255.0, mask_, cv::CMP_LT);
   const int16_t invalid = int16_t((m.min_disparity - 1) * 16);
   wls_filtered_.setTo(invalid, mask_);
@@ -461,7 +450,6 @@ void StereoDepth::match_wls() {
   } else {
     valid.copyTo(disp16_);
   }
-#endif
 }
 
 void StereoDepth::match_near_half(SearchInfo& info) {

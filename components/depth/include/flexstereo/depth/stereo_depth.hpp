@@ -7,6 +7,7 @@
 //   StereoBM (paper) or SGBM on the rectified pair; z_rect = f·b/d; mapped back to the ORIGINAL left
 //   camera pixel grid through a precomputed inverse map (docs/depth.md), NaN where invalid.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -167,9 +168,16 @@ struct DepthFrame {
   bool ok() const { return status == DepthStatus::kOk; }
 };
 
+namespace wls {
+class Filter;  // the WLS plugin's filter (src/wls_plugin.hpp)
+}
+
 class StereoDepth {
  public:
   StereoDepth(const StereoRig& rig, const DepthOptions& options);
+  ~StereoDepth();
+  StereoDepth(StereoDepth&&) noexcept;
+  StereoDepth& operator=(StereoDepth&&) noexcept;
 
   /// left/right CV_8UC1 of the rig's camera sizes; T_c1_c2 the (estimated) pose for this pair.
   /// Never throws for bad frames: status/message say why, and the cached state is kept.
@@ -207,8 +215,7 @@ class StereoDepth {
   DepthOptions opt_;
   cv::Ptr<cv::StereoMatcher> matcher_;       // split: the full-resolution far pass
   cv::Ptr<cv::StereoMatcher> near_matcher_;  // split: the half-resolution pass
-  cv::Ptr<cv::StereoMatcher> right_matcher_; // wls: right-view disparities
-  cv::Ptr<cv::Algorithm> wls_;               // wls: cv::ximgproc::DisparityWLSFilter (kept out of this header)
+  std::unique_ptr<wls::Filter> wls_;         // wls: the plugin's right matcher + DisparityWLSFilter
   bool have_maps_ = false;
   Pose T_maps_;                         // pose the maps were built for
   cv::Mat map1x_, map1y_, map2x_, map2y_;  // CV_16SC2 + CV_16UC1 fixed-point maps
@@ -228,12 +235,13 @@ class StereoDepth {
   cv::Mat both_;                                       // match_brightness: pixels both images show
   cv::Mat half_padded_left_, half_padded_right_, half_padded_disp_, half_left_, half_right_, half_disp_;  // split
   cv::Mat near_up_, mask_, hole_;                                                                        // split merge
-  cv::Mat wls_right_disp_, wls_filtered_, wls_support_;                                                  // wls
+  cv::Mat wls_filtered_, wls_confidence_, wls_support_;                                                  // wls
   int rebuilds_ = 0;
 };
 
-/// Whether this build has OpenCV ximgproc (post_filter wls); without it validate() refuses wls.
-bool wls_available();
+/// Whether post_filter wls can run here: its plugin (libflexstereo_depth_wls.so, OpenCV contrib's
+/// ximgproc) loads; else false with the reason in `why`, and validate() refuses wls with it.
+bool wls_available(std::string* why = nullptr);
 
 /// The OpenCV matcher for these options (also what "bare OpenCV" comparisons use).
 cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m);
