@@ -28,7 +28,7 @@ namespace {
 struct EvalArgs {
   RunnerOptions runner;
   bool simulate = false;
-  std::string eval_params, configs, mcap, engine = "components";
+  std::string eval_params, depth_params, configs, mcap, engine = "components";
   std::vector<std::string> summarize, compare, sweep;
   int frames_step = 0, max_depth_frames = -1;
   bool no_plots = false;
@@ -92,6 +92,7 @@ EvalResult run_components_offline(EvalArgs a, const EvalOptions& eo) {
   };
   file_arg("vision_file", a.runner.vision_params);
   file_arg("ekf_file", a.runner.filter_params);
+  file_arg("depth_file", a.depth_params);
   if (!a.runner.filter_overlays.empty()) file_arg("filter_overlay", a.runner.filter_overlays.front());
   const core::LaunchSpec spec = core::LaunchSpec::load(find_data("bringup/eval_pipeline.yaml"), args);
   spdlog::info("eval: the components on {} in one process, in lockstep -> {}", flight.dataset_dir, mcap);
@@ -162,6 +163,11 @@ void run(EvalArgs a) {
   if (a.frames_step > 0) eo.frames_step = a.frames_step;
   if (a.max_depth_frames >= 0) eo.max_depth_frames = a.max_depth_frames;
   if (a.no_plots) eo.make_plots = false;
+  if (!a.depth_params.empty()) {  // the depth stage of every recomputed map (and of the offline run's component)
+    const ConfigNode d = ConfigNode::load_file(a.depth_params);
+    eo.depth = depth::DepthOptions::from_config(d);
+    d.check_all_used();
+  }
   spdlog::info("eval: options\n{}", eo.summary());
   if (a.engine != "components" && a.engine != "libraries")
     throw std::runtime_error("eval: --engine must be components or libraries, not '" + a.engine + "'");
@@ -231,6 +237,10 @@ void add_eval_command(CLI::App& app) {
                   "filter parameters on top of --filter-params (repeatable; as the component's ekf_overlays)");
   cmd->add_option("--calib-params", a->runner.calib_params, "calib.yaml");
   cmd->add_option("--eval-params", a->eval_params, "eval.yaml (names the depth.yaml it uses)");
+  cmd->add_option("--depth-params", a->depth_params,
+                  "depth parameters instead of eval.yaml's (e.g. bringup/params/depth_quality.yaml): the depth "
+                  "component of the offline run and every recomputed map")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--threads", a->runner.threads, "simulator rendering threads (vision runs in time order, one pair after the other)")->capture_default_str();
   cmd->add_flag("--no-plots", a->no_plots, "skip tools/plot_eval.py");
   cmd->callback([a] { run(*a); });
