@@ -17,7 +17,6 @@ using namespace std::chrono_literals;
 
 namespace {
 
-int test_domain() { return test::test_domain(100, 100); }
 
 msg::Imu imu_at(int64_t t_ns) {
   msg::Imu m;
@@ -30,7 +29,7 @@ msg::Imu imu_at(int64_t t_ns) {
 // A chain source -> slow stage -> sink in one process: after each sample, wait_quiescent() returns only
 // once the sink has what the slow stage made of it; while the stage works, the process is not quiescent.
 TEST(Lockstep, QuiescentOnlyWhenEveryConsequenceOfASampleIsHandled) {
-  auto participant = test::test_participant(test_domain(), "lockstep_test");
+  auto participant = test::test_participant(test::test_domain(100, 100), "lockstep_test");
   core::Context source("source", "/lockstep_test", participant, ConfigNode());
   core::Context stage("stage", "/lockstep_test", participant, ConfigNode());
   core::Context sink("sink", "/lockstep_test", participant, ConfigNode());
@@ -64,7 +63,7 @@ TEST(Lockstep, QuiescentOnlyWhenEveryConsequenceOfASampleIsHandled) {
 }
 
 TEST(Lockstep, TimeoutNamesWhatIsStillBusy) {
-  auto participant = test::test_participant(test_domain(), "lockstep_busy");
+  auto participant = test::test_participant(test::test_domain(100, 100), "lockstep_busy");
   core::Context ctx("stuck", "/lockstep_test", participant, ConfigNode());
   std::atomic<bool> release{false};
   ctx.executor().post([&] {
@@ -80,7 +79,7 @@ TEST(Lockstep, TimeoutNamesWhatIsStillBusy) {
 // Two topics backlogged while their component's executor was held up are handled interleaved in
 // arrival order, not one topic's whole burst first (what the filter's two-IMU merge relies on).
 TEST(Lockstep, BackloggedTopicsAreHandledInterleaved) {
-  auto participant = test::test_participant(test_domain(), "fairness_test");
+  auto participant = test::test_participant(test::test_domain(100, 100), "fairness_test");
   core::Context source("source", "/fair_test", participant, ConfigNode());
   core::Context filter("filter", "/fair_test", participant, ConfigNode());
   std::mutex m;

@@ -19,7 +19,6 @@ using namespace std::chrono_literals;
 
 namespace {
 
-int test_domain() { return test::test_domain(100, 100); }
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + name;
@@ -51,7 +50,7 @@ TEST(Qos, MalformedXmlNamesFileAndLine) {
 }
 
 TEST(Runtime, PublishSubscribeThroughContexts) {
-  auto participant = test::test_participant(test_domain(), "core_test");
+  auto participant = test::test_participant(test::test_domain(100, 100), "core_test");
   core::Context talker("talker", "/flexstereo_test", participant, ConfigNode());
   core::Context listener("listener", "/flexstereo_test", participant, ConfigNode());
 
@@ -78,7 +77,7 @@ TEST(Runtime, PublishSubscribeThroughContexts) {
 }
 
 TEST(Runtime, LatchedTopicReachesLateJoiner) {
-  auto participant = test::test_participant(test_domain(), "flexstereo");
+  auto participant = test::test_participant(test::test_domain(100, 100), "flexstereo");
   core::Context a("a", "/flexstereo_test", participant, ConfigNode());
   auto pub = a.create_publisher<msg::BaselinePrior>("prior", "latched");
   msg::BaselinePrior prior;
@@ -95,7 +94,7 @@ TEST(Runtime, LatchedTopicReachesLateJoiner) {
 }
 
 TEST(Runtime, RemapParameterRenamesTopic) {
-  auto participant = test::test_participant(test_domain(), "flexstereo");
+  auto participant = test::test_participant(test::test_domain(100, 100), "flexstereo");
   const ConfigNode params = ConfigNode::from_node(YAML::Load("remap: {imu: /other/imu}"), "inline");
   core::Context c("c", "/flexstereo_test", participant, params);
   EXPECT_EQ(c.topic("imu"), "/other/imu");
@@ -111,7 +110,7 @@ TEST(Runtime, FramesCarryTheNamespaceOrTheGivenPrefix) {
   EXPECT_EQ(core::Frames::make("/flexstereo", &bare).base(), "base_link");
   const std::string bad = "/abs";
   EXPECT_THROW(core::Frames::make("/flexstereo", &bad), std::invalid_argument);
-  auto participant = test::test_participant(test_domain(), "flexstereo");
+  auto participant = test::test_participant(test::test_domain(100, 100), "flexstereo");
   core::Context c("c", "/uav7", participant, ConfigNode());
   EXPECT_EQ(c.frames().rig2(), "uav7/i2");
 }
@@ -119,7 +118,7 @@ TEST(Runtime, FramesCarryTheNamespaceOrTheGivenPrefix) {
 // use_sim_time: the node's stamps follow /clock (0 before the first sample, as in ROS 2); without it,
 // the wall clock.
 TEST(Runtime, SimTimeFollowsClock) {
-  auto participant = test::test_participant(test_domain(), "flexstereo");
+  auto participant = test::test_participant(test::test_domain(100, 100), "flexstereo");
   core::Context wall("wall", "/flexstereo_test", participant, ConfigNode());
   const int64_t before = core::Context::now_ns();
   EXPECT_GE(wall.ros_now_ns(), before);
@@ -150,13 +149,13 @@ TEST(Stamps, TimeConversionRoundTrips) {
 
 TEST(Runtime, RosDiscoveryInfoListsNodesAndEndpoints) {
   namespace dds = eprosima::fastdds::dds;
-  auto participant = test::test_participant(test_domain(), "graph_test");
+  auto participant = test::test_participant(test::test_domain(100, 100), "graph_test");
   auto ctx = std::make_unique<core::Context>("talker", "/flexstereo_test", participant, ConfigNode());
   auto pub = ctx->create_publisher<msg::Imu>("imu", "state");
   auto sub = ctx->create_subscription<msg::Imu>("other", "state", [](const msg::Imu&, const core::MessageInfo&) {});
 
   // A plain DDS reader, as rmw (or `ros2 node list`) would read it: reliable + transient local.
-  auto reader_side = test::test_participant(test_domain(), "graph_reader");
+  auto reader_side = test::test_participant(test::test_domain(100, 100), "graph_reader");
   dds::DataReaderQos rq = dds::DATAREADER_QOS_DEFAULT;
   rq.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   rq.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
@@ -201,8 +200,8 @@ TEST(RawTopic, TypeNamesMapBothWays) {
 // A raw publisher of CDR bytes and a raw subscription see the same payload; bad bytes are refused; the
 // topic graph lists both local endpoints and, from a second participant, the remote writer.
 TEST(RawTopic, CdrRoundTripAndTopicGraph) {
-  auto pa = test::test_participant(test_domain(), "raw_a");
-  auto pb = test::test_participant(test_domain(), "raw_b");
+  auto pa = test::test_participant(test::test_domain(100, 100), "raw_a");
+  auto pb = test::test_participant(test::test_domain(100, 100), "raw_b");
   core::Context a("a", "/raw_test", pa, ConfigNode());
   core::Context b("b", "/raw_test", pb, ConfigNode());
 

@@ -19,7 +19,6 @@ namespace pt = msg::ParameterType;
 
 namespace {
 
-int test_domain() { return test::test_domain(100, 100); }
 
 std_srvs::srv::dds_::Trigger_Request_ trigger() { return {}; }
 
@@ -51,7 +50,7 @@ TEST(ServiceNames, RosConventionOnTheWire) {
   EXPECT_EQ(core::service_of_request_topic("rq/flexstereo/filter/resetRequest"), "/flexstereo/filter/reset");
   EXPECT_EQ(core::service_of_request_topic("rr/flexstereo/filter/resetReply"), "");
   EXPECT_EQ(core::service_of_request_topic("rt/flexstereo/estimate"), "");
-  auto participant = test::test_participant(test_domain(), "names_test");
+  auto participant = test::test_participant(test::test_domain(100, 100), "names_test");
   core::Context ctx("filter", "/flexstereo_test", participant, ConfigNode());
   EXPECT_EQ(ctx.topic("~/reset"), "/flexstereo_test/filter/reset");
   EXPECT_EQ(ctx.topic("reset"), "/flexstereo_test/reset");
@@ -92,7 +91,7 @@ TEST(ServiceConvention, RequestHeaderSplitsAndJoinsInEitherByteOrder) {
 }
 
 TEST(Service, TriggerRoundTripInProcess) {
-  auto participant = test::test_participant(test_domain(), "service_test");
+  auto participant = test::test_participant(test::test_domain(100, 100), "service_test");
   core::Context server_ctx("filter", "/flexstereo_test", participant, ConfigNode());
   core::Context client_ctx("caller", "/flexstereo_test", participant, ConfigNode());
   std::atomic<int> calls{0};
@@ -125,7 +124,7 @@ TEST(Service, TriggerRoundTripInProcess) {
 }
 
 TEST(Service, EachClientGetsOnlyItsOwnReplies) {
-  auto participant = test::test_participant(test_domain(), "service_test2");
+  auto participant = test::test_participant(test::test_domain(100, 100), "service_test2");
   core::Context server_ctx("node", "/flexstereo_test", participant, ConfigNode());
   core::Context a_ctx("a", "/flexstereo_test", participant, ConfigNode());
   core::Context b_ctx("b", "/flexstereo_test", participant, ConfigNode());
@@ -160,7 +159,7 @@ TEST(Service, EachClientGetsOnlyItsOwnReplies) {
 }
 
 TEST(Service, BadRequestsAreDroppedAndThrowingCallbacksAnswered) {
-  auto participant = test::test_participant(test_domain(), "service_test3");
+  auto participant = test::test_participant(test::test_domain(100, 100), "service_test3");
   core::Context server_ctx("node", "/flexstereo_test", participant, ConfigNode());
   core::Context client_ctx("caller", "/flexstereo_test", participant, ConfigNode());
   std::atomic<bool> fail{true};  // read on the server's executor
@@ -199,7 +198,7 @@ TEST(Service, BadRequestsAreDroppedAndThrowingCallbacksAnswered) {
 }
 
 TEST(Service, TypeNameTakenByTheGeneratedTypeIsRefused) {
-  auto participant = test::test_participant(test_domain(), "service_test4");
+  auto participant = test::test_participant(test::test_domain(100, 100), "service_test4");
   participant->topic<msg::Imu>("rt/x");
   EXPECT_THROW(participant->serialized_topic("rq/xRequest", "sensor_msgs::msg::dds_::Imu_"), std::invalid_argument);
 }
@@ -207,7 +206,7 @@ TEST(Service, TypeNameTakenByTheGeneratedTypeIsRefused) {
 class ParametersTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    participant_ = test::test_participant(test_domain(), "param_test");
+    participant_ = test::test_participant(test::test_domain(100, 100), "param_test");
     node_ = std::make_unique<core::Context>("depth", "/flexstereo_test", participant_, ConfigNode());
     caller_ = std::make_unique<core::Context>("caller", "/flexstereo_test", participant_, ConfigNode());
     params_ = std::make_unique<core::ParameterServer>(*node_);
@@ -328,7 +327,7 @@ TEST_F(ParametersTest, AtomicSetIsAllOrNothing) {
 }
 
 TEST(Parameters, BadDeclarationsThrow) {
-  auto participant = test::test_participant(test_domain(), "param_test2");
+  auto participant = test::test_participant(test::test_domain(100, 100), "param_test2");
   core::Context node("n", "/flexstereo_test", participant, ConfigNode());
   core::ParameterServer p(node);
   auto ok = [](double) { return std::string(); };

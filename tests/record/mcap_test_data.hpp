@@ -1,7 +1,12 @@
 #pragma once
 // Shared by the record tests: a deterministic multi-topic recording and the messages it holds.
+#include <gtest/gtest.h>
+
 #include <algorithm>
+#include <cstddef>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 #include <unistd.h>
@@ -15,6 +20,30 @@ namespace flexstereo::record::test {
 inline std::string temp_path(const std::string& name) {
   return (std::filesystem::temp_directory_path() /
           ("flexstereo_record_" + std::to_string(::getpid()) + "_" + name + ".mcap")).string();
+}
+
+inline std::vector<uint8_t> slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+/// The first `n` bytes of `b` to file `p` (a cut recording).
+inline void dump(const std::string& p, const std::vector<uint8_t>& b, std::size_t n) {
+  std::ofstream f(p, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(b.data()), std::streamsize(n));
+}
+inline void dump(const std::string& p, const std::vector<uint8_t>& b) { dump(p, b, b.size()); }
+
+/// Every field of every message equal, in order (publish_time only with `publish_time`: messages built
+/// by hand leave it 0 where the writer stamps it).
+inline void expect_same(const std::vector<Message>& got, const std::vector<Message>& want, bool publish_time = true) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].channel_id, want[i].channel_id) << i;
+    ASSERT_EQ(got[i].log_time, want[i].log_time) << i;
+    if (publish_time) ASSERT_EQ(got[i].publish_time, want[i].publish_time) << i;
+    ASSERT_EQ(got[i].sequence, want[i].sequence) << i;
+    ASSERT_EQ(got[i].data, want[i].data) << i;
+  }
 }
 
 struct Written {

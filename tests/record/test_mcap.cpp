@@ -14,28 +14,12 @@
 namespace fs = std::filesystem;
 using namespace flexstereo::record;
 using flexstereo::record::test::Written;
+using flexstereo::record::test::dump;
+using flexstereo::record::test::expect_same;
+using flexstereo::record::test::slurp;
 
 namespace {
 
-std::vector<uint8_t> slurp(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
-void dump(const std::string& p, const std::vector<uint8_t>& b, std::size_t n) {
-  std::ofstream f(p, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(b.data()), std::streamsize(n));
-}
-
-void expect_same(const std::vector<Message>& got, const std::vector<Message>& want) {
-  ASSERT_EQ(got.size(), want.size());
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    ASSERT_EQ(got[i].channel_id, want[i].channel_id) << i;
-    ASSERT_EQ(got[i].log_time, want[i].log_time) << i;
-    ASSERT_EQ(got[i].publish_time, want[i].publish_time) << i;
-    ASSERT_EQ(got[i].sequence, want[i].sequence) << i;
-    ASSERT_EQ(got[i].data, want[i].data) << i;
-  }
-}
 
 class RoundTrip : public ::testing::TestWithParam<Compression> {};
 

@@ -18,17 +18,12 @@
 namespace fs = std::filesystem;
 using namespace flexstereo::record;
 using flexstereo::record::test::Written;
+using flexstereo::record::test::dump;
+using flexstereo::record::test::expect_same;
+using flexstereo::record::test::slurp;
 
 namespace {
 
-std::vector<uint8_t> slurp(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
-void dump(const std::string& p, const std::vector<uint8_t>& b) {
-  std::ofstream f(p, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
-}
 uint64_t le64(const uint8_t* p) {
   uint64_t v = 0;
   for (int i = 7; i >= 0; --i) v = (v << 8) | p[i];
@@ -43,15 +38,6 @@ std::vector<Message> streamed(const Reader& r) {
   return out;
 }
 
-void expect_same(const std::vector<Message>& got, const std::vector<Message>& want) {
-  ASSERT_EQ(got.size(), want.size());
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    ASSERT_EQ(got[i].channel_id, want[i].channel_id) << i;
-    ASSERT_EQ(got[i].log_time, want[i].log_time) << i;
-    ASSERT_EQ(got[i].sequence, want[i].sequence) << i;
-    ASSERT_EQ(got[i].data, want[i].data) << i;
-  }
-}
 
 class Stream : public ::testing::TestWithParam<Compression> {};
 
@@ -87,7 +73,7 @@ TEST_P(Stream, OverlappingChunksAreMergedInLogTimeOrder) {
   ASSERT_TRUE(r.has_summary());
   EXPECT_TRUE(r.warnings().empty());
   ASSERT_EQ(r.chunks().size(), 30u);
-  expect_same(streamed(r), want);
+  expect_same(streamed(r), want, /*publish_time=*/false);
   fs::remove(path);
 }
 
@@ -107,7 +93,7 @@ TEST_P(Stream, SummaryMissingButDataSectionComplete) {
   EXPECT_NE(r.warnings()[0].find("no summary"), std::string::npos) << r.warnings()[0];
   EXPECT_EQ(r.channels().size(), w.topics.size());
   EXPECT_GT(r.chunks().size(), 10u);
-  expect_same(streamed(r), w.sorted());
+  expect_same(streamed(r), w.sorted(), /*publish_time=*/false);
   EXPECT_TRUE(r.metadata("rosbag2").has_value()) << "the metadata record sits in the data section";
   fs::remove(path);
 }
@@ -145,7 +131,7 @@ TEST(StreamRecovery, ZeroFilledTailAfterPowerLossReadsTheCompleteChunks) {
   std::vector<Message> want;
   for (const auto& m : w.messages)
     if (m.log_time <= last_end) want.push_back(m);
-  expect_same(got, want);
+  expect_same(got, want, /*publish_time=*/false);
   fs::remove(path);
 }
 
@@ -168,7 +154,7 @@ TEST(StreamRecovery, ZerosAfterTheLastCompleteChunkEndTheScanWithAWarning) {
   std::vector<Message> want;
   for (const auto& m : w.messages)
     if (m.log_time <= c.message_end_time) want.push_back(m);
-  expect_same(streamed(r), want);
+  expect_same(streamed(r), want, /*publish_time=*/false);
   fs::remove(path);
 }
 
@@ -261,7 +247,7 @@ TEST(StreamLoose, MessagesOutsideChunksAreRead) {
     EXPECT_EQ(r.library(), "handmade");
     ASSERT_GE(r.chunks().size(), 2u);
     EXPECT_TRUE(r.chunks()[0].loose_messages);
-    expect_same(streamed(r), want);
+    expect_same(streamed(r), want, /*publish_time=*/false);
   }
   // Complete: data end, a summary with schema, channel and statistics but no chunk index, footer.
   c.clear();
@@ -293,7 +279,7 @@ TEST(StreamLoose, MessagesOutsideChunksAreRead) {
     EXPECT_TRUE(r.warnings().empty()) << r.warnings()[0];
     EXPECT_EQ(r.statistics().message_count, want.size());
     EXPECT_EQ(r.channels().size(), 1u) << "channel found by the scan";
-    expect_same(streamed(r), want);
+    expect_same(streamed(r), want, /*publish_time=*/false);
   }
   fs::remove(path);
 }

@@ -19,7 +19,6 @@ namespace fs = std::filesystem;
 namespace flexstereo::dataset {
 namespace {
 
-std::string join(const std::string& a, const std::string& b) { return (fs::path(a) / b).string(); }
 
 std::string read_text(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -31,11 +30,11 @@ std::string read_text(const std::string& path) {
 
 // "#timestamp [ns],filename" -> stamp -> absolute image path.
 std::map<int64_t, std::string> read_image_list(const std::string& sensor_dir) {
-  const std::string csv = join(sensor_dir, "data.csv");
+  const std::string csv = detail::join_path(sensor_dir, "data.csv");
   std::map<int64_t, std::string> out;
   for (const auto& r : detail::read_csv(csv, 2)) {
     const int64_t t = detail::parse_int64(csv, r, 0);
-    if (!out.emplace(t, join(join(sensor_dir, "data"), r.cells[1])).second) {
+    if (!out.emplace(t, detail::join_path(detail::join_path(sensor_dir, "data"), r.cells[1])).second) {
       throw DatasetError(csv + ":" + std::to_string(r.line) + ": duplicate timestamp");
     }
   }
@@ -120,12 +119,12 @@ Dataset Dataset::open(const std::string& dir) {
   Dataset ds;
   ds.dir_ = dir;
   if (!fs::is_directory(dir)) throw DatasetError(dir + ": dataset directory not found");
-  if (fs::exists(join(dir, kIncompleteMarker))) {
+  if (fs::exists(detail::join_path(dir, kIncompleteMarker))) {
     throw DatasetError(dir + ": incomplete dataset: its writer did not finish (interrupted or failed); write it again");
   }
-  if (fs::exists(join(dir, "sensor.yaml"))) {
+  if (fs::exists(detail::join_path(dir, "sensor.yaml"))) {
     ds.open_flexstereo();
-  } else if (fs::exists(join(dir, "mav0/cam0/sensor.yaml"))) {
+  } else if (fs::exists(detail::join_path(dir, "mav0/cam0/sensor.yaml"))) {
     ds.open_euroc();
   } else {
     throw DatasetError(dir +
@@ -136,10 +135,10 @@ Dataset Dataset::open(const std::string& dir) {
 }
 
 void Dataset::read_frames(bool with_depth) {
-  const auto c0 = read_image_list(join(dir_, "mav0/cam0"));
-  const auto c1 = read_image_list(join(dir_, "mav0/cam1"));
+  const auto c0 = read_image_list(detail::join_path(dir_, "mav0/cam0"));
+  const auto c1 = read_image_list(detail::join_path(dir_, "mav0/cam1"));
   std::map<int64_t, std::string> d0;
-  if (with_depth) d0 = read_image_list(join(dir_, "mav0/depth0"));
+  if (with_depth) d0 = read_image_list(detail::join_path(dir_, "mav0/depth0"));
   for (const auto& [t, p0] : c0) {
     const auto it = c1.find(t);
     if (it == c1.end()) {
@@ -163,32 +162,32 @@ void Dataset::read_frames(bool with_depth) {
 void Dataset::open_flexstereo() {
   try {
     // Cameras carry their lens distortion (distortion_model, distortion_coefficients): stages undistort.
-    const ConfigNode c = ConfigNode::load_file(join(dir_, "sensor.yaml"));
+    const ConfigNode c = ConfigNode::load_file(detail::join_path(dir_, "sensor.yaml"));
     rig_ = StereoRig::from_config(c);
     c.check_all_used();
   } catch (const ConfigError& e) {
     throw DatasetError(e.what());
   }
-  imu1_ = read_imu_csv(join(dir_, "mav0/imu0/data.csv"), RigId::kRig1);
-  imu2_ = read_imu_csv(join(dir_, "mav0/imu1/data.csv"), RigId::kRig2);
-  const bool has_depth = fs::exists(join(dir_, "mav0/depth0/data.csv"));
+  imu1_ = read_imu_csv(detail::join_path(dir_, "mav0/imu0/data.csv"), RigId::kRig1);
+  imu2_ = read_imu_csv(detail::join_path(dir_, "mav0/imu1/data.csv"), RigId::kRig2);
+  const bool has_depth = fs::exists(detail::join_path(dir_, "mav0/depth0/data.csv"));
   if (!has_depth) unavailable_.push_back("depth");
   read_frames(has_depth);
-  const std::string gt = join(dir_, "mav0/groundtruth");
-  gt_T_w_i1_ = read_pose_csv(join(gt, "T_w_i1.csv"));
-  gt_T_w_i2_ = read_pose_csv(join(gt, "T_w_i2.csv"));
-  gt_T_i1_i2_ = read_pose_csv(join(gt, "T_i1_i2.csv"));
-  gt_T_c1_c2_ = read_pose_csv(join(gt, "T_c1_c2.csv"));
-  if (fs::exists(join(dir_, "sim_config.yaml"))) sim_config_text_ = read_text(join(dir_, "sim_config.yaml"));
+  const std::string gt = detail::join_path(dir_, "mav0/groundtruth");
+  gt_T_w_i1_ = read_pose_csv(detail::join_path(gt, "T_w_i1.csv"));
+  gt_T_w_i2_ = read_pose_csv(detail::join_path(gt, "T_w_i2.csv"));
+  gt_T_i1_i2_ = read_pose_csv(detail::join_path(gt, "T_i1_i2.csv"));
+  gt_T_c1_c2_ = read_pose_csv(detail::join_path(gt, "T_c1_c2.csv"));
+  if (fs::exists(detail::join_path(dir_, "sim_config.yaml"))) sim_config_text_ = read_text(detail::join_path(dir_, "sim_config.yaml"));
 }
 
 void Dataset::open_euroc() {
   euroc_ = true;
-  const EurocSensor s0 = read_euroc_sensor(join(dir_, "mav0/cam0/sensor.yaml"), true);
-  const EurocSensor s1 = read_euroc_sensor(join(dir_, "mav0/cam1/sensor.yaml"), true);
+  const EurocSensor s0 = read_euroc_sensor(detail::join_path(dir_, "mav0/cam0/sensor.yaml"), true);
+  const EurocSensor s1 = read_euroc_sensor(detail::join_path(dir_, "mav0/cam1/sensor.yaml"), true);
   EurocSensor si;  // body = IMU frame unless imu0/sensor.yaml says otherwise
-  if (fs::exists(join(dir_, "mav0/imu0/sensor.yaml")))
-    si = read_euroc_sensor(join(dir_, "mav0/imu0/sensor.yaml"), false);
+  if (fs::exists(detail::join_path(dir_, "mav0/imu0/sensor.yaml")))
+    si = read_euroc_sensor(detail::join_path(dir_, "mav0/imu0/sensor.yaml"), false);
   // One IMU: frames i1 and i2 are both that IMU, so T_i1_i2 = I and the cameras' T_BS give T_i_c.
   const Pose T_i_B = si.T_B_S.inverse();
   rig_.cam1 = s0.cam;
@@ -199,9 +198,9 @@ void Dataset::open_euroc() {
   rig_.imus = RigImus::kOne;
   dist0_ = s0.distortion;
   dist1_ = s1.distortion;
-  imu1_ = read_imu_csv(join(dir_, "mav0/imu0/data.csv"), RigId::kRig1);
+  imu1_ = read_imu_csv(detail::join_path(dir_, "mav0/imu0/data.csv"), RigId::kRig1);
   read_frames(false);
-  const std::string gt = join(dir_, "mav0/state_groundtruth_estimate0/data.csv");
+  const std::string gt = detail::join_path(dir_, "mav0/state_groundtruth_estimate0/data.csv");
   if (fs::exists(gt)) {
     // GT is of the body frame B; express it for the IMU frame i1: T_w_i1 = T_w_B · T_B_i1.
     gt_T_w_i1_ = detail::read_pose_rows(gt, 8);
@@ -253,21 +252,21 @@ struct DatasetWriter::Impl {
 
 DatasetWriter::DatasetWriter(const std::string& dir, const StereoRig& rig)
     : dir_(dir), rig_(rig), impl_(std::make_unique<Impl>()) {
-  if (fs::exists(join(dir, kIncompleteMarker))) {
+  if (fs::exists(detail::join_path(dir, kIncompleteMarker))) {
     throw DatasetError(dir + ": holds an incomplete dataset (its writer did not finish); delete it first");
   }
-  if (fs::exists(join(dir, "sensor.yaml")) || fs::exists(join(dir, "mav0"))) {
+  if (fs::exists(detail::join_path(dir, "sensor.yaml")) || fs::exists(detail::join_path(dir, "mav0"))) {
     throw DatasetError(dir + ": already holds a dataset; choose an empty or new directory");
   }
   std::error_code ec;
   for (const char* sub :
        {"mav0/cam0/data", "mav0/cam1/data", "mav0/depth0/data", "mav0/imu0", "mav0/imu1", "mav0/groundtruth"}) {
-    fs::create_directories(join(dir, sub), ec);
-    if (ec) throw DatasetError(join(dir, sub) + ": cannot create directory: " + ec.message());
+    fs::create_directories(detail::join_path(dir, sub), ec);
+    if (ec) throw DatasetError(detail::join_path(dir, sub) + ": cannot create directory: " + ec.message());
   }
-  detail::write_text(join(dir, kIncompleteMarker), "written by DatasetWriter; removed when it finishes\n");
+  detail::write_text(detail::join_path(dir, kIncompleteMarker), "written by DatasetWriter; removed when it finishes\n");
   try {
-    rig.save(join(dir, "sensor.yaml"));
+    rig.save(detail::join_path(dir, "sensor.yaml"));
   } catch (const ConfigError& e) {
     throw DatasetError(e.what());
   }
@@ -285,7 +284,7 @@ DatasetWriter::~DatasetWriter() {
 }
 
 void DatasetWriter::write_sim_config(const std::string& yaml_text) {
-  detail::write_text(join(dir_, "sim_config.yaml"), yaml_text);
+  detail::write_text(detail::join_path(dir_, "sim_config.yaml"), yaml_text);
 }
 
 void DatasetWriter::add_imu(const ImuSample& s) {
@@ -300,15 +299,15 @@ void DatasetWriter::add_frame(int64_t t_ns, const cv::Mat& left, const cv::Mat& 
   }
   // Fast zlib level: PNG stays lossless and deterministic, encoding is 3x quicker than the default.
   constexpr int kPngCompression = 1;
-  const std::string p0 = join(dir_, "mav0/cam0/data/" + name + ".png");
-  const std::string p1 = join(dir_, "mav0/cam1/data/" + name + ".png");
+  const std::string p0 = detail::join_path(dir_, "mav0/cam0/data/" + name + ".png");
+  const std::string p1 = detail::join_path(dir_, "mav0/cam1/data/" + name + ".png");
   try {
     imageio::write_png(p0, left, kPngCompression);
     imageio::write_png(p1, right, kPngCompression);
   } catch (const imageio::ImageError& e) {
     throw DatasetError(e.what());
   }
-  if (!depth.empty()) write_depth_tiff(join(dir_, "mav0/depth0/data/" + name + ".tiff"), depth);
+  if (!depth.empty()) write_depth_tiff(detail::join_path(dir_, "mav0/depth0/data/" + name + ".tiff"), depth);
   std::lock_guard<std::mutex> lock(impl_->mu);
   impl_->frames.push_back(t_ns);
   if (!depth.empty()) impl_->depth_frames.push_back(t_ns);
@@ -330,18 +329,18 @@ void DatasetWriter::close() {
   auto by_t = [](const auto& a, const auto& b) { return a.t_ns < b.t_ns; };
   for (int k = 0; k < 2; ++k) {
     std::stable_sort(impl_->imu[k].begin(), impl_->imu[k].end(), by_t);
-    write_imu_csv(join(dir_, k == 0 ? "mav0/imu0/data.csv" : "mav0/imu1/data.csv"), impl_->imu[k]);
+    write_imu_csv(detail::join_path(dir_, k == 0 ? "mav0/imu0/data.csv" : "mav0/imu1/data.csv"), impl_->imu[k]);
   }
   auto write_list = [&](std::vector<int64_t>& ts, const std::string& sensor, const char* ext) {
     std::sort(ts.begin(), ts.end());
     std::string s = "#timestamp [ns],filename\n";
     for (int64_t t : ts) s += std::to_string(t) + "," + std::to_string(t) + ext + "\n";
-    detail::write_text(join(dir_, "mav0/" + sensor + "/data.csv"), s);
+    detail::write_text(detail::join_path(dir_, "mav0/" + sensor + "/data.csv"), s);
   };
   write_list(impl_->frames, "cam0", ".png");
   write_list(impl_->frames, "cam1", ".png");
   write_list(impl_->depth_frames, "depth0", ".tiff");
-  const std::string gt = join(dir_, "mav0/groundtruth/");
+  const std::string gt = detail::join_path(dir_, "mav0/groundtruth/");
   for (auto* v : {&impl_->T_w_i1, &impl_->T_w_i2, &impl_->T_i1_i2, &impl_->T_c1_c2}) {
     std::stable_sort(v->begin(), v->end(), by_t);
   }
@@ -350,8 +349,8 @@ void DatasetWriter::close() {
   write_pose_csv(gt + "T_i1_i2.csv", impl_->T_i1_i2);
   write_pose_csv(gt + "T_c1_c2.csv", impl_->T_c1_c2);
   std::error_code ec;
-  fs::remove(join(dir_, kIncompleteMarker), ec);  // last: the dataset is whole
-  if (ec) throw DatasetError(join(dir_, kIncompleteMarker) + ": cannot remove: " + ec.message());
+  fs::remove(detail::join_path(dir_, kIncompleteMarker), ec);  // last: the dataset is whole
+  if (ec) throw DatasetError(detail::join_path(dir_, kIncompleteMarker) + ": cannot remove: " + ec.message());
 }
 
 }  // namespace flexstereo::dataset

@@ -1,5 +1,6 @@
 #pragma once
 // Shared by the dataset sources only.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -7,6 +8,10 @@
 #include "flexstereo/imageio/image_io.hpp"
 
 namespace flexstereo::dataset::detail {
+
+inline std::string join_path(const std::string& a, const std::string& b) {
+  return (std::filesystem::path(a) / b).string();
+}
 
 struct CsvRow {
   int line = 0;

@@ -22,7 +22,6 @@ namespace {
 constexpr int64_t kNsPerS = 1'000'000'000LL;
 constexpr double kMmPerM = 1000.0;
 
-std::string join(const std::string& a, const std::string& b) { return (fs::path(a) / b).string(); }
 
 std::string folder_name(const std::string& dir) {
   fs::path p = fs::absolute(fs::path(dir)).lexically_normal();
@@ -179,7 +178,7 @@ RealStereoSequence open_kitti(const std::string& dir) {
   seq.name = folder_name(dir);
   if (seq.name.rfind("kitti", 0) != 0) seq.name = "kitti_" + seq.name;
   if (seq.name.size() > 4 && seq.name.substr(seq.name.size() - 4) == "_raw") seq.name.resize(seq.name.size() - 4);
-  const std::string calib = join(dir, "calib/calib_cam_to_cam.txt");
+  const std::string calib = detail::join_path(dir, "calib/calib_cam_to_cam.txt");
   const auto c = read_kitti_calib(calib);
   seq.cam1 = kitti_camera(c, calib, "00");
   seq.cam2 = kitti_camera(c, calib, "01");
@@ -189,10 +188,10 @@ RealStereoSequence open_kitti(const std::string& dir) {
   const auto& T01 = kitti_key(c, calib, "T_01", 3);
   seq.T_c1_c2 = Pose(Quat(orthonormalised(R01)), Vec3(T01[0], T01[1], T01[2])).inverse();
 
-  const std::string left_dir = join(dir, "data/image_00/data"), right_dir = join(dir, "data/image_01/data");
+  const std::string left_dir = detail::join_path(dir, "data/image_00/data"), right_dir = detail::join_path(dir, "data/image_01/data");
   if (!fs::is_directory(left_dir)) throw DatasetError(left_dir + ": left image folder missing");
   if (!fs::is_directory(right_dir)) throw DatasetError(right_dir + ": right image folder missing");
-  const auto stamps = read_kitti_timestamps(join(dir, "data/image_00/timestamps.txt"));
+  const auto stamps = read_kitti_timestamps(detail::join_path(dir, "data/image_00/timestamps.txt"));
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(left_dir)) {
     if (e.path().extension() == ".png") files.push_back(e.path());
@@ -202,7 +201,7 @@ RealStereoSequence open_kitti(const std::string& dir) {
   for (const auto& p : files) {
     RealStereoPair pair;
     pair.name = p.stem().string();
-    const std::string rp = join(right_dir, p.filename().string());
+    const std::string rp = detail::join_path(right_dir, p.filename().string());
     pair.left = load_gray(p.string());
     pair.right = load_gray(rp);
     check_size(pair.left, seq.cam1, p.string());
@@ -291,7 +290,7 @@ RealStereoSequence open_boofcv(const std::string& dir) {
   RealStereoSequence seq;
   seq.name = folder_name(dir);
   if (seq.name.rfind("boofcv", 0) != 0) seq.name = "boofcv_" + seq.name;
-  const std::string calib = join(dir, "calibration/stereo.yaml");
+  const std::string calib = detail::join_path(dir, "calibration/stereo.yaml");
   YAML::Node root;
   try {
     root = YAML::LoadFile(calib);
@@ -315,7 +314,7 @@ RealStereoSequence open_boofcv(const std::string& dir) {
                   yaml_double(r2l, calib, "z", "rightToLeft."));
   seq.T_c1_c2 = Pose(Quat(orthonormalised(R)), t_mm / kMmPerM);
 
-  const std::string pairs_dir = join(dir, "pairs");
+  const std::string pairs_dir = detail::join_path(dir, "pairs");
   if (!fs::is_directory(pairs_dir)) throw DatasetError(pairs_dir + ": image pair folder missing");
   std::vector<fs::path> lefts;
   for (const auto& e : fs::directory_iterator(pairs_dir)) {
@@ -332,7 +331,7 @@ RealStereoSequence open_boofcv(const std::string& dir) {
     RealStereoPair pair;
     const std::string stem = lp.stem().string();
     pair.name = stem.substr(0, stem.size() - 5);
-    const std::string rp = join(pairs_dir, pair.name + "_right" + lp.extension().string());
+    const std::string rp = detail::join_path(pairs_dir, pair.name + "_right" + lp.extension().string());
     pair.left = load_gray(lp.string());
     pair.right = load_gray(rp);
     check_size(pair.left, seq.cam1, lp.string());
@@ -347,8 +346,8 @@ RealStereoSequence open_boofcv(const std::string& dir) {
 
 RealStereoSequence RealStereoSequence::open(const std::string& dir) {
   if (!fs::is_directory(dir)) throw DatasetError(dir + ": real stereo folder not found");
-  if (fs::exists(join(dir, "calib/calib_cam_to_cam.txt"))) return open_kitti(dir);
-  if (fs::exists(join(dir, "calibration/stereo.yaml"))) return open_boofcv(dir);
+  if (fs::exists(detail::join_path(dir, "calib/calib_cam_to_cam.txt"))) return open_kitti(dir);
+  if (fs::exists(detail::join_path(dir, "calibration/stereo.yaml"))) return open_boofcv(dir);
   throw DatasetError(dir +
                      ": neither KITTI raw (calib/calib_cam_to_cam.txt + data/image_00, image_01) nor a BoofCV stereo "
                      "set (calibration/stereo.yaml + pairs/<name>_left|right.jpg)");
@@ -367,8 +366,8 @@ StereoRig to_stereo_rig(const RealStereoSequence& seq) {
 
 RealLidar read_kitti_velodyne(const std::string& dir) {
   RealLidar out;
-  const std::string calib = join(dir, "calib/calib_velo_to_cam.txt");
-  const std::string scans = join(dir, "data/velodyne_points/data");
+  const std::string calib = detail::join_path(dir, "calib/calib_velo_to_cam.txt");
+  const std::string scans = detail::join_path(dir, "data/velodyne_points/data");
   if (!fs::exists(calib) || !fs::is_directory(scans)) return out;
   const auto c = read_kitti_calib(calib);
   const Mat3 R = row_major3(kitti_key(c, calib, "R", 9));
@@ -404,7 +403,7 @@ RealLidar read_kitti_velodyne(const std::string& dir) {
 
 KittiRectification read_kitti_rectification(const std::string& dir) {
   KittiRectification r;
-  const std::string calib = join(dir, "calib/calib_cam_to_cam.txt");
+  const std::string calib = detail::join_path(dir, "calib/calib_cam_to_cam.txt");
   if (!fs::exists(calib)) return r;
   const auto c = read_kitti_calib(calib);
   for (const char* k : {"R_rect_00", "R_rect_01", "P_rect_00", "P_rect_01", "S_rect_00"}) {

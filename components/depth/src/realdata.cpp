@@ -18,6 +18,7 @@
 
 #include "flexstereo/imageio/image_io.hpp"
 #include <spdlog/spdlog.h>
+#include "opencv_camera.hpp"
 
 namespace fs = std::filesystem;
 
@@ -36,9 +37,7 @@ void finish(VerticalDisparity& vd) {
   vd.p90_px = quantile(vd.abs_dy_px, 0.9);
 }
 
-cv::Mat distortion_of(const PinholeCamera& c) {
-  return c.has_distortion() ? cv::Mat(c.distortion, true).reshape(1, 1) : cv::Mat();
-}
+using detail::distortion_of;
 
 cv::Matx33d K_of(const PinholeCamera& c) { return {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1}; }
 

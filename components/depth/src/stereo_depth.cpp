@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "opencv_camera.hpp"
 #include "wls_plugin.hpp"
 
 namespace flexstereo::depth {
@@ -32,11 +33,7 @@ bool pose_finite(const Pose& T) {
   return T.p.allFinite() && T.q.coeffs().allFinite() && std::abs(T.q.norm() - 1.0) < 1e-6;
 }
 
-/// OpenCV distortion vector of a camera (empty Mat = none).
-cv::Mat distortion_of(const PinholeCamera& c) {
-  if (!c.has_distortion()) return cv::Mat();
-  return cv::Mat(c.distortion, true).reshape(1, 1);
-}
+using detail::distortion_of;
 
 bool is_fisheye(const PinholeCamera& c) {
   return c.has_distortion() && c.distortion_model == DistortionModel::kEquidistant;
