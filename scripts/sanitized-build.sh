@@ -5,8 +5,9 @@
 # clang compiles this tree about twice as fast as gcc at these flags, and one tree instead of two saves
 # the second build. NDEBUG as in Release, so the code under test is the flown code; no benchmarks.
 # A unity build (CMake batches of 8 sources per target): most of this tree's compile time is parsing the
-# same Fast DDS, OpenCV and Eigen headers again in every source, and a cold build of the whole tree took
-# 550 s instead of ~1200 s (flexstereo_core with the generated messages: 122 s -> 57 s). Unity sources
+# same Fast DDS, OpenCV and Eigen headers again in every source. Cold, no ccache, 2 cores: the whole tree
+# in 550 s (the last non-unity cold build, of a smaller tree, took 1270 s); flexstereo_core with the
+# generated messages 122 s -> 57 s, side by side in one session. Unity sources
 # name their files by absolute path, so ccache hits only clones at the same path; a clone elsewhere
 # rebuilds this tree (~9 min) where it would otherwise hit.
 # Usage: scripts/sanitized-build.sh [target...]   env: BUILD_DIR (build-sanitize), JOBS (2)
