@@ -50,6 +50,41 @@ msg::BaselineEstimate estimate(int i) {
   return e;
 }
 
+/// A 200 Hz stage publishing estimates from `talker`, received in the bridge's own process (`listener`):
+/// what a flood from outside must not slow down.
+class EstimateStream {
+ public:
+  EstimateStream(core::Context& talker, core::Context& listener)
+      : pub_(talker.create_publisher<msg::BaselineEstimate>("estimate", "state")),
+        sub_(listener.create_subscription<msg::BaselineEstimate>(
+            "estimate", "state", [this](const msg::BaselineEstimate&, const core::MessageInfo&) { ++received_; })),
+        thread_([this] {
+          const auto t0 = std::chrono::steady_clock::now();
+          for (int i = 0; !stop_; ++i) {
+            pub_->publish(estimate(i));
+            std::this_thread::sleep_until(t0 + i * 5ms);
+          }
+        }) {}
+  ~EstimateStream() { stop(); }
+  /// The receiving rate over the next `w` [Hz].
+  double rate_over(std::chrono::milliseconds w) {
+    const int n0 = received_;
+    std::this_thread::sleep_for(w);
+    return double(received_ - n0) / (w.count() * 1e-3);
+  }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::unique_ptr<core::Publisher<msg::BaselineEstimate>> pub_;
+  std::atomic<int> received_{0};
+  std::unique_ptr<core::Subscription<msg::BaselineEstimate>> sub_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 msg::Image image() {
   msg::Image m;
   m.header().frame_id("c1");
@@ -609,27 +644,12 @@ TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
   BridgeRun b(files.params());
   const uint16_t port = b.port;
   core::Context talker("talker", "/bridge_test", b.peer_dds, ConfigNode());
-  auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
-  std::atomic<int> estimates{0}, cmds{0};
-  auto est_sub = b.ctx->create_subscription<msg::BaselineEstimate>(
-      "estimate", "state", [&](const msg::BaselineEstimate&, const core::MessageInfo&) { ++estimates; });
+  std::atomic<int> cmds{0};
   auto cmd_sub = talker.create_subscription<msg::TransformStamped>(
       "cmd", "state", [&](const msg::TransformStamped&, const core::MessageInfo&) { ++cmds; });
-  std::atomic<bool> stop{false};
-  std::thread pub([&] {  // a 200 Hz stage
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; !stop; ++i) {
-      est_pub->publish(estimate(i));
-      std::this_thread::sleep_until(t0 + i * 5ms);
-    }
-  });
-  auto rate_over = [&](std::chrono::milliseconds w) {
-    const int n0 = estimates;
-    std::this_thread::sleep_for(w);
-    return double(estimates - n0) / (w.count() * 1e-3);
-  };
+  EstimateStream stream(talker, *b.ctx);
   std::this_thread::sleep_for(500ms);  // matched
-  const double before = rate_over(2000ms);
+  const double before = stream.rate_over(2000ms);
   std::future<nlohmann::json> flood = std::async(std::launch::async, [&] {
     int rc = 0;
     const std::string out = test::run_command(node("secure_client.mjs") + authed(port, files) +
@@ -639,10 +659,9 @@ TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
     return nlohmann::json::parse(out);
   });
   std::this_thread::sleep_for(500ms);  // the flood is on
-  const double during = rate_over(2000ms);
+  const double during = stream.rate_over(2000ms);
   const auto j = flood.get();
-  stop = true;
-  pub.join();
+  stream.stop();
   std::cout << "estimate rate before " << before << " Hz, during the flood " << during << " Hz; client sent "
             << j["sent"] << ", bridge published " << cmds.load() << std::endl;
   EXPECT_GE(j["sent"].get<int>(), 20000) << j.dump();
@@ -666,37 +685,20 @@ TEST_F(FoxgloveBridgeJs, ServiceCallFloodIsRateLimitedAndLeavesDdsRatesUnchanged
                            ConfigNode::load_string("mode: imu_prior\n" + bridge::test::rig_params(files.dir), "filter params"));
   auto filter_component = core::ComponentRegistry::instance().create("baseline_filter", filter_ctx);
   core::Context talker("talker", "/bridge_test", b.peer_dds, ConfigNode());
-  auto est_pub = talker.create_publisher<msg::BaselineEstimate>("estimate", "state");
-  std::atomic<int> estimates{0};
-  auto est_sub = b.ctx->create_subscription<msg::BaselineEstimate>(
-      "estimate", "state", [&](const msg::BaselineEstimate&, const core::MessageInfo&) { ++estimates; });
-  std::atomic<bool> stop{false};
-  std::thread pub([&] {  // a 200 Hz stage
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; !stop; ++i) {
-      est_pub->publish(estimate(i));
-      std::this_thread::sleep_until(t0 + i * 5ms);
-    }
-  });
-  auto rate_over = [&](std::chrono::milliseconds w) {
-    const int n0 = estimates;
-    std::this_thread::sleep_for(w);
-    return double(estimates - n0) / (w.count() * 1e-3);
-  };
+  EstimateStream stream(talker, *b.ctx);
   const std::string req = hex_cdr(std_srvs::srv::dds_::Trigger_Request_());
   const std::string creds = authed(b.port, files);
   std::this_thread::sleep_for(500ms);  // matched
-  const double before = rate_over(2000ms);
+  const double before = stream.rate_over(2000ms);
   const auto t0 = std::chrono::steady_clock::now();
   std::future<nlohmann::json> flood = std::async(std::launch::async, [&] {
     return run_secure_client(creds + "callflood /bridge_test/filter/reset " + req + " 20000 10000");
   });
   std::this_thread::sleep_for(500ms);  // the flood is on
-  const double during = rate_over(1500ms);
+  const double during = stream.rate_over(1500ms);
   const auto j = flood.get();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  stop = true;
-  pub.join();
+  stream.stop();
   // The filter counts its resets: the next one says how many of the flood reached it.
   const auto next = run_secure_client(creds + "call /bridge_test/filter/reset " + req);
   const std::string said = next["response"]["message"]["message"];
