@@ -65,22 +65,26 @@ void Executor::invoke(const std::function<void()>& f) {
   }
 }
 
+void Executor::run_unlocked(std::unique_lock<std::mutex>& lock, const std::function<void()>& f) {
+  running_ = true;
+  lock.unlock();
+  invoke(f);
+  lock.lock();
+  running_ = false;
+  if (tasks_.empty()) {  // went idle: a lockstep source may go on (core/lockstep.hpp)
+    lock.unlock();
+    lockstep::notify();
+    lock.lock();
+  }
+}
+
 void Executor::run() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (!stopping_) {
     if (!tasks_.empty()) {
       auto task = std::move(tasks_.front());
       tasks_.pop_front();
-      running_ = true;
-      lock.unlock();
-      invoke(task);
-      lock.lock();
-      running_ = false;
-      if (tasks_.empty()) {
-        lock.unlock();
-        lockstep::notify();
-        lock.lock();
-      }
+      run_unlocked(lock, task);
       continue;
     }
     // Earliest due timer, if any.
@@ -104,16 +108,7 @@ void Executor::run() {
     t.next += t.period;
     if (t.next < now) t.next = now + t.period;  // overrun: skip the missed ticks
     auto cb = t.cb;
-    running_ = true;
-    lock.unlock();
-    invoke(cb);
-    lock.lock();
-    running_ = false;
-    if (tasks_.empty()) {
-      lock.unlock();
-      lockstep::notify();
-      lock.lock();
-    }
+    run_unlocked(lock, cb);
   }
 }
 

@@ -59,7 +59,6 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
-  lockstep::add_participant(publisher_, subscriber_);
   // rmw's QoS for ros_discovery_info, a protocol constant rather than tuning: reliable, transient local,
   // keep last 1 (docs/runtime.md).
   dds::DataWriterQos gq = dds::DATAWRITER_QOS_DEFAULT;
@@ -70,8 +69,12 @@ Participant::Participant(const ParticipantOptions& options, std::shared_ptr<QosL
   gq.data_sharing().off();
   graph_writer_ = publisher_->create_datawriter(topic<msg::ParticipantEntitiesInfo>("ros_discovery_info"), gq);
   if (!graph_writer_) throw std::runtime_error("cannot create the ros_discovery_info writer");
-  std::lock_guard<std::mutex> lock(graph_mutex_);
-  publish_graph();
+  {
+    std::lock_guard<std::mutex> lock(graph_mutex_);
+    publish_graph();
+  }
+  // Last: a constructor that threw has no destructor to take it out of the registry again.
+  lockstep::add_participant(publisher_, subscriber_);
 }
 
 namespace {

@@ -47,6 +47,8 @@ class Executor {
   };
   void run();
   void invoke(const std::function<void()>& f);
+  /// Runs `f` with the lock released, marked running; `lock` is held again on return.
+  void run_unlocked(std::unique_lock<std::mutex>& lock, const std::function<void()>& f);
 
   std::string name_;
   mutable std::mutex mutex_;
