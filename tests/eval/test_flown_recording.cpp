@@ -88,7 +88,7 @@ TEST(FlownRecording, ReadsEstimatesByModeDepthOnDemandAndCounts) {
   EXPECT_EQ(f.record.counts.vision_status.at("accepted"), 3u);
   EXPECT_EQ(f.record.counts.vision_status.at("rejected_gate"), 1u);
   EXPECT_EQ(f.record.counts.vision_status.at("degenerate"), 1u);
-  EXPECT_EQ(f.record.counts.vision_status.at("undefined_9"), 1u) << "an undefined code is counted as such, not dropped";
+  EXPECT_EQ(f.record.counts.vision_status.at("code 9"), 1u) << "an undefined code is counted as such, not dropped";
   EXPECT_EQ(f.record.counts.diagnostics, 2u);
   EXPECT_EQ(f.record.counts.diagnostics_not_ok, 1u);
   ASSERT_EQ(f.record.depth_stamps.size(), 4u);

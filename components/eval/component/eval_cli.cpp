@@ -11,11 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace fs = std::filesystem;
-
 #include "flexstereo/common/data_dir.hpp"
 #include "flexstereo/core/launch.hpp"
-#include "flexstereo/dataset/dataset.hpp"
 #include "flexstereo/eval/runner.hpp"
 #include "flexstereo/eval/components.hpp"
 #include "flexstereo/eval/summary.hpp"
@@ -24,6 +21,8 @@ namespace fs = std::filesystem;
 
 namespace flexstereo::eval {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct EvalArgs {
   RunnerOptions runner;
@@ -103,10 +102,9 @@ EvalResult run_components_offline(EvalArgs a, const EvalOptions& eo) {
   a.runner.dataset_dir = flight.dataset_dir;
   EvalResult r = evaluate_recorded(a, eo);
   // In lockstep every pair reaches vision; fewer means the run was stopped (a signal) before the end.
-  const size_t frames = dataset::Dataset::open(flight.dataset_dir).frames().size();
-  if (r.flown.vision_measurements < frames)
+  if (r.flown.vision_measurements < r.flown.pairs)
     throw std::runtime_error("eval: the offline run stopped early: " + std::to_string(r.flown.vision_measurements) +
-                             " of " + std::to_string(frames) + " pairs reached vision (report left as partial)");
+                             " of " + std::to_string(r.flown.pairs) + " pairs reached vision (report left as partial)");
   return r;
 }
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <tuple>
 
@@ -31,8 +32,9 @@ struct TimedEstimate {
   Mat6 cov;
 };
 
-std::string status_name(uint8_t code) {
-  const auto s = health_status_from_code(code);
+// A status code's name, or "code N" for one the message does not define (counted, never dropped).
+template <class Status>
+std::string status_name(const std::optional<Status>& s, uint8_t code) {
   return s ? to_string(*s) : "code " + std::to_string(code);
 }
 
@@ -72,7 +74,7 @@ FlownRecording read_flown_recording(const std::string& path, const EvalOptions& 
           throw std::runtime_error(what + "mode '" + mode + "' is published on both " + it->second + " and " + topic);
         series[mode].push_back({msg::to_ns(e.header().stamp()), core::from_pose_msg(e.pose_i1_i2().pose()),
                                 core::from_ros_covariance(e.pose_i1_i2().covariance())});
-        ++rec.status_counts[mode][status_name(e.status())];
+        ++rec.status_counts[mode][status_name(health_status_from_code(e.status()), e.status())];
       } else if (type == kImageType && topic == o.recorded_depth_topic) {
         depth_topic_seen = true;
         const auto img = core::decode_cdr<msg::Image>(d, n, topic);
@@ -82,8 +84,7 @@ FlownRecording read_flown_recording(const std::string& path, const EvalOptions& 
       } else if (type == kVisionType) {
         ++rec.counts.vision_measurements;
         const auto v = core::decode_cdr<msg::VisualRelativePose>(d, n, topic);
-        const auto st = vision_status_from_code(v.status());
-        ++rec.counts.vision_status[st ? to_string(*st) : "undefined_" + std::to_string(v.status())];
+        ++rec.counts.vision_status[status_name(vision_status_from_code(v.status()), v.status())];
       } else if (type == kDiagnosticsType) {
         const auto a = core::decode_cdr<msg::DiagnosticArray>(d, n, topic);
         ++rec.counts.diagnostics;

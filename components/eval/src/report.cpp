@@ -10,6 +10,7 @@
 #include "flexstereo/eval/evaluate.hpp"
 #include "flexstereo/filter/options.hpp"
 #include "flexstereo/common/data_dir.hpp"
+#include "flexstereo/common/measurements.hpp"
 #include "paper.hpp"
 #include <spdlog/spdlog.h>
 
@@ -64,12 +65,13 @@ std::string pct(double x) { return std::isfinite(x) ? f(100 * x, "%.1f") + " %" 
 // " (accepted 790 = 98.6 %, contributing to the filter; rejected_gate 11)" from vision's status counts.
 std::string vision_breakdown(const FlownCounts& c) {
   if (c.vision_status.empty() || c.vision_measurements == 0) return "";
-  const auto acc = c.vision_status.find("accepted");
+  const std::string accepted_name = to_string(VisionStatus::kAccepted);
+  const auto acc = c.vision_status.find(accepted_name);
   const size_t accepted = acc == c.vision_status.end() ? 0 : acc->second;
   std::string s = " (accepted " + std::to_string(accepted) + " = " +
                   pct(double(accepted) / double(c.vision_measurements)) + ", contributing to the filter";
   for (const auto& [status, n] : c.vision_status)
-    if (status != "accepted") s += "; " + status + " " + std::to_string(n);
+    if (status != accepted_name) s += "; " + status + " " + std::to_string(n);
   return s + ")";
 }
 

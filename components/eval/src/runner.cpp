@@ -53,6 +53,15 @@ std::vector<StampedPose> to_series(const std::vector<filter::Estimate>& est) {
   return out;
 }
 
+/// The evaluated flight's simulator options: sim.yaml, the scenario overlays, the duration and seed given.
+sim::SimOptions simulated_flight_options(const RunnerOptions& ro) {
+  sim::SimOptions so = sim::SimOptions::load(params_or_default(ro.sim_params, "sim"));
+  for (const std::string& s : ro.scenarios) so = so.overlay(scenario_file(s));
+  if (ro.sim_duration_s > 0) so.duration_s = ro.sim_duration_s;
+  if (ro.sim_seed >= 0) so.seed = static_cast<uint64_t>(ro.sim_seed);
+  return so;
+}
+
 /// Vision once per frame, in time order: one stage sees the flight as the vision component does, so
 /// its prior is matched to the day by the pairs before each one (DayMatchedPrior).
 std::vector<RelativePoseMeasurement> run_vision(const dataset::Dataset& ds, const vision::VisionOptions& vo,
@@ -105,16 +114,6 @@ EvalOptions load_eval_options(const std::string& path_in) {
   c.check_all_used();
   return o;
 }
-
-namespace {
-sim::SimOptions simulated_flight_options(const RunnerOptions& ro) {
-  sim::SimOptions so = sim::SimOptions::load(params_or_default(ro.sim_params, "sim"));
-  for (const std::string& s : ro.scenarios) so = so.overlay(scenario_file(s));
-  if (ro.sim_duration_s > 0) so.duration_s = ro.sim_duration_s;
-  if (ro.sim_seed >= 0) so.seed = static_cast<uint64_t>(ro.sim_seed);
-  return so;
-}
-}  // namespace
 
 PreparedFlight prepare_flight(const RunnerOptions& ro) {
   if (ro.out_dir.empty()) throw std::runtime_error("eval: --out DIR is required");

@@ -1,6 +1,8 @@
 // summarize_evaluations: mean and spread of several held-out evaluations, with the floors they must meet.
 #include "flexstereo/eval/summary.hpp"
 
+#include "flexstereo/common/measurements.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -221,7 +223,8 @@ Summary summarize_evaluations(const std::vector<std::string>& dirs, const std::s
     const nlohmann::json& fl = run.at("flown");
     const double n = at(fl, "vision_measurements");
     const nlohmann::json& st = fl.at("vision_status");
-    if (n > 0) contributing.push_back(100.0 * (st.contains("accepted") ? st.at("accepted").get<double>() : 0.0) / n);
+    const char* accepted = to_string(VisionStatus::kAccepted);
+    if (n > 0) contributing.push_back(100.0 * (st.contains(accepted) ? st.at(accepted).get<double>() : 0.0) / n);
   }
   if (!contributing.empty()) {
     const Spread c = spread(contributing);

@@ -52,12 +52,9 @@ class DatasetPlayer : public core::Component {
     data_ = std::make_unique<dataset::Dataset>(dataset::Dataset::open(o_.dataset));
     for (const auto& what : data_->unavailable()) ctx.log().warn("dataset has no {}: not published", what);
     pubs_ = std::make_unique<SensorPublishers>(ctx, data_->rig(), o_.ground_truth && !data_->gt_T_i1_i2().empty());
-    if (o_.lockstep)
-      ctx.log().info("playing {} ({} frames, {} + {} IMU samples) in lockstep", o_.dataset, data_->frames().size(),
-                     data_->imu1().size(), data_->imu2().size());
-    else
-      ctx.log().info("playing {} ({} frames, {} + {} IMU samples) at rate {}", o_.dataset, data_->frames().size(),
-                     data_->imu1().size(), data_->imu2().size(), o_.rate);
+    ctx.log().info("playing {} ({} frames, {} + {} IMU samples) {}", o_.dataset, data_->frames().size(),
+                   data_->imu1().size(), data_->imu2().size(),
+                   o_.lockstep ? std::string("in lockstep") : fmt::format("at rate {}", o_.rate));
     thread_ = std::thread([this] { play(); });
   }
 
@@ -172,8 +169,8 @@ class DatasetPlayer : public core::Component {
   void start_lockstep() {
     const std::string problem = core::lockstep::lockstep_problem();
     if (!problem.empty()) throw std::runtime_error("lockstep impossible: " + problem);
-    if (pubs_->pair_subscribers_elsewhere() > 0)
-      throw std::runtime_error("lockstep: " + std::to_string(pubs_->pair_subscribers_elsewhere()) +
+    if (const size_t elsewhere = pubs_->pair_subscribers_elsewhere(); elsewhere > 0)
+      throw std::runtime_error("lockstep: " + std::to_string(elsewhere) +
                                " stereo-pair reader(s) in another process; run every component in one "
                                "(flexstereo launch FILE --single-process)");
     step_done(0);  // the latched prior and everything else of the start-up, processed
