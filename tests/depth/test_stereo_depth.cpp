@@ -542,10 +542,11 @@ TEST(DepthOptions, WlsIsValidated) {
 
 TEST(ColorizeDepth, NearIsRedFarIsBlueInvalidIsBlack) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const cv::Mat depth = (cv::Mat_<float>(1, 6) << nan, 5.f, 500.f, 0.f, -1.f, 1e4f);
+  const float inf = std::numeric_limits<float>::infinity();
+  const cv::Mat depth = (cv::Mat_<float>(1, 8) << nan, 5.f, 500.f, 0.f, -1.f, 1e4f, inf, -inf);
   const cv::Mat bgr = colorize_depth(depth, 5.0, 500.0);
   ASSERT_EQ(bgr.type(), CV_8UC3);
-  for (int u : {0, 3, 4}) EXPECT_EQ(bgr.at<cv::Vec3b>(0, u), cv::Vec3b(0, 0, 0)) << u;
+  for (int u : {0, 3, 4, 6, 7}) EXPECT_EQ(bgr.at<cv::Vec3b>(0, u), cv::Vec3b(0, 0, 0)) << u;
   const cv::Vec3b near = bgr.at<cv::Vec3b>(0, 1), far = bgr.at<cv::Vec3b>(0, 2), beyond = bgr.at<cv::Vec3b>(0, 5);
   EXPECT_GT(near[2], near[0]);  // red
   EXPECT_GT(far[0], far[2]);    // blue

@@ -563,12 +563,12 @@ cv::Mat colorize_depth(const cv::Mat& depth_m, double min_depth_m, double max_de
   // Inverse depth spreads the near range (what matters for avoidance) over the colour scale; whole-image
   // OpenCV operations (vectorised), the conversion to 8 bits clamps to the scale.
   const double inv_lo = 1.0 / max_depth_m, inv_hi = 1.0 / min_depth_m;
-  cv::Mat inv, gray, invalid, not_positive;
+  cv::Mat inv, gray, valid;
   cv::divide(1.0, depth_m, inv);
   inv.convertTo(gray, CV_8U, 255.0 / (inv_hi - inv_lo), -255.0 * inv_lo / (inv_hi - inv_lo));
-  cv::compare(depth_m, depth_m, invalid, cv::CMP_NE);  // NaN
-  cv::compare(depth_m, 0.0, not_positive, cv::CMP_LE);
-  cv::bitwise_or(invalid, not_positive, invalid);
+  // Shown: finite and > 0 (NaN, ±inf, 0 and negative depths are black).
+  cv::inRange(depth_m, std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::max(), valid);
+  const cv::Mat invalid = valid == 0;
   cv::Mat bgr;
   cv::applyColorMap(gray, bgr, cv::COLORMAP_JET);
   bgr.setTo(cv::Scalar::all(0), invalid);
