@@ -4,22 +4,20 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
-#include <filesystem>
 #include <iostream>
 
 #include "flexstereo/cli/commands.hpp"
+#include "flexstereo/common/data_dir.hpp"
 #include "flexstereo/core/component.hpp"
 #include "flexstereo/core/launch.hpp"
 
-namespace fs = std::filesystem;
 using namespace flexstereo;
 
 namespace {
 
 std::string self_exe(const char* argv0) {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string(argv0) : p.string();
+  const std::string p = executable_path();
+  return p.empty() ? std::string(argv0) : p;
 }
 
 void add_launch_commands(CLI::App& app, const std::string& exe) {

@@ -7,12 +7,17 @@
 namespace flexstereo {
 namespace fs = std::filesystem;
 
+std::string executable_path() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : exe.string();
+}
+
 std::vector<std::string> data_roots() {
   if (const char* env = std::getenv("FLEXSTEREO_DATA_DIR"); env && *env) return {env};
   std::vector<std::string> roots;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) roots.push_back((exe.parent_path().parent_path() / "share" / "flexstereo").string());
+  if (const std::string exe = executable_path(); !exe.empty())
+    roots.push_back((fs::path(exe).parent_path().parent_path() / "share" / "flexstereo").string());
   roots.push_back("/etc/flexstereo");
   roots.push_back(FLEXSTEREO_BUILD_SOURCE_DIR);
   return roots;

@@ -1,12 +1,12 @@
 // Loads the WLS plugin (wls_plugin.hpp) with dlopen, once.
 #include <dlfcn.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <vector>
 
+#include "flexstereo/common/data_dir.hpp"
 #include "wls_plugin.hpp"
 
 namespace flexstereo::depth::wls {
@@ -15,9 +15,8 @@ namespace {
 std::vector<std::string> candidates() {
   std::vector<std::string> c;
   if (const char* env = std::getenv("FLEXSTEREO_DEPTH_WLS_PLUGIN"); env && *env) c.emplace_back(env);
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) c.push_back((exe.parent_path() / ".." / "lib" / "flexstereo" / kPluginFile).lexically_normal().string());
+  if (const std::string exe = executable_path(); !exe.empty())
+    c.push_back((std::filesystem::path(exe).parent_path().parent_path() / "lib" / "flexstereo" / kPluginFile).string());
 #ifdef FLEXSTEREO_WLS_PLUGIN_BUILD_PATH
   c.emplace_back(FLEXSTEREO_WLS_PLUGIN_BUILD_PATH);
 #endif

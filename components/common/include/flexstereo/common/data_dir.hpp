@@ -6,6 +6,10 @@
 
 namespace flexstereo {
 
+/// The running executable's path (/proc/self/exe); "" when it cannot be read. Installed files are found
+/// relative to it (<prefix>/bin/flexstereo: <prefix>/share/flexstereo, <prefix>/lib/flexstereo).
+std::string executable_path();
+
 /// The roots searched, in order: $FLEXSTEREO_DATA_DIR (only it, when set); <executable>/../share/flexstereo
 /// (installed); /etc/flexstereo (the container images' deployment configuration); the source tree the
 /// binary was built from (build-tree runs).
