@@ -125,6 +125,19 @@ struct BridgeRun {
   }
 };
 
+/// The real baseline_filter component (imu_prior, the rig of `rig_dir`) beside the bridge, on the peer
+/// participant: what the bridge's service calls reach.
+struct RealFilter {
+  core::Context ctx;
+  std::unique_ptr<core::Component> component;
+  RealFilter(BridgeRun& b, const std::string& rig_dir)
+      : ctx("filter", "/bridge_test", b.peer_dds,
+            ConfigNode::load_string("mode: imu_prior\n" + bridge::test::rig_params(rig_dir), "filter params")) {
+    filter::register_filter_components();
+    component = core::ComponentRegistry::instance().create("baseline_filter", ctx);
+  }
+};
+
 }  // namespace
 
 class FoxgloveBridgeJs : public ::testing::Test {
@@ -408,10 +421,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeRefusesUnauthenticatedClientsAndPublishesOn
 TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceAndShowsTheGraph) {
   const SecureFiles files;
   BridgeRun b(files.params("capabilities: [services, connectionGraph]\nservice_whitelist: ['/bridge_test/.*/reset']\n"));
-  filter::register_filter_components();
-  core::Context filter_ctx("filter", "/bridge_test", b.peer_dds,
-                           ConfigNode::load_string("mode: imu_prior\n" + bridge::test::rig_params(files.dir), "filter params"));
-  auto filter_component = core::ComponentRegistry::instance().create("baseline_filter", filter_ctx);
+  RealFilter filter_stage(b, files.dir);
   core::Context other_ctx("other", "/bridge_test", b.peer_dds, ConfigNode());
   std::atomic<int> others{0};
   using TriggerReq = std_srvs::srv::dds_::Trigger_Request_;
@@ -464,7 +474,7 @@ TEST_F(FoxgloveBridgeJs, SecureBridgeResetsTheFilterThroughAnAllowlistedServiceA
   for (const auto& t : g["graph"]["publishedTopics"]) filter_publishes = filter_publishes || t["name"] == "/bridge_test/baseline";
   EXPECT_TRUE(filter_publishes) << g.dump();
   b.stop();
-  filter_ctx.stop();
+  filter_stage.ctx.stop();
   other_ctx.stop();
 }
 
@@ -680,10 +690,7 @@ TEST_F(FoxgloveBridgeJs, ClientFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
 TEST_F(FoxgloveBridgeJs, ServiceCallFloodIsRateLimitedAndLeavesDdsRatesUnchanged) {
   const SecureFiles files;
   BridgeRun b(files.params("capabilities: [services]\nservice_whitelist: ['/bridge_test/filter/reset']\n"));
-  filter::register_filter_components();
-  core::Context filter_ctx("filter", "/bridge_test", b.peer_dds,
-                           ConfigNode::load_string("mode: imu_prior\n" + bridge::test::rig_params(files.dir), "filter params"));
-  auto filter_component = core::ComponentRegistry::instance().create("baseline_filter", filter_ctx);
+  RealFilter filter_stage(b, files.dir);
   core::Context talker("talker", "/bridge_test", b.peer_dds, ConfigNode());
   EstimateStream stream(talker, *b.ctx);
   const std::string req = hex_cdr(std_srvs::srv::dds_::Trigger_Request_());
@@ -717,5 +724,5 @@ TEST_F(FoxgloveBridgeJs, ServiceCallFloodIsRateLimitedAndLeavesDdsRatesUnchanged
   EXPECT_EQ(j["responses"].get<int>() + j["failures"].get<int>(), resets) << "every passed call is answered";
   b.stop();
   talker.stop();
-  filter_ctx.stop();
+  filter_stage.ctx.stop();
 }
