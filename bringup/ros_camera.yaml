@@ -25,4 +25,4 @@ processes:
   - name: depth
     respawn: true
     components:
-      - {type: stereo_depth, name: depth, parameters: {depth_file: params/depth.yaml, publish_preview: true}}
+      - {type: stereo_depth, name: depth, parameters: {depth_file: params/depth.yaml, publish_preview: true, preview_rate_hz: 5.0}}

@@ -3,11 +3,11 @@ stereo_algorithm: bm          # bm (paper: OpenCV StereoBM) | sgbm
 prefilter_type: xsobel        # bm only: xsobel | normalized_response
 prefilter_size: 9             # bm only, odd 5..255
 prefilter_cap: 31             # 1..63
-correlation_window_size: 15   # block size, odd (bm 5..255)
+correlation_window_size: 13   # block size, odd (bm 5..255); with row_binning 2 it spans 13 columns x 26 image rows
 min_disparity: 0              # px
 disparity_range: 128          # px, multiple of 16 (paper overlap disparities 12..140)
 texture_threshold: 80         # bm only (stereo_image_proc: 10; stricter: see docs/depth.md)
-uniqueness_ratio: 50          # percent (stereo_image_proc: 15)
+uniqueness_ratio: 35          # percent (stereo_image_proc: 15; 50 without row binning)
 speckle_size: 200             # px, 0 disables (stereo_image_proc: 100)
 speckle_range: 2              # px (stereo_image_proc: 4)
 disp12_max_diff: 1            # px, -1 disables the left-right check
@@ -29,6 +29,9 @@ disparity_search:             # which disparities are searched at which resoluti
                               #   range) found one within this [px]: the far pass never sees near disparities, so a
                               #   near pixel can pass its uniqueness test on a wrong far minimum; < 0 switches it off
   fill_from_half: false       # split: pixels the full-resolution pass leaves invalid take a valid half-resolution disparity
+  row_binning: 2              # 2: match rows averaged in pairs (the disparity is horizontal: its precision is kept, half
+                              #   the pixels are matched; 0.70x bare StereoBM instead of 1.22x, Delta-z equal, Delta-# lower,
+                              #   the same coverage on tuning flights; docs/depth.md "Row binning"); 1: every row
 
 post_filter: none             # none | wls (SGBM + ximgproc WLS filter: bringup/params/depth_quality.yaml)
 

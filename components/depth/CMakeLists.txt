@@ -5,6 +5,9 @@ flexstereo_add_library(flexstereo_depth
   DEPS flexstereo_common flexstereo_dataset flexstereo_imageio ${OpenCV_LIBS} opencv_video spdlog::spdlog)
 target_link_libraries(flexstereo_depth PUBLIC nlohmann_json::nlohmann_json)
 target_link_libraries(flexstereo_depth PRIVATE ${CMAKE_DL_LIBS})
+# Per-pixel float loops (the depth lookup rebuilt with every map) vectorise only when GCC may assume no
+# floating-point traps; nothing here reads FP exception flags (clang's default already).
+target_compile_options(flexstereo_depth PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-trapping-math>)
 # post_filter wls runs OpenCV contrib's ximgproc in a plugin loaded on first use (src/wls_plugin.hpp):
 # linked into the binary, ximgproc's imgcodecs would pull GDAL & co into every install and image.
 # Installed to lib/flexstereo beside bin/; without contrib the mode is refused with the reason.

@@ -238,8 +238,39 @@ void BM_InterleavedFlight(benchmark::State& state) {
   state.counters["searched"] = searched(o);
 }
 
+// Start-up: constructing the stage (per-pixel rays of the lens), its first pair (maps, matcher buffers)
+// and the next pairs, each with a pose moved as a flexing wing moves it (maps rebuilt every pair).
+void BM_StartUp(benchmark::State& state) {
+  const Scene& s = scene(1);
+  const fd::DepthOptions o = variant(state.range(0));
+  std::vector<double> t_construct, t_first, t_next;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    fd::StereoDepth stage(s.rig, o);
+    const auto t1 = Clock::now();
+    fd::DepthFrame f;
+    stage.process(s.left, s.right, s.T_c1_c2, f);
+    const auto t2 = Clock::now();
+    t_construct.push_back(ms_since(t0, t1));
+    t_first.push_back(ms_since(t1, t2));
+    for (int k = 1; k <= 4; ++k) {
+      Pose T = s.T_c1_c2;
+      T.q = T.q * flexstereo::Quat(Eigen::AngleAxisd(2e-3 * k, Eigen::Vector3d::UnitZ()));  // 1 px of roll per pair
+      const auto t3 = Clock::now();
+      stage.process(s.left, s.right, T, f);
+      t_next.push_back(ms_since(t3, Clock::now()));
+    }
+    benchmark::DoNotOptimize(f.depth_m.data);
+  }
+  state.counters["construct_ms"] = median(t_construct);
+  state.counters["first_ms"] = median(t_first);
+  state.counters["next_ms"] = median(t_next);
+  state.counters["first_to_next"] = median(t_first) / median(t_next);
+}
+
 }  // namespace
 
+BENCHMARK(BM_StartUp)->Unit(benchmark::kMillisecond)->Arg(0);
 BENCHMARK(BM_BareOpenCv)->Unit(benchmark::kMillisecond)->Arg(16)->Arg(32)->Arg(48)->Arg(64)->Arg(96)->Arg(128);
 BENCHMARK(BM_StereoDepth)->Unit(benchmark::kMillisecond)->Arg(0)->Arg(1)->Arg(2);
 BENCHMARK(BM_Interleaved)
@@ -270,7 +301,8 @@ int main(int argc, char** argv) {
       std::printf("bench_depth [--flight DIR [--flight-pairs N]] [--params depth.yaml] [Google Benchmark flags]\n"
                   "  BM_Interleaved/{0 shipped, 1 full, 2 split}/{scale 1|2}/{disparities, 0: depth.yaml}: StereoDepth vs bare\n"
                   "    OpenCV BM (same disparities), same pair\n"
-                  "  BM_InterleavedFlight/{0 shipped, 1 full, 2 split, 3 --params}: the same on N rendered pairs of a flight\n\n");
+                  "  BM_InterleavedFlight/{0 shipped, 1 full, 2 split, 3 --params}: the same on N rendered pairs of a flight\n"
+                  "  BM_StartUp/0: constructing the stage, its first pair, and the next pairs (maps rebuilt each)\n\n");
       rest.push_back(argv[i]);
     } else {
       rest.push_back(argv[i]);

@@ -1,12 +1,40 @@
 #pragma once
 // Test helper: a textured plane z = depth (in c1) seen by both cameras of a rig, rendered exactly by
 // plane-induced homographies, so the true depth of every left pixel is known.
+#include <algorithm>
+#include <cmath>
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "flexstereo/common/camera.hpp"
 
 namespace flexstereo::depth::test {
+
+/// A depth map (NaN invalid) against a plane at truth_m: share valid, relative errors, non-positive depths.
+struct DepthStats {
+  double valid_fraction = 0, mean_rel_err = 0, max_rel_err = 0;
+  int zeros_or_negative = 0;
+};
+
+inline DepthStats stats(const cv::Mat& depth, double truth_m) {
+  DepthStats s;
+  int n = 0;
+  for (int v = 0; v < depth.rows; ++v) {
+    for (int u = 0; u < depth.cols; ++u) {
+      const float z = depth.at<float>(v, u);
+      if (std::isnan(z)) continue;
+      if (!(z > 0.f)) ++s.zeros_or_negative;
+      const double e = std::abs(z - truth_m) / truth_m;
+      s.mean_rel_err += e;
+      s.max_rel_err = std::max(s.max_rel_err, e);
+      ++n;
+    }
+  }
+  s.valid_fraction = double(n) / double(depth.total());
+  if (n) s.mean_rel_err /= n;
+  return s;
+}
 
 /// Blurred random texture, in plane metres at `m_per_px`, centred on the c1 optical axis.
 inline cv::Mat make_texture(int w, int h, uint64_t seed = 7) {

@@ -13,9 +13,11 @@
 namespace flexstereo::depth {
 namespace {
 
+using test::DepthStats;
 using test::make_texture;
 using test::render_plane;
 using test::small_camera;
+using test::stats;
 
 StereoRig small_rig() {
   StereoRig rig;
@@ -32,30 +34,6 @@ DepthOptions test_options() {
   o.output_point_cloud = true;
   o.output_preview = true;
   return o;
-}
-
-struct DepthStats {
-  double valid_fraction = 0, mean_rel_err = 0, max_rel_err = 0;
-  int zeros_or_negative = 0;
-};
-
-DepthStats stats(const cv::Mat& depth, double truth_m) {
-  DepthStats s;
-  int n = 0;
-  for (int v = 0; v < depth.rows; ++v) {
-    for (int u = 0; u < depth.cols; ++u) {
-      const float z = depth.at<float>(v, u);
-      if (std::isnan(z)) continue;
-      if (!(z > 0.f)) ++s.zeros_or_negative;
-      const double e = std::abs(z - truth_m) / truth_m;
-      s.mean_rel_err += e;
-      s.max_rel_err = std::max(s.max_rel_err, e);
-      ++n;
-    }
-  }
-  s.valid_fraction = double(n) / depth.total();
-  if (n) s.mean_rel_err /= n;
-  return s;
 }
 
 const cv::Mat& texture() {

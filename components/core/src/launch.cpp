@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
+#include <opencv2/core/utility.hpp>
 
 #include <chrono>
 #include <cstring>
@@ -95,6 +96,7 @@ LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string,
     ps.name = p.require<std::string>("name");
     ps.respawn = p.get<bool>("respawn", false);
     ps.respawn_delay_s = p.get_in_range("respawn_delay_s", 0.5, 0.0, 60.0);
+    ps.compute_threads = p.get_int_in_range("compute_threads", 0, 0, 256);
     for (const ConfigNode& c : p.children("components")) {
       ComponentSpec cs;
       cs.type = c.require<std::string>("type");
@@ -138,6 +140,9 @@ const ProcessSpec& LaunchSpec::process(const std::string& name) const {
 int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>& components,
                 const std::string& process_name, int participant_id) {
   install_signal_handling();  // before any DDS thread exists, so none of them takes SIGINT/SIGTERM
+  for (const auto& p : spec.processes) {
+    if (p.name == process_name && p.compute_threads > 0) cv::setNumThreads(p.compute_threads);
+  }
   auto qos = std::make_shared<QosLibrary>();
   qos->load(spec.qos_file);
   for (const auto& f : spec.qos_overlays) qos->load(f);

@@ -216,20 +216,7 @@ class DepthComponent : public core::Component {
   void publish(const msg::StereoImagePair& m, double ms) {
     const int64_t t = msg::to_ns(m.header().stamp());
     depth_pub_->publish(core::to_image_msg(frame_.depth_m, t, ctx_.frames().cam1()));
-    msg::DisparityImage d;
-    d.header().stamp(msg::to_time(t));
-    d.header().frame_id(ctx_.frames().rect1());
-    d.image(core::to_image_msg(frame_.disparity_px, t, ctx_.frames().rect1()));
-    d.f(frame_.disparity_info.f);
-    d.t(frame_.disparity_info.t);
-    d.min_disparity(frame_.disparity_info.min_disparity);
-    d.max_disparity(frame_.disparity_info.max_disparity);
-    d.delta_d(frame_.disparity_info.delta_d);
-    d.valid_window().x_offset(frame_.disparity_info.valid_window.x);
-    d.valid_window().y_offset(frame_.disparity_info.valid_window.y);
-    d.valid_window().width(frame_.disparity_info.valid_window.width);
-    d.valid_window().height(frame_.disparity_info.valid_window.height);
-    disp_pub_->publish(d);
+    if (disp_pub_->matched() > 0) publish_disparity(t);  // 1.4 MB per pair: only for a reader
     if (cloud_pub_ && !frame_.points_c1.empty()) cloud_pub_->publish(to_cloud(frame_.points_c1, t));
     if (preview_pub_ && preview_gate_.pass(t)) {
       msg::CompressedImage c;
@@ -266,6 +253,23 @@ class DepthComponent : public core::Component {
     summary_pub_->publish(s);
   }
 
+  void publish_disparity(int64_t t) {
+    msg::DisparityImage d;
+    d.header().stamp(msg::to_time(t));
+    d.header().frame_id(ctx_.frames().rect1());
+    d.image(core::to_image_msg(frame_.disparity_px, t, ctx_.frames().rect1()));
+    d.f(frame_.disparity_info.f);
+    d.t(frame_.disparity_info.t);
+    d.min_disparity(frame_.disparity_info.min_disparity);
+    d.max_disparity(frame_.disparity_info.max_disparity);
+    d.delta_d(frame_.disparity_info.delta_d);
+    d.valid_window().x_offset(frame_.disparity_info.valid_window.x);
+    d.valid_window().y_offset(frame_.disparity_info.valid_window.y);
+    d.valid_window().width(frame_.disparity_info.valid_window.width);
+    d.valid_window().height(frame_.disparity_info.valid_window.height);
+    disp_pub_->publish(d);
+  }
+
   /// c1 -> c1_rect (the rotation the maps of this frame rectified with) -> c2_rect (the baseline).
   msg::TFMessage rectified_transforms(int64_t t) const {
     const cv::Matx33d& R1 = depth_->R1();  // x_rect = R1 x_c1
@@ -284,7 +288,7 @@ class DepthComponent : public core::Component {
     const bool wanted = rect_pub_[0]->matched() + rect_pub_[1]->matched() + rect_info_pub_[0]->matched() +
                             rect_info_pub_[1]->matched() > 0;
     if (!wanted || !rect_gate_.pass(t)) return;
-    const cv::Matx34d& P1 = depth_->P1();
+    const cv::Matx34d P1 = depth_->rectified_P1();  // the published images' grid (binned rows: half fy, cy)
     for (int k = 0; k < 2; ++k) {
       const std::string frame = k == 0 ? ctx_.frames().rect1() : ctx_.frames().rect2();
       const cv::Mat& img = k == 0 ? depth_->rectified_left() : depth_->rectified_right();

@@ -56,6 +56,7 @@ DepthOptions DepthOptions::from_config(const ConfigNode& c) {
   s.near_texture_scale = se.get_in_range("near_texture_scale", s.near_texture_scale, 0.0, 100.0);
   s.fill_from_half = se.get<bool>("fill_from_half", s.fill_from_half);
   s.far_agreement_px = se.get_in_range("far_agreement_px", s.far_agreement_px, -1.0, 4096.0);
+  s.row_binning = se.get_int_in_range("row_binning", s.row_binning, 1, 2);
 
   const std::string post = c.get<std::string>("post_filter", "none");
   if (post == "none") {
@@ -117,6 +118,7 @@ void DepthOptions::validate() const {
   if (m.type == MatcherType::kSGBM && m.sgbm_p2 <= m.sgbm_p1) bad("P2 must be greater than P1");
   if (m.sgbm_mode != "sgbm" && m.sgbm_mode != "hh" && m.sgbm_mode != "3way") bad("sgbm_mode must be sgbm|hh|3way");
   const SearchOptions& s = search;
+  if (s.row_binning != 1 && s.row_binning != 2) bad("disparity_search.row_binning must be 1 or 2");
   if (s.mode == DisparitySearch::kSplit) {
     if (m.type != MatcherType::kBM) bad("disparity_search.mode split needs stereo_algorithm bm");
     if (m.min_disparity < 0) bad("disparity_search.mode split needs min_disparity >= 0");
@@ -134,6 +136,7 @@ void DepthOptions::validate() const {
     std::string why;
     if (!wls_available(&why)) bad("post_filter wls: " + why);
     if (s.mode != DisparitySearch::kFull) bad("post_filter wls needs disparity_search.mode full");
+    if (s.row_binning != 1) bad("post_filter wls needs disparity_search.row_binning 1 (wls.match_scale halves it)");
     const WlsOptions& w = wls;
     if (w.match_scale != 1 && w.match_scale != 2) bad("wls.match_scale must be 1 or 2");
     if (w.support_window_px < 1 || w.support_window_px % 2 == 0) bad("wls.support_window_px must be odd and >= 1");
@@ -170,7 +173,8 @@ std::string DepthOptions::summary() const {
     << " match_brightness=" << (m.match_brightness ? "true" : "false");
   if (m.type == MatcherType::kSGBM) s << " P1=" << m.sgbm_p1 << " P2=" << m.sgbm_p2 << " sgbm_mode=" << m.sgbm_mode;
   const SearchOptions& se = search;
-  s << "\ndepth: disparity_search mode=" << (se.mode == DisparitySearch::kFull ? "full" : "split");
+  s << "\ndepth: disparity_search mode=" << (se.mode == DisparitySearch::kFull ? "full" : "split")
+    << " row_binning=" << se.row_binning;
   if (se.mode == DisparitySearch::kSplit) {
     s << " split_disparity_px=" << se.split_disparity_px << " near_window_size=" << se.near_window_size
       << " near_texture_scale=" << se.near_texture_scale << " far_agreement_px=" << se.far_agreement_px

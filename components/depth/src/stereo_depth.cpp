@@ -92,10 +92,18 @@ bool wls_available(std::string* why) { return wls::load(why) != nullptr; }
 MatcherOptions full_pass_options(const MatcherOptions& m, const SearchOptions& s) {
   MatcherOptions f = m;
   if (s.mode == DisparitySearch::kSplit) f.num_disparities = s.split_disparity_px - m.min_disparity;
+  f.speckle_size = m.speckle_size / s.row_binning;  // a binned pixel covers row_binning image pixels
   return f;
 }
 
 namespace {
+/// P of the grid whose row k averages image rows [b·k, b·k + b): k = (v − (b − 1)/2) / b.
+cv::Matx34d binned_rows(const cv::Matx34d& P, int b) {
+  cv::Matx34d Pb = P;
+  for (int j = 0; j < 4; ++j) Pb(1, j) = (P(1, j) - 0.5 * (b - 1) * P(2, j)) / b;
+  return Pb;
+}
+
 /// The disparity range of `m` in half-resolution pixels (rounded out to a multiple of 16).
 MatcherOptions halved(const MatcherOptions& m) {
   MatcherOptions h = m;
@@ -117,6 +125,12 @@ MatcherOptions near_pass_options(const MatcherOptions& m, const SearchOptions& s
 MatcherOptions wls_pass_options(const MatcherOptions& m, const WlsOptions& w) {
   return w.match_scale == 2 ? halved(m) : m;
 }
+
+int StereoDepth::matched_rows() const {
+  return (rig_.cam1.height + opt_.search.row_binning - 1) / opt_.search.row_binning;
+}
+
+cv::Matx34d StereoDepth::rectified_P1() const { return binned_rows(P1_, opt_.search.row_binning); }
 
 StereoDepth::~StereoDepth() = default;
 StereoDepth::StereoDepth(StereoDepth&&) noexcept = default;
@@ -193,7 +207,8 @@ void StereoDepth::set_matcher_thresholds(const MatcherOptions& m) {
       sgbm->setUniquenessRatio(t.uniqueness_ratio);
     }
   };
-  apply(*matcher_, m);
+  // Each matcher as the constructor derived it (its speckle area in its own pixels).
+  apply(*matcher_, opt_.post_filter == PostFilter::kWls ? wls_pass_options(m, opt_.wls) : full_pass_options(m, opt_.search));
   if (near_matcher_) apply(*near_matcher_, near_pass_options(m, opt_.search));
   opt_.matcher = m;
 }
@@ -248,37 +263,47 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
     why = "stereoRectify produced a degenerate projection";
     return false;
   }
-  // One remap per image undistorts and rectifies.
+  // One remap per image undistorts and rectifies, straight into the grid the matcher sees: with
+  // row_binning, each binned row is sampled at the centre of its image rows (bilinear: the mean of the
+  // two rows for 2), so binning costs no extra pass and the maps and the remap shrink with it.
+  const cv::Size matched(size.width, matched_rows());
   auto init_map = [&](const cv::Matx33d& K, const cv::Mat& D, bool fisheye, const cv::Matx33d& Rr,
                       const cv::Matx34d& P, cv::Mat& mx, cv::Mat& my) {
+    const cv::Matx34d Pm = binned_rows(P, opt_.search.row_binning);
     if (fisheye) {
-      cv::fisheye::initUndistortRectifyMap(K, D, Rr, P, size, CV_16SC2, mx, my);
+      cv::fisheye::initUndistortRectifyMap(K, D, Rr, Pm, matched, CV_16SC2, mx, my);
     } else {
-      cv::initUndistortRectifyMap(K, D, Rr, P, size, CV_16SC2, mx, my);
+      cv::initUndistortRectifyMap(K, D, Rr, Pm, matched, CV_16SC2, mx, my);
     }
   };
   init_map(K1, D1, fisheye1, R1, P1, map1x_, map1y_);
   init_map(K2, D2, fisheye2, R2, P2, map2x_, map2y_);
 
   // Inverse map original (raw) left pixel -> rectified pixel (nearest, no interpolation across depth
-  // edges) with z_c1 = z_rect / s, s = (R1·ray).z and ray the pixel's undistorted normalised ray.
+  // edges) with z_c1 = z_rect / s, s = (R1·ray).z and ray the pixel's undistorted normalised ray. Rebuilt
+  // with the maps, i.e. on most pairs of a flexing wing, so written branch-free in single precision for
+  // the compiler to vectorise (with -fno-trapping-math, CMakeLists.txt: 0.4 ms instead of 1.3): NaN rays
+  // fail every comparison, and a coordinate inside (-0.5, size - 0.5) rounds by +0.5 and truncation.
   const int W = size.width, H = size.height;
-  inv_index_.assign(size_t(W) * H, -1);
-  inv_k_.assign(size_t(W) * H, 0.f);
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const cv::Point2f& n = ray_xy_[size_t(v) * W + u];
-      if (!(std::isfinite(n.x) && std::isfinite(n.y))) continue;
-      const cv::Vec3d ray(n.x, n.y, 1.0);
-      const cv::Vec3d r = R1 * ray;
-      if (r[2] <= 1e-9) continue;
-      const int ur = int(std::lround(P1(0, 0) * r[0] / r[2] + P1(0, 2)));
-      const int vr = int(std::lround(P1(1, 1) * r[1] / r[2] + P1(1, 2)));
-      if (ur < 0 || ur >= W || vr < 0 || vr >= H) continue;
-      const size_t i = size_t(v) * W + u;
-      inv_index_[i] = vr * W + ur;
-      inv_k_[i] = float(f / r[2]);
-    }
+  inv_index_.resize(size_t(W) * H);
+  inv_k_.resize(size_t(W) * H);
+  const cv::Matx33f Rf = R1;
+  const float fx = float(P1(0, 0)), fy = float(P1(1, 1)), cx = float(P1(0, 2)), cy = float(P1(1, 2));
+  const float ff = float(f), u_max = float(W) - 0.5f, v_max = float(H) - 0.5f;
+  const cv::Point2f* ray = ray_xy_.data();
+  int32_t* index = inv_index_.data();
+  float* k = inv_k_.data();
+  for (size_t i = 0; i < size_t(W) * H; ++i) {
+    const float x = ray[i].x, y = ray[i].y;
+    const float rz = Rf(2, 0) * x + Rf(2, 1) * y + Rf(2, 2);
+    const float inv_rz = 1.f / rz;
+    const float ur = fx * (Rf(0, 0) * x + Rf(0, 1) * y + Rf(0, 2)) * inv_rz + cx;
+    const float vr = fy * (Rf(1, 0) * x + Rf(1, 1) * y + Rf(1, 2)) * inv_rz + cy;
+    const bool ok = (rz > 1e-9f) & (ur > -0.5f) & (ur < u_max) & (vr > -0.5f) & (vr < v_max);
+    // The index in float (exact below 2^24 pixels): SSE2 has no 32-bit integer multiply.
+    const int32_t at = int32_t(float(int32_t(vr + 0.5f)) * float(W) + float(int32_t(ur + 0.5f)));
+    index[i] = ok ? at : -1;
+    k[i] = ok ? ff * inv_rz : 0.f;
   }
   R1_ = R1;
   P1_ = P1;
@@ -335,15 +360,25 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   const int pad = m.match_left_border ? full.min_disparity + full.num_disparities : 0;
   if (pad > 0) {
     // Remap into views of padded buffers whose left `pad` columns stay black.
-    const int W = rig_.cam1.width, H = rig_.cam1.height;
+    const int W = rig_.cam1.width, H = matched_rows();
     for (cv::Mat* p : {&padded_left_, &padded_right_}) {
       if (p->rows != H || p->cols != W + pad) *p = cv::Mat::zeros(H, W + pad, CV_8UC1);
     }
     rect_left_ = padded_left_.colRange(pad, pad + W);
     rect_right_ = padded_right_.colRange(pad, pad + W);
   }
-  cv::remap(left, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
-  cv::remap(right, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
+  if (opt_.search.row_binning == 1) {
+    cv::remap(left, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
+    cv::remap(right, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
+  } else {
+    // Sampling every second row: a vertical [1 2 1]/4 first, so each sample is a mean over its rows
+    // (bilinear alone weights the two nearest image rows by where the sample falls: aliasing).
+    static const cv::Mat ky = (cv::Mat_<float>(3, 1) << 0.25f, 0.5f, 0.25f), kx = cv::Mat::ones(1, 1, CV_32F);
+    cv::sepFilter2D(left, smooth_left_, -1, kx, ky);
+    cv::sepFilter2D(right, smooth_right_, -1, kx, ky);
+    cv::remap(smooth_left_, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
+    cv::remap(smooth_right_, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
+  }
   if (m.match_brightness) {
     // Means over the pixels both rectified images show (black = outside a camera's view), on every
     // kBrightnessRowStride-th row: a mean over tens of thousands of pixels, at a fraction of the cost.
@@ -362,11 +397,8 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   const bool wls = opt_.post_filter == PostFilter::kWls;
   if (wls) {
     match_wls();
-  } else if (pad > 0) {
-    matcher_->compute(padded_left_, padded_right_, padded_disp_);
-    padded_disp_.colRange(pad, padded_disp_.cols).copyTo(disp16_);  // continuous: disparity_to_depth indexes it
   } else {
-    matcher_->compute(rect_left_, rect_right_, disp16_);
+    match_full_width(pad);
   }
   out.search = SearchInfo{};
   if (split) match_near_half(out.search);
@@ -403,8 +435,27 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   out.message.clear();
 }
 
+void StereoDepth::match_full_width(int pad) {
+  const cv::Mat& L = pad > 0 ? padded_left_ : rect_left_;
+  const cv::Mat& R = pad > 0 ? padded_right_ : rect_right_;
+  if (opt_.search.row_binning == 1) {
+    if (pad > 0) {
+      matcher_->compute(L, R, padded_disp_);
+      padded_disp_.colRange(pad, padded_disp_.cols).copyTo(disp16_);  // continuous: disparity_to_depth indexes it
+    } else {
+      matcher_->compute(L, R, disp16_);
+    }
+    return;
+  }
+  matcher_->compute(L, R, binned_disp_);
+  // Each binned row back to its image rows; disparities are in full-width pixels already.
+  cv::resize(binned_disp_.colRange(pad, binned_disp_.cols), disp16_, cv::Size(rig_.cam1.width, rig_.cam1.height),
+             0, 0, cv::INTER_NEAREST);
+}
+
 void StereoDepth::make_half_pair(int pad) {
-  const int w = (rect_left_.cols + 1) / 2, h = (rect_left_.rows + 1) / 2;
+  // Half of the full grid in both directions (binned rows are halved already).
+  const int w = (rect_left_.cols + 1) / 2, h = (rig_.cam1.height + 1) / 2;
   for (cv::Mat* p : {&half_padded_left_, &half_padded_right_}) {
     if (p->rows != h || p->cols != w + pad) *p = cv::Mat::zeros(h, w + pad, CV_8UC1);
   }
@@ -419,7 +470,7 @@ void StereoDepth::match_wls() {
   const MatcherOptions& m = opt_.matcher;
   const WlsOptions& w = opt_.wls;
   const MatcherOptions mo = wls_pass_options(m, w);
-  const int W = rect_left_.cols, H = rect_left_.rows;
+  const int W = rig_.cam1.width, H = rig_.cam1.height;
   const int pad = m.match_left_border ? mo.min_disparity + mo.num_disparities : 0;
   cv::Mat L, R;
   if (w.match_scale == 2) {
@@ -452,7 +503,7 @@ void StereoDepth::match_wls() {
 void StereoDepth::match_near_half(SearchInfo& info) {
   const MatcherOptions& m = opt_.matcher;
   const MatcherOptions near = near_pass_options(m, opt_.search);
-  const int W = rect_left_.cols, H = rect_left_.rows;
+  const int W = rig_.cam1.width, H = rig_.cam1.height;
   const int pad = m.match_left_border ? near.min_disparity + near.num_disparities : 0;
   // One StereoBM call over the whole half-resolution pair.
   make_half_pair(pad);

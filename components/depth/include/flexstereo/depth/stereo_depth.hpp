@@ -78,6 +78,11 @@ struct SearchOptions {
   // split: pixels the full-resolution pass leaves invalid take a valid half-resolution disparity of any
   // range (coverage at half the precision there).
   bool fill_from_half = false;
+  // 2: the full-width pass (split: the far pass) matches the rows averaged in pairs (the rectification
+  // samples each pair's centre). The disparity is horizontal, so its precision is kept while half the
+  // pixels are matched; the window then spans twice as many image rows, and each binned row's
+  // disparity serves both of its rows. 1: off.
+  int row_binning = 1;
 };
 
 /// Post-filter of the matcher's disparity (docs/depth.md, "Quality mode").
@@ -194,14 +199,18 @@ class StereoDepth {
   double induced_shift_px(const Pose& a, const Pose& b) const;
 
   const DepthOptions& options() const { return opt_; }
+  /// The rectified pair as the matcher saw it: with row_binning 2 its rows are binned (half height),
+  /// and rectified_P1() is its projection.
   const cv::Mat& rectified_left() const { return rect_left_; }
   const cv::Mat& rectified_right() const { return rect_right_; }
   const cv::Matx33d& R1() const { return R1_; }  // rotation c1 -> rectified left frame
-  const cv::Matx34d& P1() const { return P1_; }
+  const cv::Matx34d& P1() const { return P1_; }   // full rectified grid: disparity and depth images
+  cv::Matx34d rectified_P1() const;               // the grid of rectified_left()
   int map_rebuilds() const { return rebuilds_; }
 
  private:
   bool rebuild_maps(const Pose& T_c1_c2, std::string& why);
+  int matched_rows() const;  // rows of the rectified pair the matcher sees (row_binning)
   void disparity_to_depth(double baseline_m, DepthFrame& out) const;
   void summarise_obstacle(DepthFrame& out) const;
   /// split: half-resolution pass over the whole range, merged into disp16_ (the full-resolution far pass).
@@ -210,6 +219,8 @@ class StereoDepth {
   void make_half_pair(int pad);
   /// post_filter wls: left and right disparities, filtered, low-confidence pixels invalid, into disp16_.
   void match_wls();
+  /// The full-width pass over the (padded by `pad`) rectified pair into disp16_, rows binned or not.
+  void match_full_width(int pad);
 
   StereoRig rig_;
   DepthOptions opt_;
@@ -233,6 +244,7 @@ class StereoDepth {
   cv::Mat rect_left_, rect_right_, disp16_;
   cv::Mat padded_left_, padded_right_, padded_disp_;  // match_left_border: rect_* are views into padded_*
   cv::Mat both_;                                       // match_brightness: pixels both images show
+  cv::Mat smooth_left_, smooth_right_, binned_disp_;   // row_binning 2: raw images smoothed vertically, disparity
   cv::Mat half_padded_left_, half_padded_right_, half_padded_disp_, half_left_, half_right_, half_disp_;  // split
   cv::Mat near_up_, mask_, hole_;                                                                        // split merge
   cv::Mat wls_filtered_, wls_confidence_, wls_support_;                                                  // wls
@@ -245,7 +257,8 @@ bool wls_available(std::string* why = nullptr);
 
 /// The OpenCV matcher for these options (also what "bare OpenCV" comparisons use).
 cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m);
-/// The matchers of a disparity search: full resolution (split: [min_disparity, split_disparity_px)) and,
+/// The matchers of a disparity search: full resolution (split: [min_disparity, split_disparity_px); speckle
+/// area / row_binning) and,
 /// for split, the half-resolution pass over the whole range halved (rounded up to a multiple of 16),
 /// `near_window_size`, texture × `near_texture_scale`, speckle area / 4, disparities in half-resolution px.
 MatcherOptions full_pass_options(const MatcherOptions& m, const SearchOptions& s);
