@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   double duration = 60.0, calib_duration = 120.0, vision_sigma_deg = 0.0, outliers = 0.0, skip_s = 5.0;
   std::vector<std::string> scenarios, modes{"fixed", "imu_prior", "full"};
   std::string filter_params;
+  std::vector<std::string> filter_overlays;
   bool tell_noise = true, correlated = false;
   app.add_option("--seed", seeds, "flight seeds (repeatable)");
   app.add_option("--calib-seed", calib_seed, "seed of the calm calibration flight the prior comes from");
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--calib-duration", calib_duration, "calibration flight duration [s]");
   app.add_option("--scenario", scenarios, "scenario overlays for the evaluated flight (not the calibration one)");
   app.add_option("--filter-params", filter_params, "filter.yaml (default: built-in defaults)");
+  app.add_option("--filter-overlay", filter_overlays, "YAML files applied on top of --filter-params, in order");
   app.add_option("--modes", modes, "modes to run");
   app.add_option("--vision-sigma-deg", vision_sigma_deg, "synthetic vision rotation noise (0: none)");
   app.add_option("--vision-outliers", outliers, "fraction of synthetic vision outliers (3 deg)");
@@ -35,6 +37,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   RelativeEkfOptions opt = filter_params.empty() ? RelativeEkfOptions{} : RelativeEkfOptions::load(filter_params);
+  for (const auto& f : filter_overlays) opt = opt.overlay(f);
   sim::SimOptions calib_flight;
   calib_flight.seed = static_cast<uint64_t>(calib_seed);
   calib_flight.duration_s = calib_duration;
@@ -58,16 +61,16 @@ int main(int argc, char** argv) {
     }
     const auto meas = study::synthetic_vision(f, prior, {vision_sigma_deg * M_PI / 180.0, 20.0, outliers, 1});
     std::printf("seed %lld (%zu IMU samples, %zu vision)\n", seed, f.imu.size(), meas.size());
-    std::printf("  %-10s %9s %9s %9s %8s %8s %8s %7s %7s %9s %9s  resets prior_dw vis_rej\n", "mode", "roll_deg",
-                "pitch_deg", "yaw_deg", "x_mm", "y_mm", "z_mm", "NEES6", "NEES3", "bg_mrad/s", "ba_mm/s2");
+    std::printf("  %-10s %9s %9s %9s %8s %8s %8s %7s %7s %9s %9s %6s  resets prior_dw vis_rej\n", "mode", "roll_deg",
+                "pitch_deg", "yaw_deg", "x_mm", "y_mm", "z_mm", "NEES6", "NEES3", "bg_mrad/s", "ba_mm/s2", "NRMSE");
     for (const std::string& m : modes) {
       Diagnostics d;
       const auto est = run_filter_on(prior, f.imu, meas, mode_from_string(m), o, &d);
       const study::Result r = study::evaluate(f, est, skip_s);
       const double deg = 180.0 / M_PI;
-      std::printf("  %-10s %9.4f %9.5f %9.5f %8.3f %8.3f %8.2f %7.2f %7.2f %9.4f %9.3f  %6lu %8lu %7lu\n", m.c_str(),
+      std::printf("  %-10s %9.4f %9.5f %9.5f %8.3f %8.3f %8.2f %7.2f %7.2f %9.4f %9.3f %6.3f  %6lu %8lu %7lu\n", m.c_str(),
                   r.rmse(0) * deg, r.rmse(1) * deg, r.rmse(2) * deg, r.rmse(3) * 1e3, r.rmse(4) * 1e3, r.rmse(5) * 1e3,
-                  r.nees_mean, r.nees_rot_mean, r.bias_gyro_rmse * 1e3, r.bias_accel_rmse * 1e3,
+                  r.nees_mean, r.nees_rot_mean, r.bias_gyro_rmse * 1e3, r.bias_accel_rmse * 1e3, r.nrmse_median,
                   (unsigned long)d.resets(), (unsigned long)d.prior_downweighted, (unsigned long)d.vision_rejected_nis);
       std::printf("  %-10s %9.2f %9.2f %9.2f %8.2f %8.2f %8.2f   (per-axis NEES, 1 = consistent)\n", "", r.nees_axis(0),
                   r.nees_axis(1), r.nees_axis(2), r.nees_axis(3), r.nees_axis(4), r.nees_axis(5));

@@ -1,5 +1,6 @@
 #include "sim_study.hpp"
 
+#include <algorithm>
 #include <random>
 
 #include "flexstereo/calib/wing_model.hpp"
@@ -70,8 +71,26 @@ std::vector<RelativePoseMeasurement> synthetic_vision(const Flight& f, const Bas
   return out;
 }
 
-Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s) {
+namespace {
+// Per-axis sigma of the truth's deviation from its mean (local, around the first pose: 2 deg at most).
+Vec6 true_deviation_sigma(const Flight& f, double floor_rot, double floor_pos) {
+  Vec6 m = Vec6::Zero(), m2 = Vec6::Zero();
+  for (const Pose& T : f.T_i1_i2) {
+    const Vec6 d = pose_error(f.T_i1_i2.front(), T);
+    m += d;
+    m2 += d.cwiseAbs2();
+  }
+  const double n = static_cast<double>(f.T_i1_i2.size());
+  const Vec6 sigma = (m2 / n - (m / n).cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+  return sigma.cwiseMax((Vec6() << Vec3::Constant(floor_rot), Vec3::Constant(floor_pos)).finished());
+}
+}  // namespace
+
+Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s, double sigma_floor_rot_rad,
+                double sigma_floor_pos_m) {
   Result r;
+  const Vec6 sigma = true_deviation_sigma(f, sigma_floor_rot_rad, sigma_floor_pos_m);
+  std::vector<double> nrmse;
   Vec6 sq = Vec6::Zero(), nees_axis = Vec6::Zero();
   double nees = 0.0, nees_rot = 0.0, bg = 0.0, ba = 0.0;
   size_t j = 0, nb = 0;
@@ -83,6 +102,7 @@ Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s
     // The estimate's local error: q_true = q_est ⊗ Exp(d) (the covariance's convention).
     const Vec6 d = pose_error(e.T_i1_i2, f.T_i1_i2[j]);
     sq += d.cwiseAbs2();
+    nrmse.push_back(d.cwiseQuotient(sigma).norm() / std::sqrt(6.0));
     nees_axis += d.cwiseAbs2().cwiseQuotient(e.covariance.diagonal());
     const Eigen::LDLT<Mat6> ldlt(e.covariance);
     nees += d.dot(ldlt.solve(d));
@@ -96,6 +116,8 @@ Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s
   }
   if (r.n == 0) return r;
   r.rmse = (sq / static_cast<double>(r.n)).cwiseSqrt();
+  std::nth_element(nrmse.begin(), nrmse.begin() + nrmse.size() / 2, nrmse.end());
+  r.nrmse_median = nrmse[nrmse.size() / 2];
   r.nees_mean = nees / r.n;
   r.nees_rot_mean = nees_rot / r.n;
   r.nees_axis = nees_axis / static_cast<double>(r.n);

@@ -40,10 +40,15 @@ struct Result {
   double nees_rot_mean = 0.0;      // 3-dof, rotation block
   Vec6 nees_axis = Vec6::Zero();   // mean d_k^2 / P_kk per axis (1 when consistent): which axis is off
   double bias_gyro_rmse = 0.0, bias_accel_rmse = 0.0;  // |b_hat - b_true| RMS over the last half
+  // Median of |d ⊘ sigma~| / sqrt(6), sigma~ the flight's true per-axis deviation sigma floored as in
+  // eval.yaml (docs/evaluation.md, "Normalised RMSE").
+  double nrmse_median = 0.0;
   size_t n = 0;
   Diagnostics diag;
 };
-/// Errors over the estimates after skip_s (the filter's convergence time excluded).
-Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s);
+/// Errors over the estimates after skip_s (the filter's convergence time excluded); the NRMSE floors
+/// of the true sigma are eval.yaml's.
+Result evaluate(const Flight& f, const std::vector<Estimate>& est, double skip_s, double sigma_floor_rot_rad = 1e-4,
+                double sigma_floor_pos_m = 1e-4);
 
 }  // namespace flexstereo::filter::study
