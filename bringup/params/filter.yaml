@@ -14,7 +14,10 @@ bias:                         # relative bias states: IMU 2's readings relative 
   init_sigma_accel: 0.1       # m/s^2, turn-on bias difference of the two accelerometers
   hold_without_vision_s: 1.0  # full mode: no vision for this long holds the bias estimate (Schmidt) until it returns; 0: never
 process_noise:                # random walks of omega and a: wing/aircraft dynamics, NOT sensor noise
-  omega_random_walk: 0.3      # rad/s/sqrt(s); chosen on tuning flights 101-103 at 100 and 200 Hz (docs/filter.md)
+  omega_model: independent    # independent: omega_i1, omega_i2 two walks; common_mode: omega_i2 = C^T omega_i1 + omega_rel (z and NRMSE better, pitch/yaw/x not: docs/filter.md "Rate model")
+  omega_random_walk: 0.3      # rad/s/sqrt(s), independent: each rate; chosen on tuning flights 101-103 at 100 and 200 Hz (docs/filter.md)
+  omega_common_random_walk: 2.0   # rad/s/sqrt(s), common_mode: the rate both tips share (frame i1); it never reaches q_i1_i2
+  omega_rel_random_walk: [0.1, 3.0, 3.0]  # rad/s/sqrt(s), common_mode: the wing's flex rate per axis of frame i2 (x: bending); tuning flights 101-103
   accel_random_walk: 2.0      # m/s^2/sqrt(s)
 init:                         # q, p start at T_mu with Sigma_c
   sigma_omega: 0.05           # rad/s   (omega from the first sample of each IMU)

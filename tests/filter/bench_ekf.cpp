@@ -21,7 +21,9 @@ EkfState bench_state() {
 void BM_ImuStepCore(benchmark::State& st) {
   EkfState x = bench_state();
   ErrMat P = ErrMat::Identity() * 1e-4;
-  const ProcessNoise pn{4.0, 400.0, 2.0 * 3.9e-5 * 3.9e-5, 2.0 * 6e-3 * 6e-3};
+  ProcessNoise pn{4.0, 400.0, 2.0 * 3.9e-5 * 3.9e-5, 2.0 * 6e-3 * 6e-3};
+  pn.omega_common_mode = st.range(0) == 1;  // Arg(1): the common-mode rate model
+  pn.omega_rel_psd = Vec3(0.01, 9.0, 9.0).asDiagonal();
   const double r_g = 1.225e-5, r_a = 1.6e-3;
   int k = 0;
   for (auto _ : st) {
@@ -32,7 +34,7 @@ void BM_ImuStepCore(benchmark::State& st) {
     benchmark::DoNotOptimize(P.data());
   }
 }
-BENCHMARK(BM_ImuStepCore)->Repetitions(10)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ImuStepCore)->Arg(0)->Arg(1)->Repetitions(10)->ReportAggregatesOnly(true);
 
 void BM_ImuStepRelativeEkf(benchmark::State& st) {
   BaselinePrior prior;

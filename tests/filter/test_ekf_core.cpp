@@ -4,6 +4,8 @@
 // propagation along an exact trajectory.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include "flexstereo/filter/ekf_core.hpp"
 #include "synthetic_wing.hpp"
 
@@ -93,46 +95,113 @@ ErrMat expm(const ErrMat& A) {
   return out;
 }
 
+// The common-mode model's noise: shared rate noise plus a flex-rate noise of its own per axis, with
+// off-diagonal terms so that the frame of Q_rel matters.
+ProcessNoise common_mode_noise() {
+  ProcessNoise pn{0.7, 3.0, 1e-6, 1e-4};
+  pn.omega_common_mode = true;
+  pn.omega_rel_psd << 0.09, 0.004, -0.002, 0.004, 0.0016, 0.0003, -0.002, 0.0003, 0.0009;
+  return pn;
+}
+
 TEST(EkfCore, ProcessNoiseMatchesExactIntegral) {
-  // Q_d against ∫_0^dt exp(F s) G Q_c G^T exp(F s)^T ds (Simpson, 200 intervals), block by block: the
-  // sparse form keeps, per noise, the path by which it first reaches each state and integrates its
-  // powers of s exactly, so what is left is O(|F| dt) relative.
+  // Q_d against ∫_0^dt exp(F s) G Q_c G^T exp(F s)^T ds (Simpson, 200 intervals), block by block, for
+  // both rate models (Q_c dense for the common mode): the sparse form keeps, per noise, the path by which
+  // it first reaches each state and integrates its powers of s exactly, so what is left is O(|F| dt)
+  // relative.
   const EkfState x = sample_state();
   Eigen::Matrix<double, kErrorDim, kErrorDim> A = Eigen::Matrix<double, kErrorDim, kErrorDim>::Random();
   const ErrMat P0 = A * A.transpose() + ErrMat::Identity();
-  const ProcessNoise pn{0.7, 3.0, 1e-6, 1e-4};
-  NoiseVec qc;
-  qc << Vec3::Constant(pn.omega_psd), Vec3::Constant(pn.omega_psd), Vec3::Constant(pn.accel_psd),
-      Vec3::Constant(pn.accel_psd), Vec3::Constant(pn.gyro_bias_psd), Vec3::Constant(pn.accel_bias_psd);
   const ErrMat F = error_state_jacobian(x);
   const NoiseGain G = noise_jacobian();
-  for (double dt : {0.005, 0.01, 0.02}) {
-    const int n = 200;
-    ErrMat Q_ref = ErrMat::Zero();
-    for (int k = 0; k <= n; ++k) {
-      const double s = dt * k / n, w = (k == 0 || k == n) ? 1.0 : (k % 2 ? 4.0 : 2.0);
-      const NoiseGain PhiG = expm(F * s) * G;
-      Q_ref += w * PhiG * qc.asDiagonal() * PhiG.transpose();
-    }
-    Q_ref *= dt / (3.0 * n);
-    const ErrMat Fd = ErrMat::Identity() + F * dt;
-    ErrMat P = P0;
-    EkfState y = x;
-    propagate(y, P, dt, pn);
-    const ErrMat Q = P - Fd * P0 * Fd.transpose();
-    for (int i = 0; i < kErrorDim; i += 3) {
-      for (int j = 0; j < kErrorDim; j += 3) {
-        const double ref = Q_ref.block<3, 3>(i, j).cwiseAbs().maxCoeff();
-        const double scale = std::sqrt(Q_ref.block<3, 3>(i, i).trace() * Q_ref.block<3, 3>(j, j).trace());
-        if (scale == 0.0) continue;
-        // Relative to the block's own size, or for the small cross terms to the geometric mean of the
-        // diagonal blocks (what a Kalman gain sees) times |F| dt.
-        EXPECT_LT((Q.block<3, 3>(i, j) - Q_ref.block<3, 3>(i, j)).cwiseAbs().maxCoeff(),
-                  std::max(0.03 * ref, 1e-12 * P0.maxCoeff() + 0.05 * dt * scale))
-            << "dt " << dt << " block (" << i << ", " << j << ")\n" << Q.block<3, 3>(i, j) << "\nref\n"
-            << Q_ref.block<3, 3>(i, j);
+  for (const ProcessNoise& pn : {ProcessNoise{0.7, 3.0, 1e-6, 1e-4}, common_mode_noise()}) {
+    const Eigen::Matrix<double, kNoiseDim, kNoiseDim> Qc = process_noise_psd(x, pn);
+    const double min_eig = Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kNoiseDim, kNoiseDim>>(Qc).eigenvalues()(0);
+    ASSERT_GE(min_eig, -1e-12) << "Q_c positive semidefinite";
+    for (double dt : {0.005, 0.01, 0.02}) {
+      const int n = 200;
+      ErrMat Q_ref = ErrMat::Zero();
+      for (int k = 0; k <= n; ++k) {
+        const double s = dt * k / n, w = (k == 0 || k == n) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+        const NoiseGain PhiG = expm(F * s) * G;
+        Q_ref += w * PhiG * Qc * PhiG.transpose();
+      }
+      Q_ref *= dt / (3.0 * n);
+      const ErrMat Fd = ErrMat::Identity() + F * dt;
+      ErrMat P = P0;
+      EkfState y = x;
+      propagate(y, P, dt, pn);
+      const ErrMat Q = P - Fd * P0 * Fd.transpose();
+      for (int i = 0; i < kErrorDim; i += 3) {
+        for (int j = 0; j < kErrorDim; j += 3) {
+          const double ref = Q_ref.block<3, 3>(i, j).cwiseAbs().maxCoeff();
+          const double scale = std::sqrt(Q_ref.block<3, 3>(i, i).trace() * Q_ref.block<3, 3>(j, j).trace());
+          if (scale == 0.0) continue;
+          // Relative to the block's own size, or for the small cross terms to the geometric mean of the
+          // diagonal blocks (what a Kalman gain sees) times |F| dt.
+          EXPECT_LT((Q.block<3, 3>(i, j) - Q_ref.block<3, 3>(i, j)).cwiseAbs().maxCoeff(),
+                    std::max(0.03 * ref, 1e-12 * P0.maxCoeff() + 0.05 * dt * scale))
+              << (pn.omega_common_mode ? "common mode" : "independent") << " dt " << dt << " block (" << i << ", "
+              << j << ")\n" << Q.block<3, 3>(i, j) << "\nref\n" << Q_ref.block<3, 3>(i, j);
+        }
       }
     }
+  }
+}
+
+TEST(EkfCore, CommonModeRateNoiseNeverReachesTheRelativeRotation) {
+  const EkfState x = sample_state();
+  const Mat3 C = x.q_i1_i2.toRotationMatrix();
+  // Linear model: a common-mode rate error (d_omega1, d_omega2) = (e, C^T e) drives theta through
+  // -C^T e + C^T e = 0, so exp(F s) G [I; C^T] has zero theta rows at every s.
+  const ErrMat F = error_state_jacobian(x);
+  Eigen::Matrix<double, kNoiseDim, 3> L = Eigen::Matrix<double, kNoiseDim, 3>::Zero();
+  L.block<3, 3>(0, 0).setIdentity();
+  L.block<3, 3>(3, 0) = C.transpose();
+  for (double s : {0.005, 0.02, 0.1}) {
+    const Eigen::Matrix<double, kErrorDim, 3> PhiGL = expm(F * s) * noise_jacobian() * L;
+    const double theta_max = PhiGL.block<3, 3>(kTheta, 0).cwiseAbs().maxCoeff();
+    EXPECT_LT(theta_max, 1e-14) << "s " << s;
+  }
+  // Nonlinear model (finite differences of the flow): the same perturbation moves q only at second order
+  // (C turns under it), a flex-rate one by h e.
+  const double h = 1e-3, eps = 1e-4;
+  const Vec3 e = Vec3(0.3, -0.5, 0.8).normalized() * eps;
+  ErrVec common = ErrVec::Zero(), flex = ErrVec::Zero();
+  common.segment<3>(kOmega1) = e;
+  common.segment<3>(kOmega2) = C.transpose() * e;
+  flex.segment<3>(kOmega2) = e;
+  const NoiseVec zero = NoiseVec::Zero();
+  const Vec3 theta_common = flow(x.boxplus(common), zero, h).boxminus(flow(x, zero, h)).segment<3>(kTheta);
+  const Vec3 theta_flex = flow(x.boxplus(flex), zero, h).boxminus(flow(x, zero, h)).segment<3>(kTheta);
+  EXPECT_NEAR(theta_flex.norm(), h * eps, 0.01 * h * eps);
+  EXPECT_LT(theta_common.norm(), 1e-3 * theta_flex.norm());
+  // The integrated Q_d: with no flex noise the theta block stays as it was and omega2 follows omega1,
+  // cov(omega1, omega2) = q dt C; a flex noise makes cov(theta, omega_rel) / var(omega_rel) = dt / 2, the
+  // trapezoid's half step of the independent model (ThetaOmegaCrossCovarianceIsTheTrapezoidsHalfStep).
+  ProcessNoise pn{4.0, 0.0, 0.0, 0.0};
+  pn.omega_common_mode = true;
+  const double dt = 0.01;
+  ErrMat P = ErrMat::Identity() * 1e-12;
+  EkfState y = x;
+  propagate(y, P, dt, pn);
+  const ErrMat P_const = ErrMat::Identity() * 1e-12;
+  const double theta_change = (P.block<3, kErrorDim>(kTheta, 0) - P_const.block<3, kErrorDim>(kTheta, 0)).cwiseAbs().maxCoeff();
+  EXPECT_LT(theta_change, 1e-13);
+  const double cov12_err = (P.block<3, 3>(kOmega1, kOmega2) - pn.omega_psd * dt * C).cwiseAbs().maxCoeff();
+  EXPECT_LT(cov12_err, 1e-9);
+  pn.omega_rel_psd = Vec3(0.5, 0.02, 0.01).asDiagonal();
+  P = ErrMat::Identity() * 1e-12;
+  y = x;
+  propagate(y, P, dt, pn);
+  Eigen::Matrix<double, 3, kErrorDim> J_rel = Eigen::Matrix<double, 3, kErrorDim>::Zero();  // omega2 - C^T omega1
+  J_rel.block<3, 3>(0, kOmega1) = -C.transpose();
+  J_rel.block<3, 3>(0, kOmega2).setIdentity();
+  const Mat3 cov_theta_rel = P.block<3, kErrorDim>(kTheta, 0) * J_rel.transpose();
+  const Mat3 var_rel = J_rel * P * J_rel.transpose();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(var_rel(k, k), pn.omega_rel_psd(k, k) * dt, 1e-3 * pn.omega_rel_psd(k, k) * dt) << "axis " << k;
+    EXPECT_NEAR(cov_theta_rel(k, k) / var_rel(k, k), dt / 2, 0.01 * dt) << "axis " << k;
   }
 }
 

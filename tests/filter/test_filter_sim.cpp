@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
 
 #include "flexstereo/calib/wing_model.hpp"
 #include "flexstereo/filter/run.hpp"
@@ -76,13 +77,15 @@ struct HeldOut : ::testing::Test {
     }();
     return p;
   }
-  static study::Result run(const std::vector<std::string>& scenarios, Mode mode, const std::string& tag) {
+  static study::Result run(const std::vector<std::string>& scenarios, Mode mode, const std::string& tag,
+                           const std::string& overlay = "") {
     sim::SimOptions so;
     for (const auto& s : scenarios) so = so.overlay(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/scenarios/" + s + ".yaml");
     so.seed = 11;
     so.duration_s = 40.0;
     const study::Flight f = study::simulate(so);
     RelativeEkfOptions o = RelativeEkfOptions::load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/filter.yaml");
+    if (!overlay.empty()) o = o.overlay(overlay);
     o.imu_rate_hz = so.imu.rate_hz;
     o.gyro_noise_density = so.imu.gyro_noise_density * so.imu.noise_scale;
     o.accel_noise_density = so.imu.accel_noise_density * so.imu.noise_scale;
@@ -91,8 +94,9 @@ struct HeldOut : ::testing::Test {
     const auto est = run_filter_on(prior(), f.imu, meas, mode, o, &d);
     study::Result r = study::evaluate(f, est, 5.0);
     r.diag = d;
-    std::printf("%-28s %-9s roll %.4f deg  pitch %.5f deg  z %.2f mm  NEES %.2f  bias err %.3f mrad/s %.1f mm/s^2  resets %lu\n",
-                tag.c_str(), to_string(mode), r.rmse(0) * 180 / M_PI, r.rmse(1) * 180 / M_PI, r.rmse(5) * 1e3, r.nees_mean,
+    std::printf("%-28s %-9s roll %.4f deg  pitch %.5f deg  yaw %.5f deg  x %.3f mm  z %.2f mm  NEES %.2f  NRMSE %.3f  bias err %.3f mrad/s %.1f mm/s^2  resets %lu\n",
+                tag.c_str(), to_string(mode), r.rmse(0) * 180 / M_PI, r.rmse(1) * 180 / M_PI, r.rmse(2) * 180 / M_PI,
+                r.rmse(3) * 1e3, r.rmse(5) * 1e3, r.nees_mean, r.nrmse_median,
                 r.bias_gyro_rmse * 1e3, r.bias_accel_rmse * 1e3, (unsigned long)d.resets());
     return r;
   }
@@ -117,6 +121,24 @@ TEST_F(HeldOut, PaperImuRate) {
   EXPECT_LT(full.rmse(5), 0.010);
   EXPECT_GT(full.nees_mean, 6.0 * 0.5);
   EXPECT_LT(full.nees_mean, 6.0 * 2.0);
+}
+
+// The common-mode rate model (off by default, docs/filter.md "Rate model"): at the paper's rate it must
+// keep roll, lower z and stay consistent; the small axes are not asserted (they do not improve).
+TEST_F(HeldOut, CommonModeRatesKeepRollAndLowerZ) {
+  const std::string overlay = ::testing::TempDir() + "/filter_common_mode.yaml";
+  std::ofstream(overlay) << "process_noise: {omega_model: common_mode}\n";
+  const study::Result independent = run({"imu_100hz"}, Mode::kFull, "100 Hz, independent rates");
+  const study::Result common = run({"imu_100hz"}, Mode::kFull, "100 Hz, common-mode rates", overlay);
+  EXPECT_LT(common.rmse(0), 1.1 * independent.rmse(0));
+  EXPECT_LT(common.rmse(5), independent.rmse(5));
+  EXPECT_LT(common.nrmse_median, independent.nrmse_median);
+  EXPECT_GT(common.nees_mean, 6.0 * 0.5);
+  EXPECT_LT(common.nees_mean, 6.0 * 2.0);
+  const study::Result gusts = run({"imu_100hz", "gusts_x2"}, Mode::kFull, "100 Hz gusts, common-mode", overlay);
+  EXPECT_LT(gusts.rmse(0) * 180 / M_PI, 0.1);
+  EXPECT_LT(gusts.rmse(5), 0.025);
+  EXPECT_LT(gusts.nees_mean, 9.0);
 }
 
 TEST_F(HeldOut, BiasedImusAreEstimated) {

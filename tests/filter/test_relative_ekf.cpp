@@ -341,11 +341,30 @@ TEST(RelativeEkfOptions, LoadsTheBringupDefaultsAndRejectsTypos) {
   EXPECT_EQ(o.mode, d.mode);
   EXPECT_DOUBLE_EQ(o.omega_random_walk, d.omega_random_walk);
   EXPECT_DOUBLE_EQ(o.prior_rate_hz, d.prior_rate_hz);
+  EXPECT_EQ(o.omega_common_mode, d.omega_common_mode);
+  EXPECT_DOUBLE_EQ(o.omega_common_random_walk, d.omega_common_random_walk);
+  EXPECT_EQ(o.omega_rel_random_walk, d.omega_rel_random_walk);
   const std::string bad = ::testing::TempDir() + "/filter_bad.yaml";
   std::ofstream(bad) << "mode: full\nprocess_noise: {omega_randomwalk: 1.0}\n";
   EXPECT_THROW(RelativeEkfOptions::load(bad), ConfigError);
   std::ofstream(bad) << "mode: imu\n";
   EXPECT_THROW(RelativeEkfOptions::load(bad), ConfigError);
+}
+
+TEST(RelativeEkfOptions, TheRateModelIsSwitchedAndItsFlexRateCheckedPerAxis) {
+  const std::string path = ::testing::TempDir() + "/filter_rates.yaml";
+  std::ofstream(path) << "process_noise: {omega_model: independent}\n";
+  EXPECT_FALSE(RelativeEkfOptions::load(path).omega_common_mode);
+  std::ofstream(path) << "process_noise: {omega_model: common_mode, omega_rel_random_walk: [0.2, 0.01, 0]}\n";
+  const RelativeEkfOptions o = RelativeEkfOptions::load(path);
+  EXPECT_TRUE(o.omega_common_mode);
+  EXPECT_EQ(o.omega_rel_random_walk, Vec3(0.2, 0.01, 0.0));
+  for (const char* bad : {"process_noise: {omega_model: shared}\n", "process_noise: {omega_rel_random_walk: [0.2, 0.01]}\n",
+                          "process_noise: {omega_rel_random_walk: [0.2, -0.01, 0.01]}\n",
+                          "process_noise: {omega_common_random_walk: 0}\n"}) {
+    std::ofstream(path) << bad;
+    EXPECT_THROW(RelativeEkfOptions::load(path), ConfigError) << bad;
+  }
 }
 
 TEST(RelativeEkfOptions, AnOverlayChangesOnlyItsKeysAndNoiseScaleScalesTheImuFigures) {

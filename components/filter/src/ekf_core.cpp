@@ -78,12 +78,28 @@ NoiseGain noise_jacobian() {
   return G;
 }
 
+Eigen::Matrix<double, kNoiseDim, kNoiseDim> process_noise_psd(const EkfState& x, const ProcessNoise& noise) {
+  Eigen::Matrix<double, kNoiseDim, kNoiseDim> Q = Eigen::Matrix<double, kNoiseDim, kNoiseDim>::Zero();
+  const Mat3 I = Mat3::Identity();
+  Q.block<3, 3>(0, 0) = Q.block<3, 3>(3, 3) = noise.omega_psd * I;
+  if (noise.omega_common_mode) {
+    const Mat3 C = x.q_i1_i2.toRotationMatrix();
+    Q.block<3, 3>(0, 3) = noise.omega_psd * C;
+    Q.block<3, 3>(3, 0) = noise.omega_psd * C.transpose();
+    Q.block<3, 3>(3, 3) += noise.omega_rel_psd;
+  }
+  Q.block<3, 3>(6, 6) = Q.block<3, 3>(9, 9) = noise.accel_psd * I;
+  Q.block<3, 3>(12, 12) = noise.gyro_bias_psd * I;
+  Q.block<3, 3>(15, 15) = noise.accel_bias_psd * I;
+  return Q;
+}
+
 namespace {
 
 using Rows = Eigen::Matrix<double, 3, kErrorDim>;
 using Cols = Eigen::Matrix<double, kErrorDim, 3>;
 
-// One noise source of PSD psd reaching error-state block rows[i] as B[i] s^pow[i] after time s:
+// One noise source of PSD psd I reaching error-state block rows[i] as B[i] s^pow[i] after time s:
 // Q_d += ∫_0^dt Σ_ij B_i s^pi (psd I) B_j^T s^pj ds = Σ_ij psd B_i B_j^T dt^(pi+pj+1) / (pi+pj+1).
 template <int N>
 void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], const int (&pow)[N], double psd, double dt) {
@@ -94,6 +110,19 @@ void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], const int (&
       const Mat3 Q = (psd * std::pow(dt, e) / e) * B[i] * B[j].transpose();
       P.block<3, 3>(rows[i], rows[j]) += Q;
       if (i != j) P.block<3, 3>(rows[j], rows[i]) += Q.transpose();
+    }
+  }
+}
+// The same for a PSD matrix Q in the source's frame: Σ_ij B_i Q B_j^T dt^e / e.
+template <int N>
+void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], const int (&pow)[N], const Mat3& Q, double dt) {
+  for (int i = 0; i < N; ++i) {
+    const Mat3 BQ = B[i] * Q;
+    for (int j = i; j < N; ++j) {
+      const int e = pow[i] + pow[j] + 1;
+      const Mat3 Qij = (std::pow(dt, e) / e) * BQ * B[j].transpose();
+      P.block<3, 3>(rows[i], rows[j]) += Qij;
+      if (i != j) P.block<3, 3>(rows[j], rows[i]) += Qij.transpose();
     }
   }
 }
@@ -135,14 +164,23 @@ void propagate(EkfState& x, ErrMat& P, double dt, const ProcessNoise& noise) {
   }
   // Q_d (see the header): each noise block with the F_c path by which it reaches theta, p and v.
   {
-    // omega1 reaches v directly ([v]x, ~s) and through theta (-C[a2]x (-C^T), ~s^2/2): with |a2| ~ g
-    // the second path is the larger one at IMU rates.
-    const int r1[5] = {kOmega1, kTheta, kPos, kVel, kVel}, e1[5] = {0, 1, 1, 1, 2};
-    const Mat3 b1[5] = {I, A01, A31, A41, 0.5 * A40 * A01};
-    add_noise(P, r1, b1, e1, noise.omega_psd, dt);
     const int r2[3] = {kOmega2, kTheta, kVel}, e2[3] = {0, 1, 2};
     const Mat3 b2[3] = {I, I, 0.5 * A40};
-    add_noise(P, r2, b2, e2, noise.omega_psd, dt);
+    if (noise.omega_common_mode) {
+      // n1 = n_c, n2 = C^T n_c + n_rel. The common part reaches theta through -C^T n_c + C^T n_c = 0
+      // (at every order: theta is driven by omega2 - C^T omega1 only), and v through theta not at all.
+      const int rc[4] = {kOmega1, kOmega2, kPos, kVel}, ec[4] = {0, 0, 1, 1};
+      const Mat3 bc[4] = {I, C.transpose(), A31, A41};
+      add_noise(P, rc, bc, ec, noise.omega_psd, dt);
+      add_noise(P, r2, b2, e2, noise.omega_rel_psd, dt);  // n_rel enters as n2 does
+    } else {
+      // omega1 reaches v directly ([v]x, ~s) and through theta (-C[a2]x (-C^T), ~s^2/2): with |a2| ~ g
+      // the second path is the larger one at IMU rates.
+      const int r1[5] = {kOmega1, kTheta, kPos, kVel, kVel}, e1[5] = {0, 1, 1, 1, 2};
+      const Mat3 b1[5] = {I, A01, A31, A41, 0.5 * A40 * A01};
+      add_noise(P, r1, b1, e1, noise.omega_psd, dt);
+      add_noise(P, r2, b2, e2, noise.omega_psd, dt);
+    }
     const int r5[3] = {kAcc1, kVel, kPos}, e5[3] = {0, 1, 2};
     const Mat3 b5[3] = {I, -I, -0.5 * I};
     add_noise(P, r5, b5, e5, noise.accel_psd, dt);

@@ -81,6 +81,19 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c, const Re
   const ConfigNode pn = c.child("process_noise");
   o.omega_random_walk = pn.get_in_range("omega_random_walk", o.omega_random_walk, 1e-9, 1e4);
   o.accel_random_walk = pn.get_in_range("accel_random_walk", o.accel_random_walk, 1e-9, 1e5);
+  const std::string model = pn.get<std::string>("omega_model", o.omega_common_mode ? "common_mode" : "independent");
+  if (model == "common_mode") o.omega_common_mode = true;
+  else if (model == "independent") o.omega_common_mode = false;
+  else throw pn.error("omega_model", "'" + model + "' is not one of independent, common_mode");
+  o.omega_common_random_walk = pn.get_in_range("omega_common_random_walk", o.omega_common_random_walk, 1e-9, 1e4);
+  const Vec3& rw = o.omega_rel_random_walk;
+  const std::vector<double> rel = pn.get_vector("omega_rel_random_walk", {rw.x(), rw.y(), rw.z()}, 3);
+  for (int k = 0; k < 3; ++k) {
+    if (!(rel[k] >= 0.0 && rel[k] <= 1e4)) {
+      throw pn.error("omega_rel_random_walk", "each axis must be in [0, 1e4] rad/s/sqrt(s), got " + std::to_string(rel[k]));
+    }
+  }
+  o.omega_rel_random_walk = Vec3(rel[0], rel[1], rel[2]);
   const ConfigNode init = c.child("init");
   o.init_sigma_omega = init.get_in_range("sigma_omega", o.init_sigma_omega, 1e-9, 100.0);
   o.init_sigma_velocity = init.get_in_range("sigma_velocity", o.init_sigma_velocity, 1e-9, 100.0);
@@ -149,6 +162,8 @@ void RelativeEkfOptions::validate() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument("RelativeEkfOptions: " + m); };
   if (!(imu_rate_hz > 0 && gyro_noise_density > 0 && accel_noise_density > 0)) fail("imu rate/noise must be > 0");
   if (!(omega_random_walk > 0 && accel_random_walk > 0)) fail("process_noise random walks must be > 0");
+  if (omega_common_mode && !(omega_common_random_walk > 0 && (omega_rel_random_walk.array() >= 0).all()))
+    fail("process_noise.omega_common_random_walk must be > 0 and omega_rel_random_walk >= 0 on every axis");
   if (!(prior_rate_hz > 0 && prior_covariance_scale > 0)) fail("prior rate_hz/covariance_scale must be > 0");
   if (!(max_propagation_step_s > 0)) fail("timing.max_propagation_step_s must be > 0");
   if (max_imu_gap_s >= max_time_jump_s) fail("timing.max_imu_gap_s must be < timing.max_time_jump_s");
@@ -170,6 +185,9 @@ std::string RelativeEkfOptions::to_string() const {
      << " (" << (biases_estimated() ? "on" : "off") << ") init_sigma_gyro=" << init_sigma_gyro_bias
      << " init_sigma_accel=" << init_sigma_accel_bias << " hold_without_vision_s=" << bias_hold_without_vision_s << "}"
      << " process_noise{omega_random_walk=" << omega_random_walk << " accel_random_walk=" << accel_random_walk
+     << " omega_model=" << (omega_common_mode ? "common_mode" : "independent")
+     << " omega_common_random_walk=" << omega_common_random_walk << " omega_rel_random_walk=["
+     << omega_rel_random_walk.x() << ", " << omega_rel_random_walk.y() << ", " << omega_rel_random_walk.z() << "]"
      << "} init{sigma_omega=" << init_sigma_omega << " sigma_velocity=" << init_sigma_velocity
      << " sigma_accel=" << init_sigma_accel << "} prior{rate_hz=" << prior_rate_hz << " every_sample=" << prior_every_sample
      << " covariance_scale=" << prior_covariance_scale << " robust_nis=" << prior_robust_nis

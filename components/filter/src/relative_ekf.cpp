@@ -30,8 +30,14 @@ RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& o
     prior_lambda_ = es.eigenvalues();
     prior_match_.lambda = prior_match_.ms_u = prior_lambda_ * opt_.prior_covariance_scale;
   }
-  noise_.omega_psd = opt_.omega_random_walk * opt_.omega_random_walk;
   noise_.accel_psd = opt_.accel_random_walk * opt_.accel_random_walk;
+  noise_.omega_common_mode = opt_.omega_common_mode;
+  if (opt_.omega_common_mode) {
+    noise_.omega_psd = opt_.omega_common_random_walk * opt_.omega_common_random_walk;
+    noise_.omega_rel_psd = opt_.omega_rel_random_walk.cwiseAbs2().asDiagonal();
+  } else {
+    noise_.omega_psd = opt_.omega_random_walk * opt_.omega_random_walk;
+  }
   if (opt_.biases_estimated()) {  // the difference of two independent walks: twice one IMU's PSD
     noise_.gyro_bias_psd = 2.0 * opt_.gyro_bias_random_walk * opt_.gyro_bias_random_walk;
     noise_.accel_bias_psd = 2.0 * opt_.accel_bias_random_walk * opt_.accel_bias_random_walk;

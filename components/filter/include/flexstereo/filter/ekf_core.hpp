@@ -50,13 +50,21 @@ void continuous_dynamics(const EkfState& x, const NoiseVec& n, Eigen::Vector4d& 
 ErrMat error_state_jacobian(const EkfState& x);
 NoiseGain noise_jacobian();
 
-/// Continuous noise PSDs (diagonal of Q_c): [omega1, omega2, a1, a2, b_gyro, b_accel] (3 each).
+/// Continuous noise PSDs Q_c of [omega1, omega2, a1, a2, b_gyro, b_accel] (3 each): diagonal, or with
+/// omega_common_mode the rates' block [[q I, q C], [q C^T, q I + Q_rel]] (process_noise_psd()).
 struct ProcessNoise {
-  double omega_psd = 0.0;       // (rad/s)^2/s
+  double omega_psd = 0.0;       // (rad/s)^2/s; with omega_common_mode the shared (aircraft) part, frame i1
   double accel_psd = 0.0;       // (m/s^2)^2/s
   double gyro_bias_psd = 0.0;   // (rad/s)^2/s, relative gyro bias (0: bias states frozen)
   double accel_bias_psd = 0.0;  // (m/s^2)^2/s, relative accelerometer bias
+  // omega2 = C^T omega1 + omega_rel: both tips turn with the fuselage, the wing's flex rate omega_rel
+  // walks on its own with PSD omega_rel_psd (frame i2). Off: omega1 and omega2 independent walks.
+  bool omega_common_mode = false;
+  Mat3 omega_rel_psd = Mat3::Zero();  // (rad/s)^2/s, symmetric PSD
 };
+
+/// Q_c (kNoiseDim x kNoiseDim) at x: the noise's covariance density that propagate() integrates.
+Eigen::Matrix<double, kNoiseDim, kNoiseDim> process_noise_psd(const EkfState& x, const ProcessNoise& noise);
 
 /// One prediction step over dt with omega and a held (the random-walk model's mean):
 ///  - state: q exactly for constant rates, q <- Exp(-omega1 dt) ⊗ q ⊗ Exp(omega2 dt); p, v by their

@@ -54,8 +54,16 @@ struct RelativeEkfOptions {
   double bias_hold_without_vision_s = 1.0;
 
   // Random walks of omega and a: how fast the wing/aircraft motion changes, NOT sensor noise.
-  double omega_random_walk = 0.3;   // rad/s/sqrt(s)
+  double omega_random_walk = 0.3;   // rad/s/sqrt(s), each rate on its own (independent model)
   double accel_random_walk = 2.0;   // m/s^2/sqrt(s)
+  // Common-mode model: both tips turn with the fuselage, omega_i2 = C^T omega_i1 + omega_rel. The shared
+  // part walks with omega_common_random_walk (frame i1) and never reaches q; the wing's flex rate
+  // omega_rel walks with its own density per axis of frame i2 (x: the bending axis). Off (default):
+  // omega_i1 and omega_i2 independent walks of omega_random_walk each. On, z and the NRMSE improve but
+  // pitch, yaw and x do not (worse in gusts): docs/filter.md, "Rate model".
+  bool omega_common_mode = false;
+  double omega_common_random_walk = 2.0;                // rad/s/sqrt(s)
+  Vec3 omega_rel_random_walk = Vec3(0.1, 3.0, 3.0);    // rad/s/sqrt(s), frame i2
 
   // Initial covariance (q, p from the prior's Sigma_c).
   double init_sigma_omega = 0.05;   // rad/s, omega initialised from the first sample of each IMU
