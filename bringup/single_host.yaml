@@ -26,6 +26,5 @@ processes:
                                                          ekf_overlays: ["${filter_overlay:-}"]}}
   - name: depth
     respawn: true
-    compute_threads: 1
     components:
       - {type: stereo_depth, name: depth, parameters: {depth_file: params/depth.yaml, publish_preview: true, preview_rate_hz: 5.0}}

@@ -21,9 +21,8 @@ struct ProcessSpec {
   std::string name;
   bool respawn = false;  // restart the process when it dies (not when it exits cleanly)
   double respawn_delay_s = 0.5;
-  // `compute_threads`: OpenCV's worker threads in this process (0: OpenCV's default, one per core).
-  // Every thread of a parallel loop costs CPU beside the speed-up; 1 runs each algorithm in its
-  // caller's thread, the least CPU per pair when the other cores are busy with other stages.
+  // `compute_threads`: OpenCV's worker threads in this process (0: OpenCV's default, one per core; 1:
+  // each algorithm in its caller's thread). Measured trade-off in docs/runtime.md.
   int compute_threads = 0;
   std::vector<ComponentSpec> components;
 };
