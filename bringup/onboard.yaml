@@ -44,6 +44,5 @@ processes:
     respawn: true
     respawn_delay_s: 0.1
     components:
-      # preview_rate_hz: previews per second for the radio (0: one per pair; each costs a colour map and
-      # a JPEG, ≈ 3 ms of CPU); lower it on a thinner link.
-      - {type: stereo_depth, name: depth, parameters: {depth_file: params/depth.yaml, publish_preview: true, preview_rate_hz: 5.0}}
+      # preview_rate_hz: previews per second for the radio (0: one per pair); lower it on a thinner link.
+      - {type: stereo_depth, name: depth, parameters: {depth_file: params/depth.yaml, publish_preview: true, preview_rate_hz: 0.0}}
