@@ -43,7 +43,11 @@ TEST(McapRecorder, RecordsPublishedImuAsCdr) {
   std::size_t seen = 0;
   for (int k = 0; k < 100 && seen < 20; ++k) {
     std::this_thread::sleep_for(50ms);
-    seen = record::Reader(path).read_messages().size();
+    try {
+      seen = record::Reader(path).read_messages().size();
+    } catch (const std::exception&) {
+      seen = 0;  // between creating the file and writing its header (a slow, sanitized run)
+    }
   }
   EXPECT_EQ(seen, 20u);
   rec_ctx.stop();

@@ -112,6 +112,7 @@ Writer::Writer(const std::string& path, WriterOptions options) : impl_(new Impl)
   h.str(options.profile);
   h.str(options.library);
   impl_->put(record(kHeader, h.b));
+  std::fflush(impl_->f);  // a reader of the file being written finds its magic and header at once
 }
 
 Writer::~Writer() {
