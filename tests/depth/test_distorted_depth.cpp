@@ -47,25 +47,6 @@ DepthOptions options() {
   return o;
 }
 
-struct Result {
-  double valid = 0, mean_rel_err = 0;
-};
-
-Result score(const cv::Mat& depth, double Z) {
-  Result r;
-  int n = 0;
-  for (int v = 0; v < depth.rows; ++v)
-    for (int u = 0; u < depth.cols; ++u) {
-      const float z = depth.at<float>(v, u);
-      if (!std::isfinite(z)) continue;
-      r.mean_rel_err += std::abs(z - Z) / Z;
-      ++n;
-    }
-  r.valid = double(n) / depth.total();
-  if (n) r.mean_rel_err /= n;
-  return r;
-}
-
 void check_lens(DistortionModel model, const std::vector<double>& d1, const std::vector<double>& d2) {
   StereoRig rig;
   rig.cam1 = rig.cam2 = test::small_camera();
@@ -80,9 +61,9 @@ void check_lens(DistortionModel model, const std::vector<double>& d1, const std:
   StereoDepth stage(rig, options());
   const DepthFrame f = stage.process(left, right, T_c1_c2);
   ASSERT_TRUE(f.ok()) << f.message;
-  const Result r = score(f.depth_m, Z);
-  std::printf("%s: valid %.3f mean rel err %.4f\n", to_string(model), r.valid, r.mean_rel_err);
-  EXPECT_GT(r.valid, 0.4);
+  const test::DepthStats r = test::stats(f.depth_m, Z);
+  std::printf("%s: valid %.3f mean rel err %.4f\n", to_string(model), r.valid_fraction, r.mean_rel_err);
+  EXPECT_GT(r.valid_fraction, 0.4);
   EXPECT_LT(r.mean_rel_err, 0.015);
   // Point cloud x/z is the undistorted ray of the raw pixel, not (u - cx)/fx.
   const int u = 20, v = 20;
@@ -105,9 +86,9 @@ void check_lens(DistortionModel model, const std::vector<double>& d1, const std:
   ideal.cam1.distortion.clear();
   ideal.cam2.distortion.clear();
   StereoDepth naive(ideal, options());
-  const Result w = score(naive.process(left, right, T_c1_c2).depth_m, Z);
-  std::printf("%s ignored: valid %.3f mean rel err %.4f\n", to_string(model), w.valid, w.mean_rel_err);
-  EXPECT_TRUE(w.valid < 0.7 * r.valid || w.mean_rel_err > 1.5 * r.mean_rel_err) << w.valid << " " << w.mean_rel_err;
+  const test::DepthStats w = test::stats(naive.process(left, right, T_c1_c2).depth_m, Z);
+  std::printf("%s ignored: valid %.3f mean rel err %.4f\n", to_string(model), w.valid_fraction, w.mean_rel_err);
+  EXPECT_TRUE(w.valid_fraction < 0.7 * r.valid_fraction || w.mean_rel_err > 1.5 * r.mean_rel_err) << w.valid_fraction << " " << w.mean_rel_err;
 }
 
 }  // namespace

@@ -367,18 +367,19 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
     rect_left_ = padded_left_.colRange(pad, pad + W);
     rect_right_ = padded_right_.colRange(pad, pad + W);
   }
-  if (opt_.search.row_binning == 1) {
-    cv::remap(left, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
-    cv::remap(right, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
-  } else {
+  const cv::Mat* src_left = &left;
+  const cv::Mat* src_right = &right;
+  if (opt_.search.row_binning != 1) {
     // Sampling every second row: a vertical [1 2 1]/4 first, so each sample is a mean over its rows
     // (bilinear alone weights the two nearest image rows by where the sample falls: aliasing).
     static const cv::Mat ky = (cv::Mat_<float>(3, 1) << 0.25f, 0.5f, 0.25f), kx = cv::Mat::ones(1, 1, CV_32F);
     cv::sepFilter2D(left, smooth_left_, -1, kx, ky);
     cv::sepFilter2D(right, smooth_right_, -1, kx, ky);
-    cv::remap(smooth_left_, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
-    cv::remap(smooth_right_, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
+    src_left = &smooth_left_;
+    src_right = &smooth_right_;
   }
+  cv::remap(*src_left, rect_left_, map1x_, map1y_, cv::INTER_LINEAR);
+  cv::remap(*src_right, rect_right_, map2x_, map2y_, cv::INTER_LINEAR);
   if (m.match_brightness) {
     // Means over the pixels both rectified images show (black = outside a camera's view), on every
     // kBrightnessRowStride-th row: a mean over tens of thousands of pixels, at a fraction of the cost.

@@ -99,21 +99,9 @@ namespace {
 using Rows = Eigen::Matrix<double, 3, kErrorDim>;
 using Cols = Eigen::Matrix<double, kErrorDim, 3>;
 
-// One noise source of PSD psd I reaching error-state block rows[i] as B[i] s^pow[i] after time s:
-// Q_d += ∫_0^dt Σ_ij B_i s^pi (psd I) B_j^T s^pj ds = Σ_ij psd B_i B_j^T dt^(pi+pj+1) / (pi+pj+1).
-template <int N>
-void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], const int (&pow)[N], double psd, double dt) {
-  if (psd == 0.0) return;
-  for (int i = 0; i < N; ++i) {
-    for (int j = i; j < N; ++j) {
-      const int e = pow[i] + pow[j] + 1;
-      const Mat3 Q = (psd * std::pow(dt, e) / e) * B[i] * B[j].transpose();
-      P.block<3, 3>(rows[i], rows[j]) += Q;
-      if (i != j) P.block<3, 3>(rows[j], rows[i]) += Q.transpose();
-    }
-  }
-}
-// The same for a PSD matrix Q in the source's frame: Σ_ij B_i Q B_j^T dt^e / e.
+// One noise source of PSD matrix Q (in the source's frame) reaching error-state block rows[i] as
+// B[i] s^pow[i] after time s:
+// Q_d += ∫_0^dt Σ_ij B_i s^pi Q B_j^T s^pj ds = Σ_ij B_i Q B_j^T dt^(pi+pj+1) / (pi+pj+1).
 template <int N>
 void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], const int (&pow)[N], const Mat3& Q, double dt) {
   for (int i = 0; i < N; ++i) {
@@ -125,6 +113,11 @@ void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], const int (&
       if (i != j) P.block<3, 3>(rows[j], rows[i]) += Qij.transpose();
     }
   }
+}
+// The same for an isotropic source, PSD psd I.
+template <int N>
+void add_noise(ErrMat& P, const int (&rows)[N], const Mat3 (&B)[N], const int (&pow)[N], double psd, double dt) {
+  if (psd != 0.0) add_noise(P, rows, B, pow, Mat3(psd * Mat3::Identity()), dt);
 }
 
 }  // namespace
