@@ -49,11 +49,14 @@ processes:
       - {type: dummy}
   - name: ground
     respawn: true
+    retain_memory: false
     components: [{type: dummy, name: c}]
 )");
   const auto spec = core::LaunchSpec::load(path);
   ASSERT_EQ(spec.processes.size(), 2u);
   EXPECT_EQ(spec.start_interval_s, 0.0);  // processes start together unless the file staggers them
+  EXPECT_TRUE(spec.processes[0].retain_memory);  // the default: freed pages stay for the next frame
+  EXPECT_FALSE(spec.processes[1].retain_memory);
   EXPECT_EQ(spec.processes[0].components[1].name, "dummy");
   EXPECT_TRUE(spec.processes[1].respawn);
   EXPECT_EQ(spec.processes[0].components[0].params.get<double>("rate_hz", 0), 5.0);

@@ -70,6 +70,26 @@ TEST(StereoDepth, RectifiedShiftedPlaneGivesMetricDepth) {
   EXPECT_EQ(f.preview_bgr.type(), CV_8UC3);
 }
 
+TEST(StereoDepth, WarmUpRunsTheWholeStageAtTheGivenSize) {
+  DepthOptions o = test_options();
+  o.search.row_binning = 2;
+  const cv::Size size(640, 360);
+  double ms = -1.0;
+  const DepthFrame f = warm_up(o, size, &ms);
+  ASSERT_TRUE(f.ok()) << f.message;
+  EXPECT_GT(ms, 0.0);
+  EXPECT_EQ(f.depth_m.size(), size);
+  // The synthetic pair is 8 px apart on the paper's 3 m rig, f scaled with the width: real depth, so the
+  // speckle filter, the lookup and the summary ran as on a real pair.
+  const double Z = 500.0 * size.width / 720.0 * 3.0 / 8.0;
+  const DepthStats s = stats(f.depth_m, Z);
+  EXPECT_GT(s.valid_fraction, 0.5);
+  EXPECT_LT(s.mean_rel_err, 0.05);  // 0.4 px at 8 px: block matching on noise, not a measurement
+  ASSERT_TRUE(f.obstacle.valid);
+  EXPECT_NEAR(f.obstacle.median_depth_m, Z, 0.01 * Z);
+  EXPECT_THROW(warm_up(o, cv::Size(1, 360)), std::invalid_argument);
+}
+
 TEST(StereoDepth, MatcherThresholdsChangeBetweenFrames) {
   const StereoRig rig = small_rig();
   const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));

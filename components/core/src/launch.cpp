@@ -1,5 +1,6 @@
 #include "flexstereo/core/launch.hpp"
 
+#include <malloc.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -24,6 +25,15 @@ extern char** environ;
 namespace flexstereo::core {
 
 namespace {
+
+void retain_freed_memory() {
+#ifdef __GLIBC__
+  // 32 MB is glibc's largest mmap threshold on 64-bit; below it every block comes from the heap, which
+  // is never trimmed, so freed pages stay mapped for the next allocation.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, -1);
+#endif
+}
 
 // ${name} -> args[name], else the environment, else the default of ${name:-default}; anything else is an
 // error naming the line.
@@ -97,6 +107,7 @@ LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string,
     ps.respawn = p.get<bool>("respawn", false);
     ps.respawn_delay_s = p.get_in_range("respawn_delay_s", 0.5, 0.0, 60.0);
     ps.compute_threads = p.get_int_in_range("compute_threads", 0, 0, 256);
+    ps.retain_memory = p.get<bool>("retain_memory", true);
     for (const ConfigNode& c : p.children("components")) {
       ComponentSpec cs;
       cs.type = c.require<std::string>("type");
@@ -141,7 +152,9 @@ int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>&
                 const std::string& process_name, int participant_id) {
   install_signal_handling();  // before any DDS thread exists, so none of them takes SIGINT/SIGTERM
   for (const auto& p : spec.processes) {
-    if (p.name == process_name && p.compute_threads > 0) cv::setNumThreads(p.compute_threads);
+    if (p.name != process_name) continue;
+    if (p.compute_threads > 0) cv::setNumThreads(p.compute_threads);
+    if (p.retain_memory) retain_freed_memory();
   }
   auto qos = std::make_shared<QosLibrary>();
   qos->load(spec.qos_file);

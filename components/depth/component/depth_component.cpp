@@ -70,6 +70,7 @@ class DepthComponent : public core::Component {
     preview_gate_ = StampDecimator(p.get_in_range("preview_rate_hz", 0.0, 0.0, 1000.0));
     max_stamp_skew_s_ = p.get_in_range("max_stamp_skew_s", 1e-3, 0.0, 1.0);  // as vision_pose
     rig_source_ = std::make_unique<core::RigSource>(ctx, [this](const BaselinePrior&, const StereoRig& r) { init(r); });
+    warm_up(p);
     if (rig_source_->ready()) init(rig_source_->rig());
     depth_pub_ = ctx.create_publisher<msg::Image>("depth/image", "image");
     disp_pub_ = ctx.create_publisher<msg::DisparityImage>("depth/disparity", "image");
@@ -95,6 +96,29 @@ class DepthComponent : public core::Component {
   }
 
  private:
+  /// The first pair would otherwise pay the process's lazy set-up (tens of ms, and the next pairs queue
+  /// behind it): a throw-away stage runs at start on a synthetic pair of the cameras' size (the sensor
+  /// file's, else `warm_up_image_size`), and the preview's colour map and JPEG encoder with it.
+  void warm_up(const ConfigNode& p) {
+    const std::vector<double> wh = p.get_vector("warm_up_image_size", {720.0, 480.0}, 2);
+    for (double v : wh)
+      if (!(v >= 16.0 && v <= 16384.0 && v == std::floor(v)))
+        throw p.error("warm_up_image_size", "[width, height] must be whole pixels in 16..16384");
+    if (!p.get<bool>("warm_up", true)) return;
+    cv::Size size{static_cast<int>(wh[0]), static_cast<int>(wh[1])};
+    if (rig_source_->ready()) size = cv::Size(rig_source_->rig().cam1.width, rig_source_->rig().cam1.height);
+    // On the executor, ahead of any pair: the thread that will process them, so its allocator arena
+    // keeps the warmed pages.
+    ctx_.executor().post([this, size] {
+      double ms = 0.0;
+      const DepthFrame f = depth::warm_up(options_, size, &ms);
+      if (publish_preview_)
+        imageio::encode_jpeg(colorize_depth(f.depth_m, options_.preview_min_depth_m, options_.preview_max_depth_m),
+                             jpeg_quality_);
+      ctx_.log().info("warmed up on a synthetic {}x{} pair in {:.1f} ms", size.width, size.height, ms);
+    });
+  }
+
   void init(const StereoRig& rig) {
     // The intrinsics do not change with a new prior; the pose comes with each estimate.
     if (!depth_) depth_ = std::make_unique<StereoDepth>(rig, options_);

@@ -24,6 +24,11 @@ struct ProcessSpec {
   // `compute_threads`: OpenCV's worker threads in this process (0: OpenCV's default, one per core; 1:
   // each algorithm in its caller's thread). Measured trade-off in docs/runtime.md.
   int compute_threads = 0;
+  // `retain_memory` (default true): freed memory stays in the process (glibc: no trimming, no mmap for
+  // blocks under 32 MB), so a buffer released and allocated again, or a stage's start-up warm-up and
+  // the stage itself, reuse pages already touched instead of faulting fresh ones in flight. The
+  // resident size then stays at its peak. docs/runtime.md.
+  bool retain_memory = true;
   std::vector<ComponentSpec> components;
 };
 

@@ -266,6 +266,15 @@ MatcherOptions near_pass_options(const MatcherOptions& m, const SearchOptions& s
 /// The matcher of post_filter wls (match_scale 2: the range halved as for split's half-resolution pass).
 MatcherOptions wls_pass_options(const MatcherOptions& m, const WlsOptions& w);
 
+/// Runs a throw-away stage with `options` on a synthetic textured pair of `size` (the paper's rig, no
+/// toe-in, its cameras scaled to it; disparity 8 px): a first pair, then one with the maps rebuilt. What a process sets up
+/// lazily on its first pair (OpenCV's thread pool and code paths, first touches of the stage's large
+/// buffers) is then done before a real one arrives; with freed memory kept by the allocator (the launch
+/// runtime's `retain_memory`) the real stage's buffers reuse these pages. Returns the last frame (for a
+/// caller that also warms its outputs) and the wall time in `ms`. Throws std::invalid_argument as the
+/// StereoDepth constructor does.
+DepthFrame warm_up(const DepthOptions& options, cv::Size size, double* ms = nullptr);
+
 /// Colour-mapped inverse depth (JET, near = red), NaN black; used for the preview and the reports.
 cv::Mat colorize_depth(const cv::Mat& depth_m, double min_depth_m, double max_depth_m);
 
