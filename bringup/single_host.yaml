@@ -5,6 +5,9 @@
 # Optional: --arg mode=M (filter mode; default auto: full with two IMUs, visual_prior with fewer),
 # --arg rate=R (playback speed, default 1; 0 = as fast as the pair readers acknowledge) and
 # --arg min_subscribers=N (readers of the pairs to wait for, default 2: vision and depth).
+# --arg vision_nice=N (0..19, default 0): vision's thread yields the cores to depth and the filter
+# (docs/runtime.md: real-time image -> depth p50 about 2 ms lower at 10; a replay at rate 0 then
+# starves vision).
 # --arg filter_overlay=/abs/FILE: filter parameters on top of params/filter.yaml, e.g. the
 # filter_imu.yaml of `flexstereo calib import-kalibr` (the IMU's noise densities and rate).
 qos: qos/flexstereo_qos.xml
@@ -21,7 +24,7 @@ processes:
   - name: estimation
     respawn: true
     components:
-      - {type: vision_pose, name: vision, parameters: {vision_file: params/vision.yaml}}
+      - {type: vision_pose, name: vision, nice: ${vision_nice:-0}, parameters: {vision_file: params/vision.yaml}}
       - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml,
                                                          ekf_overlays: ["${filter_overlay:-}"]}}
   - name: depth

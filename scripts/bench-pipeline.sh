@@ -7,7 +7,8 @@
 #      turned into depth maps per wall second (and the share of pairs that got one);
 #   both: CPU seconds and cores of each process (the launcher's report when it ends).
 # Usage: scripts/bench-pipeline.sh [OUT_DIR]        (default results/bench-pipeline)
-#   env: BUILD_DIR (build), DATASET / PRIOR (reuse an existing flight and prior; else a DURATION s flight,
+#   env: BUILD_DIR (build), VISION_NICE (single_host.yaml vision_nice, default 0), DATASET / PRIOR
+#        (reuse an existing flight and prior; else a DURATION s flight,
 #        default 30, is simulated), SKIP_BUILD=1, ROS_DOMAIN_ID (default 77)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,7 +41,7 @@ run() {  # run NAME RATE
   local tp=$!
   sleep 1
   local t0=$(date +%s.%N)
-  "$FS" launch "$LAUNCH" --arg dataset="$DATASET" --arg prior="$PRIOR" --arg rate="$2" --arg min_subscribers=3 >"$OUT/launch_$1.log" 2>&1
+  "$FS" launch "$LAUNCH" --arg dataset="$DATASET" --arg prior="$PRIOR" --arg rate="$2" --arg min_subscribers=3 --arg vision_nice="${VISION_NICE:-0}" >"$OUT/launch_$1.log" 2>&1
   local t1=$(date +%s.%N)
   wait $tp || true
   echo "== $1 (rate $2): launch ran $(python3 -c "print(round($t1 - $t0, 1))") s, load $(cut -d' ' -f1-3 /proc/loadavg)"

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <atomic>
 #include <future>
 #include <thread>
@@ -51,4 +54,18 @@ TEST(Executor, CallbackExceptionIsCountedNotFatal) {
   ex.post([&] { after.set_value(); });
   EXPECT_EQ(after.get_future().wait_for(5s), std::future_status::ready);
   EXPECT_EQ(ex.callback_errors(), 1u);
+}
+
+TEST(Executor, NiceLowersOnlyItsOwnThread) {
+  Executor ex("t");
+  const int caller = getpriority(PRIO_PROCESS, 0);
+  ex.set_nice(std::min(19, caller + 7));
+  std::promise<int> seen;
+  ex.post([&] { seen.set_value(getpriority(PRIO_PROCESS, 0)); });
+  auto f = seen.get_future();
+  ASSERT_EQ(f.wait_for(5s), std::future_status::ready);
+  EXPECT_EQ(f.get(), std::min(19, caller + 7));
+  EXPECT_EQ(getpriority(PRIO_PROCESS, 0), caller);  // the caller's thread is untouched
+  EXPECT_THROW(ex.set_nice(-1), std::invalid_argument);
+  EXPECT_THROW(ex.set_nice(20), std::invalid_argument);
 }

@@ -45,7 +45,7 @@ TEST(Launch, ParsesProcessesAndComponents) {
 processes:
   - name: onboard
     components:
-      - {type: dummy, name: a, parameters: {rate_hz: 5}}
+      - {type: dummy, name: a, nice: 10, parameters: {rate_hz: 5}}
       - {type: dummy}
   - name: ground
     respawn: true
@@ -57,6 +57,8 @@ processes:
   EXPECT_EQ(spec.start_interval_s, 0.0);  // processes start together unless the file staggers them
   EXPECT_TRUE(spec.processes[0].retain_memory);  // the default: freed pages stay for the next frame
   EXPECT_FALSE(spec.processes[1].retain_memory);
+  EXPECT_EQ(spec.processes[0].components[0].nice, 10);
+  EXPECT_EQ(spec.processes[0].components[1].nice, 0);
   EXPECT_EQ(spec.processes[0].components[1].name, "dummy");
   EXPECT_TRUE(spec.processes[1].respawn);
   EXPECT_EQ(spec.processes[0].components[0].params.get<double>("rate_hz", 0), 5.0);

@@ -1,6 +1,11 @@
 #include "flexstereo/core/executor.hpp"
 
+#include <sys/resource.h>
+
+#include <cerrno>
+#include <cstring>
 #include <exception>
+#include <stdexcept>
 
 #include "flexstereo/core/lockstep.hpp"
 
@@ -27,6 +32,15 @@ void Executor::post(std::function<void()> task) {
     tasks_.push_back(std::move(task));
   }
   cv_.notify_one();
+}
+
+void Executor::set_nice(int nice) {
+  if (nice < 0 || nice > 19) throw std::invalid_argument("Executor::set_nice: nice must be in 0..19");
+  post([nice] {
+    // Linux: PRIO_PROCESS with who = 0 is the calling thread's own nice value.
+    if (setpriority(PRIO_PROCESS, 0, nice) != 0)
+      throw std::runtime_error("setpriority(" + std::to_string(nice) + "): " + std::strerror(errno));
+  });
 }
 
 uint64_t Executor::add_timer(std::chrono::nanoseconds period, std::function<void()> cb) {

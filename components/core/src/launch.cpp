@@ -112,6 +112,7 @@ LaunchSpec LaunchSpec::load(const std::string& path, const std::map<std::string,
       ComponentSpec cs;
       cs.type = c.require<std::string>("type");
       cs.name = c.get<std::string>("name", cs.type);
+      cs.nice = c.get_int_in_range("nice", 0, 0, 19);
       if (c.has("params_file") && c.has("parameters")) {
         throw c.error("params_file", "give either params_file or parameters, not both");
       }
@@ -174,6 +175,7 @@ int run_process(const LaunchSpec& spec, const std::vector<const ComponentSpec*>&
   for (const ComponentSpec* cs : components) {
     try {
       contexts.push_back(std::make_unique<Context>(cs->name, spec.ns, participant, cs->params, spec.use_sim_time));
+      if (cs->nice > 0) contexts.back()->executor().set_nice(cs->nice);
       instances.push_back(ComponentRegistry::instance().create(cs->type, *contexts.back()));
       cs->params.check_all_used();
     } catch (const std::exception& e) {

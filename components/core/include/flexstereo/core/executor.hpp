@@ -25,6 +25,10 @@ class Executor {
 
   /// Queues a task; safe from any thread.
   void post(std::function<void()> task);
+  /// Lowers the executor thread's scheduling priority to nice value `nice` (0..19; raising it back needs
+  /// privilege): queued like a task, so it holds from the next callback on. A failure is reported
+  /// through the error handler.
+  void set_nice(int nice);
   /// Calls `cb` every `period` (fixed-rate, no drift accumulation; overruns skip missed ticks).
   /// Returns an id for cancel_timer.
   uint64_t add_timer(std::chrono::nanoseconds period, std::function<void()> cb);

@@ -15,6 +15,10 @@ struct ComponentSpec {
   std::string type;
   std::string name;
   ConfigNode params;  // the component's parameters (inline or from params_file)
+  // `nice` (0..19, default 0): the nice value of this component's executor thread, where its callbacks
+  // run. Only lowers the priority (no privilege needed): a stage whose output is applied late anyway
+  // (vision_pose: the filter replays a late measurement) yields the cores to a latency-critical one.
+  int nice = 0;
 };
 
 struct ProcessSpec {
