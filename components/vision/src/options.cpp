@@ -59,6 +59,7 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.guided_cell_px = m.get_in_range("guided_cell_px", o.guided_cell_px, 2.0, 1000.0);
   o.subpixel = m.get<bool>("subpixel", o.subpixel);
   o.subpixel_window_px = m.get_int_in_range("subpixel_window_px", o.subpixel_window_px, 3, 63);
+  o.subpixel_derotate = m.get<bool>("subpixel_derotate", o.subpixel_derotate);
   o.subpixel_max_shift_px = m.get_in_range("subpixel_max_shift_px", o.subpixel_max_shift_px, 0.1, 50.0);
 
   const ConfigNode r = c.child("ransac");
@@ -137,7 +138,7 @@ std::string VisionOptions::describe() const {
      << "  matching: matcher=" << to_string(matcher) << " ratio=" << ratio << " cross_check=" << cross_check
      << " prior_band=" << prior_band << " prior_band_k=" << prior_band_k << " guided=" << guided
      << " guided_margin=" << guided_margin << " guided_cell_px=" << guided_cell_px << " subpixel=" << subpixel
-     << " subpixel_window_px=" << subpixel_window_px << " subpixel_max_shift_px=" << subpixel_max_shift_px
+     << " subpixel_window_px=" << subpixel_window_px << " subpixel_derotate=" << subpixel_derotate << " subpixel_max_shift_px=" << subpixel_max_shift_px
      << "\n"
      << "  ransac: solver=" << to_string(solver) << " opencv_usac=" << opencv_usac
      << " threshold_rad=" << ransac_threshold_rad << " max_iterations=" << ransac_max_iterations

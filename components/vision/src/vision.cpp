@@ -114,6 +114,7 @@ constexpr double kBandStep = 1e-6;  // step of the prior perturbation, in sigma 
 
 void VisionRelativePose::update_prior_epipolar() {
   epi_.pose = prior_camera_pose(rig_, prior_);
+  derotation_ = Derotation(rig_.cam1, bearings1_, rig_.cam2, epi_.pose.q_c1_c2.toRotationMatrix());
   epi_.E0 = essential(epi_.pose);
   const Eigen::SelfAdjointEigenSolver<Mat6> es(prior_.covariance());
   for (int k = 0; k < 6; ++k) {
@@ -225,6 +226,7 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   Bearings f1, f2;
   std::vector<double> noise_scale;  // keypoint size relative to the finest: localisation noise grows with it
   // Correspondences f1 <-> f2, guided by and kept inside the prior's epipolar band, or without the prior.
+  cv::Mat right_derotated;  // made on first use, once per pair
   auto correspond = [&](bool by_prior) {
     const std::vector<cv::DMatch> matches = match(fs1, fs2, all1, all2, by_prior);
     r.timings.match_ms += ms_since(t0);
@@ -240,17 +242,25 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
         p1.push_back(fs1.keypoints[m.queryIdx].pt);
         p2.push_back(fs2.keypoints[m.trainIdx].pt);
       }
-      std::vector<cv::Point2f> p2_refined = p2;
-      std::vector<uchar> ok;
+      // Derotated: LK runs in the right image turned into the left camera's orientation, and the
+      // refined position is mapped back to camera 2's raw pixels.
+      const bool derotate = o.subpixel_derotate && !derotation_.empty();
+      if (derotate && right_derotated.empty()) derotation_.warp(right, right_derotated);
+      std::vector<cv::Point2f> p2_refined = derotate ? derotation_.to_warped(bearings2_, p2) : p2;
+      std::vector<uchar> ok(p2.size(), 0);
       std::vector<float> err;
-      cv::calcOpticalFlowPyrLK(left, right, p1, p2_refined, ok, err, cv::Size(o.subpixel_window_px, o.subpixel_window_px),
-                               0, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01),
+      for (size_t k = 0; k < p2_refined.size(); ++k)
+        if (!std::isfinite(p2_refined[k].x)) p2_refined[k] = p1[k];  // not mappable: dropped below
+      cv::calcOpticalFlowPyrLK(left, derotate ? right_derotated : right, p1, p2_refined, ok, err,
+                               cv::Size(o.subpixel_window_px, o.subpixel_window_px), 0,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.01),
                                cv::OPTFLOW_USE_INITIAL_FLOW);
+      if (derotate) p2_refined = derotation_.from_warped(bearings1_, p2_refined);
       std::vector<cv::Point2f> q2;
       std::vector<int> kept;
       for (size_t k = 0; k < matches.size(); ++k) {
         const cv::Point2f d = p2_refined[k] - p2[k];
-        if (ok[k] && std::hypot(d.x, d.y) <= o.subpixel_max_shift_px) {
+        if (ok[k] && std::isfinite(d.x) && std::isfinite(d.y) && std::hypot(d.x, d.y) <= o.subpixel_max_shift_px) {
           q2.push_back(p2_refined[k]);
           kept.push_back(static_cast<int>(k));
         }

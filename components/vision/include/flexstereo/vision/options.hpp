@@ -49,6 +49,9 @@ struct VisionOptions {
   double guided_cell_px = 24.0;    // grid cell of the candidate search [px of camera 2]
   bool subpixel = true;            // refine every match in image 2 to subpixel with Lucas-Kanade
   int subpixel_window_px = 11;     // LK window (odd)
+  // Refine against the right image turned into the left camera's orientation by the prior's rotation
+  // (vision/derotation.hpp): the window then differs from the left one by a shift only.
+  bool subpixel_derotate = true;
   double subpixel_max_shift_px = 2.0;  // a refinement moving the match further than this drops it
 
   // --- 5-point RANSAC ---

@@ -11,6 +11,7 @@
 #include "flexstereo/common/camera.hpp"
 #include "flexstereo/common/measurements.hpp"
 #include "flexstereo/vision/day_prior.hpp"
+#include "flexstereo/vision/derotation.hpp"
 #include "flexstereo/vision/features.hpp"
 #include "flexstereo/vision/fusion.hpp"
 #include "flexstereo/vision/options.hpp"
@@ -110,6 +111,7 @@ class VisionRelativePose {
   FeatureMatcher matcher_;
   BearingTable bearings1_, bearings2_;  // raw pixel -> bearing of each camera
   PriorEpipolar epi_;
+  Derotation derotation_;  // the right image in the left camera's orientation (prior mean), for LK
 };
 
 }  // namespace flexstereo::vision
