@@ -23,6 +23,7 @@ vision:
     guided_cell_px: 24.0       # grid cell of the candidate search [px of camera 2]
     subpixel: true             # refine each match in the right image to subpixel (Lucas-Kanade)
     subpixel_window_px: 11     # LK window, odd
+    subpixel_derotate: true    # LK against the right image turned into the left camera's orientation (prior)
     subpixel_max_shift_px: 2.0 # a refinement moving the match further drops it
   ransac:
     solver: opengv             # opengv (Nister 5-point) | opencv (findEssentialMat + recoverPose)
@@ -56,6 +57,7 @@ vision:
     per_block: true            # rotation (k) and translation direction (direction_nis) gated separately
     direction_nis: 8.0         # per_block: position NIS (3 dof) against the position the rotation implies
                                #   beyond this (chi^2(3) 95.4 %, as 2 sigma) -> rotation only
+    max_dropped_rotation_axes: 1  # per_block: rotation axes beyond k left to the prior (others measured); 0: reject the pair
     rotation_only: true        # unobservable direction (parallax, cheirality): publish the rotation only
     rotation_only_direction_sigma_rad: 1.0  # direction sigma of a rotation-only result (= no information)
     # Matched to the day (docs/vision.md): the gate, the band and the fusion use alpha x the calm-day

@@ -7,6 +7,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "flexstereo/vision/derotation.hpp"
 #include "flexstereo/vision/undistort.hpp"
 #include "synthetic_scene.hpp"
 #include "test_helpers.hpp"
@@ -94,6 +95,56 @@ TEST(VisionDistortion, BearingTableMatchesTheExactUndistortion) {
   }
   const Bearings b = BearingTable(ideal)({cv::Point2f(10.f, 20.f)});
   EXPECT_LT((b[0] - ideal.bearing({10.0, 20.0})).norm(), 1e-12);
+}
+
+// The right image derotated onto camera 1's grid (a radtan camera beside a fisheye, the paper's toe-in):
+// a point at infinity lands on the pixel camera 1 sees it at, raw right pixels map there and back, and
+// the warp samples camera 2 where that point is.
+TEST(VisionDistortion, DerotationPutsFarPointsOnTheLeftPixel) {
+  const StereoRig rig = paper_rig();
+  const PinholeCamera cam1 = with_distortion(rig.cam1, DistortionModel::kRadTan);
+  const PinholeCamera cam2 = with_distortion(rig.cam2, DistortionModel::kEquidistant);
+  const Mat3 R = rig.T_c1_c2(rig.T_i1_i2_nominal).q.toRotationMatrix();
+  const BearingTable b1(cam1), b2(cam2);
+  const Derotation d(cam1, b1, cam2, R);
+  auto inside = [](const PinholeCamera& c, const Eigen::Vector2d& uv) {
+    return uv.x() > 2 && uv.y() > 2 && uv.x() < c.width - 3 && uv.y() < c.height - 3;
+  };
+  double worst_far = 0.0, worst_trip = 0.0;
+  int n = 0;
+  for (double x = -0.3; x <= 0.3; x += 0.05) {
+    for (double y = -0.2; y <= 0.2; y += 0.05) {
+      const Vec3 f1 = Vec3(x, y, 1.0).normalized();  // a direction in camera 1
+      Eigen::Vector2d u1, u2;
+      if (!project_distorted(cam1, f1, u1) || !project_distorted(cam2, R.transpose() * f1, u2) || !inside(cam2, u2))
+        continue;
+      ++n;
+      const cv::Point2f w = d.to_warped(b2, {cv::Point2f(float(u2.x()), float(u2.y()))})[0];
+      worst_far = std::max(worst_far, std::hypot(w.x - u1.x(), w.y - u1.y()));
+      const cv::Point2f back = d.from_warped(b1, {w})[0];
+      worst_trip = std::max(worst_trip, std::hypot(back.x - u2.x(), back.y - u2.y()));
+    }
+  }
+  EXPECT_GT(n, 50);
+  EXPECT_LT(worst_far, 0.01);
+  EXPECT_LT(worst_trip, 0.01);
+  // A right image whose value is its own column: the warp's value at a left pixel is the column of
+  // camera 2 it sampled (fixed-point maps: 1/32 px).
+  cv::Mat column(cam2.height, cam2.width, CV_32FC1);
+  for (int v = 0; v < column.rows; ++v)
+    for (int u = 0; u < column.cols; ++u) column.at<float>(v, u) = float(u);
+  cv::Mat warped;
+  d.warp(column, warped);
+  ASSERT_EQ(warped.size(), cv::Size(cam1.width, cam1.height));
+  double worst_sample = 0.0;
+  for (int v = 120; v < 360; v += 20) {
+    for (int u = 180; u < 540; u += 20) {
+      const cv::Point2f expected = d.from_warped(b1, {cv::Point2f(float(u), float(v))})[0];
+      if (expected.x < 1 || expected.x > cam2.width - 2) continue;
+      worst_sample = std::max(worst_sample, std::abs(double(warped.at<float>(v, u)) - expected.x));
+    }
+  }
+  EXPECT_LT(worst_sample, 0.05);
 }
 
 TEST(VisionDistortion, DistortedRenderingGivesTheUndistortedPose) {

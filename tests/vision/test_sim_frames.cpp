@@ -117,6 +117,7 @@ TEST(VisionSimFrames, InjectedOutliersAreGated) {
   // (2) A prior whose mean is off by 4 sigma in roll: vision (correct) lands beyond k sigma -> rejected.
   VisionOptions o = seeded_options();
   o.gate_k = 2.0;  // the paper's gate
+  o.gate_max_dropped_rotation_axes = 0;  // all or nothing, as the paper
   o.prior_band = false;
   BaselinePrior shifted = f.prior;
   shifted.T_mu = pose_perturb(a.T_i1_i2, (Vec6() << 4.0 * f.prior.sigma(0), 0, 0, 0, 0, 0).finished());
@@ -126,6 +127,12 @@ TEST(VisionSimFrames, InjectedOutliersAreGated) {
   EXPECT_EQ(gated.status, VisionStatus::kRejectedGate);
   EXPECT_FALSE(gated.measurement.from_vision);
   EXPECT_LT(pose_error(shifted.T_mu, gated.measurement.T_i1_i2).norm(), 1e-15);
+  // With one axis allowed to be left to the prior (the default): accepted, roll the prior's.
+  o.gate_max_dropped_rotation_axes = 1;
+  const VisionResult kept = VisionRelativePose(o, f.sim->rig(), shifted).process(fa.left, fa.right, fa.t_ns);
+  EXPECT_EQ(kept.status, VisionStatus::kAccepted) << kept.message;
+  EXPECT_EQ(kept.dropped_rotation_axes, 1);
+  EXPECT_LT(std::abs(pose_error(shifted.T_mu, kept.measurement.T_i1_i2)(0)), 0.05 * f.prior.sigma(0));
 }
 
 }  // namespace

@@ -216,6 +216,7 @@ TEST(VisionSynthetic, DeviationBeyondKSigmaIsGated) {
   const BaselinePrior prior = paper_prior(rig);
   VisionOptions o = seeded_options();
   o.gate_k = 2.0;
+  o.gate_max_dropped_rotation_axes = 0;  // all or nothing (one axis left to the prior: the next test)
   o.prior_band = false;  // with the band on, the same frame may already fail earlier (also not accepted)
   VisionRelativePose stage(o, rig, prior);
   std::mt19937 rng(9);
@@ -238,12 +239,48 @@ TEST(VisionSynthetic, DeviationBeyondKSigmaIsGated) {
   EXPECT_LT(r2.measurement.covariance(0, 0), 0.01 * prior.covariance()(0, 0));  // roll well observed
 }
 
+TEST(VisionSynthetic, OneAxisBeyondItsGateIsLeftToThePrior) {
+  // The same 4-sigma roll with gate.max_dropped_rotation_axes 1: the pair still measures pitch and yaw
+  // (rotation only), roll stays the prior's in the fused measurement, and the raw solution (the full
+  // filter's) keeps it.
+  const StereoRig rig = paper_rig();
+  const BaselinePrior prior = paper_prior(rig);
+  VisionOptions o = seeded_options();
+  o.gate_k = 2.0;
+  o.prior_band = false;
+  VisionRelativePose stage(o, rig, prior);
+  std::mt19937 rng(9);
+  const Pose T_true = pose_perturb(prior.T_mu, (Vec6() << 4.0 * prior.sigma(0), 0, 0, 0, 0, 0).finished());
+  const RenderedPair pair = render_pair(make_scene(rig.cam1, 51), rig, T_true, 1.5, rng);
+  const VisionResult r = stage.process(pair.left, pair.right);
+  ASSERT_EQ(r.status, VisionStatus::kAccepted) << r.message;
+  EXPECT_EQ(r.dropped_rotation_axes, 1);  // roll only
+  EXPECT_TRUE(r.rotation_only);            // the direction's gate needs the dropped axis: left out too
+  EXPECT_TRUE(r.measurement.from_vision);
+  const Vec6 d = pose_error(prior.T_mu, r.measurement.T_i1_i2);
+  EXPECT_LT(std::abs(d(0)), 0.05 * prior.sigma(0));                                   // roll: the prior's
+  EXPECT_NEAR(r.measurement.covariance(0, 0), prior.covariance()(0, 0), 0.05 * prior.covariance()(0, 0));
+  EXPECT_LT(r.measurement.covariance(1, 1), prior.covariance()(1, 1));                 // pitch: measured
+  const Vec6 d_raw = pose_error(prior.T_mu, r.measurement.T_i1_i2_vision);
+  EXPECT_NEAR(d_raw(0), 4.0 * prior.sigma(0), 0.2 * prior.sigma(0));                   // raw: the true roll
+  EXPECT_LT(r.measurement.covariance_vision(0, 0), 0.01 * prior.covariance()(0, 0));
+  // Two axes beyond their gates: the pair is rejected.
+  const Pose T_two = pose_perturb(prior.T_mu, (Vec6() << 4.0 * prior.sigma(0), 6.0 * prior.sigma(1), 0, 0, 0, 0).finished());
+  const RenderedPair p2 = render_pair(make_scene(rig.cam1, 51), rig, T_two, 1.5, rng);
+  const VisionResult r2 = stage.process(p2.left, p2.right);
+  std::printf("two axes: %s, dropped %d, gate ratios %.1f %.1f %.1f\n", to_string(r2.status), r2.dropped_rotation_axes,
+              r2.measurement.gate_ratio(0), r2.measurement.gate_ratio(1), r2.measurement.gate_ratio(2));
+  EXPECT_EQ(r2.status, VisionStatus::kRejectedGate) << r2.message;
+}
+
 TEST(VisionSynthetic, AGustierDayWidensTheGateWithinAFewPairs) {
   // The wing held at 8 calm-day sigmas of roll, pairs at 20 Hz: beyond the prior's band (the first pair
   // is matched without the prior) and its gate (refused), until the day-matched prior has caught up.
   const StereoRig rig = paper_rig();
   const BaselinePrior prior = paper_prior(rig);
-  VisionRelativePose stage(seeded_options(), rig, prior);
+  VisionOptions o = seeded_options();
+  o.gate_max_dropped_rotation_axes = 0;  // a refused pair, not one with its roll left to the prior
+  VisionRelativePose stage(o, rig, prior);
   const Pose T_true = pose_perturb(prior.T_mu, (Vec6() << 8.0 * prior.sigma(0), 0, 0, 0, 0, 0).finished());
   std::mt19937 rng(10);
   int first_accepted = -1;

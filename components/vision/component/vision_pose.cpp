@@ -123,6 +123,7 @@ class VisionPoseComponent : public core::Component {
     }
     publish(m, r);
     ++counts_[r.status];
+    if (r.status == VisionStatus::kAccepted && r.dropped_rotation_axes) ++axis_left_to_prior_;
     diag_.set(r.status == VisionStatus::kAccepted ? core::DiagLevel::kOk : core::DiagLevel::kWarn,
               std::string(to_string(r.status)) + (r.message.empty() ? "" : ": " + r.message));
     diag_.value("last_inliers", static_cast<double>(r.num_inliers));
@@ -131,6 +132,7 @@ class VisionPoseComponent : public core::Component {
     for (const auto& [s, n] : counts_) diag_.count(std::string("pairs_") + to_string(s), n);
     diag_.count("pairs_invalid", invalid_);
     diag_.count("pairs_waiting_for_prior", skipped_);
+    diag_.count("pairs_accepted_with_an_axis_left_to_prior", axis_left_to_prior_);
   }
 
   void publish(const msg::StereoImagePair& m, const VisionResult& r) {
@@ -180,7 +182,7 @@ class VisionPoseComponent : public core::Component {
   std::unique_ptr<core::Subscription<msg::StereoImagePair>> sub_;
   std::unique_ptr<core::ParameterServer> params_;
   std::map<VisionStatus, uint64_t> counts_;
-  uint64_t invalid_ = 0, skipped_ = 0;
+  uint64_t invalid_ = 0, skipped_ = 0, axis_left_to_prior_ = 0;
   double max_stamp_skew_s_ = 1e-3;
 };
 

@@ -96,6 +96,8 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.gate_mode = parse_enum(k, "mode", o.gate_mode, {{"innovation", GateMode::kInnovation}, {"prior", GateMode::kPrior}});
   o.gate_per_block = k.get<bool>("per_block", o.gate_per_block);
   o.gate_direction_nis = k.get_in_range("direction_nis", o.gate_direction_nis, 0.01, 1e6);
+  o.gate_max_dropped_rotation_axes =
+      k.get_int_in_range("max_dropped_rotation_axes", o.gate_max_dropped_rotation_axes, 0, 2);
   o.rotation_only = k.get<bool>("rotation_only", o.rotation_only);
   o.rotation_only_direction_sigma_rad =
       k.get_in_range("rotation_only_direction_sigma_rad", o.rotation_only_direction_sigma_rad, 0.1, 100.0);
@@ -154,7 +156,7 @@ std::string VisionOptions::describe() const {
      << " max_rotation_sigma_rad=" << max_rotation_sigma_rad
      << " max_direction_sigma_rad=" << max_direction_sigma_rad
      << " min_cheirality_ratio=" << min_cheirality_ratio << " min_parallax_ratio=" << min_parallax_ratio << "\n"
-     << "  gate: k=" << gate_k << " mode=" << to_string(gate_mode) << " per_block=" << gate_per_block << " direction_nis=" << gate_direction_nis
+     << "  gate: k=" << gate_k << " mode=" << to_string(gate_mode) << " per_block=" << gate_per_block << " direction_nis=" << gate_direction_nis << " max_dropped_rotation_axes=" << gate_max_dropped_rotation_axes
      << " rotation_only=" << rotation_only
      << " rotation_only_direction_sigma_rad=" << rotation_only_direction_sigma_rad
      << " adapt(time_s=" << gate_adapt.time_s << " attack_time_s=" << gate_adapt.attack_time_s

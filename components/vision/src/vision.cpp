@@ -398,15 +398,45 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
     // Rotation axes against gate.k; the position against the position the rotation implies
     // (position_gate, its NIS against gate.direction_nis). A direction beyond its gate (a wrong
     // direction branch, or a deviation the wing's geometry cannot confirm) leaves the rotation.
+    // An axis off its gate while the others agree with the prior (a bias on one axis, e.g. from
+    // occlusion-edge matches): the MAP fusion leaves that axis to the prior (made uninformative) and
+    // measures the rest. The raw solution (measurement.*_vision, what the full filter gates against its
+    // own prediction) keeps every axis: a true gust on that axis still reaches it.
+    int failed = 0;
+    for (int a = 0; a < 3; ++a) failed += fused.gate_ratio(a) > o.gate_k * o.gate_k ? 1 : 0;
+    if (failed > 0 && failed <= o.gate_max_dropped_rotation_axes)
+      for (int a = 0; a < 3; ++a)
+        if (fused.gate_ratio(a) > o.gate_k * o.gate_k) r.dropped_rotation_axes |= 1 << a;
+    auto for_fusion = [&](const Mat6& Sigma_v) {
+      Mat6 S = Sigma_v;
+      const double v = o.rotation_only_direction_sigma_rad * o.rotation_only_direction_sigma_rad;
+      for (int a = 0; a < 3; ++a) {
+        if (!(r.dropped_rotation_axes & (1 << a))) continue;
+        S.row(a).setZero();
+        S.col(a).setZero();
+        S(a, a) = v;
+      }
+      return S;
+    };
+    if (r.dropped_rotation_axes) {
+      // The position is judged by the rotation it implies (position_gate), which the dropped axis no
+      // longer constrains: the direction is left out too, and the pair measures the other axes only.
+      if (direction_problem.empty() && o.rotation_only) {
+        direction_problem = "a rotation axis beyond its gate was left to the prior: rotation only";
+        drop_direction(Sigma_cam);
+        rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_.T_mu, Sigma_c, o.scale_variance_factor);
+      }
+      fused = fuse_with_prior(rig_est.delta_v, for_fusion(rig_est.Sigma_v), Sigma_c, o.gate_k, o.gate_mode);
+    }
     const bool rotation_passed = fused.gate_ratio.head<3>().maxCoeff() <= o.gate_k * o.gate_k;
-    const PositionGate position = position_gate(rig_est.delta_v, rig_est.Sigma_v, Sigma_c);
+    const PositionGate position = position_gate(rig_est.delta_v, for_fusion(rig_est.Sigma_v), Sigma_c);
     if (rotation_passed && direction_problem.empty() && o.rotation_only && !(position.nis <= o.gate_direction_nis)) {
       std::ostringstream os;
       os << "direction disagrees with the rotation: position NIS " << position.nis << " > " << o.gate_direction_nis;
       direction_problem = os.str();
       drop_direction(Sigma_cam);
       rig_est = to_rig_frame(refined.pose, Sigma_cam, rig_, prior_.T_mu, Sigma_c, o.scale_variance_factor);
-      fused = fuse_with_prior(rig_est.delta_v, rig_est.Sigma_v, Sigma_c, o.gate_k, o.gate_mode);
+      fused = fuse_with_prior(rig_est.delta_v, for_fusion(rig_est.Sigma_v), Sigma_c, o.gate_k, o.gate_mode);
     }
     const bool direction_passed = !direction_problem.empty() || position.nis <= o.gate_direction_nis;
     fused.gate_ratio.tail<3>() = position.ratio;

@@ -90,6 +90,9 @@ struct VisionOptions {
   GateMode gate_mode = GateMode::kInnovation;
   bool gate_per_block = true;      // gate rotation and translation direction separately (rotation-only on a
                                    // direction failure) instead of all-or-nothing
+  // per-block: up to this many rotation axes (rig frame) beyond gate.k are left to the prior (made
+  // uninformative) instead of rejecting the pair, when the other rotation axes pass. 0: all or nothing.
+  int gate_max_dropped_rotation_axes = 1;
   bool rotation_only = true;       // degenerate direction (points at infinity, bad cheirality): rotation only
   double rotation_only_direction_sigma_rad = 1.0;  // direction sigma written for a rotation-only result
   DayMatchOptions gate_adapt;      // the gate, the band and the fusion use the day-matched prior

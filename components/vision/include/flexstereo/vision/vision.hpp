@@ -47,6 +47,9 @@ struct VisionResult {
   /// and the measurement carry no translation information; `direction_message` says why.
   bool rotation_only = false;
   std::string direction_message;
+  /// Rotation axes (rig frame, bit i = axis i) beyond gate.k that were left to the prior
+  /// (gate.max_dropped_rotation_axes): the pair still measures the others.
+  int dropped_rotation_axes = 0;
 
   int num_features1 = 0, num_features2 = 0;
   int num_matches = 0;       // after ratio test, cross-check and prior band
