@@ -112,11 +112,15 @@ class DepthComponent : public core::Component {
     ctx_.executor().post([this, size] {
       double ms = 0.0;
       const DepthFrame f = depth::warm_up(options_, size, &ms);
-      if (publish_preview_)
-        imageio::encode_jpeg(colorize_depth(f.depth_m, options_.preview_min_depth_m, options_.preview_max_depth_m),
-                             jpeg_quality_);
+      if (publish_preview_) preview_jpeg(f.depth_m);
       ctx_.log().info("warmed up on a synthetic {}x{} pair in {:.1f} ms", size.width, size.height, ms);
     });
+  }
+
+  /// The preview's payload: colour-mapped inverse depth as JPEG.
+  std::vector<uint8_t> preview_jpeg(const cv::Mat& depth_m) const {
+    return imageio::encode_jpeg(colorize_depth(depth_m, options_.preview_min_depth_m, options_.preview_max_depth_m),
+                                jpeg_quality_);
   }
 
   void init(const StereoRig& rig) {
@@ -247,8 +251,7 @@ class DepthComponent : public core::Component {
       c.header().stamp(msg::to_time(t));
       c.header().frame_id(ctx_.frames().cam1());
       c.format("jpeg");
-      const cv::Mat bgr = colorize_depth(frame_.depth_m, options_.preview_min_depth_m, options_.preview_max_depth_m);
-      c.data(imageio::encode_jpeg(bgr, jpeg_quality_));
+      c.data(preview_jpeg(frame_.depth_m));
       preview_pub_->publish(c);
     }
     msg::CameraInfo info = m.left_info();  // the calibration this pair came with, distortion included

@@ -60,6 +60,14 @@ const PinholeCamera& validated(const PinholeCamera& cam, const char* where) {
   return cam;
 }
 
+// Variable i of covariance S carries no information: uncorrelated, variance v.
+template <class M>
+void make_uninformative(M& S, int i, double v) {
+  S.row(i).setZero();
+  S.col(i).setZero();
+  S(i, i) = v;
+}
+
 }  // namespace
 
 VisionRelativePose::VisionRelativePose(const VisionOptions& options, const StereoRig& rig,
@@ -381,11 +389,10 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   if (!direction_problem.empty() && !o.rotation_only) return done(VisionStatus::kDegenerate, direction_problem);
 
   // The rotation alone: the direction's variance huge and uncorrelated, so Sigma_v carries nothing on it.
+  const double no_information = o.rotation_only_direction_sigma_rad * o.rotation_only_direction_sigma_rad;
   auto drop_direction = [&](Mat5& S) {
-    const double v = o.rotation_only_direction_sigma_rad * o.rotation_only_direction_sigma_rad;
-    S.topRightCorner<3, 2>().setZero();
-    S.bottomLeftCorner<2, 3>().setZero();
-    S.bottomRightCorner<2, 2>() = Eigen::Matrix2d::Identity() * v;
+    make_uninformative(S, 3, no_information);
+    make_uninformative(S, 4, no_information);
   };
   Mat5 Sigma_cam = refined.covariance;
   if (!direction_problem.empty()) drop_direction(Sigma_cam);
@@ -402,20 +409,16 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
     // occlusion-edge matches): the MAP fusion leaves that axis to the prior (made uninformative) and
     // measures the rest. The raw solution (measurement.*_vision, what the full filter gates against its
     // own prediction) keeps every axis: a true gust on that axis still reaches it.
-    int failed = 0;
-    for (int a = 0; a < 3; ++a) failed += fused.gate_ratio(a) > o.gate_k * o.gate_k ? 1 : 0;
-    if (failed > 0 && failed <= o.gate_max_dropped_rotation_axes)
+    int failed = 0, failed_axes = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (!(fused.gate_ratio(a) > o.gate_k * o.gate_k)) continue;
+      ++failed;
+      failed_axes |= 1 << a;
+    }
+    if (failed <= o.gate_max_dropped_rotation_axes) r.dropped_rotation_axes = failed_axes;
+    auto for_fusion = [&](Mat6 S) {
       for (int a = 0; a < 3; ++a)
-        if (fused.gate_ratio(a) > o.gate_k * o.gate_k) r.dropped_rotation_axes |= 1 << a;
-    auto for_fusion = [&](const Mat6& Sigma_v) {
-      Mat6 S = Sigma_v;
-      const double v = o.rotation_only_direction_sigma_rad * o.rotation_only_direction_sigma_rad;
-      for (int a = 0; a < 3; ++a) {
-        if (!(r.dropped_rotation_axes & (1 << a))) continue;
-        S.row(a).setZero();
-        S.col(a).setZero();
-        S(a, a) = v;
-      }
+        if (r.dropped_rotation_axes & (1 << a)) make_uninformative(S, a, no_information);
       return S;
     };
     if (r.dropped_rotation_axes) {
