@@ -42,6 +42,9 @@ vision:
     covariance_inflation: 4.5  # chi^2-calibrated on flexstereo_sim frames (docs/vision.md)
     scale_variance_factor: 10000.0  # along-baseline variance = this x prior variance (no scale from vision)
     rotation_sigma_floor_rad: 0.0   # added in quadrature to each rotation axis (model error)
+    lens_error_fraction: 0.08  # a match's bearing noise grows by this x the angle the lens model bends its
+                               #   rays there: a calibration is least sure where it corrects most (docs/vision.md)
+    keypoint_sigma_px: 0.5     # the keypoint noise that lens error is weighed against
   quality:
     min_features: 80
     min_matches: 40

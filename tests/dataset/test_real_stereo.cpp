@@ -1,11 +1,16 @@
 // Real stereo readers: KITTI raw and BoofCV open with their calibration as written in the files, and
-// malformed folders fail naming what is wrong.
+// malformed folders fail naming what is wrong; BoofCV's calibration agrees with its own board images.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "flexstereo/dataset/dataset.hpp"
 #include "flexstereo/dataset/real_stereo.hpp"
@@ -105,6 +110,49 @@ TEST(RealStereo, BoofcvBumblebeeCalibrationAsInTheFile) {
   EXPECT_EQ(s.pairs.front().left.type(), CV_8UC1);
   EXPECT_EQ(s.pairs.front().right.size(), cv::Size(640, 480));
   EXPECT_TRUE(read_kitti_velodyne(dir).scans.empty());
+}
+
+// The reference the vision bench scores Bumblebee2 against: the relative pose each calibration board pair
+// gives (corners, PnP in each camera with the file's intrinsics) agrees with rightToLeft to a few
+// hundredths of a degree on average, and the corners stay within 0.75 of the half-diagonal, so the lens
+// model beyond that is extrapolated (docs/vision.md, "Lens-model error").
+TEST(RealStereo, BoofcvCalibrationAgreesWithItsBoardImages) {
+  const std::string dir = kData + "/boofcv_bumblebee2";
+  if (!fs::exists(dir + "/calibration/left01.jpg")) GTEST_SKIP() << "no BoofCV board images at " << dir;
+  const RealStereoSequence s = RealStereoSequence::open(dir);
+  const auto K = [](const PinholeCamera& c) { return cv::Mat((cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1)); };
+  const cv::Size inner(4, 6);  // calibration_target.yaml: chess, 5 x 7 squares of 30 mm
+  std::vector<cv::Point3f> board;
+  for (int r = 0; r < inner.height; ++r)
+    for (int c = 0; c < inner.width; ++c) board.emplace_back(0.03f * c, 0.03f * r, 0.f);
+  Vec3 sum = Vec3::Zero();
+  double max_radius = 0.0;
+  int n = 0;
+  for (int i = 1; i <= 11; ++i) {
+    Mat3 R_c_b[2];
+    for (int side = 0; side < 2; ++side) {
+      const PinholeCamera& cam = side == 0 ? s.cam1 : s.cam2;
+      const std::string file = dir + "/calibration/" + (side == 0 ? "left" : "right") + (i < 10 ? "0" : "") + std::to_string(i) + ".jpg";
+      const cv::Mat im = cv::imread(file, cv::IMREAD_GRAYSCALE);
+      std::vector<cv::Point2f> corners;
+      ASSERT_TRUE(cv::findChessboardCorners(im, inner, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) << file;
+      cv::cornerSubPix(im, corners, {5, 5}, {-1, -1}, {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3});
+      for (const cv::Point2f& c : corners) max_radius = std::max(max_radius, std::hypot(c.x - cam.cx, c.y - cam.cy));
+      cv::Mat rvec, tvec, R;
+      cv::solvePnP(board, corners, K(cam), cv::Mat(cam.distortion, true), rvec, tvec);
+      cv::Rodrigues(rvec, R);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R_c_b[side](r, c) = R.at<double>(r, c);
+    }
+    const Mat3 R_c1_c2 = R_c_b[0] * R_c_b[1].transpose();
+    sum += log_so3(Quat(s.T_c1_c2.q.toRotationMatrix().transpose() * R_c1_c2)) * 180.0 / M_PI;
+    ++n;
+  }
+  const Vec3 mean = sum / n;
+  std::printf("board pairs %d: mean rotation against rightToLeft %.3f %.3f %.3f deg; corners reach %.0f px of %.0f\n",
+              n, mean.x(), mean.y(), mean.z(), max_radius, std::hypot(320.0, 240.0));
+  EXPECT_LT(mean.cwiseAbs().maxCoeff(), 0.1);
+  EXPECT_LT(max_radius, 0.75 * std::hypot(320.0, 240.0));
 }
 
 TEST(RealStereo, BadFoldersNameWhatIsWrong) {

@@ -44,16 +44,18 @@ TEST(VisionAccuracy, RealRigs) {
     const Summary s = summarize(seq.name, eval_real(shipped_options(), seq, e));
     std::printf("%s", format_table({s}).c_str());
     EXPECT_GE(s.contributing_fraction, 0.85);
-    EXPECT_LT(s.rot_med, 0.3);  // bare OpenCV on the same pairs: ~0.4
+    EXPECT_LT(s.rot_med, 0.2);  // bare OpenCV on the same pairs: 0.41; equal weights (no lens-model error): 0.24
   }
   {
-    // KITTI: every frame is off the calibration by the same ~0.55 deg about the camera y axis (see
-    // docs/vision.md); around that constant offset the estimates scatter by < 0.1 deg, consistently.
+    // KITTI: the lens model's error at the image's edges puts every frame off the calibration about the
+    // camera y axis (docs/vision.md); weighing the edges by it leaves ~0.2 deg of that offset, and the
+    // estimates scatter around it as their covariance says.
     const RealSequence seq = load_real_sequence(shared + "/kitti_2011_09_26_raw", 6);
     const Summary s = summarize(seq.name, eval_real(shipped_options(), seq, e));
     std::printf("%s", format_table({s}).c_str());
     EXPECT_GE(s.contributing_fraction, 0.85);
-    EXPECT_LT(s.rot_scatter_med_deg, 0.1);
+    EXPECT_LT(s.rot_med, 0.45);  // bare OpenCV on all 60 pairs: 0.74; equal weights: 0.59
+    EXPECT_LT(s.rot_scatter_med_deg, 0.25);
     EXPECT_LT(s.nees_rot_debiased_med, 2.0 * 2.37);
   }
 }

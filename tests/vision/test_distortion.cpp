@@ -182,5 +182,45 @@ TEST(VisionDistortion, DistortedRenderingGivesTheUndistortedPose) {
   }
 }
 
+// A calibration is least sure where its lens model bends the rays most. With the lens's k1 off by 3 %
+// (a calibration whose board never reached the image's corners), weighing each match by the angle the
+// model bends it there (`lens_error_fraction`) keeps the rotation closer to the truth than equal weights.
+TEST(VisionDistortion, LensErrorWeightingResistsAMiscalibratedLens) {
+  const StereoRig rig = paper_rig();
+  const BaselinePrior prior = paper_prior(rig);
+  StereoRig truth = rig, calibrated = rig;
+  for (StereoRig* r : {&truth, &calibrated}) {
+    r->cam1 = with_distortion(rig.cam1, DistortionModel::kRadTan);
+    r->cam2 = with_distortion(rig.cam2, DistortionModel::kRadTan);
+  }
+  calibrated.cam1.distortion[0] *= 1.03;
+  calibrated.cam2.distortion[0] *= 1.03;
+  EXPECT_EQ(lens_bend_rad(rig.cam1, {100.f, 50.f}, rig.cam1.bearing({100.0, 50.0})), 0.0);  // pinhole: none
+  const cv::Point2f centre(float(truth.cam1.cx), float(truth.cam1.cy)), corner(120.f, 80.f);
+  const auto bend = [&](const cv::Point2f& px) { return lens_bend_rad(truth.cam1, px, undistorted_bearings(truth.cam1, {px})[0]); };
+  EXPECT_LT(bend(centre), 1e-9);
+  EXPECT_GT(bend(corner), 0.02);  // k1 = -0.37 bends a ray near the corner by degrees
+
+  double sum_equal = 0.0, sum_weighted = 0.0;
+  const int n = 4;
+  for (int k = 0; k < n; ++k) {
+    std::mt19937 rng(31 + k);
+    const Pose T = pose_perturb(prior.T_mu, (Vec6() << 0.5 * prior.sigma(0), 0, 0, 0, 0, 0).finished());
+    const RenderedPair pair = render_pair(make_scene(rig.cam1, 7 + k), rig, T, 1.5, rng);
+    const cv::Mat left = distort_image(pair.left, truth.cam1), right = distort_image(pair.right, truth.cam2);
+    for (double fraction : {0.0, 0.08}) {
+      VisionOptions o = seeded_options();
+      o.lens_error_fraction = fraction;
+      const VisionResult r = VisionRelativePose(o, calibrated, prior).process(left, right);
+      ASSERT_TRUE(r.has_solution) << r.message;
+      const double e = rad2deg(rotation_error_rad(pair.T_c1_c2.q, r.q_c1_c2));
+      (fraction == 0.0 ? sum_equal : sum_weighted) += e / n;
+      std::printf("pair %d, lens_error_fraction %.2f: rotation error %.4f deg, inliers %d\n", k, fraction, e, r.num_inliers);
+    }
+  }
+  std::printf("mean rotation error: equal weights %.4f deg, lens-weighted %.4f deg\n", sum_equal, sum_weighted);
+  EXPECT_LT(sum_weighted, 0.9 * sum_equal);
+}
+
 }  // namespace
 }  // namespace flexstereo::vision::test

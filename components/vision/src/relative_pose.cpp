@@ -100,6 +100,7 @@ struct Linearisation {
   Vec5 g = Vec5::Zero();  // J^T W r
   double cost = 0.0;      // sum of Huber losses
   double weighted_sq = 0.0, weight_sum = 0.0;
+  double raw_weighted_sq = 0.0;  // the same with the residuals not divided by their noise scale
 };
 
 double huber_weight(double r, double c) { return std::abs(r) <= c ? 1.0 : c / std::abs(r); }
@@ -126,6 +127,7 @@ Linearisation linearise(const Bearings& f1, const Bearings& f2, const std::vecto
     L.g += w * J * r;
     L.cost += huber_loss(r, huber);
     L.weighted_sq += w * r * r;
+    L.raw_weighted_sq += w * r * r * s[i] * s[i];
     L.weight_sum += w;
   }
   return L;
@@ -161,12 +163,13 @@ int gauss_newton(const Bearings& f1, const Bearings& f2, const std::vector<doubl
   return it;
 }
 
-std::vector<int> select_inliers(const Bearings& f1, const Bearings& f2, const std::vector<double>& s,
-                                const CameraRelativePose& T, double threshold) {
+// The threshold is one angle for every match: a noisier match weighs less in the fit, but an error
+// beyond the threshold is not the noise model's to excuse (a mis-modelled lens edge stays out).
+std::vector<int> select_inliers(const Bearings& f1, const Bearings& f2, const CameraRelativePose& T, double threshold) {
   const Mat3 E = essential(T);
   std::vector<int> idx;
   for (size_t i = 0; i < f1.size(); ++i) {
-    if (std::abs(sampson_angular_error(E, f1[i], f2[i])) <= threshold * s[i]) idx.push_back(static_cast<int>(i));
+    if (std::abs(sampson_angular_error(E, f1[i], f2[i])) <= threshold) idx.push_back(static_cast<int>(i));
   }
   return idx;
 }
@@ -242,7 +245,7 @@ RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const s
   if (o.refine) {
     // Two passes: refine on RANSAC's set, re-select with our own error, refine again.
     out.iterations = gauss_newton(f1, f2, s, out.inliers, out.pose, o);
-    out.inliers = select_inliers(f1, f2, s, out.pose, o.ransac_threshold_rad);
+    out.inliers = select_inliers(f1, f2, out.pose, o.ransac_threshold_rad);
     if (out.inliers.size() < 6) return out;
     out.iterations += gauss_newton(f1, f2, s, out.inliers, out.pose, o);
   }
@@ -250,7 +253,10 @@ RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const s
   if (n < 6) return out;
   const Linearisation L = linearise(f1, f2, s, out.inliers, out.pose, o.huber_rad);
   const double dof = std::max(1, n - 5);
-  const double s2 = L.weighted_sq / dof * (n / std::max(L.weight_sum, 1.0));
+  // s^2 is the noise of a match of scale 1. If the scales overstate how much noisier the others are
+  // (a lens model that is in fact exact), the scaled residuals understate it, and the unscaled ones
+  // give it: the larger of the two is never optimistic, and with every scale 1 they are equal.
+  const double s2 = std::max(L.weighted_sq, L.raw_weighted_sq) / dof * (n / std::max(L.weight_sum, 1.0));
   out.residual_sigma_rad = std::sqrt(s2);
   const double inflation = (1.0 + o.small_sample_inliers / n) * o.covariance_inflation;
   out.covariance = s2 * inflation * robust_inverse(L.H);

@@ -120,6 +120,18 @@ std::vector<cv::Point2d> project_distorted(const PinholeCamera& cam, const std::
   return img;
 }
 
+double lens_bend_rad(const PinholeCamera& cam, const cv::Point2f& px, const Vec3& bearing) {
+  if (!cam.has_distortion()) return 0.0;
+  // The ray of the same model with its coefficients zero: the pinhole's for radtan, r = theta for
+  // equidistant (a fisheye's own projection is not a correction, only its k1..k4 are).
+  Vec3 base = cam.bearing(Eigen::Vector2d(px.x, px.y));
+  if (cam.distortion_model == DistortionModel::kEquidistant) {
+    const double mx = (px.x - cam.cx) / cam.fx, my = (px.y - cam.cy) / cam.fy, theta = std::hypot(mx, my);
+    if (theta > 0.0) base = Vec3(std::sin(theta) * mx / theta, std::sin(theta) * my / theta, std::cos(theta));
+  }
+  return std::atan2(base.cross(bearing).norm(), base.dot(bearing));
+}
+
 bool project_distorted(const PinholeCamera& cam, const Vec3& x_c, Eigen::Vector2d& uv) {
   if (x_c.z() <= 0.0) return false;
   if (!cam.has_distortion()) return cam.project(x_c, uv);

@@ -232,7 +232,17 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   const Bearings all1 = bearings1_(px1);
   const Bearings all2 = bearings2_(points_of(fs2.keypoints));
   Bearings f1, f2;
-  std::vector<double> noise_scale;  // keypoint size relative to the finest: localisation noise grows with it
+  // Relative noise of each match: its keypoints' size against the finest (localisation noise grows
+  // with it), and the lens model's error, a share of the angle the model bends each ray by, against
+  // the keypoints' own noise (two bearings: 2 sigma^2 / f^2).
+  std::vector<double> noise_scale;
+  const double f_mean = 0.25 * (rig_.cam1.fx + rig_.cam1.fy + rig_.cam2.fx + rig_.cam2.fy);
+  const double lens_k2 = std::pow(o.lens_error_fraction * f_mean / o.keypoint_sigma_px, 2) / 2.0;
+  const auto lens_scale = [&](const cv::Point2f& u1, const Vec3& b1, const cv::Point2f& u2, const Vec3& b2) {
+    if (lens_k2 == 0.0) return 1.0;
+    const double a1 = lens_bend_rad(rig_.cam1, u1, b1), a2 = lens_bend_rad(rig_.cam2, u2, b2);
+    return std::sqrt(1.0 + lens_k2 * (a1 * a1 + a2 * a2));
+  };
   // Correspondences f1 <-> f2, guided by and kept inside the prior's epipolar band, or without the prior.
   cv::Mat right_derotated;  // made on first use, once per pair
   auto correspond = [&](bool by_prior) {
@@ -278,15 +288,16 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
       for (size_t k = 0; k < kept.size(); ++k) {
         f1.push_back(all1[matches[kept[k]].queryIdx]);
         f2.push_back(b2[k]);
-        noise_scale.push_back(1.0);
+        noise_scale.push_back(lens_scale(p1[kept[k]], f1.back(), q2[k], b2[k]));
       }
     } else {
       const double base1 = min_size(fs1.keypoints), base2 = min_size(fs2.keypoints);
       for (const cv::DMatch& m : matches) {
         f1.push_back(all1[m.queryIdx]);
         f2.push_back(all2[m.trainIdx]);
-        noise_scale.push_back(std::max({1.0, fs1.keypoints[m.queryIdx].size / base1,
-                                        fs2.keypoints[m.trainIdx].size / base2}));
+        const cv::KeyPoint &k1 = fs1.keypoints[m.queryIdx], &k2 = fs2.keypoints[m.trainIdx];
+        noise_scale.push_back(std::max({1.0, k1.size / base1, k2.size / base2}) *
+                              lens_scale(k1.pt, f1.back(), k2.pt, f2.back()));
       }
     }
     r.timings.subpixel_ms += ms_since(t0);

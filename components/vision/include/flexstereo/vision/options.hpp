@@ -72,6 +72,10 @@ struct VisionOptions {
   double covariance_inflation = 4.5;   // extra factor on Sigma_cam (chi^2-calibrated on flexstereo_sim)
   double scale_variance_factor = 1e4;  // along-baseline variance = this x prior's (vision has no scale)
   double rotation_sigma_floor_rad = 0.0;  // added in quadrature to each rotation axis (model error)
+  // Lens-model error: a match's bearing noise grows by lens_error_fraction x the angle the camera's
+  // distortion model bends its rays there, against keypoint_sigma_px of keypoint noise (0: off).
+  double lens_error_fraction = 0.08;
+  double keypoint_sigma_px = 0.5;
 
   // --- quality checks (feature-poor / degenerate) ---
   int min_features = 80;           // per image

@@ -57,9 +57,10 @@ struct RefinedPose {
 };
 /// Gauss-Newton with a Huber loss over the inliers (skipped when options.refine is false), inlier
 /// re-selection over all pairs, and covariance = s^2 (J^T W J)^-1, inflated for small inlier sets.
-/// `noise_scale[i]` (>= 1, empty = all 1) is the relative bearing noise of pair i, e.g. the pyramid scale
-/// of its keypoints: residuals are divided by it, so coarse features weigh less and s^2 is the finest
-/// level's noise. A direction the data cannot see at all gets a huge variance.
+/// `noise_scale[i]` (>= 1, empty = all 1) is the relative bearing noise of pair i: the pyramid scale of
+/// its keypoints, the lens model's error there. Residuals are divided by it in the fit and the
+/// covariance, so such matches weigh less and s^2 is the finest, best-modelled matches' noise; the inlier
+/// re-selection uses the one threshold for all. A direction the data cannot see at all gets a huge variance.
 RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
                                  const CameraRelativePose& initial, const VisionOptions& options,
                                  const std::vector<double>& noise_scale = {});

@@ -32,6 +32,12 @@ class BearingTable {
   std::vector<bool> cell_ok_; // the cell interpolates within kMaxErrorPx, row-major (nx_ - 1 per row)
 };
 
+/// Angle [rad] between `bearing`, the lens model's ray for raw pixel `px`, and the ray the same model
+/// gives with its distortion coefficients zero (radtan: the ideal pinhole; equidistant: r = theta): how far
+/// the coefficients bend the ray there (0 for a pinhole camera). An error in them moves a bearing by a
+/// share of this angle.
+double lens_bend_rad(const PinholeCamera& cam, const cv::Point2f& px, const Vec3& bearing);
+
 /// Raw pixel of a point in the camera frame, with the camera's distortion (the inverse of the above;
 /// used by tests and to render distorted images).
 bool project_distorted(const PinholeCamera& cam, const Vec3& x_c, Eigen::Vector2d& uv);
