@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include <Eigen/Core>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>  // after Eigen's own headers
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -120,11 +122,11 @@ TEST(RealStereo, BoofcvCalibrationAgreesWithItsBoardImages) {
   const std::string dir = kData + "/boofcv_bumblebee2";
   if (!fs::exists(dir + "/calibration/left01.jpg")) GTEST_SKIP() << "no BoofCV board images at " << dir;
   const RealStereoSequence s = RealStereoSequence::open(dir);
-  const auto K = [](const PinholeCamera& c) { return cv::Mat((cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1)); };
   const cv::Size inner(4, 6);  // calibration_target.yaml: chess, 5 x 7 squares of 30 mm
   std::vector<cv::Point3f> board;
   for (int r = 0; r < inner.height; ++r)
     for (int c = 0; c < inner.width; ++c) board.emplace_back(0.03f * c, 0.03f * r, 0.f);
+  const double half_diagonal = 0.5 * std::hypot(s.cam1.width, s.cam1.height);
   Vec3 sum = Vec3::Zero();
   double max_radius = 0.0;
   int n = 0;
@@ -138,11 +140,11 @@ TEST(RealStereo, BoofcvCalibrationAgreesWithItsBoardImages) {
       ASSERT_TRUE(cv::findChessboardCorners(im, inner, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) << file;
       cv::cornerSubPix(im, corners, {5, 5}, {-1, -1}, {cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3});
       for (const cv::Point2f& c : corners) max_radius = std::max(max_radius, std::hypot(c.x - cam.cx, c.y - cam.cy));
-      cv::Mat rvec, tvec, R;
-      cv::solvePnP(board, corners, K(cam), cv::Mat(cam.distortion, true), rvec, tvec);
+      cv::Mat K, rvec, tvec, R;
+      cv::eigen2cv(cam.K(), K);
+      cv::solvePnP(board, corners, K, cv::Mat(cam.distortion, true), rvec, tvec);
       cv::Rodrigues(rvec, R);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) R_c_b[side](r, c) = R.at<double>(r, c);
+      cv::cv2eigen(R, R_c_b[side]);
     }
     const Mat3 R_c1_c2 = R_c_b[0] * R_c_b[1].transpose();
     sum += log_so3(Quat(s.T_c1_c2.q.toRotationMatrix().transpose() * R_c1_c2)) * 180.0 / M_PI;
@@ -150,9 +152,9 @@ TEST(RealStereo, BoofcvCalibrationAgreesWithItsBoardImages) {
   }
   const Vec3 mean = sum / n;
   std::printf("board pairs %d: mean rotation against rightToLeft %.3f %.3f %.3f deg; corners reach %.0f px of %.0f\n",
-              n, mean.x(), mean.y(), mean.z(), max_radius, std::hypot(320.0, 240.0));
+              n, mean.x(), mean.y(), mean.z(), max_radius, half_diagonal);
   EXPECT_LT(mean.cwiseAbs().maxCoeff(), 0.1);
-  EXPECT_LT(max_radius, 0.75 * std::hypot(320.0, 240.0));
+  EXPECT_LT(max_radius, 0.75 * half_diagonal);
 }
 
 TEST(RealStereo, BadFoldersNameWhatIsWrong) {

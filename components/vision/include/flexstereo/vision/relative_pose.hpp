@@ -59,8 +59,9 @@ struct RefinedPose {
 /// re-selection over all pairs, and covariance = s^2 (J^T W J)^-1, inflated for small inlier sets.
 /// `noise_scale[i]` (>= 1, empty = all 1) is the relative bearing noise of pair i: the pyramid scale of
 /// its keypoints, the lens model's error there. Residuals are divided by it in the fit and the
-/// covariance, so such matches weigh less and s^2 is the finest, best-modelled matches' noise; the inlier
-/// re-selection uses the one threshold for all. A direction the data cannot see at all gets a huge variance.
+/// covariance, so such matches weigh less; s^2 is the noise of a match of scale 1, taken as the larger of
+/// the scaled and the unscaled residuals' estimate (never optimistic when the scales overstate the
+/// others' noise). The inlier re-selection uses the one threshold for all. A direction the data cannot see at all gets a huge variance.
 RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const std::vector<int>& inliers,
                                  const CameraRelativePose& initial, const VisionOptions& options,
                                  const std::vector<double>& noise_scale = {});
