@@ -18,10 +18,18 @@ P2: 400                       # sgbm only
 sgbm_mode: sgbm               # sgbm only: sgbm | hh | 3way
 
 disparity_search:             # which disparities are searched at which resolution (docs/depth.md, "Disparity search")
-  mode: full                  # full: all of [min_disparity, +disparity_range) at full resolution |
+  mode: adaptive              # adaptive: every pair, a quarter-resolution pass over the whole range finds the largest
+                              #   disparity the scene has; the full-resolution pass searches up to it + range_margin_px
+                              #   (0.58x bare StereoBM on flight pairs instead of 0.72x, the same coverage and Delta-z) |
+                              #   full: all of [min_disparity, +disparity_range) at full resolution |
                               #   split: [min_disparity, split_disparity_px) at full resolution (far: precision),
                               #   the whole range at half resolution (near: 1/4 of the pixels); a pixel the half-
                               #   resolution pass puts at >= split_disparity_px takes it (never placed far)
+  coarse_scale: 4             # adaptive: the coarse pass matches the pair shrunk this much in both directions
+  coarse_window_size: 7       # adaptive: its BM window [coarse px] (28 image px)
+  coarse_min_pixels: 8        # adaptive: coarse pixels (8 = 128 image px) that must reach a disparity to widen the range
+  range_margin_px: 8          # adaptive: searched beyond the coarse pass's largest disparity [px]
+  min_range_px: 32            # adaptive: never fewer disparities (multiple of 16)
   split_disparity_px: 32      # split: full-resolution range ends here (min_disparity + a multiple of 16)
   near_window_size: 9         # split: BM window at half resolution (odd; 9 ≈ 18 full-resolution px)
   near_texture_scale: 1.0     # split: half-resolution texture_threshold = this x texture_threshold

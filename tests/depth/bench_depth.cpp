@@ -64,11 +64,21 @@ fd::DepthOptions variant(int64_t v, int64_t disparities = 0) {
   return o;
 }
 
-// Disparities searched per full-resolution pixel (the half-resolution pass counts a quarter).
-double searched(const fd::DepthOptions& o) {
-  if (o.search.mode == fd::DisparitySearch::kFull) return o.matcher.num_disparities;
-  return fd::full_pass_options(o.matcher, o.search).num_disparities +
-         fd::near_pass_options(o.matcher, o.search).num_disparities / 4.0;
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Disparities searched per full-resolution pixel (split: the half-resolution pass counts a quarter;
+// adaptive: the median of what the coarse pass chose, which counts 1/coarse_scale² of its range).
+double searched(const fd::DepthOptions& o, std::vector<double> chosen) {
+  const fd::SearchOptions& s = o.search;
+  if (s.mode == fd::DisparitySearch::kFull) return o.matcher.num_disparities;
+  if (s.mode == fd::DisparitySearch::kAdaptive) {
+    return median(std::move(chosen)) +
+           double(fd::coarse_pass_options(o.matcher, s).num_disparities) / (s.coarse_scale * s.coarse_scale);
+  }
+  return fd::full_pass_options(o.matcher, s).num_disparities + fd::near_pass_options(o.matcher, s).num_disparities / 4.0;
 }
 
 std::string g_flight;    // --flight DIR
@@ -136,10 +146,6 @@ struct Bare {
   }
 };
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0, Clock::time_point t1) {
@@ -174,7 +180,7 @@ void BM_Interleaved(benchmark::State& state) {
   const fd::DepthOptions o = variant(state.range(0), state.range(2));
   fd::StereoDepth stage(s.rig, o);
   fd::DepthFrame f;
-  std::vector<double> t_bare, t_ours;
+  std::vector<double> t_bare, t_ours, chosen;
   for (auto _ : state) {
     const auto t0 = Clock::now();
     bare.run(s);
@@ -183,12 +189,13 @@ void BM_Interleaved(benchmark::State& state) {
     const auto t2 = Clock::now();
     t_bare.push_back(ms_since(t0, t1));
     t_ours.push_back(ms_since(t1, t2));
+    chosen.push_back(f.search.searched_disparities);
   }
   const double mb = median(t_bare), mo = median(t_ours);
   state.counters["bare_ms"] = mb;
   state.counters["ours_ms"] = mo;
   state.counters["ratio"] = mo / mb;
-  state.counters["searched"] = searched(o);
+  state.counters["searched"] = searched(o, chosen);
 }
 
 // Rendered pairs of a flight, cycled; ratio = median over iterations of (ours / bare) on the same pair.
@@ -218,7 +225,7 @@ void BM_InterleavedFlight(benchmark::State& state) {
   for (const auto& p : pairs) stages.push_back(std::make_unique<fd::StereoDepth>(p->rig, o));
   fd::DepthFrame f;
   for (size_t i = 0; i < pairs.size(); ++i) stages[i]->process(pairs[i]->left, pairs[i]->right, pairs[i]->T_c1_c2, f);
-  std::vector<double> t_bare, t_ours, ratio;
+  std::vector<double> t_bare, t_ours, ratio, chosen;
   size_t i = 0;
   for (auto _ : state) {
     const Scene& s = *pairs[i];
@@ -230,12 +237,13 @@ void BM_InterleavedFlight(benchmark::State& state) {
     t_bare.push_back(ms_since(t0, t1));
     t_ours.push_back(ms_since(t1, t2));
     ratio.push_back(t_ours.back() / t_bare.back());
+    chosen.push_back(f.search.searched_disparities);
     i = (i + 1) % pairs.size();
   }
   state.counters["bare_ms"] = median(t_bare);
   state.counters["ours_ms"] = median(t_ours);
   state.counters["ratio"] = median(ratio);
-  state.counters["searched"] = searched(o);
+  state.counters["searched"] = searched(o, chosen);
 }
 
 // Start-up: constructing the stage (per-pixel rays of the lens), its first pair (maps, matcher buffers)
@@ -279,9 +287,11 @@ BENCHMARK(BM_Interleaved)
     ->Args({0, 1, 0})
     ->Args({1, 1, 0})
     ->Args({2, 1, 0})
-    ->Args({1, 2, 0})     // 1440×960, the same 128 disparities (depth range doubled: nearest point twice as far)
+    ->Args({0, 2, 0})     // 1440×960, the same 128 disparities (depth range doubled: nearest point twice as far)
+    ->Args({1, 2, 0})
     ->Args({2, 2, 0})
-    ->Args({1, 2, 256})   // 1440×960 with the 720×480 depth range
+    ->Args({0, 2, 256})   // 1440×960 with the 720×480 depth range
+    ->Args({1, 2, 256})
     ->Args({2, 2, 256})
     ->Args({3, 1, 0});  // --params FILE
 BENCHMARK(BM_InterleavedFlight)->Unit(benchmark::kMillisecond)->MinTime(3.0)->Arg(0)->Arg(1)->Arg(2)->Arg(3);

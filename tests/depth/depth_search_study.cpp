@@ -3,7 +3,8 @@
 // per band of rendered depth (< 50 m, 50-150 m, > 150 m; docs/evaluation.md "coverage"): coverage of the
 // pixels that can have depth, RMS depth error of the covered pixels, the share of the near band's
 // covered pixels placed more than 25 % too far (the error that hides an obstacle), the time of
-// StereoDepth::process per pair (median) and what the split search took from its half-resolution pass. For choosing the
+// StereoDepth::process per pair (median), what the split search took from its half-resolution pass, the
+// disparities the adaptive search chose, and the pixels dropped at a view's or the range's edge. For choosing the
 // disparity search on tuning flights (docs/depth.md, "Disparity search"); the held-out figures come
 // from `flexstereo eval`.
 #include <CLI/CLI.hpp>
@@ -32,8 +33,8 @@ struct Tally {
   double can[kBands] = {}, covered[kBands] = {}, sq[kBands] = {}, abs_err[kBands] = {}, too_far_near = 0;
   double rel = 0;                                       // sum of |dz| / z over covered pixels
   double common = 0, common_sq = 0, common_sq_ref = 0;  // pixels the first variant covers too
-  std::vector<double> ms;
-  double frames = 0, near_from_half = 0, filled_from_half = 0;
+  std::vector<double> ms, searched;
+  double frames = 0, near_from_half = 0, filled_from_half = 0, view_edge = 0, range_edge = 0;
 };
 
 double median_of(std::vector<double> v) {
@@ -90,6 +91,9 @@ int main(int argc, char** argv) {
           y.ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
           y.near_from_half += double(f.search.near_from_half);
           y.filled_from_half += double(f.search.filled_from_half);
+          y.view_edge += double(f.search.view_edge_rejected);
+          y.range_edge += double(f.search.range_edge_rejected);
+          y.searched.push_back(f.search.searched_disparities);
           y.frames += 1;
           if (k == 0) first = f.depth_m.clone();
           for (int v = 0; v < rendered.rows; ++v) {
@@ -120,22 +124,26 @@ int main(int argc, char** argv) {
     }
     std::printf("| variant | coverage all | < %.0f m | %.0f-%.0f m | > %.0f m | dz mean all [m] (of z) | < %.0f | %.0f-%.0f | > %.0f "
                 "| dz rms all [m] | < %.0f | %.0f-%.0f | > %.0f | near too far | dz rms on pixels the first covers too (first's) "
-                "| ms/pair (median) | near px from half res | px filled from half res |\n",
+                "| ms/pair (median) | near px from half res | px filled from half res | disparities searched (median, min-max) "
+                "| px at a view edge | px at the range edge |\n",
                 near_m, near_m, far_m, far_m, near_m, near_m, far_m, far_m, near_m, near_m, far_m, far_m);
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t k = 0; k < opts.size(); ++k) {
       const Tally& y = tally[k];
       double can = 0, cov = 0, sq = 0, ab = 0;
       for (int b = 0; b < kBands; ++b) can += y.can[b], cov += y.covered[b], sq += y.sq[b], ab += y.abs_err[b];
       std::printf("| %s | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.2f (%.1f %%) | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.1f "
-                  "| %.2f %% | %.2f (%.2f) | %.1f | %.0f | %.0f |\n",
+                  "| %.2f %% | %.2f (%.2f) | %.1f | %.0f | %.0f | %.0f (%.0f-%.0f) | %.0f | %.0f |\n",
                   params[k].c_str(), 100 * cov / can, 100 * y.covered[0] / y.can[0], 100 * y.covered[1] / y.can[1],
                   100 * y.covered[2] / y.can[2], ab / cov, 100 * y.rel / cov, y.abs_err[0] / y.covered[0],
                   y.abs_err[1] / y.covered[1], y.abs_err[2] / y.covered[2], std::sqrt(sq / cov),
                   std::sqrt(y.sq[0] / y.covered[0]), std::sqrt(y.sq[1] / y.covered[1]), std::sqrt(y.sq[2] / y.covered[2]),
                   100 * y.too_far_near / std::max(1.0, y.covered[0]), std::sqrt(y.common_sq / y.common),
                   std::sqrt(y.common_sq_ref / y.common), median_of(y.ms), y.near_from_half / std::max(1.0, y.frames),
-                  y.filled_from_half / std::max(1.0, y.frames));
+                  y.filled_from_half / std::max(1.0, y.frames), median_of(y.searched),
+                  *std::min_element(y.searched.begin(), y.searched.end()),
+                  *std::max_element(y.searched.begin(), y.searched.end()), y.view_edge / std::max(1.0, y.frames),
+                  y.range_edge / std::max(1.0, y.frames));
     }
     std::printf("(%zu variant(s); pixels of each band: %.0f / %.0f / %.0f)\n", opts.size(), tally[0].can[0],
                 tally[0].can[1], tally[0].can[2]);

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "flexstereo/common/camera.hpp"
+#include "flexstereo/depth/stereo_depth.hpp"
 
 namespace flexstereo::depth::test {
 
@@ -67,6 +68,51 @@ inline cv::Mat render_plane(const cv::Mat& tex, double m_per_px, double depth_m,
   return img;
 }
 
+/// A far textured plane at z_far with a near square patch at z_near in front of it (its pixels in
+/// `near_mask` when given), as camera `cam` at T_c1_c sees them.
+inline cv::Mat near_patch_scene(const PinholeCamera& cam, const Pose& T, double z_far, double z_near, cv::Mat* near_mask) {
+  static const cv::Mat far_tex = make_texture(2400, 1800, 5);  // 0.01 m/px: covers the view at 16 m
+  static const cv::Mat near_tex = make_texture(96, 96, 11);
+  const cv::Mat white(near_tex.size(), CV_8UC1, cv::Scalar(255));
+  cv::Mat img = render_plane(far_tex, 0.01, z_far, cam, T);
+  const cv::Mat patch = render_plane(near_tex, 0.005, z_near, cam, T);
+  const cv::Mat mask = render_plane(white, 0.005, z_near, cam, T) > 128;
+  patch.copyTo(img, mask);
+  if (near_mask) *near_mask = mask;
+  return img;
+}
+
+/// Depth of a near patch's interior pixels: how many, how many within `close_rel` of z_near, and how
+/// many placed more than 25 % too far (the error that hides an obstacle).
+struct PatchScore {
+  int n = 0, close = 0, too_far = 0;
+};
+inline PatchScore score_patch(const cv::Mat& depth, const cv::Mat& interior, double z_near, double close_rel) {
+  PatchScore p;
+  for (int v = 0; v < interior.rows; ++v) {
+    for (int u = 0; u < interior.cols; ++u) {
+      if (!interior.at<uint8_t>(v, u)) continue;
+      ++p.n;
+      const float z = depth.at<float>(v, u);
+      if (std::isnan(z)) continue;
+      p.close += std::abs(z - z_near) < close_rel * z_near;
+      p.too_far += z > 1.25 * z_near;
+    }
+  }
+  return p;
+}
+
+/// Matcher options for the small synthetic scenes (64 disparities, window 11, and stereo_image_proc's
+/// texture and uniqueness: these scenes need density).
+inline DepthOptions small_scene_options() {
+  DepthOptions o;
+  o.matcher.num_disparities = 64;
+  o.matcher.block_size = 11;
+  o.matcher.texture_threshold = 10;
+  o.matcher.uniqueness_ratio = 15;
+  return o;
+}
+
 inline PinholeCamera small_camera(int w = 320, int h = 240, double f = 400.0) {
   PinholeCamera c;
   c.width = w;
@@ -75,6 +121,13 @@ inline PinholeCamera small_camera(int w = 320, int h = 240, double f = 400.0) {
   c.cx = 0.5 * (w - 1);
   c.cy = 0.5 * (h - 1);
   return c;
+}
+
+/// Two small_camera()s (the pose between them is the test's).
+inline StereoRig small_rig() {
+  StereoRig rig;
+  rig.cam1 = rig.cam2 = small_camera();
+  return rig;
 }
 
 }  // namespace flexstereo::depth::test

@@ -13,11 +13,7 @@ namespace flexstereo::depth {
 namespace {
 
 DepthOptions options(int row_binning) {
-  DepthOptions o;
-  o.matcher.num_disparities = 64;
-  o.matcher.block_size = 11;
-  o.matcher.texture_threshold = 10;  // the small synthetic scenes need density
-  o.matcher.uniqueness_ratio = 15;
+  DepthOptions o = test::small_scene_options();
   o.search.row_binning = row_binning;
   return o;
 }

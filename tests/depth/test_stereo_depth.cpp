@@ -15,22 +15,13 @@ namespace {
 
 using test::DepthStats;
 using test::make_texture;
+using test::near_patch_scene;
 using test::render_plane;
-using test::small_camera;
+using test::small_rig;
 using test::stats;
 
-StereoRig small_rig() {
-  StereoRig rig;
-  rig.cam1 = rig.cam2 = small_camera();
-  return rig;
-}
-
 DepthOptions test_options() {
-  DepthOptions o;
-  o.matcher.num_disparities = 64;
-  o.matcher.block_size = 11;
-  o.matcher.texture_threshold = 10;  // stereo_image_proc's values: the small synthetic scenes need density
-  o.matcher.uniqueness_ratio = 15;
+  DepthOptions o = test::small_scene_options();
   o.output_point_cloud = true;
   o.output_preview = true;
   return o;
@@ -300,18 +291,6 @@ DepthOptions split_options() {
   return o;
 }
 
-cv::Mat near_patch_scene(const PinholeCamera& cam, const Pose& T, double z_far, double z_near, cv::Mat* near_mask) {
-  static const cv::Mat far_tex = make_texture(2400, 1800, 5);  // 0.01 m/px: covers the view at 16 m
-  static const cv::Mat near_tex = make_texture(96, 96, 11);
-  const cv::Mat white(near_tex.size(), CV_8UC1, cv::Scalar(255));
-  cv::Mat img = render_plane(far_tex, 0.01, z_far, cam, T);
-  const cv::Mat patch = render_plane(near_tex, 0.005, z_near, cam, T);
-  const cv::Mat mask = render_plane(white, 0.005, z_near, cam, T) > 128;
-  patch.copyTo(img, mask);
-  if (near_mask) *near_mask = mask;
-  return img;
-}
-
 // A far plane (d = 12.5 px, below the split): full-resolution depth as in full mode.
 TEST(StereoDepth, SplitMatchesTheFarRangeAtFullResolution) {
   const StereoRig rig = small_rig();
@@ -367,20 +346,10 @@ TEST(StereoDepth, SplitNeverPlacesANearObstacleFar) {
   cv::dilate(near_mask, around, cv::Mat(), cv::Point(-1, -1), o.matcher.block_size);
   cv::Mat interior;
   cv::erode(near_mask, interior, cv::Mat(), cv::Point(-1, -1), o.search.near_window_size);
-  int n = 0, close = 0, too_far = 0;
-  for (int v = 0; v < interior.rows; ++v) {
-    for (int u = 0; u < interior.cols; ++u) {
-      if (!interior.at<uint8_t>(v, u)) continue;
-      ++n;
-      const float z = f.depth_m.at<float>(v, u);
-      if (std::isnan(z)) continue;
-      close += std::abs(z - Z_near) < 0.05 * Z_near;
-      too_far += z > 1.25 * Z_near;
-    }
-  }
-  ASSERT_GT(n, 200);
-  EXPECT_GT(double(close) / n, 0.5);
-  EXPECT_EQ(too_far, 0);
+  const test::PatchScore p = test::score_patch(f.depth_m, interior, Z_near, 0.05);
+  ASSERT_GT(p.n, 200);
+  EXPECT_GT(double(p.close) / p.n, 0.5);
+  EXPECT_EQ(p.too_far, 0);
   // The far plane away from the obstacle: full-resolution precision.
   const DepthStats far = stats(f.depth_m.rowRange(0, 40), Z_far);
   EXPECT_GT(far.valid_fraction, 0.5);
@@ -433,7 +402,9 @@ TEST(StereoDepth, SplitFillFromHalfOnlyAddsPixels) {
   ASSERT_TRUE(a.ok() && b.ok());
   const cv::Mat va = a.depth_m == a.depth_m, vb = b.depth_m == b.depth_m;
   EXPECT_EQ(cv::countNonZero(va & ~vb), 0);
-  EXPECT_EQ(size_t(cv::countNonZero(vb & ~va)), b.search.filled_from_half);
+  // Every filled pixel is new, but those whose block leaves a view (dropped after the merge).
+  const size_t dropped_filled = b.search.view_edge_rejected - a.search.view_edge_rejected;
+  EXPECT_EQ(size_t(cv::countNonZero(vb & ~va)), b.search.filled_from_half - dropped_filled);
 }
 
 TEST(DepthOptions, SplitIsValidated) {

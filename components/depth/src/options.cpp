@@ -48,8 +48,10 @@ DepthOptions DepthOptions::from_config(const ConfigNode& c) {
     s.mode = DisparitySearch::kFull;
   } else if (mode == "split") {
     s.mode = DisparitySearch::kSplit;
+  } else if (mode == "adaptive") {
+    s.mode = DisparitySearch::kAdaptive;
   } else {
-    throw se.error("mode", "must be 'full' or 'split' (got '" + mode + "')");
+    throw se.error("mode", "must be 'full', 'split' or 'adaptive' (got '" + mode + "')");
   }
   s.split_disparity_px = se.get_int_in_range("split_disparity_px", s.split_disparity_px, 1, 4096);
   s.near_window_size = se.get_int_in_range("near_window_size", s.near_window_size, 5, 255);
@@ -57,6 +59,11 @@ DepthOptions DepthOptions::from_config(const ConfigNode& c) {
   s.fill_from_half = se.get<bool>("fill_from_half", s.fill_from_half);
   s.far_agreement_px = se.get_in_range("far_agreement_px", s.far_agreement_px, -1.0, 4096.0);
   s.row_binning = se.get_int_in_range("row_binning", s.row_binning, 1, 2);
+  s.coarse_scale = se.get_int_in_range("coarse_scale", s.coarse_scale, 2, 16);
+  s.coarse_window_size = se.get_int_in_range("coarse_window_size", s.coarse_window_size, 5, 255);
+  s.coarse_min_pixels = se.get_int_in_range("coarse_min_pixels", s.coarse_min_pixels, 1, 1 << 20);
+  s.range_margin_px = se.get_int_in_range("range_margin_px", s.range_margin_px, 0, 4096);
+  s.min_range_px = se.get_int_in_range("min_range_px", s.min_range_px, 16, 4096);
 
   const std::string post = c.get<std::string>("post_filter", "none");
   if (post == "none") {
@@ -132,6 +139,15 @@ void DepthOptions::validate() const {
     }
     if (!(s.near_texture_scale >= 0.0)) bad("disparity_search.near_texture_scale must be >= 0");
   }
+  if (s.mode == DisparitySearch::kAdaptive) {
+    if (s.coarse_scale < 2) bad("disparity_search.coarse_scale must be >= 2");
+    if (s.coarse_window_size % 2 == 0 || s.coarse_window_size < 5 || s.coarse_window_size > 255) {
+      bad("disparity_search.coarse_window_size must be odd in [5, 255]");
+    }
+    if (s.coarse_min_pixels < 1) bad("disparity_search.coarse_min_pixels must be >= 1");
+    if (s.range_margin_px < 0) bad("disparity_search.range_margin_px must be >= 0");
+    if (s.min_range_px < 16 || s.min_range_px % 16 != 0) bad("disparity_search.min_range_px must be a positive multiple of 16");
+  }
   if (post_filter == PostFilter::kWls) {
     std::string why;
     if (!wls_available(&why)) bad("post_filter wls: " + why);
@@ -173,8 +189,14 @@ std::string DepthOptions::summary() const {
     << " match_brightness=" << (m.match_brightness ? "true" : "false");
   if (m.type == MatcherType::kSGBM) s << " P1=" << m.sgbm_p1 << " P2=" << m.sgbm_p2 << " sgbm_mode=" << m.sgbm_mode;
   const SearchOptions& se = search;
-  s << "\ndepth: disparity_search mode=" << (se.mode == DisparitySearch::kFull ? "full" : "split")
+  s << "\ndepth: disparity_search mode="
+    << (se.mode == DisparitySearch::kFull ? "full" : se.mode == DisparitySearch::kSplit ? "split" : "adaptive")
     << " row_binning=" << se.row_binning;
+  if (se.mode == DisparitySearch::kAdaptive) {
+    s << " coarse_scale=" << se.coarse_scale << " coarse_window_size=" << se.coarse_window_size
+      << " coarse_min_pixels=" << se.coarse_min_pixels << " range_margin_px=" << se.range_margin_px
+      << " min_range_px=" << se.min_range_px;
+  }
   if (se.mode == DisparitySearch::kSplit) {
     s << " split_disparity_px=" << se.split_disparity_px << " near_window_size=" << se.near_window_size
       << " near_texture_scale=" << se.near_texture_scale << " far_agreement_px=" << se.far_agreement_px

@@ -104,15 +104,17 @@ cv::Matx34d binned_rows(const cv::Matx34d& P, int b) {
   return Pb;
 }
 
-/// The disparity range of `m` in half-resolution pixels (rounded out to a multiple of 16).
-MatcherOptions halved(const MatcherOptions& m) {
-  MatcherOptions h = m;
-  h.min_disparity = m.min_disparity >= 0 ? m.min_disparity / 2 : -((1 - m.min_disparity) / 2);
-  const int top = (m.min_disparity + m.num_disparities + 1) / 2;  // half-resolution px, rounded up
-  h.num_disparities = (top - h.min_disparity + 15) / 16 * 16;
-  h.speckle_size = m.speckle_size / 4;  // a quarter of the pixels per area
-  return h;
+/// The disparity range of `m` in pixels of a grid `k` times coarser (rounded out to a multiple of 16).
+MatcherOptions scaled(const MatcherOptions& m, int k) {
+  const auto floor_div = [](int a, int b) { return a >= 0 ? a / b : -((b - 1 - a) / b); };
+  MatcherOptions c = m;
+  c.min_disparity = floor_div(m.min_disparity, k);
+  const int top = -floor_div(-(m.min_disparity + m.num_disparities), k);  // rounded up
+  c.num_disparities = (top - c.min_disparity + 15) / 16 * 16;
+  c.speckle_size = m.speckle_size / (k * k);  // 1/k² of the pixels per area
+  return c;
 }
+MatcherOptions halved(const MatcherOptions& m) { return scaled(m, 2); }
 }  // namespace
 
 MatcherOptions near_pass_options(const MatcherOptions& m, const SearchOptions& s) {
@@ -120,6 +122,12 @@ MatcherOptions near_pass_options(const MatcherOptions& m, const SearchOptions& s
   h.block_size = s.near_window_size;
   h.texture_threshold = int(std::lround(s.near_texture_scale * m.texture_threshold));
   return h;
+}
+
+MatcherOptions coarse_pass_options(const MatcherOptions& m, const SearchOptions& s) {
+  MatcherOptions c = scaled(m, s.coarse_scale);
+  c.block_size = s.coarse_window_size;
+  return c;
 }
 
 MatcherOptions wls_pass_options(const MatcherOptions& m, const WlsOptions& w) {
@@ -155,6 +163,9 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
     matcher_ = create_matcher(full_pass_options(opt_.matcher, opt_.search));
   }
   if (opt_.search.mode == DisparitySearch::kSplit) near_matcher_ = create_matcher(near_pass_options(opt_.matcher, opt_.search));
+  if (opt_.search.mode == DisparitySearch::kAdaptive) {
+    coarse_matcher_ = create_matcher(coarse_pass_options(opt_.matcher, opt_.search));
+  }
   // Normalised undistorted ray of every raw left pixel: independent of T_c1_c2, computed once.
   const PinholeCamera& c = rig_.cam1;
   std::vector<cv::Point2f> px;
@@ -210,6 +221,7 @@ void StereoDepth::set_matcher_thresholds(const MatcherOptions& m) {
   // Each matcher as the constructor derived it (its speckle area in its own pixels).
   apply(*matcher_, opt_.post_filter == PostFilter::kWls ? wls_pass_options(m, opt_.wls) : full_pass_options(m, opt_.search));
   if (near_matcher_) apply(*near_matcher_, near_pass_options(m, opt_.search));
+  if (coarse_matcher_) apply(*coarse_matcher_, coarse_pass_options(m, opt_.search));
   opt_.matcher = m;
 }
 
@@ -315,10 +327,83 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
     const int left = std::max(roi1.x + m.block_size / 2, 0);
     roi_valid_ = cv::Rect(left, roi_valid_.y, roi_valid_.x + roi_valid_.width - left, roi_valid_.height);
   }
+  find_view_limits();
   T_maps_ = T_c1_c2;
   have_maps_ = true;
   ++rebuilds_;
   return true;
+}
+
+namespace {
+/// Pixels a block centred on a pixel reaches beyond it, pre-filter included, in the grid it matches.
+int block_reach(const MatcherOptions& m, int block_size) {
+  const bool normalized = m.type == MatcherType::kBM && m.prefilter_type == cv::StereoBM::PREFILTER_NORMALIZED_RESPONSE;
+  return block_size / 2 + (normalized ? m.prefilter_size / 2 : 1);  // x-Sobel (BM, SGBM): one pixel
+}
+}  // namespace
+
+void StereoDepth::find_view_limits() {
+  const MatcherOptions& m = opt_.matcher;
+  const SearchOptions& s = opt_.search;
+  // The block's reach along the row in image pixels: the widest of the passes in use (each matches its
+  // own grid).
+  // Only columns count: black rows lie on the same rectified rows of both images and match each other
+  // at every disparity alike, while a black-to-image step across the row is a strong x-gradient that
+  // finds the other image's step (measured on tuning flights: the block's rows too cost a tenth of the
+  // near band's coverage and removed no further error).
+  int reach = block_reach(m, m.block_size);
+  if (opt_.post_filter == PostFilter::kWls) reach *= opt_.wls.match_scale;
+  if (s.mode == DisparitySearch::kSplit) reach = std::max(reach, 2 * block_reach(m, s.near_window_size));
+  view_reach_ = reach;
+  const int W = rig_.cam1.width, H = rig_.cam1.height, b = s.row_binning;
+  const cv::Mat* maps[2] = {&map1x_, &map2x_};
+  const PinholeCamera* cams[2] = {&rig_.cam1, &rig_.cam2};
+  for (int k = 0; k < 2; ++k) {
+    // A rectified pixel shows the camera when all four source pixels of its bilinear sample are inside.
+    const int sw = cams[k]->width - 2, sh = cams[k]->height - 2;
+    view_lo_[k].resize(size_t(H));
+    view_hi_[k].resize(size_t(H));
+    for (int v = 0; v < H; ++v) {
+      const cv::Vec2s* xy = maps[k]->ptr<cv::Vec2s>(v / b);
+      const auto inside = [&](int u) { return xy[u][0] >= 0 && xy[u][0] <= sw && xy[u][1] >= 0 && xy[u][1] <= sh; };
+      int a = 0, z = W - 1;
+      while (a < W && !inside(a)) ++a;
+      while (z >= a && !inside(z)) --z;
+      view_lo_[k][size_t(v)] = a;  // lo > hi: the row shows nothing of this camera
+      view_hi_[k][size_t(v)] = z;
+    }
+  }
+}
+
+size_t StereoDepth::reject_view_edges() {
+  const MatcherOptions& m = opt_.matcher;
+  const int W = rig_.cam1.width, H = rig_.cam1.height;
+  const int16_t invalid = int16_t((m.min_disparity - 1) * 16), d_min = int16_t(m.min_disparity * 16);
+  const int d_top = m.min_disparity + m.num_disparities;  // no disparity reaches this
+  size_t rejected = 0;
+  const auto drop = [&](int16_t& d, bool out) {
+    rejected += out;
+    d = out ? invalid : d;
+  };
+  for (int v = 0; v < H; ++v) {
+    int16_t* d = disp16_.ptr<int16_t>(v);
+    const int l_lo = std::max(0, view_lo_[0][size_t(v)] + view_reach_);
+    const int l_hi = std::min(W - 1, view_hi_[0][size_t(v)] - view_reach_);
+    const int r_lo = view_lo_[1][size_t(v)] + view_reach_, r_hi = view_hi_[1][size_t(v)] - view_reach_;
+    if (l_lo > l_hi) {
+      for (int u = 0; u < W; ++u) drop(d[u], d[u] >= d_min);
+      continue;
+    }
+    for (int u = 0; u < l_lo; ++u) drop(d[u], d[u] >= d_min);
+    for (int u = l_hi + 1; u < W; ++u) drop(d[u], d[u] >= d_min);
+    // The right image's block is centred on u − d (in 1/16 px): only columns near its view's edges can
+    // leave it.
+    for (int u = l_lo; u <= std::min(l_hi, r_lo + d_top); ++u) drop(d[u], d[u] >= d_min && u * 16 - d[u] < r_lo * 16);
+    for (int u = std::max(l_lo, r_hi + m.min_disparity); u <= l_hi; ++u) {
+      drop(d[u], d[u] >= d_min && u * 16 - d[u] > r_hi * 16);
+    }
+  }
+  return rejected;
 }
 
 DepthFrame StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose& T_c1_c2) {
@@ -395,14 +480,16 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
     if (l > 0.0 && r > 0.0) rect_right_.convertTo(rect_right_, -1, l / r);
   }
 
-  const bool wls = opt_.post_filter == PostFilter::kWls;
-  if (wls) {
+  out.search = SearchInfo{};
+  out.search.searched_disparities = full.num_disparities;
+  if (opt_.post_filter == PostFilter::kWls) {
     match_wls();
   } else {
-    match_full_width(pad);
+    if (opt_.search.mode == DisparitySearch::kAdaptive) out.search.searched_disparities = choose_range(out.search);
+    match_full_width(pad, out.search);
   }
-  out.search = SearchInfo{};
   if (split) match_near_half(out.search);
+  out.search.view_edge_rejected = reject_view_edges();
 
   disparity_to_depth(b, out);
   if (opt_.output_disparity) {
@@ -411,8 +498,8 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   } else {
     out.disparity_px.release();
   }
-  out.disparity_info = {float(f_rect_), float(b), float(m.min_disparity),
-                        float(m.min_disparity + m.num_disparities - 1), 1.f / 16.f, roi_valid_};
+  const int searched_top = split ? m.min_disparity + m.num_disparities : full.min_disparity + out.search.searched_disparities;
+  out.disparity_info = {float(f_rect_), float(b), float(m.min_disparity), float(searched_top - 1), 1.f / 16.f, roi_valid_};
   if (opt_.output_point_cloud) {
     ensure_exclusive(out.points_c1, out.depth_m.rows, out.depth_m.cols, CV_32FC3);
     for (int v = 0; v < out.depth_m.rows; ++v) {
@@ -436,22 +523,84 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   out.message.clear();
 }
 
-void StereoDepth::match_full_width(int pad) {
-  const cv::Mat& L = pad > 0 ? padded_left_ : rect_left_;
-  const cv::Mat& R = pad > 0 ? padded_right_ : rect_right_;
-  if (opt_.search.row_binning == 1) {
-    if (pad > 0) {
-      matcher_->compute(L, R, padded_disp_);
-      padded_disp_.colRange(pad, padded_disp_.cols).copyTo(disp16_);  // continuous: disparity_to_depth indexes it
-    } else {
-      matcher_->compute(L, R, disp16_);
-    }
-    return;
+void StereoDepth::match_full_width(int pad, SearchInfo& info) {
+  const MatcherOptions full = full_pass_options(opt_.matcher, opt_.search);
+  const int range = info.searched_disparities;
+  // The padded buffers hold `pad` black columns for the whole range; a shorter range needs fewer.
+  const int used = pad > 0 ? std::max(0, full.min_disparity + range) : 0;
+  const cv::Mat L = pad > 0 ? padded_left_.colRange(pad - used, padded_left_.cols) : rect_left_;
+  const cv::Mat R = pad > 0 ? padded_right_.colRange(pad - used, padded_right_.cols) : rect_right_;
+  if (matcher_->getNumDisparities() != range) matcher_->setNumDisparities(range);
+  cv::Mat& raw = opt_.search.row_binning == 1 && used == 0 ? disp16_ : binned_disp_;
+  matcher_->compute(L, R, raw);
+  if (range < full.num_disparities) {
+    // A minimum on the range's upper edge (OpenCV reports it without sub-pixel refinement, at the last
+    // disparity): the true disparity may lie beyond the range, so it is dropped rather than kept short.
+    cv::compare(raw, (full.min_disparity + range - 1) * 16, mask_, cv::CMP_GE);
+    info.range_edge_rejected = size_t(cv::countNonZero(mask_));
+    raw.setTo(int16_t((opt_.matcher.min_disparity - 1) * 16), mask_);
   }
-  matcher_->compute(L, R, binned_disp_);
-  // Each binned row back to its image rows; disparities are in full-width pixels already.
-  cv::resize(binned_disp_.colRange(pad, binned_disp_.cols), disp16_, cv::Size(rig_.cam1.width, rig_.cam1.height),
-             0, 0, cv::INTER_NEAREST);
+  if (&raw == &disp16_) return;
+  const cv::Mat valid = raw.colRange(used, raw.cols);
+  if (opt_.search.row_binning == 1) {
+    valid.copyTo(disp16_);  // continuous: disparity_to_depth indexes it
+  } else {
+    // Each binned row back to its image rows; disparities are in full-width pixels already.
+    cv::resize(valid, disp16_, cv::Size(rig_.cam1.width, rig_.cam1.height), 0, 0, cv::INTER_NEAREST);
+  }
+}
+
+int StereoDepth::choose_range(SearchInfo& info) {
+  const MatcherOptions& m = opt_.matcher;
+  const SearchOptions& s = opt_.search;
+  const MatcherOptions c = coarse_pass_options(m, s);
+  const int k = s.coarse_scale;
+  const cv::Size size((rig_.cam1.width + k - 1) / k, (rig_.cam1.height + k - 1) / k);
+  const int pad = m.match_left_border ? std::max(0, c.min_disparity + c.num_disparities) : 0;
+  for (cv::Mat* p : {&coarse_padded_left_, &coarse_padded_right_}) {
+    if (p->rows != size.height || p->cols != size.width + pad) *p = cv::Mat::zeros(size.height, size.width + pad, CV_8UC1);
+  }
+  cv::Mat cl = coarse_padded_left_.colRange(pad, pad + size.width), cr = coarse_padded_right_.colRange(pad, pad + size.width);
+  cv::resize(rect_left_, cl, size, 0, 0, cv::INTER_AREA);  // each coarse pixel the mean of what it covers
+  cv::resize(rect_right_, cr, size, 0, 0, cv::INTER_AREA);
+  coarse_matcher_->compute(coarse_padded_left_, coarse_padded_right_, coarse_disp_);
+  // Histogram of the valid coarse disparities [coarse px], without blocks that leave a camera's view
+  // (the phantom matches of reject_view_edges(), which would only widen the range). A coarse block
+  // spans many image rows, so here every row it covers counts: its step along a slanted bottom edge
+  // matches too.
+  const int reach = block_reach(c, c.block_size) * k, H = rig_.cam1.height;
+  hist_.assign(size_t(c.num_disparities), 0);
+  for (int r = 0; r < size.height; ++r) {
+    const int16_t* d = coarse_disp_.ptr<int16_t>(r) + pad;
+    int l_lo = 0, l_hi = rig_.cam1.width - 1, r_lo = 0, r_hi = l_hi;
+    for (int v = std::max(0, r * k - reach); v <= std::min(H - 1, r * k + k - 1 + reach); ++v) {
+      l_lo = std::max(l_lo, view_lo_[0][size_t(v)]);
+      l_hi = std::min(l_hi, view_hi_[0][size_t(v)]);
+      r_lo = std::max(r_lo, view_lo_[1][size_t(v)]);
+      r_hi = std::min(r_hi, view_hi_[1][size_t(v)]);
+    }
+    l_lo += reach, l_hi -= reach, r_lo += reach, r_hi -= reach;
+    for (int uc = 0; uc < size.width; ++uc) {
+      const int i = (d[uc] >> 4) - c.min_disparity;  // floor of the coarse disparity, from the range's start
+      if (d[uc] < c.min_disparity * 16 || i >= c.num_disparities) continue;
+      const int u = uc * k + k / 2, ur = u - (d[uc] * k) / 16;
+      if (u < l_lo || u > l_hi || ur < r_lo || ur > r_hi) continue;
+      ++hist_[size_t(i)];
+    }
+  }
+  int support = 0, top = -1;
+  for (int i = c.num_disparities - 1; i >= 0 && top < 0; --i) {
+    support += hist_[size_t(i)];
+    if (support >= s.coarse_min_pixels) top = i + c.min_disparity;
+  }
+  const MatcherOptions full = full_pass_options(m, s);
+  if (top < 0) {
+    info.coarse_max_px = -1;
+    return std::min(s.min_range_px, full.num_disparities);
+  }
+  info.coarse_max_px = (top + 1) * k;  // the coarse pixel [top, top + 1) in full-resolution px
+  const int need = info.coarse_max_px + s.range_margin_px - full.min_disparity;
+  return std::clamp((need + 15) / 16 * 16, std::min(s.min_range_px, full.num_disparities), full.num_disparities);
 }
 
 void StereoDepth::make_half_pair(int pad) {

@@ -64,6 +64,8 @@ enum class DisparitySearch {
   kFull,   // every disparity of [min_disparity, min_disparity + num_disparities) at full resolution
   kSplit,  // far range [min_disparity, split_disparity_px) at full resolution; the whole range at half
            // resolution, whose disparities >= split_disparity_px win (a near pixel is never placed far)
+  kAdaptive,  // every frame, a pass at 1/coarse_scale resolution over the whole range finds the largest
+              // disparity the scene has; the full-resolution pass searches only up to it plus a margin
 };
 
 struct SearchOptions {
@@ -78,6 +80,18 @@ struct SearchOptions {
   // split: pixels the full-resolution pass leaves invalid take a valid half-resolution disparity of any
   // range (coverage at half the precision there).
   bool fill_from_half = false;
+  // adaptive: the coarse pass matches the rectified pair shrunk by coarse_scale in both directions
+  // (INTER_AREA) over the whole range, with a coarse_window_size block (coarse pixels) and the matcher's
+  // other thresholds. The full-resolution range then ends range_margin_px above the largest disparity
+  // that at least coarse_min_pixels coarse pixels reach, rounded up to a multiple of 16 and at least
+  // min_range_px; a full-resolution minimum on that range's upper edge is dropped (the true one may lie
+  // beyond it). A coarse pixel that is too near only costs time; one too far could hide an obstacle, so
+  // the margin and the support are on the safe side.
+  int coarse_scale = 4;
+  int coarse_window_size = 7;
+  int coarse_min_pixels = 8;
+  int range_margin_px = 8;
+  int min_range_px = 32;
   // 2: the full-width pass (split: the far pass) matches the rows averaged in pairs (the rectification
   // samples each pair's centre). The disparity is horizontal, so its precision is kept while half the
   // pixels are matched; the window then spans twice as many image rows, and each binned row's
@@ -101,8 +115,14 @@ struct WlsOptions {
   double min_support = 0.5;   // ... invalid where that mean confidence is below this fraction of full
 };
 
-/// What the last frame's disparity search did (split), for diagnostics and tests.
+/// What the last frame's disparity search did, for diagnostics and tests.
 struct SearchInfo {
+  // Matches whose block reaches outside either camera's view (the black a rectification leaves): the
+  // step from black to image is a strong edge that matches the other image's step, a phantom match.
+  size_t view_edge_rejected = 0;
+  int searched_disparities = 0;  // the full-resolution pass's range this frame (adaptive: the coarse pass's choice)
+  int coarse_max_px = -1;        // adaptive: the largest supported coarse disparity [full-resolution px], -1: none
+  size_t range_edge_rejected = 0;  // adaptive: minima on the searched range's upper edge, dropped
   bool split = false;
   size_t near_from_half = 0;    // rectified pixels given the half-resolution disparity (>= split)
   size_t filled_from_half = 0;  // fill_from_half: pixels below the split filled from the half-resolution pass
@@ -219,13 +239,22 @@ class StereoDepth {
   void make_half_pair(int pad);
   /// post_filter wls: left and right disparities, filtered, low-confidence pixels invalid, into disp16_.
   void match_wls();
-  /// The full-width pass over the (padded by `pad`) rectified pair into disp16_, rows binned or not.
-  void match_full_width(int pad);
+  /// The full-width pass over the rectified pair (its buffers padded by `pad` for the whole range) into
+  /// disp16_, rows binned or not, over info.searched_disparities (adaptive: edge minima dropped).
+  void match_full_width(int pad, SearchInfo& info);
+  /// Per image row, the columns of each rectified image whose matching block (and pre-filter) stays
+  /// inside that camera's view along the row: from the maps, shrunk by the block's reach.
+  void find_view_limits();
+  /// Invalidates disparities whose block in the left or the right image leaves its view.
+  size_t reject_view_edges();
+  /// adaptive: the coarse pass over the whole range; returns the full-resolution range to search.
+  int choose_range(SearchInfo& info);
 
   StereoRig rig_;
   DepthOptions opt_;
   cv::Ptr<cv::StereoMatcher> matcher_;       // split: the full-resolution far pass
   cv::Ptr<cv::StereoMatcher> near_matcher_;  // split: the half-resolution pass
+  cv::Ptr<cv::StereoMatcher> coarse_matcher_;  // adaptive: the coarse pass
   std::unique_ptr<wls::Filter> wls_;         // wls: the plugin's right matcher + DisparityWLSFilter
   bool have_maps_ = false;
   Pose T_maps_;                         // pose the maps were built for
@@ -238,6 +267,10 @@ class StereoDepth {
   // k = f_rect / s with s the z of R1·K1⁻¹[u v 1]ᵀ, so z_c1 = b·k / d (docs/depth.md).
   std::vector<int32_t> inv_index_;
   std::vector<float> inv_k_;
+  // find_view_limits(): per image row, [view_lo_, view_hi_] of the left (0) and the right (1) image.
+  std::vector<int> view_lo_[2], view_hi_[2];
+  int view_reach_ = 0;     // the block's reach [px] reject_view_edges() keeps from the view's edge
+  std::vector<int> hist_;  // adaptive: coarse disparity histogram
   // Undistorted normalised ray (x/z, y/z) of every raw left pixel (row-major); NaN where the lens model
   // has no inverse. Fixed by the calibration, computed once.
   std::vector<cv::Point2f> ray_xy_;
@@ -247,6 +280,7 @@ class StereoDepth {
   cv::Mat smooth_left_, smooth_right_, binned_disp_;   // row_binning 2: raw images smoothed vertically, disparity
   cv::Mat half_padded_left_, half_padded_right_, half_padded_disp_, half_left_, half_right_, half_disp_;  // split
   cv::Mat near_up_, mask_, hole_;                                                                        // split merge
+  cv::Mat coarse_padded_left_, coarse_padded_right_, coarse_disp_;                                       // adaptive
   cv::Mat wls_filtered_, wls_confidence_, wls_support_;                                                  // wls
   int rebuilds_ = 0;
 };
@@ -263,6 +297,9 @@ cv::Ptr<cv::StereoMatcher> create_matcher(const MatcherOptions& m);
 /// `near_window_size`, texture × `near_texture_scale`, speckle area / 4, disparities in half-resolution px.
 MatcherOptions full_pass_options(const MatcherOptions& m, const SearchOptions& s);
 MatcherOptions near_pass_options(const MatcherOptions& m, const SearchOptions& s);
+/// adaptive: the coarse pass, the whole range in coarse pixels (rounded out to a multiple of 16),
+/// `coarse_window_size`, speckle area / coarse_scale².
+MatcherOptions coarse_pass_options(const MatcherOptions& m, const SearchOptions& s);
 /// The matcher of post_filter wls (match_scale 2: the range halved as for split's half-resolution pass).
 MatcherOptions wls_pass_options(const MatcherOptions& m, const WlsOptions& w);
 
