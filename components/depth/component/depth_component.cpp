@@ -42,7 +42,7 @@ DepthOptions load_options(const ConfigNode& p) {
   o.output_point_cloud = p.get<bool>("publish_point_cloud", false);
   // The preview is colour-mapped here, only for the frames that get one (preview_rate_hz), not in the library.
   o.output_preview = false;
-  o.output_disparity = true;
+  o.output_disparity = false;  // per frame, while depth/disparity has a reader (set_output_disparity)
   o.output_obstacle = true;
   o.validate();
   return o;
@@ -215,6 +215,7 @@ class DepthComponent : public core::Component {
       diag_.set(core::DiagLevel::kError, std::string("pair rejected: ") + e.what());
       return;
     }
+    depth_->set_output_disparity(disp_pub_->matched() > 0);  // 1.4 MB per pair: only for a reader
     depth_->process(left, right, T_c1_c2, frame_);
     if (!frame_.ok()) {
       ++bad_input_;
@@ -244,7 +245,7 @@ class DepthComponent : public core::Component {
   void publish(const msg::StereoImagePair& m, double ms) {
     const int64_t t = msg::to_ns(m.header().stamp());
     depth_pub_->publish(core::to_image_msg(frame_.depth_m, t, ctx_.frames().cam1()));
-    if (disp_pub_->matched() > 0) publish_disparity(t);  // 1.4 MB per pair: only for a reader
+    if (!frame_.disparity_px.empty()) publish_disparity(t);
     if (cloud_pub_ && !frame_.points_c1.empty()) cloud_pub_->publish(to_cloud(frame_.points_c1, t));
     if (preview_pub_ && preview_gate_.pass(t)) {
       msg::CompressedImage c;

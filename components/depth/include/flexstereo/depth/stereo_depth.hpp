@@ -215,6 +215,8 @@ class StereoDepth {
   /// window, disparities, pre-filter, SGBM penalties, padding) or a threshold is negative (but
   /// disp12_max_diff, where < 0 switches the check off); the matcher is then unchanged.
   void set_matcher_thresholds(const MatcherOptions& m);
+  /// Whether process() fills DepthFrame::disparity_px (a conversion of every pixel, for a reader only).
+  void set_output_disparity(bool on) { opt_.output_disparity = on; }
   /// Epipolar shift [px] that switching the maps from `a` to `b` would correct (rebuild criterion).
   double induced_shift_px(const Pose& a, const Pose& b) const;
 
