@@ -55,7 +55,7 @@ class Grid {
 
 // Descriptor distances, inlined (the inner loop runs ~10^5 times per pair; cv::hal::normHamming measured
 // slower here). On x86-64 the baseline ISA has no POPCNT, so __builtin_popcountll becomes a libgcc call:
-// the same loop compiled for POPCNT is 3x faster and is chosen once, at run time, where the CPU has it.
+// the matcher compiled for POPCNT is 3x faster and is chosen once, at run time, where the CPU has it.
 __attribute__((always_inline)) inline int hamming_loop(const uchar* a, const uchar* b, int n) {
   int d = 0, k = 0;
   for (; k + 8 <= n; k += 8) {
@@ -67,18 +67,6 @@ __attribute__((always_inline)) inline int hamming_loop(const uchar* a, const uch
   for (; k < n; ++k) d += __builtin_popcount(static_cast<unsigned>(a[k] ^ b[k]));
   return d;
 }
-
-using HammingFn = int (*)(const uchar*, const uchar*, int);
-int hamming_portable(const uchar* a, const uchar* b, int n) { return hamming_loop(a, b, n); }
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-__attribute__((target("popcnt"))) int hamming_popcnt(const uchar* a, const uchar* b, int n) { return hamming_loop(a, b, n); }
-HammingFn pick_hamming() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("popcnt") ? hamming_popcnt : hamming_portable;
-}
-#else
-HammingFn pick_hamming() { return hamming_portable; }
-#endif
 
 float l2_squared(const float* a, const float* b, int n) {
   float d = 0.0f;
@@ -102,12 +90,11 @@ bool clip_line(const Eigen::Vector2d& x0, const Eigen::Vector2d& d, const Eigen:
   return s0 <= s1;
 }
 
-}  // namespace
-
-std::vector<cv::DMatch> match_in_epipolar_band(const cv::Mat& d1, const cv::Mat& d2, const Bearings& f1,
-                                               const Bearings& f2, const CameraRelativePose& prior,
-                                               const std::vector<double>& half_width_rad, int norm,
-                                               const BandMatchOptions& o) {
+// The matcher, inlined into one copy per instruction set (the descriptor distance, run ~10^5 times per
+// pair, is inlined with it: through a function pointer it was not).
+__attribute__((always_inline)) inline std::vector<cv::DMatch> match_band(
+    const cv::Mat& d1, const cv::Mat& d2, const Bearings& f1, const Bearings& f2, const CameraRelativePose& prior,
+    const std::vector<double>& half_width_rad, int norm, const BandMatchOptions& o) {
   std::vector<cv::DMatch> out;
   if (f1.empty() || f2.empty()) return out;
   std::vector<Eigen::Vector2d> x2(f2.size());
@@ -117,9 +104,8 @@ std::vector<cv::DMatch> match_in_epipolar_band(const cv::Mat& d1, const cv::Mat&
   const Mat3 Rt = prior.q_c1_c2.toRotationMatrix().transpose();
   const Vec3 b = -(Rt * prior.t_c1_c2);  // camera 1's centre in camera 2 (the epipole direction)
   const bool binary = norm == cv::NORM_HAMMING;
-  static const HammingFn hamming = pick_hamming();
   auto distance = [&](int i, int j) -> float {
-    if (binary) return static_cast<float>(hamming(d1.ptr<uchar>(i), d2.ptr<uchar>(j), d1.cols));
+    if (binary) return static_cast<float>(hamming_loop(d1.ptr<uchar>(i), d2.ptr<uchar>(j), d1.cols));
     return std::sqrt(l2_squared(d1.ptr<float>(i), d2.ptr<float>(j), d1.cols));
   };
 
@@ -192,6 +178,38 @@ std::vector<cv::DMatch> match_in_epipolar_band(const cv::Mat& d1, const cv::Mat&
     out.emplace_back(static_cast<int>(i), bi.j, bi.d1);
   }
   return out;
+}
+
+using MatchFn = std::vector<cv::DMatch> (*)(const cv::Mat&, const cv::Mat&, const Bearings&, const Bearings&,
+                                            const CameraRelativePose&, const std::vector<double>&, int,
+                                            const BandMatchOptions&);
+std::vector<cv::DMatch> match_portable(const cv::Mat& d1, const cv::Mat& d2, const Bearings& f1, const Bearings& f2,
+                                       const CameraRelativePose& prior, const std::vector<double>& w, int norm,
+                                       const BandMatchOptions& o) {
+  return match_band(d1, d2, f1, f2, prior, w, norm, o);
+}
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("popcnt"))) std::vector<cv::DMatch> match_popcnt(
+    const cv::Mat& d1, const cv::Mat& d2, const Bearings& f1, const Bearings& f2, const CameraRelativePose& prior,
+    const std::vector<double>& w, int norm, const BandMatchOptions& o) {
+  return match_band(d1, d2, f1, f2, prior, w, norm, o);
+}
+MatchFn pick_matcher() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("popcnt") ? match_popcnt : match_portable;
+}
+#else
+MatchFn pick_matcher() { return match_portable; }
+#endif
+
+}  // namespace
+
+std::vector<cv::DMatch> match_in_epipolar_band(const cv::Mat& d1, const cv::Mat& d2, const Bearings& f1,
+                                               const Bearings& f2, const CameraRelativePose& prior,
+                                               const std::vector<double>& half_width_rad, int norm,
+                                               const BandMatchOptions& o) {
+  static const MatchFn match = pick_matcher();
+  return match(d1, d2, f1, f2, prior, half_width_rad, norm, o);
 }
 
 }  // namespace flexstereo::vision
