@@ -14,22 +14,22 @@ namespace {
 
 using namespace test;  // the synthetic scenes
 
-DepthOptions options(DisparitySearch mode) {
+DepthOptions search_options(DisparitySearch mode) {
   DepthOptions o = small_scene_options();
   o.matcher.match_left_border = true;
   o.search.mode = mode;
   return o;
 }
 
-const cv::Mat& texture() {
+const cv::Mat& far_texture() {
   static const cv::Mat t = make_texture(2400, 1800, 5);
   return t;
 }
 
-const Pose kBaseline(Quat::Identity(), Vec3(0.5, 0, 0));  // f b = 200 px m
+const Pose kHalfMetreBaseline(Quat::Identity(), Vec3(0.5, 0, 0));  // f b = 200 px m
 
 // Share of the pixels valid in both where the two depth maps agree to 1e-4 (relative).
-double agreeing(const cv::Mat& a, const cv::Mat& b, int* both_out = nullptr) {
+double share_agreeing(const cv::Mat& a, const cv::Mat& b, int* both_out = nullptr) {
   int both = 0, same = 0;
   for (int v = 0; v < a.rows; ++v) {
     for (int u = 0; u < a.cols; ++u) {
@@ -53,10 +53,10 @@ TEST(ViewEdges, BlackBorderStepsAreNeverMatched) {
   const Quat toe(Eigen::AngleAxisd(-8.0 * M_PI / 180.0, Vec3::UnitY()) * Eigen::AngleAxisd(M_PI / 180.0, Vec3::UnitZ()));
   const Pose T_c1_c2(toe, Vec3(0.5, 0, 0));
   const double Z = 20.0;
-  const cv::Mat left = render_plane(texture(), 0.01, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.01, Z, rig.cam2, T_c1_c2);
+  const cv::Mat left = render_plane(far_texture(), 0.01, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(far_texture(), 0.01, Z, rig.cam2, T_c1_c2);
   for (const DisparitySearch mode : {DisparitySearch::kFull, DisparitySearch::kAdaptive}) {
-    DepthOptions o = options(mode);
+    DepthOptions o = search_options(mode);
     o.rectify_alpha = 1.0;  // keep the whole view: wide black bands
     const DepthFrame f = StereoDepth(rig, o).process(left, right, T_c1_c2);
     ASSERT_TRUE(f.ok()) << f.message;
@@ -72,11 +72,11 @@ TEST(ViewEdges, BlackBorderStepsAreNeverMatched) {
 TEST(AdaptiveSearch, FarPlaneSearchesOnlyItsDisparities) {
   const StereoRig rig = small_rig();
   const double Z = 20.0;
-  const cv::Mat left = render_plane(texture(), 0.01, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.01, Z, rig.cam2, kBaseline);
-  const DepthFrame full = StereoDepth(rig, options(DisparitySearch::kFull)).process(left, right, kBaseline);
-  const DepthOptions o = options(DisparitySearch::kAdaptive);
-  const DepthFrame ad = StereoDepth(rig, o).process(left, right, kBaseline);
+  const cv::Mat left = render_plane(far_texture(), 0.01, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(far_texture(), 0.01, Z, rig.cam2, kHalfMetreBaseline);
+  const DepthFrame full = StereoDepth(rig, search_options(DisparitySearch::kFull)).process(left, right, kHalfMetreBaseline);
+  const DepthOptions o = search_options(DisparitySearch::kAdaptive);
+  const DepthFrame ad = StereoDepth(rig, o).process(left, right, kHalfMetreBaseline);
   ASSERT_TRUE(full.ok() && ad.ok());
   EXPECT_EQ(full.search.searched_disparities, 64);
   EXPECT_EQ(ad.search.searched_disparities, o.search.min_range_px);
@@ -86,7 +86,7 @@ TEST(AdaptiveSearch, FarPlaneSearchesOnlyItsDisparities) {
   const DepthStats sf = stats(full.depth_m, Z), sa = stats(ad.depth_m, Z);
   EXPECT_GT(sa.valid_fraction, 0.98 * sf.valid_fraction);
   EXPECT_LT(sa.mean_rel_err, 0.01);
-  EXPECT_GT(agreeing(full.depth_m, ad.depth_m), 0.99);
+  EXPECT_GT(share_agreeing(full.depth_m, ad.depth_m), 0.99);
 }
 
 // A near obstacle (d = 50 px) in front of the far plane: the coarse pass sees it, the range covers it,
@@ -96,9 +96,9 @@ TEST(AdaptiveSearch, NearObstacleWidensTheRange) {
   const double Z_far = 16.0, Z_near = 4.0;
   cv::Mat near_mask;
   const cv::Mat left = near_patch_scene(rig.cam1, Pose(), Z_far, Z_near, &near_mask);
-  const cv::Mat right = near_patch_scene(rig.cam2, kBaseline, Z_far, Z_near, nullptr);
-  const DepthOptions o = options(DisparitySearch::kAdaptive);
-  const DepthFrame f = StereoDepth(rig, o).process(left, right, kBaseline);
+  const cv::Mat right = near_patch_scene(rig.cam2, kHalfMetreBaseline, Z_far, Z_near, nullptr);
+  const DepthOptions o = search_options(DisparitySearch::kAdaptive);
+  const DepthFrame f = StereoDepth(rig, o).process(left, right, kHalfMetreBaseline);
   ASSERT_TRUE(f.ok());
   EXPECT_GE(f.search.coarse_max_px, 50 - o.search.coarse_scale);
   EXPECT_EQ(f.search.searched_disparities, 64);
@@ -115,10 +115,10 @@ TEST(AdaptiveSearch, NearObstacleWidensTheRange) {
 TEST(AdaptiveSearch, WholeRangeIsFullMode) {
   const StereoRig rig = small_rig();
   const double Z = 3.6;  // d = 55.6 px: + margin beyond 48
-  const cv::Mat left = render_plane(texture(), 0.002, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.002, Z, rig.cam2, kBaseline);
-  const DepthFrame full = StereoDepth(rig, options(DisparitySearch::kFull)).process(left, right, kBaseline);
-  const DepthFrame ad = StereoDepth(rig, options(DisparitySearch::kAdaptive)).process(left, right, kBaseline);
+  const cv::Mat left = render_plane(far_texture(), 0.002, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(far_texture(), 0.002, Z, rig.cam2, kHalfMetreBaseline);
+  const DepthFrame full = StereoDepth(rig, search_options(DisparitySearch::kFull)).process(left, right, kHalfMetreBaseline);
+  const DepthFrame ad = StereoDepth(rig, search_options(DisparitySearch::kAdaptive)).process(left, right, kHalfMetreBaseline);
   ASSERT_TRUE(full.ok() && ad.ok());
   EXPECT_EQ(ad.search.searched_disparities, 64);
   EXPECT_EQ(cv::countNonZero(full.disparity_px != ad.disparity_px), 0);
@@ -130,13 +130,13 @@ TEST(AdaptiveSearch, WholeRangeIsFullMode) {
 TEST(AdaptiveSearch, RangeEdgeMinimaAreDropped) {
   const StereoRig rig = small_rig();
   const double Z = 6.4;  // d = 31.25 px, in the last disparity of the minimum range of 32
-  const cv::Mat left = render_plane(texture(), 0.002, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.002, Z, rig.cam2, kBaseline);
-  DepthOptions o = options(DisparitySearch::kAdaptive);
+  const cv::Mat left = render_plane(far_texture(), 0.002, Z, rig.cam1, Pose());
+  const cv::Mat right = render_plane(far_texture(), 0.002, Z, rig.cam2, kHalfMetreBaseline);
+  DepthOptions o = search_options(DisparitySearch::kAdaptive);
   o.search.coarse_min_pixels = 1 << 20;
   o.matcher.uniqueness_ratio = 0;
   o.matcher.disp12_max_diff = -1;
-  const DepthFrame f = StereoDepth(rig, o).process(left, right, kBaseline);
+  const DepthFrame f = StereoDepth(rig, o).process(left, right, kHalfMetreBaseline);
   ASSERT_TRUE(f.ok());
   EXPECT_EQ(f.search.coarse_max_px, -1);
   EXPECT_EQ(f.search.searched_disparities, 32);
@@ -149,8 +149,8 @@ TEST(AdaptiveSearch, RangeEdgeMinimaAreDropped) {
 TEST(AdaptiveSearch, TexturelessIsNaN) {
   const StereoRig rig = small_rig();
   const cv::Mat flat(rig.cam1.height, rig.cam1.width, CV_8UC1, cv::Scalar(90));
-  const DepthOptions o = options(DisparitySearch::kAdaptive);
-  const DepthFrame f = StereoDepth(rig, o).process(flat, flat, kBaseline);
+  const DepthOptions o = search_options(DisparitySearch::kAdaptive);
+  const DepthFrame f = StereoDepth(rig, o).process(flat, flat, kHalfMetreBaseline);
   ASSERT_TRUE(f.ok());
   EXPECT_EQ(cv::countNonZero(f.depth_m == f.depth_m), 0);
   EXPECT_EQ(f.search.searched_disparities, o.search.min_range_px);
@@ -158,11 +158,11 @@ TEST(AdaptiveSearch, TexturelessIsNaN) {
 
 TEST(DepthOptions, AdaptiveIsValidated) {
   const auto rejects = [](auto change) {
-    DepthOptions o = options(DisparitySearch::kAdaptive);
+    DepthOptions o = search_options(DisparitySearch::kAdaptive);
     change(o.search);
     EXPECT_THROW(o.validate(), std::invalid_argument);
   };
-  EXPECT_NO_THROW(options(DisparitySearch::kAdaptive).validate());
+  EXPECT_NO_THROW(search_options(DisparitySearch::kAdaptive).validate());
   rejects([](SearchOptions& s) { s.coarse_scale = 1; });
   rejects([](SearchOptions& s) { s.coarse_window_size = 6; });
   rejects([](SearchOptions& s) { s.coarse_min_pixels = 0; });

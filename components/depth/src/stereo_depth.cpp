@@ -531,7 +531,9 @@ void StereoDepth::match_full_width(int pad, SearchInfo& info) {
   const cv::Mat L = pad > 0 ? padded_left_.colRange(pad - used, padded_left_.cols) : rect_left_;
   const cv::Mat R = pad > 0 ? padded_right_.colRange(pad - used, padded_right_.cols) : rect_right_;
   if (matcher_->getNumDisparities() != range) matcher_->setNumDisparities(range);
-  cv::Mat& raw = opt_.search.row_binning == 1 && used == 0 ? disp16_ : binned_disp_;
+  // Straight into disp16_ when nothing is cut off or brought back to every row.
+  const bool binned = opt_.search.row_binning != 1;
+  cv::Mat& raw = binned ? binned_disp_ : used > 0 ? padded_disp_ : disp16_;
   matcher_->compute(L, R, raw);
   if (range < full.num_disparities) {
     // A minimum on the range's upper edge (OpenCV reports it without sub-pixel refinement, at the last
@@ -542,7 +544,7 @@ void StereoDepth::match_full_width(int pad, SearchInfo& info) {
   }
   if (&raw == &disp16_) return;
   const cv::Mat valid = raw.colRange(used, raw.cols);
-  if (opt_.search.row_binning == 1) {
+  if (!binned) {
     valid.copyTo(disp16_);  // continuous: disparity_to_depth indexes it
   } else {
     // Each binned row back to its image rows; disparities are in full-width pixels already.
