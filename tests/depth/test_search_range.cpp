@@ -168,6 +168,15 @@ TEST(DepthOptions, AdaptiveIsValidated) {
   rejects([](SearchOptions& s) { s.coarse_min_pixels = 0; });
   rejects([](SearchOptions& s) { s.range_margin_px = -1; });
   rejects([](SearchOptions& s) { s.min_range_px = 24; });
+  // A coarse image smaller than its block (320x240 / 16 = 20x15 px against 17): refused at construction.
+  DepthOptions o = search_options(DisparitySearch::kAdaptive);
+  o.search.coarse_scale = 16;
+  o.search.coarse_window_size = 17;
+  EXPECT_THROW(StereoDepth(small_rig(), o), std::invalid_argument);
+  o.search.coarse_window_size = 7;
+  StereoDepth stage(small_rig(), o);
+  const cv::Mat plane = render_plane(far_texture(), 0.01, 20.0, small_rig().cam1, Pose());
+  EXPECT_TRUE(stage.process(plane, plane, kHalfMetreBaseline).ok());
 }
 
 }  // namespace

@@ -164,6 +164,14 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
   }
   if (opt_.search.mode == DisparitySearch::kSplit) near_matcher_ = create_matcher(near_pass_options(opt_.matcher, opt_.search));
   if (opt_.search.mode == DisparitySearch::kAdaptive) {
+    const int k = opt_.search.coarse_scale, w = (rig_.cam1.width + k - 1) / k, h = (rig_.cam1.height + k - 1) / k;
+    if (std::min(w, h) < opt_.search.coarse_window_size) {
+      // StereoBM asserts on a block larger than its image: refused here, not on the first pair.
+      throw std::invalid_argument("StereoDepth: disparity_search.coarse_scale " + std::to_string(k) + " makes a " +
+                                  std::to_string(w) + "x" + std::to_string(h) +
+                                  " coarse image, smaller than coarse_window_size " +
+                                  std::to_string(opt_.search.coarse_window_size));
+    }
     coarse_matcher_ = create_matcher(coarse_pass_options(opt_.matcher, opt_.search));
   }
   // Normalised undistorted ray of every raw left pixel: independent of T_c1_c2, computed once.
