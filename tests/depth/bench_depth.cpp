@@ -146,7 +146,6 @@ struct Bare {
   }
 };
 
-
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0, Clock::time_point t1) {
   return std::chrono::duration<double, std::milli>(t1 - t0).count();

@@ -134,6 +134,11 @@ MatcherOptions wls_pass_options(const MatcherOptions& m, const WlsOptions& w) {
   return w.match_scale == 2 ? halved(m) : m;
 }
 
+cv::Size StereoDepth::coarse_size() const {
+  const int k = opt_.search.coarse_scale;
+  return {(rig_.cam1.width + k - 1) / k, (rig_.cam1.height + k - 1) / k};
+}
+
 int StereoDepth::matched_rows() const {
   return (rig_.cam1.height + opt_.search.row_binning - 1) / opt_.search.row_binning;
 }
@@ -164,11 +169,11 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
   }
   if (opt_.search.mode == DisparitySearch::kSplit) near_matcher_ = create_matcher(near_pass_options(opt_.matcher, opt_.search));
   if (opt_.search.mode == DisparitySearch::kAdaptive) {
-    const int k = opt_.search.coarse_scale, w = (rig_.cam1.width + k - 1) / k, h = (rig_.cam1.height + k - 1) / k;
-    if (std::min(w, h) < opt_.search.coarse_window_size) {
+    const cv::Size cs = coarse_size();
+    if (std::min(cs.width, cs.height) < opt_.search.coarse_window_size) {
       // StereoBM asserts on a block larger than its image: refused here, not on the first pair.
-      throw std::invalid_argument("StereoDepth: disparity_search.coarse_scale " + std::to_string(k) + " makes a " +
-                                  std::to_string(w) + "x" + std::to_string(h) +
+      throw std::invalid_argument("StereoDepth: disparity_search.coarse_scale " + std::to_string(opt_.search.coarse_scale) +
+                                  " makes a " + std::to_string(cs.width) + "x" + std::to_string(cs.height) +
                                   " coarse image, smaller than coarse_window_size " +
                                   std::to_string(opt_.search.coarse_window_size));
     }
@@ -565,7 +570,7 @@ int StereoDepth::choose_range(SearchInfo& info) {
   const SearchOptions& s = opt_.search;
   const MatcherOptions c = coarse_pass_options(m, s);
   const int k = s.coarse_scale;
-  const cv::Size size((rig_.cam1.width + k - 1) / k, (rig_.cam1.height + k - 1) / k);
+  const cv::Size size = coarse_size();
   const int pad = m.match_left_border ? std::max(0, c.min_disparity + c.num_disparities) : 0;
   for (cv::Mat* p : {&coarse_padded_left_, &coarse_padded_right_}) {
     if (p->rows != size.height || p->cols != size.width + pad) *p = cv::Mat::zeros(size.height, size.width + pad, CV_8UC1);

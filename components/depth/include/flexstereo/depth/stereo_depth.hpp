@@ -233,6 +233,7 @@ class StereoDepth {
  private:
   bool rebuild_maps(const Pose& T_c1_c2, std::string& why);
   int matched_rows() const;  // rows of the rectified pair the matcher sees (row_binning)
+  cv::Size coarse_size() const;  // adaptive: the coarse pair's size (the image shrunk by coarse_scale, rounded up)
   void disparity_to_depth(double baseline_m, DepthFrame& out) const;
   void summarise_obstacle(DepthFrame& out) const;
   /// split: half-resolution pass over the whole range, merged into disp16_ (the full-resolution far pass).
