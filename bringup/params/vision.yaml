@@ -45,6 +45,8 @@ vision:
     lens_error_fraction: 0.08  # a match's bearing noise grows by this x the angle the lens model bends its
                                #   rays there: a calibration is least sure where it corrects most (docs/vision.md)
     keypoint_sigma_px: 0.5     # the keypoint noise that lens error is weighed against
+    lens_systematic_fraction: 0.02  # each camera's lens model may be off by this share of its bend, the same
+                               #   everywhere: widens the covariance by the pose error that causes (docs/vision.md)
   quality:
     min_features: 80
     min_matches: 40

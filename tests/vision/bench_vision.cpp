@@ -162,8 +162,24 @@ void report(const ReportArgs& a) {
       if (a.lidar && std::string(name).rfind("kitti", 0) == 0) {
         // The same stage on the pairs the calibration rectified (pinhole, no lens left in the loop), then
         // which of the two poses puts the disparity on the lidar's.
-        rows.push_back(summarize(seq.name + " rectified", eval_real(o, rectified_by_calibration(seq, dir), e)));
+        const RealSequence rectified = rectified_by_calibration(seq, dir);
+        rows.push_back(summarize(seq.name + " rectified", eval_real(o, rectified, e)));
         std::fprintf(stderr, "%s", format_table({rows.back()}).c_str());
+        // The rectified rows themselves, without a pose solver: a tilt the calibration got wrong shows
+        // as a uniform row offset. The raw pairs scored again against the calibration without it.
+        const RowOffset rows_off = rectified_row_offset(rectified);
+        std::printf("\n%s rectified by the calibration: %d corners tracked, right row - left row median %+.3f px "
+                    "(pair medians p10 %+.3f, p90 %+.3f px), a tilt of %+.4f deg about the baseline\n",
+                    seq.name.c_str(), rows_off.matches, rows_off.median_px, rows_off.pair_median_p10_px,
+                    rows_off.pair_median_p90_px, rows_off.tilt_rad * 180.0 / M_PI);
+        if (std::isfinite(rows_off.tilt_rad)) {
+          RealSequence corrected = seq;
+          corrected.T_c1_c2 = tilt_corrected_calibration(seq, dir, rows_off.tilt_rad);
+          RealEvalOptions e_plain = e;
+          e_plain.reference = false;
+          rows.push_back(summarize(seq.name + " vs calibration + rows' tilt", eval_real(o, corrected, e_plain)));
+          std::fprintf(stderr, "%s", format_table({rows.back()}).c_str());
+        }
         report_lidar_disparity(dir, median_estimate(outcomes, seq.T_c1_c2), kDepthParams);
       }
     }

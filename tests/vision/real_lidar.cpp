@@ -1,11 +1,13 @@
 #include "real_lidar.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "flexstereo/common/config.hpp"
 #include "flexstereo/dataset/real_stereo.hpp"
@@ -81,6 +83,51 @@ RealSequence rectified_by_calibration(const RealSequence& raw, const std::string
     s.pairs.push_back(std::move(r));
   }
   return s;
+}
+
+RowOffset rectified_row_offset(const RealSequence& rectified) {
+  constexpr int kCorners = 2000, kLevels = 4, kWindowPx = 21;
+  constexpr double kQuality = 0.01, kMinDistancePx = 8, kMaxForwardBackwardPx = 0.1, kMaxRowPx = 3.0;
+  RowOffset out;
+  std::vector<double> all;
+  for (const RealPair& p : rectified.pairs) {
+    std::vector<cv::Point2f> c1, c2, back;
+    cv::goodFeaturesToTrack(p.left, c1, kCorners, kQuality, kMinDistancePx);
+    if (c1.empty()) continue;
+    std::vector<uchar> ok, ok_back;
+    std::vector<float> err;
+    const cv::Size win(kWindowPx, kWindowPx);
+    cv::calcOpticalFlowPyrLK(p.left, p.right, c1, c2, ok, err, win, kLevels);
+    back = c1;
+    cv::calcOpticalFlowPyrLK(p.right, p.left, c2, back, ok_back, err, win, kLevels, cv::TermCriteria(), cv::OPTFLOW_USE_INITIAL_FLOW);
+    std::vector<double> dv;
+    for (size_t i = 0; i < c1.size(); ++i) {
+      const double d = c2[i].y - c1[i].y;
+      if (ok[i] && ok_back[i] && cv::norm(back[i] - c1[i]) <= kMaxForwardBackwardPx && std::abs(d) <= kMaxRowPx &&
+          c2[i].x <= c1[i].x) {
+        dv.push_back(d);
+      }
+    }
+    if (dv.empty()) continue;
+    all.insert(all.end(), dv.begin(), dv.end());
+    out.pair_median_px.push_back(median(dv));
+  }
+  out.matches = static_cast<int>(all.size());
+  if (all.empty()) return out;
+  out.median_px = median(all);
+  std::vector<double> pair_medians = out.pair_median_px;
+  std::sort(pair_medians.begin(), pair_medians.end());
+  out.pair_median_p10_px = pair_medians[pair_medians.size() / 10];
+  out.pair_median_p90_px = pair_medians[(pair_medians.size() * 9) / 10];
+  out.tilt_rad = std::atan(out.median_px / rectified.cam1.fy);
+  return out;
+}
+
+Pose tilt_corrected_calibration(const RealSequence& raw, const std::string& kitti_dir, double tilt_rad) {
+  const dataset::KittiRectification k = dataset::read_kitti_rectification(kitti_dir);
+  if (!k.available) throw std::runtime_error(kitti_dir + ": no R_rect_0x to correct the tilt in");
+  const Mat3 R = k.R_rect_00.transpose() * Eigen::AngleAxisd(tilt_rad, Vec3::UnitX()).toRotationMatrix() * k.R_rect_01;
+  return Pose(Quat(R).normalized(), raw.T_c1_c2.p);
 }
 
 void report_lidar_disparity(const std::string& kitti_dir, const Pose& T_estimate, const std::string& depth_params) {

@@ -4,11 +4,14 @@
 
 #include <cstdio>
 
+#include "real_lidar.hpp"
 #include "test_helpers.hpp"
 #include "vision_eval.hpp"
 
 namespace flexstereo::vision::test {
 namespace {
+
+constexpr double kChi2MedianDof5 = 4.35;
 
 VisionOptions shipped_options() {
   VisionOptions o = VisionOptions::load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/vision.yaml");
@@ -45,6 +48,10 @@ TEST(VisionAccuracy, RealRigs) {
     std::printf("%s", format_table({s}).c_str());
     EXPECT_GE(s.contributing_fraction, 0.85);
     EXPECT_LT(s.rot_med, 0.2);  // bare OpenCV on the same pairs: 0.41; equal weights (no lens-model error): 0.24
+    // Consistent against the calibration (chi^2_5 median 4.35; measured 5.3, 29 without the systematic
+    // lens-model covariance).
+    EXPECT_GT(s.nees_med, 0.5 * kChi2MedianDof5);
+    EXPECT_LT(s.nees_med, 2.0 * kChi2MedianDof5);
   }
   {
     // KITTI: the lens model's error at the image's edges puts every frame off the calibration about the
@@ -57,6 +64,22 @@ TEST(VisionAccuracy, RealRigs) {
     EXPECT_LT(s.rot_med, 0.45);  // bare OpenCV on all 60 pairs: 0.74; equal weights: 0.59
     EXPECT_LT(s.rot_scatter_med_deg, 0.25);
     EXPECT_LT(s.nees_rot_debiased_med, 2.0 * 2.37);
+  }
+  {
+    // The calibration's rows: rectified by it, the right image sits 0.43 px above the left (the pairs'
+    // own medians -0.53 to -0.34 px), a tilt the calibration has wrong. Against the calibration without
+    // that tilt the estimates are consistent (measured: NEES median 3.6; 56 against the calibration).
+    const std::string dir = shared + "/kitti_2011_09_26_raw";
+    const RealSequence seq = load_real_sequence(dir, 60);
+    const RowOffset rows = rectified_row_offset(rectified_by_calibration(seq, dir));
+    EXPECT_LT(rows.median_px, -0.25);
+    EXPECT_GT(rows.median_px, -0.65);
+    RealSequence corrected = seq;
+    corrected.T_c1_c2 = tilt_corrected_calibration(seq, dir, rows.tilt_rad);
+    const Summary c = summarize(seq.name + " vs calibration + rows' tilt", eval_real(shipped_options(), corrected, e));
+    std::printf("row offset %.3f px; %s", rows.median_px, format_table({c}).c_str());
+    EXPECT_GT(c.nees_med, 0.5 * kChi2MedianDof5);
+    EXPECT_LT(c.nees_med, 2.0 * kChi2MedianDof5);
   }
 }
 

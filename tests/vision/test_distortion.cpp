@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <numeric>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -220,6 +221,68 @@ TEST(VisionDistortion, LensErrorWeightingResistsAMiscalibratedLens) {
   }
   std::printf("mean rotation error: equal weights %.4f deg, lens-weighted %.4f deg\n", sum_equal, sum_weighted);
   EXPECT_LT(sum_weighted, 0.9 * sum_equal);
+}
+
+// A lens model off by the same share of its bend at every ray moves the pose by G e, which no number
+// of matches averages away: lens_model_covariance must be the covariance of that shift. Exact bearings
+// through a KITTI-like radtan lens, every draw's four shares applied to them, the pose refined again.
+TEST(VisionDistortion, SystematicLensCovarianceIsTheSpreadALensErrorCauses) {
+  const StereoRig rig = paper_rig();
+  const BaselinePrior prior = paper_prior(rig);
+  const PinholeCamera cam1 = with_distortion(rig.cam1, DistortionModel::kRadTan);
+  const PinholeCamera cam2 = with_distortion(rig.cam2, DistortionModel::kRadTan);
+  const Pose T_c1_c2 = rig.T_c1_c2(prior.T_mu), T_c2_c1 = T_c1_c2.inverse();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  Bearings f1, f2, bend1, bend2;
+  while (f1.size() < 300) {
+    const double z = 20.0 + 200.0 * (0.5 + 0.5 * uni(rng));
+    const Vec3 X(0.6 * z * uni(rng), 0.4 * z * uni(rng), z), X2 = T_c2_c1.transform(X);
+    Eigen::Vector2d u1, u2;
+    if (!project_distorted(cam1, X, u1) || !project_distorted(cam2, X2, u2)) continue;
+    if (u2.x() < 0 || u2.x() > cam2.width || u2.y() < 0 || u2.y() > cam2.height) continue;
+    if (u1.x() < 0 || u1.x() > cam1.width || u1.y() < 0 || u1.y() > cam1.height) continue;
+    f1.push_back(X.normalized());
+    f2.push_back(X2.normalized());
+    bend1.push_back(lens_bend(cam1, cv::Point2f(float(u1.x()), float(u1.y())), f1.back()));
+    bend2.push_back(lens_bend(cam2, cv::Point2f(float(u2.x()), float(u2.y())), f2.back()));
+    EXPECT_NEAR(bend1.back().dot(f1.back()), 0.0, 1e-12);  // tangent, as long as the bend's angle
+    EXPECT_NEAR(bend1.back().norm(), lens_bend_rad(cam1, cv::Point2f(float(u1.x()), float(u1.y())), f1.back()), 1e-6);
+  }
+  EXPECT_EQ(lens_bend(rig.cam1, {100.f, 50.f}, rig.cam1.bearing({100.0, 50.0})).norm(), 0.0);  // pinhole: none
+
+  VisionOptions o = seeded_options();
+  o.huber_rad = 1.0;            // quadratic: the covariance is the linear effect
+  o.ransac_threshold_rad = 1.0;  // and every match stays in
+  const double fraction = 0.02;
+  std::vector<int> all(f1.size());
+  std::iota(all.begin(), all.end(), 0);
+  const CameraRelativePose truth{T_c1_c2.q, T_c1_c2.p.normalized()};
+  const Mat5 S = lens_model_covariance(f1, f2, {}, all, truth, bend1, bend2, fraction, o.huber_rad);
+  EXPECT_GT(std::sqrt(S(1, 1)), 1e-4);  // pan: a differential lens error leans on it
+  EXPECT_EQ(lens_model_covariance(f1, f2, {}, all, truth, {}, {}, fraction, o.huber_rad), Mat5::Zero());
+
+  const int draws = 400;
+  Mat5 sample = Mat5::Zero();
+  for (int d = 0; d < draws; ++d) {
+    Eigen::Vector4d e;
+    for (int k = 0; k < 4; ++k) e(k) = fraction * n01(rng);
+    Bearings g1(f1.size()), g2(f2.size());
+    for (size_t i = 0; i < f1.size(); ++i) {
+      g1[i] = (f1[i] + e(0) * bend1[i] + e(1) * f1[i].cross(bend1[i])).normalized();
+      g2[i] = (f2[i] + e(2) * bend2[i] + e(3) * f2[i].cross(bend2[i])).normalized();
+    }
+    const RefinedPose p = refine_relative_pose(g1, g2, all, truth, o);
+    Vec5 x;  // estimate - truth in the perturbation of `perturb` at the truth
+    x.head<3>() = log_so3(truth.q_c1_c2.conjugate() * p.pose.q_c1_c2);
+    x.tail<2>() = tangent_basis(truth.t_c1_c2).transpose() * p.pose.t_c1_c2;
+    sample += x * x.transpose() / draws;
+  }
+  // 400 draws: a sample covariance within ~10 %; the map is linear to a share of 2 %.
+  std::printf("systematic lens covariance: predicted pan sigma %.4f deg, sampled %.4f deg\n",
+              rad2deg(std::sqrt(S(1, 1))), rad2deg(std::sqrt(sample(1, 1))));
+  EXPECT_LT((sample - S).norm(), 0.2 * S.norm());
 }
 
 }  // namespace

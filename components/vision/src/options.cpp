@@ -81,6 +81,7 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.scale_variance_factor = g.get_in_range("scale_variance_factor", o.scale_variance_factor, 1.0, 1e12);
   o.rotation_sigma_floor_rad = g.get_in_range("rotation_sigma_floor_rad", o.rotation_sigma_floor_rad, 0.0, 0.1);
   o.lens_error_fraction = g.get_in_range("lens_error_fraction", o.lens_error_fraction, 0.0, 1.0);
+  o.lens_systematic_fraction = g.get_in_range("lens_systematic_fraction", o.lens_systematic_fraction, 0.0, 1.0);
   o.keypoint_sigma_px = g.get_in_range("keypoint_sigma_px", o.keypoint_sigma_px, 1e-3, 100.0);
 
   const ConfigNode q = c.child("quality");
@@ -152,6 +153,7 @@ std::string VisionOptions::describe() const {
      << " ambiguity_tolerance=" << ambiguity_tolerance << " small_sample_inliers=" << small_sample_inliers
      << " covariance_inflation=" << covariance_inflation << " scale_variance_factor=" << scale_variance_factor
      << " rotation_sigma_floor_rad=" << rotation_sigma_floor_rad << " lens_error_fraction=" << lens_error_fraction
+     << " lens_systematic_fraction=" << lens_systematic_fraction
      << " keypoint_sigma_px=" << keypoint_sigma_px
      << "\n"
      << "  quality: min_features=" << min_features << " min_matches=" << min_matches

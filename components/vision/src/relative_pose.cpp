@@ -265,6 +265,40 @@ RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const s
   return out;
 }
 
+Mat5 lens_model_covariance(const Bearings& f1, const Bearings& f2, const std::vector<double>& noise_scale,
+                           const std::vector<int>& inliers, const CameraRelativePose& pose, const Bearings& bend1,
+                           const Bearings& bend2, double fraction, double huber_rad) {
+  if (fraction <= 0.0 || inliers.size() < 6 || bend1.size() != f1.size() || bend2.size() != f2.size()) {
+    return Mat5::Zero();
+  }
+  const std::vector<double> s = noise_scale.empty() ? std::vector<double>(f1.size(), 1.0) : noise_scale;
+  const Mat3 dE[5] = {essential_derivative(pose, 0), essential_derivative(pose, 1), essential_derivative(pose, 2),
+                      essential_derivative(pose, 3), essential_derivative(pose, 4)};
+  const Mat3 E = essential(pose);
+  Mat5 H = Mat5::Zero();
+  Eigen::Matrix<double, 5, 4> C = Eigen::Matrix<double, 5, 4>::Zero();  // sum_i w_i J_i (dr_i/de)^T
+  for (int i : inliers) {
+    Vec5 J;
+    const double r = sampson_angular_error(E, dE, 5, f1[i], f2[i], J.data()) / s[i];
+    J /= s[i];
+    // dr/df on each sphere: the tangent gradients of the Sampson error, over its norm (the norm's own
+    // change is of the residual's order, negligible at an inlier).
+    const Vec3 Ef2 = E * f2[i], Etf1 = E.transpose() * f1[i];
+    const double e = f1[i].dot(Ef2);
+    const Vec3 g1 = Ef2 - f1[i] * e, g2 = Etf1 - f2[i] * f2[i].dot(Etf1);
+    const double norm = std::sqrt(g1.squaredNorm() + g2.squaredNorm());
+    if (!(norm > 1e-15)) continue;
+    const Eigen::Vector4d dr(g1.dot(bend1[i]), g1.dot(f1[i].cross(bend1[i])), g2.dot(bend2[i]),
+                             g2.dot(f2[i].cross(bend2[i])));
+    const double w = huber_weight(r, huber_rad);
+    H += w * J * J.transpose();
+    C += w * J * (dr / (norm * s[i])).transpose();
+  }
+  const Eigen::Matrix<double, 5, 4> G = -robust_inverse(H) * C;
+  const Mat5 S = fraction * fraction * G * G.transpose();
+  return S.allFinite() ? Mat5(0.5 * (S + S.transpose())) : Mat5::Zero();
+}
+
 double robust_score(const Bearings& f1, const Bearings& f2, const std::vector<double>& noise_scale,
                     const CameraRelativePose& pose, double threshold) {
   const Mat3 E = essential(pose);

@@ -120,16 +120,33 @@ std::vector<cv::Point2d> project_distorted(const PinholeCamera& cam, const std::
   return img;
 }
 
-double lens_bend_rad(const PinholeCamera& cam, const cv::Point2f& px, const Vec3& bearing) {
-  if (!cam.has_distortion()) return 0.0;
-  // The ray of the same model with its coefficients zero: the pinhole's for radtan, r = theta for
-  // equidistant (a fisheye's own projection is not a correction, only its k1..k4 are).
+namespace {
+// The ray of the same model with its coefficients zero: the pinhole's for radtan, r = theta for
+// equidistant (a fisheye's own projection is not a correction, only its k1..k4 are).
+Vec3 unbent_ray(const PinholeCamera& cam, const cv::Point2f& px) {
   Vec3 base = cam.bearing(Eigen::Vector2d(px.x, px.y));
   if (cam.distortion_model == DistortionModel::kEquidistant) {
     const double mx = (px.x - cam.cx) / cam.fx, my = (px.y - cam.cy) / cam.fy, theta = std::hypot(mx, my);
     if (theta > 0.0) base = Vec3(std::sin(theta) * mx / theta, std::sin(theta) * my / theta, std::cos(theta));
   }
+  return base;
+}
+}  // namespace
+
+double lens_bend_rad(const PinholeCamera& cam, const cv::Point2f& px, const Vec3& bearing) {
+  if (!cam.has_distortion()) return 0.0;
+  const Vec3 base = unbent_ray(cam, px);
   return std::atan2(base.cross(bearing).norm(), base.dot(bearing));
+}
+
+Vec3 lens_bend(const PinholeCamera& cam, const cv::Point2f& px, const Vec3& bearing) {
+  if (!cam.has_distortion()) return Vec3::Zero();
+  const Vec3 base = unbent_ray(cam, px);
+  // Tangent at `bearing`, pointing away from the unbent ray, as long as the angle between them.
+  const Vec3 away = bearing * bearing.dot(base) - base;
+  const double n = away.norm();
+  if (!(n > 1e-15)) return Vec3::Zero();
+  return away / n * std::atan2(base.cross(bearing).norm(), base.dot(bearing));
 }
 
 bool project_distorted(const PinholeCamera& cam, const Vec3& x_c, Eigen::Vector2d& uv) {

@@ -243,6 +243,14 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
     const double a1 = lens_bend_rad(rig_.cam1, u1, b1), a2 = lens_bend_rad(rig_.cam2, u2, b2);
     return std::sqrt(1.0 + lens_k2 * (a1 * a1 + a2 * a2));
   };
+  // Each match's lens bends, for the systematic lens-model covariance (kept only when it is on).
+  const bool keep_bends = o.lens_systematic_fraction > 0.0 && (rig_.cam1.has_distortion() || rig_.cam2.has_distortion());
+  Bearings bend1, bend2;
+  const auto add_bends = [&](const cv::Point2f& u1, const Vec3& b1, const cv::Point2f& u2, const Vec3& b2) {
+    if (!keep_bends) return;
+    bend1.push_back(lens_bend(rig_.cam1, u1, b1));
+    bend2.push_back(lens_bend(rig_.cam2, u2, b2));
+  };
   // Correspondences f1 <-> f2, guided by and kept inside the prior's epipolar band, or without the prior.
   cv::Mat right_derotated;  // made on first use, once per pair
   auto correspond = [&](bool by_prior) {
@@ -251,6 +259,8 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
     f1.clear();
     f2.clear();
     noise_scale.clear();
+    bend1.clear();
+    bend2.clear();
     t0 = Clock::now();
     if (o.subpixel && !matches.empty()) {
       // Lucas-Kanade from each left keypoint to its match: the correspondence itself becomes subpixel
@@ -289,6 +299,7 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
         f1.push_back(all1[matches[kept[k]].queryIdx]);
         f2.push_back(b2[k]);
         noise_scale.push_back(lens_scale(p1[kept[k]], f1.back(), q2[k], b2[k]));
+        add_bends(p1[kept[k]], f1.back(), q2[k], b2[k]);
       }
     } else {
       const double base1 = min_size(fs1.keypoints), base2 = min_size(fs2.keypoints);
@@ -298,6 +309,7 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
         const cv::KeyPoint &k1 = fs1.keypoints[m.queryIdx], &k2 = fs2.keypoints[m.trainIdx];
         noise_scale.push_back(std::max({1.0, k1.size / base1, k2.size / base2}) *
                               lens_scale(k1.pt, f1.back(), k2.pt, f2.back()));
+        add_bends(k1.pt, f1.back(), k2.pt, f2.back());
       }
     }
     r.timings.subpixel_ms += ms_since(t0);
@@ -306,15 +318,22 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
       const std::vector<int> keep = prior_band(f1, f2);
       r.num_band_rejected = static_cast<int>(f1.size() - keep.size());
       Bearings k1, k2;
+      Bearings kb1, kb2;
       std::vector<double> ks;
       for (int i : keep) {
         k1.push_back(f1[i]);
         k2.push_back(f2[i]);
         ks.push_back(noise_scale[i]);
+        if (keep_bends) {
+          kb1.push_back(bend1[i]);
+          kb2.push_back(bend2[i]);
+        }
       }
       f1.swap(k1);
       f2.swap(k2);
       noise_scale.swap(ks);
+      bend1.swap(kb1);
+      bend2.swap(kb2);
     }
     r.timings.match_ms += ms_since(t0);
   };
@@ -365,6 +384,8 @@ VisionResult VisionRelativePose::process(const cv::Mat& left_raw, const cv::Mat&
   if (!refined.ok || r.num_inliers < o.min_inliers || r.inlier_ratio < o.min_inlier_ratio) {
     return done(VisionStatus::kFeaturePoor, "too few inliers after refinement (" + std::to_string(r.num_inliers) + ")");
   }
+  refined.covariance += lens_model_covariance(f1, f2, noise_scale, refined.inliers, refined.pose, bend1, bend2,
+                                             o.lens_systematic_fraction, o.huber_rad);
   if (o.rotation_sigma_floor_rad > 0.0) {
     refined.covariance.topLeftCorner<3, 3>() += Mat3::Identity() * o.rotation_sigma_floor_rad * o.rotation_sigma_floor_rad;
   }

@@ -75,6 +75,10 @@ struct VisionOptions {
   // Lens-model error: a match's bearing noise grows by lens_error_fraction x the angle the camera's
   // distortion model bends its rays there, against keypoint_sigma_px of keypoint noise (0: off).
   double lens_error_fraction = 0.08;
+  // Lens-model error shared by every ray of a camera: its model may be off by this share of its own
+  // bend, along and across it, the same share everywhere; widens Sigma_cam by the pose error that
+  // causes (a consider covariance, lens_model_covariance; 0: off).
+  double lens_systematic_fraction = 0.02;
   double keypoint_sigma_px = 0.5;
 
   // --- quality checks (feature-poor / degenerate) ---

@@ -66,6 +66,17 @@ RefinedPose refine_relative_pose(const Bearings& f1, const Bearings& f2, const s
                                  const CameraRelativePose& initial, const VisionOptions& options,
                                  const std::vector<double>& noise_scale = {});
 
+/// Covariance the refined pose inherits from a systematic error of the two lens models, which no
+/// number of matches averages away (a Schmidt "consider" covariance: the error is not estimated).
+/// Each camera's model may be off by a share of its own bend, the same share for every ray: along the
+/// bend (`bend1[i]`, `bend2[i]`: lens_bend of each match's bearings) and across it, four independent
+/// shares of standard deviation `fraction`. Their effect on the Gauss-Newton optimum over `inliers`
+/// (weights and scales as in refine_relative_pose) is G = -H^-1 sum_i w_i J_i dr_i/de; the result is
+/// fraction^2 G G^T. Zero when the bends are empty or zero (pinhole cameras).
+Mat5 lens_model_covariance(const Bearings& f1, const Bearings& f2, const std::vector<double>& noise_scale,
+                           const std::vector<int>& inliers, const CameraRelativePose& pose, const Bearings& bend1,
+                           const Bearings& bend2, double fraction, double huber_rad);
+
 /// Truncated-quadratic score over all pairs: sum of min(r_i / noise_scale_i, threshold)^2 (rad^2).
 /// Lower is better; compares solutions refined from different starts on equal terms.
 double robust_score(const Bearings& f1, const Bearings& f2, const std::vector<double>& noise_scale,

@@ -37,6 +37,9 @@ class BearingTable {
 /// the coefficients bend the ray there (0 for a pinhole camera). An error in them moves a bearing by a
 /// share of this angle.
 double lens_bend_rad(const PinholeCamera& cam, const cv::Point2f& px, const Vec3& bearing);
+/// The same bend as a vector tangent to the unit sphere at `bearing`: its direction is the one the
+/// coefficients moved the ray in, its length lens_bend_rad (zero for a pinhole camera).
+Vec3 lens_bend(const PinholeCamera& cam, const cv::Point2f& px, const Vec3& bearing);
 
 /// Raw pixel of a point in the camera frame, with the camera's distortion (the inverse of the above;
 /// used by tests and to render distorted images).
