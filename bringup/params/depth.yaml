@@ -40,6 +40,15 @@ disparity_search:             # which disparities are searched at which resoluti
   row_binning: 2              # 2: match rows averaged in pairs (the disparity is horizontal: its precision is kept, half
                               #   the pixels are matched; 0.70x bare StereoBM instead of 1.22x, Delta-z equal, Delta-# lower,
                               #   the same coverage on tuning flights; docs/depth.md "Row binning"); 1: every row
+  near_ground:                # adaptive, row_binning 2: match every row while the ground is near (landing): binning
+                              #   averages the block over 26 image rows, across which a near ground's disparity
+                              #   changes too much (docs/depth.md "Near ground")
+    enabled: true
+    enter_spread_px: 2.0      # the coarse pass's disparity change across the binned block's rows above which the next
+                              #   pairs match every row (about 26 x baseline / height: 3 m at 39 m over level ground)
+    leave_spread_px: 1.8      # ... and below which they bin again
+    window_size: 15           # the every-row block [px]
+    uniqueness_ratio: 50      # the every-row uniqueness test [percent]
 
 post_filter: none             # none | wls (SGBM + ximgproc WLS filter: bringup/params/depth_quality.yaml)
 

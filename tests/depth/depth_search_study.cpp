@@ -35,6 +35,8 @@ struct Tally {
   double common = 0, common_sq = 0, common_sq_ref = 0;  // pixels the first variant covers too
   std::vector<double> ms, searched;
   double frames = 0, near_from_half = 0, filled_from_half = 0, view_edge = 0, range_edge = 0;
+  double every_row = 0;                  // pairs matched on every row (near_ground, or row_binning 1)
+  std::vector<double> coarse_gradient;  // adaptive: the coarse pass's disparity change per image row
 };
 
 double median_of(std::vector<double> v) {
@@ -94,6 +96,8 @@ int main(int argc, char** argv) {
           y.view_edge += double(f.search.view_edge_rejected);
           y.range_edge += double(f.search.range_edge_rejected);
           y.searched.push_back(f.search.searched_disparities);
+          y.every_row += f.search.row_binning == 1;
+          if (std::isfinite(f.search.coarse_row_gradient_px)) y.coarse_gradient.push_back(f.search.coarse_row_gradient_px);
           y.frames += 1;
           if (k == 0) first = f.depth_m.clone();
           for (int v = 0; v < rendered.rows; ++v) {
@@ -125,15 +129,15 @@ int main(int argc, char** argv) {
     std::printf("| variant | coverage all | < %.0f m | %.0f-%.0f m | > %.0f m | dz mean all [m] (of z) | < %.0f | %.0f-%.0f | > %.0f "
                 "| dz rms all [m] | < %.0f | %.0f-%.0f | > %.0f | near too far | dz rms on pixels the first covers too (first's) "
                 "| ms/pair (median) | near px from half res | px filled from half res | disparities searched (median, min-max) "
-                "| px at a view edge | px at the range edge |\n",
+                "| px at a view edge | px at the range edge | pairs on every row | coarse row gradient [px/row] (median) |\n",
                 near_m, near_m, far_m, far_m, near_m, near_m, far_m, far_m, near_m, near_m, far_m, far_m);
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (size_t k = 0; k < opts.size(); ++k) {
       const Tally& y = tally[k];
       double can = 0, cov = 0, sq = 0, ab = 0;
       for (int b = 0; b < kBands; ++b) can += y.can[b], cov += y.covered[b], sq += y.sq[b], ab += y.abs_err[b];
       std::printf("| %s | %.1f %% | %.1f %% | %.1f %% | %.1f %% | %.2f (%.1f %%) | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.1f "
-                  "| %.2f %% | %.2f (%.2f) | %.1f | %.0f | %.0f | %.0f (%.0f-%.0f) | %.0f | %.0f |\n",
+                  "| %.2f %% | %.2f (%.2f) | %.1f | %.0f | %.0f | %.0f (%.0f-%.0f) | %.0f | %.0f | %.0f of %.0f | %.4f |\n",
                   params[k].c_str(), 100 * cov / can, 100 * y.covered[0] / y.can[0], 100 * y.covered[1] / y.can[1],
                   100 * y.covered[2] / y.can[2], ab / cov, 100 * y.rel / cov, y.abs_err[0] / y.covered[0],
                   y.abs_err[1] / y.covered[1], y.abs_err[2] / y.covered[2], std::sqrt(sq / cov),
@@ -143,7 +147,7 @@ int main(int argc, char** argv) {
                   y.filled_from_half / std::max(1.0, y.frames), median_of(y.searched),
                   *std::min_element(y.searched.begin(), y.searched.end()),
                   *std::max_element(y.searched.begin(), y.searched.end()), y.view_edge / std::max(1.0, y.frames),
-                  y.range_edge / std::max(1.0, y.frames));
+                  y.range_edge / std::max(1.0, y.frames), y.every_row, y.frames, median_of(y.coarse_gradient));
     }
     std::printf("(%zu variant(s); pixels of each band: %.0f / %.0f / %.0f)\n", opts.size(), tally[0].can[0],
                 tally[0].can[1], tally[0].can[2]);

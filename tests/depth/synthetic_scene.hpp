@@ -48,15 +48,16 @@ inline cv::Mat make_texture(int w, int h, uint64_t seed = 7) {
   return tex;
 }
 
-/// Image of camera `cam` (pose T_c1_c: camera c in c1) of the plane z_c1 = depth_m textured by `tex`.
-inline cv::Mat render_plane(const cv::Mat& tex, double m_per_px, double depth_m, const PinholeCamera& cam,
-                            const Pose& T_c1_c) {
+/// Image of camera `cam` (pose T_c1_c: camera c in c1) of the plane through `origin` spanned by the unit
+/// directions e1, e2 (c1 coordinates), textured by `tex` (its centre at `origin`, columns along e1).
+inline cv::Mat render_plane_spanned(const cv::Mat& tex, double m_per_px, const Vec3& origin, const Vec3& e1,
+                                    const Vec3& e2, const PinholeCamera& cam, const Pose& T_c1_c) {
   const Pose T_c_c1 = T_c1_c.inverse();
   const Mat3 R = T_c_c1.q.toRotationMatrix();
-  Mat3 M;  // plane (X, Y, 1) -> camera coordinates
-  M.col(0) = R.col(0);
-  M.col(1) = R.col(1);
-  M.col(2) = R.col(2) * depth_m + T_c_c1.p;
+  Mat3 M;  // plane (a, b, 1) -> camera coordinates
+  M.col(0) = R * e1;
+  M.col(1) = R * e2;
+  M.col(2) = R * origin + T_c_c1.p;
   Mat3 A;  // texture pixel -> plane metres
   A << m_per_px, 0, -0.5 * (tex.cols - 1) * m_per_px, 0, m_per_px, -0.5 * (tex.rows - 1) * m_per_px, 0, 0, 1;
   const Mat3 H = cam.K() * M * A;
@@ -66,6 +67,12 @@ inline cv::Mat render_plane(const cv::Mat& tex, double m_per_px, double depth_m,
   cv::Mat img;
   cv::warpPerspective(tex, img, Hcv, cv::Size(cam.width, cam.height), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
   return img;
+}
+
+/// Image of camera `cam` (pose T_c1_c: camera c in c1) of the plane z_c1 = depth_m textured by `tex`.
+inline cv::Mat render_plane(const cv::Mat& tex, double m_per_px, double depth_m, const PinholeCamera& cam,
+                            const Pose& T_c1_c) {
+  return render_plane_spanned(tex, m_per_px, Vec3(0, 0, depth_m), Vec3::UnitX(), Vec3::UnitY(), cam, T_c1_c);
 }
 
 /// A far textured plane at z_far with a near square patch at z_near in front of it (its pixels in

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/imgproc.hpp>
 
@@ -85,6 +86,96 @@ TEST(RowBinning, IsValidated) {
     FAIL() << "row_binning 4 accepted";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("row_binning"), std::string::npos) << e.what();
+  }
+}
+
+// near_ground: the adaptive search's coarse pass tells how fast the disparity grows down the image;
+// above enter_spread_px across the binned block the next pairs match every row, below leave_spread_px
+// they bin again. Each grid's disparities are the plain stage's of that grid, bit for bit.
+DepthOptions near_ground_options(int row_binning, bool near_ground) {
+  DepthOptions o = options(row_binning);
+  o.search.mode = DisparitySearch::kAdaptive;
+  o.search.near_ground.enabled = near_ground;
+  o.search.near_ground.window_size = 13;
+  o.search.near_ground.uniqueness_ratio = 20;
+  return o;
+}
+
+// The plane through z = 6 m on the optical axis whose normal leans by `lean_rad` towards camera y:
+// disparity f b (n . x / z) / c grows down the image by b tan(lean) / 6 m px per row (0.15 at 61 deg).
+struct LeaningPlane {
+  StereoRig rig;
+  Pose T_c1_c2{Quat::Identity(), Vec3(0.5, 0, 0)};
+  cv::Mat left, right;
+  explicit LeaningPlane(double lean_rad) {
+    rig.cam1 = rig.cam2 = test::small_camera();
+    static const cv::Mat tex = test::make_texture(1600, 1600, 3);
+    const Vec3 origin(0, 0, 6.0), e1 = Vec3::UnitX(), e2(0, std::cos(lean_rad), -std::sin(lean_rad));
+    left = test::render_plane_spanned(tex, 0.006, origin, e1, e2, rig.cam1, Pose());
+    right = test::render_plane_spanned(tex, 0.006, origin, e1, e2, rig.cam2, T_c1_c2);
+  }
+};
+
+TEST(NearGround, MatchesEveryRowWhileTheDisparityChangesFastDownTheImage) {
+  const LeaningPlane near(61.0 * M_PI / 180.0), far(0.0);
+  StereoDepth stage(near.rig, near_ground_options(2, true));
+  StereoDepth binned(near.rig, near_ground_options(2, false));
+  DepthOptions every_row_grid = near_ground_options(1, false);  // the plain every-row stage, near_ground's block
+  every_row_grid.matcher.block_size = 13;
+  every_row_grid.matcher.uniqueness_ratio = 20;
+  StereoDepth every_row(near.rig, every_row_grid);
+  const std::vector<std::pair<const LeaningPlane*, int>> sequence = {{&near, 2}, {&near, 1}, {&near, 1}, {&far, 1}, {&far, 2}};
+  int binned_near_valid = 0;
+  for (size_t k = 0; k < sequence.size(); ++k) {
+    SCOPED_TRACE("pair " + std::to_string(k));
+    const LeaningPlane& p = *sequence[k].first;
+    const DepthFrame f = stage.process(p.left, p.right, p.T_c1_c2);
+    ASSERT_TRUE(f.ok()) << f.message;
+    EXPECT_EQ(f.search.row_binning, sequence[k].second);  // chosen from the pair before
+    if (&p == &near) {
+      EXPECT_GT(f.search.coarse_row_gradient_px, 0.12);  // 0.15 px per row
+    } else {
+      EXPECT_LT(std::abs(f.search.coarse_row_gradient_px), 0.02);
+    }
+    const DepthFrame ref = (f.search.row_binning == 1 ? every_row : binned).process(p.left, p.right, p.T_c1_c2);
+    ASSERT_EQ(f.disparity_px.size(), ref.disparity_px.size());
+    EXPECT_EQ(cv::norm(f.disparity_px, ref.disparity_px, cv::NORM_INF), 0.0);
+    const int valid = cv::countNonZero(f.disparity_px > 0);
+    if (k == 0) {
+      binned_near_valid = valid;  // the binned block spans 22 rows, over which the disparity changes by 3.3 px
+    } else {
+      EXPECT_GT(valid, int(f.disparity_px.total() / 3));
+    }
+  }
+  const int pixels = near.rig.cam1.width * near.rig.cam1.height;
+  std::printf("leaning plane, binned: %.1f %% of the pixels with a disparity\n", 100.0 * binned_near_valid / pixels);
+  EXPECT_LT(binned_near_valid, pixels / 10);
+}
+
+TEST(NearGround, IsValidated) {
+  for (const char* yaml : {"{disparity_search: {mode: adaptive, row_binning: 2, near_ground: {enabled: true, "
+                           "enter_spread_px: 1.0, leave_spread_px: 2.0}}}",
+                           "{disparity_search: {mode: adaptive, row_binning: 2, near_ground: {enabled: true, window_size: 14}}}"}) {
+    SCOPED_TRACE(yaml);
+    try {
+      DepthOptions::from_config(ConfigNode::from_node(YAML::Load(yaml), "inline.yaml")).validate();
+      FAIL() << "accepted";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("near_ground"), std::string::npos) << e.what();
+    }
+  }
+  // Only the adaptive search's binned BM pass has a choice: elsewhere it is inactive, and says so.
+  const auto load = [](const char* yaml) { return DepthOptions::from_config(ConfigNode::from_node(YAML::Load(yaml), "inline.yaml")); };
+  const DepthOptions on = load("{disparity_search: {mode: adaptive, row_binning: 2, near_ground: {enabled: true}}}");
+  EXPECT_NO_THROW(on.validate());
+  EXPECT_TRUE(on.near_ground_active());
+  for (const char* yaml : {"{disparity_search: {mode: full, row_binning: 2, near_ground: {enabled: true}}}",
+                           "{disparity_search: {mode: adaptive, row_binning: 1, near_ground: {enabled: true}}}"}) {
+    SCOPED_TRACE(yaml);
+    const DepthOptions o = load(yaml);
+    EXPECT_NO_THROW(o.validate());
+    EXPECT_FALSE(o.near_ground_active());
+    EXPECT_NE(o.summary().find("near_ground=inactive"), std::string::npos);
   }
 }
 

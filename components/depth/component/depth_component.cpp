@@ -240,6 +240,8 @@ class DepthComponent : public core::Component {
     diag_.count("frames_bad_input", bad_input_);
     diag_.count("frames_dropped_backlog", pairs_.dropped());
     diag_.count("map_rebuilds", static_cast<uint64_t>(depth_->map_rebuilds()));
+    // Which row grid the pair was matched on (near_ground: every row low over the ground).
+    diag_.value("row_binning", frame_.search.row_binning);
   }
 
   void publish(const msg::StereoImagePair& m, double ms) {
@@ -247,7 +249,8 @@ class DepthComponent : public core::Component {
     depth_pub_->publish(core::to_image_msg(frame_.depth_m, t, ctx_.frames().cam1()));
     if (!frame_.disparity_px.empty()) publish_disparity(t);
     if (cloud_pub_ && !frame_.points_c1.empty()) cloud_pub_->publish(to_cloud(frame_.points_c1, t));
-    if (preview_pub_ && preview_gate_.pass(t)) {
+    // Colour-mapped and JPEG-encoded only for a reader (a ground station): ~0.02 cores at 5 Hz otherwise.
+    if (preview_pub_ && preview_pub_->matched() > 0 && preview_gate_.pass(t)) {
       msg::CompressedImage c;
       c.header().stamp(msg::to_time(t));
       c.header().frame_id(ctx_.frames().cam1());

@@ -64,6 +64,13 @@ DepthOptions DepthOptions::from_config(const ConfigNode& c) {
   s.coarse_min_pixels = se.get_int_in_range("coarse_min_pixels", s.coarse_min_pixels, 1, 1 << 20);
   s.range_margin_px = se.get_int_in_range("range_margin_px", s.range_margin_px, 0, 4096);
   s.min_range_px = se.get_int_in_range("min_range_px", s.min_range_px, 16, 4096);
+  const ConfigNode ng = se.child("near_ground");
+  SearchOptions::NearGround& n = s.near_ground;
+  n.enabled = ng.get<bool>("enabled", n.enabled);
+  n.enter_spread_px = ng.get_in_range("enter_spread_px", n.enter_spread_px, 0.0, 1e6);
+  n.leave_spread_px = ng.get_in_range("leave_spread_px", n.leave_spread_px, 0.0, 1e6);
+  n.window_size = ng.get_int_in_range("window_size", n.window_size, 5, 255);
+  n.uniqueness_ratio = ng.get_int_in_range("uniqueness_ratio", n.uniqueness_ratio, 0, 1000);
 
   const std::string post = c.get<std::string>("post_filter", "none");
   if (post == "none") {
@@ -139,6 +146,14 @@ void DepthOptions::validate() const {
     }
     if (!(s.near_texture_scale >= 0.0)) bad("disparity_search.near_texture_scale must be >= 0");
   }
+  if (s.near_ground.enabled) {
+    const SearchOptions::NearGround& n = s.near_ground;
+    if (!(n.leave_spread_px <= n.enter_spread_px)) bad("disparity_search.near_ground.leave_spread_px must be <= enter_spread_px");
+    if (n.window_size % 2 == 0 || n.window_size < 5 || n.window_size > 255) {
+      bad("disparity_search.near_ground.window_size must be odd in [5, 255]");
+    }
+    if (n.uniqueness_ratio < 0) bad("disparity_search.near_ground.uniqueness_ratio must be >= 0");
+  }
   if (s.mode == DisparitySearch::kAdaptive) {
     if (s.coarse_scale < 2) bad("disparity_search.coarse_scale must be >= 2");
     if (s.coarse_window_size % 2 == 0 || s.coarse_window_size < 5 || s.coarse_window_size > 255) {
@@ -175,6 +190,11 @@ void DepthOptions::validate() const {
   if (b.sample_stride < 1) bad("obstacle sample_stride must be >= 1");
 }
 
+bool DepthOptions::near_ground_active() const {
+  return search.near_ground.enabled && search.mode == DisparitySearch::kAdaptive && search.row_binning == 2 &&
+         matcher.type == MatcherType::kBM && post_filter == PostFilter::kNone;
+}
+
 std::string DepthOptions::summary() const {
   const MatcherOptions& m = matcher;
   std::ostringstream s;
@@ -196,6 +216,13 @@ std::string DepthOptions::summary() const {
     s << " coarse_scale=" << se.coarse_scale << " coarse_window_size=" << se.coarse_window_size
       << " coarse_min_pixels=" << se.coarse_min_pixels << " range_margin_px=" << se.range_margin_px
       << " min_range_px=" << se.min_range_px;
+  }
+  if (se.near_ground.enabled && !near_ground_active()) {
+    s << " near_ground=inactive (needs mode adaptive, row_binning 2, stereo_algorithm bm, post_filter none)";
+  } else if (se.near_ground.enabled) {
+    const SearchOptions::NearGround& n = se.near_ground;
+    s << " near_ground={enter_spread_px=" << n.enter_spread_px << " leave_spread_px=" << n.leave_spread_px
+      << " window_size=" << n.window_size << " uniqueness_ratio=" << n.uniqueness_ratio << "}";
   }
   if (se.mode == DisparitySearch::kSplit) {
     s << " split_disparity_px=" << se.split_disparity_px << " near_window_size=" << se.near_window_size

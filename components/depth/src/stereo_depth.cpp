@@ -139,17 +139,44 @@ cv::Size StereoDepth::coarse_size() const {
   return {(rig_.cam1.width + k - 1) / k, (rig_.cam1.height + k - 1) / k};
 }
 
-int StereoDepth::matched_rows() const {
-  return (rig_.cam1.height + opt_.search.row_binning - 1) / opt_.search.row_binning;
+int StereoDepth::matched_rows() const { return (rig_.cam1.height + grid_rows_ - 1) / grid_rows_; }
+
+cv::Matx34d StereoDepth::rectified_P1() const { return binned_rows(P1_, grid_rows_); }
+
+MatcherOptions StereoDepth::grid_matcher() const {
+  MatcherOptions m = opt_.matcher;
+  if (opt_.near_ground_active() && grid_rows_ == 1) {
+    m.block_size = opt_.search.near_ground.window_size;
+    m.uniqueness_ratio = opt_.search.near_ground.uniqueness_ratio;
+  }
+  return m;
 }
 
-cv::Matx34d StereoDepth::rectified_P1() const { return binned_rows(P1_, opt_.search.row_binning); }
+MatcherOptions StereoDepth::grid_full_pass() const {
+  SearchOptions s = opt_.search;
+  s.row_binning = grid_rows_;
+  return full_pass_options(grid_matcher(), s);
+}
+
+void StereoDepth::choose_next_grid(double coarse_row_gradient_px) {
+  const SearchOptions::NearGround& n = opt_.search.near_ground;
+  if (!opt_.near_ground_active() || !std::isfinite(coarse_row_gradient_px)) return;  // no evidence: the grid stays
+  // The disparity change across the binned block's image rows.
+  const double spread = coarse_row_gradient_px * opt_.search.row_binning * opt_.matcher.block_size;
+  const int next = grid_rows_ == 1 ? (spread < n.leave_spread_px ? opt_.search.row_binning : 1)
+                                   : (spread > n.enter_spread_px ? 1 : grid_rows_);
+  if (next != grid_rows_) {
+    grid_rows_ = next;
+    have_maps_ = false;  // the maps, the views and the valid region belong to the grid
+  }
+}
 
 StereoDepth::~StereoDepth() = default;
 StereoDepth::StereoDepth(StereoDepth&&) noexcept = default;
 StereoDepth& StereoDepth::operator=(StereoDepth&&) noexcept = default;
 
-StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : rig_(rig), opt_(options) {
+StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options)
+    : rig_(rig), opt_(options), grid_rows_(options.search.row_binning) {
   opt_.validate();
   rig_.cam1.validate("StereoDepth: rig.cam1");
   rig_.cam2.validate("StereoDepth: rig.cam2");
@@ -178,6 +205,12 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options) : ri
                                   std::to_string(opt_.search.coarse_window_size));
     }
     coarse_matcher_ = create_matcher(coarse_pass_options(opt_.matcher, opt_.search));
+  }
+  if (opt_.near_ground_active()) {
+    const int binned = grid_rows_;
+    grid_rows_ = 1;
+    every_row_matcher_ = create_matcher(grid_full_pass());
+    grid_rows_ = binned;
   }
   // Normalised undistorted ray of every raw left pixel: independent of T_c1_c2, computed once.
   const PinholeCamera& c = rig_.cam1;
@@ -235,6 +268,14 @@ void StereoDepth::set_matcher_thresholds(const MatcherOptions& m) {
   apply(*matcher_, opt_.post_filter == PostFilter::kWls ? wls_pass_options(m, opt_.wls) : full_pass_options(m, opt_.search));
   if (near_matcher_) apply(*near_matcher_, near_pass_options(m, opt_.search));
   if (coarse_matcher_) apply(*coarse_matcher_, coarse_pass_options(m, opt_.search));
+  if (every_row_matcher_) {
+    // The every-row grid keeps its own uniqueness test (near_ground.uniqueness_ratio).
+    MatcherOptions e = m;
+    e.uniqueness_ratio = opt_.search.near_ground.uniqueness_ratio;
+    SearchOptions s = opt_.search;
+    s.row_binning = 1;
+    apply(*every_row_matcher_, full_pass_options(e, s));
+  }
   opt_.matcher = m;
 }
 
@@ -294,7 +335,7 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
   const cv::Size matched(size.width, matched_rows());
   auto init_map = [&](const cv::Matx33d& K, const cv::Mat& D, bool fisheye, const cv::Matx33d& Rr,
                       const cv::Matx34d& P, cv::Mat& mx, cv::Mat& my) {
-    const cv::Matx34d Pm = binned_rows(P, opt_.search.row_binning);
+    const cv::Matx34d Pm = binned_rows(P, grid_rows_);
     if (fisheye) {
       cv::fisheye::initUndistortRectifyMap(K, D, Rr, Pm, matched, CV_16SC2, mx, my);
     } else {
@@ -333,7 +374,7 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
   R1_ = R1;
   P1_ = P1;
   f_rect_ = f;
-  const MatcherOptions& m = opt_.matcher;
+  const MatcherOptions m = grid_matcher();
   roi_valid_ = cv::getValidDisparityROI(roi1, roi2, m.min_disparity, m.num_disparities, m.block_size);
   if (m.match_left_border && roi_valid_.width > 0) {
     // Matched up to the left image's own valid region (less the window's half width).
@@ -356,7 +397,7 @@ int block_reach(const MatcherOptions& m, int block_size) {
 }  // namespace
 
 void StereoDepth::find_view_limits() {
-  const MatcherOptions& m = opt_.matcher;
+  const MatcherOptions m = grid_matcher();
   const SearchOptions& s = opt_.search;
   // The block's reach along the row in image pixels: the widest of the passes in use (each matches its
   // own grid).
@@ -368,7 +409,7 @@ void StereoDepth::find_view_limits() {
   if (opt_.post_filter == PostFilter::kWls) reach *= opt_.wls.match_scale;
   if (s.mode == DisparitySearch::kSplit) reach = std::max(reach, 2 * block_reach(m, s.near_window_size));
   view_reach_ = reach;
-  const int W = rig_.cam1.width, H = rig_.cam1.height, b = s.row_binning;
+  const int W = rig_.cam1.width, H = rig_.cam1.height, b = grid_rows_;
   const cv::Mat* maps[2] = {&map1x_, &map2x_};
   const PinholeCamera* cams[2] = {&rig_.cam1, &rig_.cam2};
   for (int k = 0; k < 2; ++k) {
@@ -454,7 +495,7 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
 
   const MatcherOptions& m = opt_.matcher;
   const bool split = opt_.search.mode == DisparitySearch::kSplit;
-  const MatcherOptions full = full_pass_options(m, opt_.search);
+  const MatcherOptions full = grid_full_pass();
   const int pad = m.match_left_border ? full.min_disparity + full.num_disparities : 0;
   if (pad > 0) {
     // Remap into views of padded buffers whose left `pad` columns stay black.
@@ -467,7 +508,7 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   }
   const cv::Mat* src_left = &left;
   const cv::Mat* src_right = &right;
-  if (opt_.search.row_binning != 1) {
+  if (grid_rows_ != 1) {
     // Sampling every second row: a vertical [1 2 1]/4 first, so each sample is a mean over its rows
     // (bilinear alone weights the two nearest image rows by where the sample falls: aliasing).
     static const cv::Mat ky = (cv::Mat_<float>(3, 1) << 0.25f, 0.5f, 0.25f), kx = cv::Mat::ones(1, 1, CV_32F);
@@ -495,6 +536,7 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
 
   out.search = SearchInfo{};
   out.search.searched_disparities = full.num_disparities;
+  out.search.row_binning = grid_rows_;
   if (opt_.post_filter == PostFilter::kWls) {
     match_wls();
   } else {
@@ -503,6 +545,7 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   }
   if (split) match_near_half(out.search);
   out.search.view_edge_rejected = reject_view_edges();
+  choose_next_grid(out.search.coarse_row_gradient_px);
 
   disparity_to_depth(b, out);
   if (opt_.output_disparity) {
@@ -537,17 +580,18 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
 }
 
 void StereoDepth::match_full_width(int pad, SearchInfo& info) {
-  const MatcherOptions full = full_pass_options(opt_.matcher, opt_.search);
+  const MatcherOptions full = grid_full_pass();
+  cv::StereoMatcher& matcher = grid_rows_ == 1 && every_row_matcher_ ? *every_row_matcher_ : *matcher_;
   const int range = info.searched_disparities;
   // The padded buffers hold `pad` black columns for the whole range; a shorter range needs fewer.
   const int used = pad > 0 ? std::max(0, full.min_disparity + range) : 0;
   const cv::Mat L = pad > 0 ? padded_left_.colRange(pad - used, padded_left_.cols) : rect_left_;
   const cv::Mat R = pad > 0 ? padded_right_.colRange(pad - used, padded_right_.cols) : rect_right_;
-  if (matcher_->getNumDisparities() != range) matcher_->setNumDisparities(range);
+  if (matcher.getNumDisparities() != range) matcher.setNumDisparities(range);
   // Straight into disp16_ when nothing is cut off or brought back to every row.
-  const bool binned = opt_.search.row_binning != 1;
+  const bool binned = grid_rows_ != 1;
   cv::Mat& raw = binned ? binned_disp_ : used > 0 ? padded_disp_ : disp16_;
-  matcher_->compute(L, R, raw);
+  matcher.compute(L, R, raw);
   if (range < full.num_disparities) {
     // A minimum on the range's upper edge (OpenCV reports it without sub-pixel refinement, at the last
     // disparity): the true disparity may lie beyond the range, so it is dropped rather than kept short.
@@ -603,6 +647,7 @@ int StereoDepth::choose_range(SearchInfo& info) {
       ++hist_[size_t(i)];
     }
   }
+  info.coarse_row_gradient_px = coarse_row_gradient(pad);
   int support = 0, top = -1;
   for (int i = c.num_disparities - 1; i >= 0 && top < 0; --i) {
     support += hist_[size_t(i)];
@@ -616,6 +661,31 @@ int StereoDepth::choose_range(SearchInfo& info) {
   info.coarse_max_px = (top + 1) * k;  // the coarse pixel [top, top + 1) in full-resolution px
   const int need = info.coarse_max_px + s.range_margin_px - full.min_disparity;
   return std::clamp((need + 15) / 16 * 16, std::min(s.min_range_px, full.num_disparities), full.num_disparities);
+}
+
+double StereoDepth::coarse_row_gradient(int pad) {
+  // Pairs of valid coarse disparities kRowGap coarse rows apart in the same column; the change per
+  // image row is (d1 - d0) / 16 coarse px x k full px / (kRowGap k image rows). The mean of the middle
+  // half of the changes: robust to obstacles' edges, and finer than one median of 1/16-px steps.
+  constexpr int kRowGap = 4;
+  constexpr size_t kMinSamples = 64;
+  const int16_t invalid_below = int16_t(coarse_pass_options(opt_.matcher, opt_.search).min_disparity * 16);
+  gradient_samples_.clear();
+  for (int r = 0; r + kRowGap < coarse_disp_.rows; ++r) {
+    const int16_t* d0 = coarse_disp_.ptr<int16_t>(r) + pad;
+    const int16_t* d1 = coarse_disp_.ptr<int16_t>(r + kRowGap) + pad;
+    for (int u = 0; u + pad < coarse_disp_.cols; ++u) {
+      if (d0[u] >= invalid_below && d1[u] >= invalid_below) gradient_samples_.push_back(float(d1[u] - d0[u]));
+    }
+  }
+  if (gradient_samples_.size() < kMinSamples) return std::numeric_limits<double>::quiet_NaN();
+  const auto q1 = gradient_samples_.begin() + gradient_samples_.size() / 4;
+  const auto q3 = gradient_samples_.begin() + (3 * gradient_samples_.size()) / 4;
+  std::nth_element(gradient_samples_.begin(), q1, gradient_samples_.end());
+  std::nth_element(q1, q3, gradient_samples_.end());
+  double sum = 0.0;
+  for (auto it = q1; it != q3; ++it) sum += *it;
+  return sum / double(q3 - q1) / (16.0 * kRowGap);
 }
 
 void StereoDepth::make_half_pair(int pad) {

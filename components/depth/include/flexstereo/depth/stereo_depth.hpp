@@ -8,6 +8,7 @@
 //   camera pixel grid through a precomputed inverse map (docs/depth.md), NaN where invalid.
 #include <cstdint>
 #include <memory>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,19 @@ struct SearchOptions {
   // pixels are matched; the window then spans twice as many image rows, and each binned row's
   // disparity serves both of its rows. 1: off.
   int row_binning = 1;
+  // adaptive with row_binning 2 and bm (else inactive, DepthOptions::near_ground_active): every row is
+  // matched while the ground is near. Binning averages the
+  // block over 2 x window image rows, across which a near ground's disparity changes by more than the
+  // matcher tolerates (about baseline / height px per row). The change across the binned block, from
+  // the coarse pass (the same on either grid), switches the next pair to every row above
+  // enter_spread_px and back below leave_spread_px, with the every-row block and uniqueness test.
+  struct NearGround {
+    bool enabled = false;
+    double enter_spread_px = 2.0;
+    double leave_spread_px = 1.8;
+    int window_size = 15;
+    int uniqueness_ratio = 50;
+  } near_ground;
 };
 
 /// Post-filter of the matcher's disparity (docs/depth.md, "Quality mode").
@@ -123,6 +137,10 @@ struct SearchInfo {
   int searched_disparities = 0;  // the full-resolution pass's range this frame (adaptive: the coarse pass's choice)
   int coarse_max_px = -1;        // adaptive: the largest supported coarse disparity [full-resolution px], -1: none
   size_t range_edge_rejected = 0;  // adaptive: minima on the searched range's upper edge, dropped
+  // adaptive: median rate [px per image row] at which the coarse pass's disparity grows down the image
+  // (the same on either row grid; over level ground about baseline / height), NaN: too few samples.
+  double coarse_row_gradient_px = std::numeric_limits<double>::quiet_NaN();
+  int row_binning = 1;  // the rows this pair was matched with (near_ground: chosen from the pair before)
   bool split = false;
   size_t near_from_half = 0;    // rectified pixels given the half-resolution disparity (>= split)
   size_t filled_from_half = 0;  // fill_from_half: pixels below the split filled from the half-resolution pass
@@ -152,6 +170,8 @@ struct DepthOptions {
   /// Throws std::invalid_argument naming the field when a value would make OpenCV assert.
   void validate() const;
   std::string summary() const;  // one line per parameter, printed at start
+  /// search.near_ground is enabled and applies: adaptive search, row_binning 2, bm, no post-filter.
+  bool near_ground_active() const;
 };
 
 enum class DepthStatus { kOk, kBadInput, kBadPose, kBadGeometry };
@@ -233,6 +253,12 @@ class StereoDepth {
  private:
   bool rebuild_maps(const Pose& T_c1_c2, std::string& why);
   int matched_rows() const;  // rows of the rectified pair the matcher sees (row_binning)
+  /// The matcher options of the row grid in use (near_ground's window and uniqueness on every row).
+  MatcherOptions grid_matcher() const;
+  /// full_pass_options() of the row grid in use.
+  MatcherOptions grid_full_pass() const;
+  /// near_ground: the grid of the next pair from this pair's coarse row gradient (hysteresis).
+  void choose_next_grid(double coarse_row_gradient_px);
   cv::Size coarse_size() const;  // adaptive: the coarse pair's size (the image shrunk by coarse_scale, rounded up)
   void disparity_to_depth(double baseline_m, DepthFrame& out) const;
   void summarise_obstacle(DepthFrame& out) const;
@@ -252,12 +278,15 @@ class StereoDepth {
   size_t reject_view_edges();
   /// adaptive: the coarse pass over the whole range; returns the full-resolution range to search.
   int choose_range(SearchInfo& info);
+  double coarse_row_gradient(int pad);  // SearchInfo::coarse_row_gradient_px of the coarse pass just run
 
   StereoRig rig_;
   DepthOptions opt_;
   cv::Ptr<cv::StereoMatcher> matcher_;       // split: the full-resolution far pass
   cv::Ptr<cv::StereoMatcher> near_matcher_;  // split: the half-resolution pass
   cv::Ptr<cv::StereoMatcher> coarse_matcher_;  // adaptive: the coarse pass
+  cv::Ptr<cv::StereoMatcher> every_row_matcher_;  // near_ground: the full-width pass on every row
+  int grid_rows_ = 1;  // row binning of the maps and the pass in use (near_ground switches it)
   std::unique_ptr<wls::Filter> wls_;         // wls: the plugin's right matcher + DisparityWLSFilter
   bool have_maps_ = false;
   Pose T_maps_;                         // pose the maps were built for
@@ -274,6 +303,7 @@ class StereoDepth {
   std::vector<int> view_lo_[2], view_hi_[2];
   int view_reach_ = 0;     // the block's reach [px] reject_view_edges() keeps from the view's edge
   std::vector<int> hist_;  // adaptive: coarse disparity histogram
+  std::vector<float> gradient_samples_;  // adaptive: coarse row-to-row disparity changes (coarse_row_gradient)
   // Undistorted normalised ray (x/z, y/z) of every raw left pixel (row-major); NaN where the lens model
   // has no inverse. Fixed by the calibration, computed once.
   std::vector<cv::Point2f> ray_xy_;
