@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end benchmark of the full single-host pipeline as it ships (bringup/single_host.yaml: player +
 # prior, vision + full filter, depth; one process per stage), traced by pipeline_trace:
-#   1. real time (20 Hz pairs, 200 Hz IMU): latency capture -> published depth map and -> published
+#   1. real time (the dataset's rates: 20 Hz pairs, 200 Hz IMU by default): latency capture -> published depth map and -> published
 #      estimate, p50/p90/p99/max;
 #   2. as fast as the pair readers acknowledge (player rate 0): real-time factor = flight seconds
 #      turned into depth maps per wall second (and the share of pairs that got one);
@@ -51,18 +51,25 @@ run() {  # run NAME RATE
 }
 
 FRAMES=$(($(wc -l <"$DATASET/mav0/cam0/data.csv") - 1))
-FLIGHT_S=$(python3 -c "print($FRAMES / 20.0)")
+# The pair rate from the stamps (nanoseconds, first column after the header): any camera rate.
+PAIR_HZ=$(python3 - "$DATASET/mav0/cam0/data.csv" <<'PY'
+import sys
+t = [int(l.split(",")[0]) for l in open(sys.argv[1]) if l[:1].isdigit()]
+print(round((len(t) - 1) / ((t[-1] - t[0]) * 1e-9), 3))
+PY
+)
+FLIGHT_S=$(python3 -c "print(round($FRAMES / $PAIR_HZ, 2))")
 {
-  echo "dataset $DATASET: $FRAMES pairs ($FLIGHT_S s at 20 Hz), machine $(nproc) cores"
+  echo "dataset $DATASET: $FRAMES pairs ($FLIGHT_S s at $PAIR_HZ Hz), machine $(nproc) cores"
   run realtime 1.0
   run fastest 0
-  python3 - "$OUT/trace_fastest.txt" "$FRAMES" <<'PY'
+  python3 - "$OUT/trace_fastest.txt" "$FRAMES" "$PAIR_HZ" <<'PY'
 import re, sys
 text = open(sys.argv[1]).read()
-frames = int(sys.argv[2])
+frames, pair_hz = int(sys.argv[2]), float(sys.argv[3])
 depths = int(re.search(r"depth maps (\d+)", text).group(1))
 wall = float(re.search(r"last depth map: ([\d.]+) s", text).group(1))
-print(f"real-time factor: {depths / 20.0 / wall:.2f} (flight seconds with a depth map per wall second; "
+print(f"real-time factor: {depths / pair_hz / wall:.2f} (flight seconds with a depth map per wall second; "
       f"{depths}/{frames} pairs = {100.0 * depths / frames:.1f} % got one)")
 PY
 } | tee "$OUT/summary.txt"
