@@ -80,6 +80,22 @@ TEST(SimConfig, BringupDefaultsEqualBuiltInDefaults) {
   EXPECT_EQ(o.to_yaml(), SimOptions().to_yaml());
 }
 
+// Every overlay users are pointed at loads on top of the default flight (rates that divide the physics
+// rate, known keys), and changes something.
+TEST(SimConfig, EveryShippedScenarioOverlaysTheDefaults) {
+  const SimOptions base = SimOptions::load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/sim.yaml");
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(e.path().string());
+    SimOptions o;
+    ASSERT_NO_THROW(o = base.overlay(e.path().string()));
+    EXPECT_NE(o.to_yaml(), base.to_yaml());
+    ++n;
+  }
+  EXPECT_GE(n, 10);
+}
+
 TEST(SimRun, SameSeedGivesByteIdenticalDataset) {
   const std::string a = tmp("a"), b = tmp("b");
   const RunSummary sa = run_to_dataset(tiny(), a, 2);
