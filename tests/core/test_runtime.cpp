@@ -76,6 +76,63 @@ TEST(Runtime, PublishSubscribeThroughContexts) {
   for (int i = 0; i < 20; ++i) EXPECT_EQ(stamps[i], 1000 + i);
 }
 
+// supersede_after_s: samples that waited longer than it while the executor was busy are handed over
+// as one, the newest, and counted as superseded; a plain subscription beside it gets every one in order.
+TEST(Runtime, SupersedingSubscriptionHandsOverTheNewestOfAStaleBacklog) {
+  auto participant = test::test_participant(test::test_domain(100, 100), "core_test");
+  core::Context talker("talker", "/flexstereo_test", participant, ConfigNode());
+  core::Context listener("listener", "/flexstereo_test", participant, ConfigNode());
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<int64_t> latest, every, fresh;
+  std::vector<uint64_t> superseded;
+  const auto record = [&](std::vector<int64_t>& into, const msg::Imu& imu) {
+    std::lock_guard<std::mutex> lock(m);
+    into.push_back(msg::to_ns(imu.header().stamp()));
+    cv.notify_all();
+  };
+  core::SubscriptionOptions newest;
+  newest.supersede_after_s = 0.05;  // the backlog below waits 0.1 s
+  auto sub_latest = listener.create_subscription<msg::Imu>(
+      "imu_latest", "state",
+      [&](const msg::Imu& imu, const core::MessageInfo& i) {
+        superseded.push_back(i.superseded);
+        record(latest, imu);
+      },
+      newest);
+  auto sub_every = listener.create_subscription<msg::Imu>(
+      "imu_latest", "state", [&](const msg::Imu& imu, const core::MessageInfo&) { record(every, imu); });
+  core::SubscriptionOptions patient;
+  patient.supersede_after_s = 10.0;  // the backlog is fresh for it: every sample, in order
+  auto sub_fresh = listener.create_subscription<msg::Imu>(
+      "imu_latest", "state", [&](const msg::Imu& imu, const core::MessageInfo&) { record(fresh, imu); }, patient);
+  auto pub = talker.create_publisher<msg::Imu>("imu_latest", "state");
+  ASSERT_TRUE(pub->wait_for_matched(3, 5s));
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  listener.executor().post([released] { released.wait(); });  // the stage is busy
+  for (int i = 0; i < 5; ++i) {
+    msg::Imu imu;
+    imu.header().stamp(msg::to_time(1000 + i));
+    ASSERT_TRUE(pub->publish(imu));
+  }
+  std::this_thread::sleep_for(100ms);  // all five delivered to both readers
+  release.set_value();
+  std::unique_lock<std::mutex> lock(m);
+  ASSERT_TRUE(cv.wait_for(lock, 5s, [&] { return every.size() == 5 && fresh.size() == 5 && !latest.empty(); }));
+  cv.wait_for(lock, 200ms);  // nothing more may come
+  ASSERT_EQ(latest.size(), 1u);
+  EXPECT_EQ(latest[0], 1004);
+  EXPECT_EQ(superseded[0], 4u);
+  EXPECT_EQ(sub_latest->superseded(), 4u);
+  EXPECT_EQ(sub_latest->received(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(every[i], 1000 + i);
+    EXPECT_EQ(fresh[i], 1000 + i);
+  }
+  EXPECT_EQ(sub_fresh->superseded(), 0u);
+}
+
 TEST(Runtime, LatchedTopicReachesLateJoiner) {
   auto participant = test::test_participant(test::test_domain(100, 100), "flexstereo");
   core::Context a("a", "/flexstereo_test", participant, ConfigNode());

@@ -90,8 +90,14 @@ class DepthComponent : public core::Component {
     }
     est_sub_ = ctx.create_subscription<msg::BaselineEstimate>(
         "baseline", "state", [this](const msg::BaselineEstimate& m, const core::MessageInfo&) { on_estimate(m); });
+    // Far behind (a pair waited longer than this for the stage while a newer one waits), the older pair
+    // is dropped for the newer (frames_superseded): a depth map is worth something only fresh, and
+    // matching a backlog in order makes every map as old as the backlog. 0: every pair, in order.
+    core::SubscriptionOptions pair_options;
+    pair_options.supersede_after_s = p.get_in_range("supersede_pair_after_s", 0.1, 0.0, 60.0);
     pair_sub_ = ctx.create_subscription<msg::StereoImagePair>(
-        "stereo/pair", "image_pair", [this](const msg::StereoImagePair& m, const core::MessageInfo&) { on_pair(m); });
+        "stereo/pair", "image_pair", [this](const msg::StereoImagePair& m, const core::MessageInfo&) { on_pair(m); },
+        pair_options);
     declare_live_parameters(p);
   }
 
@@ -239,6 +245,7 @@ class DepthComponent : public core::Component {
     diag_.count("frames_without_estimate", pairs_.skipped());
     diag_.count("frames_bad_input", bad_input_);
     diag_.count("frames_dropped_backlog", pairs_.dropped());
+    diag_.count("frames_superseded", pair_sub_->superseded());
     diag_.count("map_rebuilds", static_cast<uint64_t>(depth_->map_rebuilds()));
     // Which row grid the pair was matched on (near_ground: every row low over the ground).
     diag_.value("row_binning", frame_.search.row_binning);

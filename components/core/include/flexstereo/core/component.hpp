@@ -65,8 +65,9 @@ class Context {
   }
   template <class MsgT>
   std::unique_ptr<Subscription<MsgT>> create_subscription(const std::string& name, const std::string& role,
-                                                          typename Subscription<MsgT>::Callback cb) {
-    auto s = std::make_unique<Subscription<MsgT>>(*participant_, *executor_, topic(name), role, std::move(cb));
+                                                          typename Subscription<MsgT>::Callback cb,
+                                                          const SubscriptionOptions& options = {}) {
+    auto s = std::make_unique<Subscription<MsgT>>(*participant_, *executor_, topic(name), role, std::move(cb), options);
     participant_->graph_add_endpoint(fq_name(), s->guid(), false);
     log().debug("subscribes {} [{}]", s->ros_topic(), s->role());
     return s;

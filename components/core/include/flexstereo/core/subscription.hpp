@@ -4,12 +4,15 @@
 // component's other callbacks. Each task takes ONE sample and queues the next task behind whatever else
 // is waiting (like rclcpp's executor, one message per ready entity): a backlog on two topics (imu1 and
 // imu2 after the executor was held up) is then handled in arrival order, interleaved, not one topic's
-// whole burst before the other's. No sample is left behind, no busy wait.
+// whole burst before the other's. No sample is left behind, no busy wait. With `supersede_after_s` (the
+// depth stage's pairs: a map is worth something only fresh) a sample that has waited in the reader
+// longer than that while a newer one waits is dropped for it, and counted as superseded.
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -25,6 +28,11 @@ struct MessageInfo {
   int64_t source_timestamp_ns = 0;
   int64_t reception_timestamp_ns = 0;
   uint64_t lost_before = 0;  // samples the reader reported lost since the previous callback
+  uint64_t superseded = 0;   // supersede_after_s: older samples taken with this one and not handed over
+};
+
+struct SubscriptionOptions {
+  double supersede_after_s = 0.0;  // > 0: drop a sample that waited longer than this for a newer one
 };
 
 class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
@@ -33,6 +41,7 @@ class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
   const std::string& ros_topic() const { return ros_topic_; }
   const std::string& role() const { return role_; }
   uint64_t received() const { return received_; }
+  uint64_t superseded() const { return superseded_; }  // supersede_after_s: samples never handed over
   uint64_t lost() const { return lost_; }
   size_t matched() const;
   const eprosima::fastrtps::rtps::GUID_t& guid() const { return reader_->guid(); }
@@ -53,7 +62,8 @@ class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
   Executor* executor_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::atomic<bool> ready_{false}, drain_pending_{false};
-  std::atomic<uint64_t> received_{0}, lost_{0};
+  std::atomic<uint64_t> received_{0}, lost_{0}, superseded_{0};
+  int64_t supersede_after_ns_ = 0;  // 0: every sample is handed over
   uint64_t lost_reported_ = 0;
   TaskGuard tasks_;  // the posted drains; stopped first in ~Subscription
 };
@@ -64,8 +74,9 @@ class Subscription : public SubscriptionBase {
   using Callback = std::function<void(const MsgT&, const MessageInfo&)>;
 
   Subscription(Participant& participant, Executor& executor, const std::string& ros_topic,
-               const std::string& default_role, Callback cb)
+               const std::string& default_role, Callback cb, const SubscriptionOptions& options = {})
       : participant_(participant), callback_(std::move(cb)) {
+    supersede_after_ns_ = static_cast<int64_t>(options.supersede_after_s * 1e9);
     ros_topic_ = ros_topic;
     role_ = participant.qos().role_for(ros_topic, default_role);
     executor_ = &executor;
@@ -96,7 +107,24 @@ class Subscription : public SubscriptionBase {
       if (!info.valid_data) continue;  // disposal notices carry nothing to handle
       post_next();
       ++received_;
+      uint64_t superseded = 0;
+      if (supersede_after_ns_ > 0) {
+        // While the sample in hand has waited too long, a newer one replaces it (taken into the same
+        // buffers: a large message is not copied per superseded sample; a failed take writes nothing).
+        const int64_t now_ns = eprosima::fastrtps::Time_t(std::chrono::duration<double>(
+                                   std::chrono::system_clock::now().time_since_epoch()).count()).to_ns();
+        eprosima::fastdds::dds::SampleInfo next;
+        while (now_ns - info.reception_timestamp.to_ns() > supersede_after_ns_ &&
+               reader_->take_next_sample(&msg_, &next) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+          if (!next.valid_data) continue;
+          ++received_;
+          ++superseded;
+          info = next;
+        }
+        superseded_ += superseded;
+      }
       MessageInfo mi;
+      mi.superseded = superseded;
       mi.source_timestamp_ns = info.source_timestamp.to_ns();
       mi.reception_timestamp_ns = info.reception_timestamp.to_ns();
       const uint64_t lost = lost_;
