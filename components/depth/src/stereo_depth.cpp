@@ -143,19 +143,19 @@ int StereoDepth::matched_rows() const { return (rig_.cam1.height + grid_rows_ - 
 
 cv::Matx34d StereoDepth::rectified_P1() const { return binned_rows(P1_, grid_rows_); }
 
-MatcherOptions StereoDepth::grid_matcher() const {
-  MatcherOptions m = opt_.matcher;
-  if (opt_.near_ground_active() && grid_rows_ == 1) {
+MatcherOptions StereoDepth::grid_matcher(const MatcherOptions& base, int rows) const {
+  MatcherOptions m = base;
+  if (opt_.near_ground_active() && rows == 1) {
     m.block_size = opt_.search.near_ground.window_size;
     m.uniqueness_ratio = opt_.search.near_ground.uniqueness_ratio;
   }
   return m;
 }
 
-MatcherOptions StereoDepth::grid_full_pass() const {
+MatcherOptions StereoDepth::grid_full_pass(const MatcherOptions& base, int rows) const {
   SearchOptions s = opt_.search;
-  s.row_binning = grid_rows_;
-  return full_pass_options(grid_matcher(), s);
+  s.row_binning = rows;
+  return full_pass_options(grid_matcher(base, rows), s);
 }
 
 void StereoDepth::choose_next_grid(double coarse_row_gradient_px) {
@@ -206,12 +206,7 @@ StereoDepth::StereoDepth(const StereoRig& rig, const DepthOptions& options)
     }
     coarse_matcher_ = create_matcher(coarse_pass_options(opt_.matcher, opt_.search));
   }
-  if (opt_.near_ground_active()) {
-    const int binned = grid_rows_;
-    grid_rows_ = 1;
-    every_row_matcher_ = create_matcher(grid_full_pass());
-    grid_rows_ = binned;
-  }
+  if (opt_.near_ground_active()) every_row_matcher_ = create_matcher(grid_full_pass(opt_.matcher, 1));
   // Normalised undistorted ray of every raw left pixel: independent of T_c1_c2, computed once.
   const PinholeCamera& c = rig_.cam1;
   std::vector<cv::Point2f> px;
@@ -268,14 +263,8 @@ void StereoDepth::set_matcher_thresholds(const MatcherOptions& m) {
   apply(*matcher_, opt_.post_filter == PostFilter::kWls ? wls_pass_options(m, opt_.wls) : full_pass_options(m, opt_.search));
   if (near_matcher_) apply(*near_matcher_, near_pass_options(m, opt_.search));
   if (coarse_matcher_) apply(*coarse_matcher_, coarse_pass_options(m, opt_.search));
-  if (every_row_matcher_) {
-    // The every-row grid keeps its own uniqueness test (near_ground.uniqueness_ratio).
-    MatcherOptions e = m;
-    e.uniqueness_ratio = opt_.search.near_ground.uniqueness_ratio;
-    SearchOptions s = opt_.search;
-    s.row_binning = 1;
-    apply(*every_row_matcher_, full_pass_options(e, s));
-  }
+  // The every-row grid keeps its own uniqueness test (near_ground.uniqueness_ratio).
+  if (every_row_matcher_) apply(*every_row_matcher_, grid_full_pass(m, 1));
   opt_.matcher = m;
 }
 
@@ -374,7 +363,7 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
   R1_ = R1;
   P1_ = P1;
   f_rect_ = f;
-  const MatcherOptions m = grid_matcher();
+  const MatcherOptions m = grid_matcher(opt_.matcher, grid_rows_);
   roi_valid_ = cv::getValidDisparityROI(roi1, roi2, m.min_disparity, m.num_disparities, m.block_size);
   if (m.match_left_border && roi_valid_.width > 0) {
     // Matched up to the left image's own valid region (less the window's half width).
@@ -397,7 +386,7 @@ int block_reach(const MatcherOptions& m, int block_size) {
 }  // namespace
 
 void StereoDepth::find_view_limits() {
-  const MatcherOptions m = grid_matcher();
+  const MatcherOptions m = grid_matcher(opt_.matcher, grid_rows_);
   const SearchOptions& s = opt_.search;
   // The block's reach along the row in image pixels: the widest of the passes in use (each matches its
   // own grid).
@@ -495,7 +484,7 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
 
   const MatcherOptions& m = opt_.matcher;
   const bool split = opt_.search.mode == DisparitySearch::kSplit;
-  const MatcherOptions full = grid_full_pass();
+  const MatcherOptions full = grid_full_pass(opt_.matcher, grid_rows_);
   const int pad = m.match_left_border ? full.min_disparity + full.num_disparities : 0;
   if (pad > 0) {
     // Remap into views of padded buffers whose left `pad` columns stay black.
@@ -580,7 +569,7 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
 }
 
 void StereoDepth::match_full_width(int pad, SearchInfo& info) {
-  const MatcherOptions full = grid_full_pass();
+  const MatcherOptions full = grid_full_pass(opt_.matcher, grid_rows_);
   cv::StereoMatcher& matcher = grid_rows_ == 1 && every_row_matcher_ ? *every_row_matcher_ : *matcher_;
   const int range = info.searched_disparities;
   // The padded buffers hold `pad` black columns for the whole range; a shorter range needs fewer.
@@ -647,7 +636,7 @@ int StereoDepth::choose_range(SearchInfo& info) {
       ++hist_[size_t(i)];
     }
   }
-  info.coarse_row_gradient_px = coarse_row_gradient(pad);
+  if (opt_.near_ground_active()) info.coarse_row_gradient_px = coarse_row_gradient(pad);  // its only reader
   int support = 0, top = -1;
   for (int i = c.num_disparities - 1; i >= 0 && top < 0; --i) {
     support += hist_[size_t(i)];

@@ -137,8 +137,8 @@ struct SearchInfo {
   int searched_disparities = 0;  // the full-resolution pass's range this frame (adaptive: the coarse pass's choice)
   int coarse_max_px = -1;        // adaptive: the largest supported coarse disparity [full-resolution px], -1: none
   size_t range_edge_rejected = 0;  // adaptive: minima on the searched range's upper edge, dropped
-  // adaptive: median rate [px per image row] at which the coarse pass's disparity grows down the image
-  // (the same on either row grid; over level ground about baseline / height), NaN: too few samples.
+  // near_ground: rate [px per image row] at which the coarse pass's disparity grows down the image (the
+  // same on either row grid; over level ground about baseline / height), NaN: too few samples or off.
   double coarse_row_gradient_px = std::numeric_limits<double>::quiet_NaN();
   int row_binning = 1;  // the rows this pair was matched with (near_ground: chosen from the pair before)
   bool split = false;
@@ -253,10 +253,10 @@ class StereoDepth {
  private:
   bool rebuild_maps(const Pose& T_c1_c2, std::string& why);
   int matched_rows() const;  // rows of the rectified pair the matcher sees (row_binning)
-  /// The matcher options of the row grid in use (near_ground's window and uniqueness on every row).
-  MatcherOptions grid_matcher() const;
-  /// full_pass_options() of the row grid in use.
-  MatcherOptions grid_full_pass() const;
+  /// `base` as the grid of `rows` matches with it (near_ground: its window and uniqueness on every row).
+  MatcherOptions grid_matcher(const MatcherOptions& base, int rows) const;
+  /// full_pass_options() of grid_matcher(base, rows) on that grid.
+  MatcherOptions grid_full_pass(const MatcherOptions& base, int rows) const;
   /// near_ground: the grid of the next pair from this pair's coarse row gradient (hysteresis).
   void choose_next_grid(double coarse_row_gradient_px);
   cv::Size coarse_size() const;  // adaptive: the coarse pair's size (the image shrunk by coarse_scale, rounded up)
