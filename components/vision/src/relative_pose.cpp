@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -110,17 +111,21 @@ double huber_loss(double r, double c) {
   return a <= c ? 0.5 * r * r : c * (a - 0.5 * c);
 }
 
-// The 5 derivatives of E are shared by all correspondences (no per-point pose algebra).
+// The 5 derivatives of E along the perturbation, shared by all correspondences (no per-point pose algebra).
+std::array<Mat3, 5> essential_derivatives(const CameraRelativePose& T) {
+  return {essential_derivative(T, 0), essential_derivative(T, 1), essential_derivative(T, 2),
+          essential_derivative(T, 3), essential_derivative(T, 4)};
+}
+
 Linearisation linearise(const Bearings& f1, const Bearings& f2, const std::vector<double>& s,
                         const std::vector<int>& idx, const CameraRelativePose& T, double huber) {
-  const Mat3 dE[5] = {essential_derivative(T, 0), essential_derivative(T, 1), essential_derivative(T, 2),
-                      essential_derivative(T, 3), essential_derivative(T, 4)};
+  const std::array<Mat3, 5> dE = essential_derivatives(T);
   const Mat3 E0 = essential(T);
   Linearisation L;
   for (int i : idx) {
     const double inv_s = 1.0 / s[i];
     Vec5 J;
-    const double r = sampson_angular_error(E0, dE, 5, f1[i], f2[i], J.data()) * inv_s;
+    const double r = sampson_angular_error(E0, dE.data(), 5, f1[i], f2[i], J.data()) * inv_s;
     J *= inv_s;
     const double w = huber_weight(r, huber);
     L.H += w * J * J.transpose();
@@ -272,14 +277,13 @@ Mat5 lens_model_covariance(const Bearings& f1, const Bearings& f2, const std::ve
     return Mat5::Zero();
   }
   const std::vector<double> s = noise_scale.empty() ? std::vector<double>(f1.size(), 1.0) : noise_scale;
-  const Mat3 dE[5] = {essential_derivative(pose, 0), essential_derivative(pose, 1), essential_derivative(pose, 2),
-                      essential_derivative(pose, 3), essential_derivative(pose, 4)};
+  const std::array<Mat3, 5> dE = essential_derivatives(pose);
   const Mat3 E = essential(pose);
   Mat5 H = Mat5::Zero();
   Eigen::Matrix<double, 5, 4> C = Eigen::Matrix<double, 5, 4>::Zero();  // sum_i w_i J_i (dr_i/de)^T
   for (int i : inliers) {
     Vec5 J;
-    const double r = sampson_angular_error(E, dE, 5, f1[i], f2[i], J.data()) / s[i];
+    const double r = sampson_angular_error(E, dE.data(), 5, f1[i], f2[i], J.data()) / s[i];
     J /= s[i];
     // dr/df on each sphere: the tangent gradients of the Sampson error, over its norm (the norm's own
     // change is of the residual's order, negligible at an inlier).
