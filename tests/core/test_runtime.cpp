@@ -26,6 +26,13 @@ std::string write_temp(const std::string& name, const std::string& text) {
   return path;
 }
 
+// A talker and a listener on one test participant (intra-process delivery).
+struct TalkerListener {
+  std::shared_ptr<core::Participant> participant = test::test_participant(test::test_domain(100, 100), "core_test");
+  core::Context talker{"talker", "/flexstereo_test", participant, ConfigNode()};
+  core::Context listener{"listener", "/flexstereo_test", participant, ConfigNode()};
+};
+
 }  // namespace
 
 TEST(Qos, LoadsBringupProfiles) {
@@ -50,9 +57,8 @@ TEST(Qos, MalformedXmlNamesFileAndLine) {
 }
 
 TEST(Runtime, PublishSubscribeThroughContexts) {
-  auto participant = test::test_participant(test::test_domain(100, 100), "core_test");
-  core::Context talker("talker", "/flexstereo_test", participant, ConfigNode());
-  core::Context listener("listener", "/flexstereo_test", participant, ConfigNode());
+  TalkerListener contexts;
+  core::Context &talker = contexts.talker, &listener = contexts.listener;
 
   std::mutex m;
   std::condition_variable cv;
@@ -79,9 +85,8 @@ TEST(Runtime, PublishSubscribeThroughContexts) {
 // supersede_after_s: samples that waited longer than it while the executor was busy are handed over
 // as one, the newest, and counted as superseded; a plain subscription beside it gets every one in order.
 TEST(Runtime, SupersedingSubscriptionHandsOverTheNewestOfAStaleBacklog) {
-  auto participant = test::test_participant(test::test_domain(100, 100), "core_test");
-  core::Context talker("talker", "/flexstereo_test", participant, ConfigNode());
-  core::Context listener("listener", "/flexstereo_test", participant, ConfigNode());
+  TalkerListener contexts;
+  core::Context &talker = contexts.talker, &listener = contexts.listener;
   std::mutex m;
   std::condition_variable cv;
   std::vector<int64_t> latest, every, fresh;
@@ -110,13 +115,23 @@ TEST(Runtime, SupersedingSubscriptionHandsOverTheNewestOfAStaleBacklog) {
   ASSERT_TRUE(pub->wait_for_matched(3, 5s));
   std::promise<void> release;
   std::shared_future<void> released = release.get_future().share();
-  listener.executor().post([released] { released.wait(); });  // the stage is busy
+  std::promise<void> busy;
+  listener.executor().post([released, &busy] {  // the stage is busy: everything below queues behind it
+    busy.set_value();
+    released.wait();
+  });
+  busy.get_future().wait();
   for (int i = 0; i < 5; ++i) {
     msg::Imu imu;
     imu.header().stamp(msg::to_time(1000 + i));
     ASSERT_TRUE(pub->publish(imu));
   }
-  std::this_thread::sleep_for(100ms);  // all five delivered to both readers
+  // All five in both backlogged readers (delivery may lag publish() on a loaded machine), and older than
+  // the 0.05 s the superseding one waits for.
+  for (int k = 0; k < 500 && (sub_latest->unread() < 5 || sub_fresh->unread() < 5); ++k) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(sub_latest->unread(), 5u);
+  ASSERT_EQ(sub_fresh->unread(), 5u);
+  std::this_thread::sleep_for(100ms);
   release.set_value();
   std::unique_lock<std::mutex> lock(m);
   ASSERT_TRUE(cv.wait_for(lock, 5s, [&] { return every.size() == 5 && fresh.size() == 5 && !latest.empty(); }));

@@ -43,6 +43,7 @@ class SubscriptionBase : public eprosima::fastdds::dds::DataReaderListener {
   uint64_t received() const { return received_; }
   uint64_t superseded() const { return superseded_; }  // supersede_after_s: samples never handed over
   uint64_t lost() const { return lost_; }
+  uint64_t unread() const { return reader_->get_unread_count(); }  // delivered, not yet taken
   size_t matched() const;
   const eprosima::fastrtps::rtps::GUID_t& guid() const { return reader_->guid(); }
 
