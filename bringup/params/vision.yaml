@@ -21,6 +21,8 @@ vision:
     guided: true               # compare descriptors only inside the prior's epipolar band (no brute force)
     guided_margin: 1.5         # candidate band = this x the band at infinity (finite depth widens it)
     guided_cell_px: 24.0       # grid cell of the candidate search [px of camera 2]
+    guided_max_parallax_rad: 0.35  # candidates at most this angle from the point at infinity: nothing nearer
+                               #   than about baseline / 0.35 is matched (.inf: the whole line; docs/vision.md)
     subpixel: true             # refine each match in the right image to subpixel (Lucas-Kanade)
     subpixel_window_px: 11     # LK window, odd
     subpixel_derotate: true    # LK against the right image turned into the left camera's orientation (prior)

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 
+#include "flexstereo/vision/guided_matching.hpp"
 #include "synthetic_scene.hpp"
 #include "test_helpers.hpp"
 
@@ -184,6 +186,50 @@ TEST(VisionStage, PerPairOptionsChangeWhileRunningTheOthersDoNot) {
   invalid.min_matches = invalid.min_inliers - 1;
   EXPECT_THROW(stage.set_options(invalid), ConfigError);
   EXPECT_EQ(stage.options().min_matches, 50) << "unchanged after a refusal";
+}
+
+TEST(GuidedMatching, CandidatesEndAtTheParallaxLimit) {
+  // Camera 2 one baseline along camera 1's x. Keypoints in several directions, each at the depth whose
+  // parallax is 0.30 or 0.40 rad, with a distinct random descriptor repeated in image 2: a keypoint is
+  // matched (to itself) exactly when its parallax is within the limit.
+  const CameraRelativePose T;
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> byte(0, 255);
+  Bearings f1, f2;
+  std::vector<double> parallax;
+  // Epipolar lines are the image rows here: one keypoint per row, so no other lies in its band.
+  double dir_y = -0.3;
+  for (double dir_x : {-0.3, 0.0, 0.3}) {
+    for (int k = 0; k < 2; ++k) {
+      for (double theta : {0.30, 0.40}) {
+        dir_y += 0.05;
+        const Vec3 f = Vec3(dir_x, dir_y, 1.0).normalized();
+        // Triangle camera 1, camera 2, X = z f: the angle at X is the parallax, so z = sin(a + theta) / sin(theta).
+        const double a = std::acos(f.dot(T.t_c1_c2));
+        const double z = std::sin(a + theta) / std::sin(theta);
+        f1.push_back(f);
+        f2.push_back((z * f - T.t_c1_c2).normalized());
+        parallax.push_back(theta);
+      }
+    }
+  }
+  cv::Mat d1(static_cast<int>(f1.size()), 32, CV_8U);
+  for (int r = 0; r < d1.rows; ++r)
+    for (int c = 0; c < 32; ++c) d1.at<uchar>(r, c) = static_cast<uchar>(byte(rng));
+  const cv::Mat d2 = d1.clone();
+  const std::vector<double> half_width(f1.size(), 1e-4);
+  BandMatchOptions o;
+  o.ratio = 1.0;
+  EXPECT_EQ(match_in_epipolar_band(d1, d2, f1, f2, T, half_width, cv::NORM_HAMMING, o).size(), f1.size());
+  o.max_parallax_rad = 0.35;
+  const std::vector<cv::DMatch> m = match_in_epipolar_band(d1, d2, f1, f2, T, half_width, cv::NORM_HAMMING, o);
+  size_t within = 0;
+  for (double p : parallax) within += p < 0.35;
+  ASSERT_EQ(m.size(), within);
+  for (const cv::DMatch& dm : m) {
+    EXPECT_EQ(dm.queryIdx, dm.trainIdx);
+    EXPECT_LT(parallax[dm.queryIdx], 0.35);
+  }
 }
 
 }  // namespace

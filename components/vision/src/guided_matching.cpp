@@ -90,6 +90,23 @@ bool clip_line(const Eigen::Vector2d& x0, const Eigen::Vector2d& d, const Eigen:
   return s0 <= s1;
 }
 
+// How far along the epipolar line, from the point at infinity x_inf towards finite depth (dir), lies the
+// bearing whose parallax against the ray at infinity `a` is `max_parallax` (the points of the ray z a + b
+// sweep the epipolar plane from a towards the baseline b). Infinite when that bearing is at or beyond the
+// epipole, or leaves the front of camera 2.
+double parallax_limit(const Vec3& a, const Vec3& b, const Eigen::Vector2d& x_inf, const Eigen::Vector2d& dir,
+                      double max_parallax) {
+  constexpr double kNone = std::numeric_limits<double>::max();
+  if (!std::isfinite(max_parallax)) return kNone;
+  const Vec3 a_hat = a.normalized();
+  const Vec3 b_perp = b - b.dot(a_hat) * a_hat;
+  if (b_perp.norm() < 1e-12) return kNone;
+  if (max_parallax >= std::atan2(b_perp.norm(), b.dot(a_hat))) return kNone;  // beyond the epipole
+  const Vec3 u = std::cos(max_parallax) * a_hat + std::sin(max_parallax) * b_perp.normalized();
+  if (u.z() <= 1e-9) return kNone;
+  return (u.head<2>() / u.z() - x_inf).dot(dir);
+}
+
 // The matcher, inlined into one copy per instruction set (the descriptor distance, run ~10^5 times per
 // pair, is inlined with it: through a function pointer it was not).
 __attribute__((always_inline)) inline std::vector<cv::DMatch> match_band(
@@ -132,11 +149,14 @@ __attribute__((always_inline)) inline std::vector<cv::DMatch> match_band(
                    grid.hi() + Eigen::Vector2d::Constant(radius), s0, s1)) {
       continue;
     }
+    s1 = std::min(s1, parallax_limit(a, b, x_inf, dir, o.max_parallax_rad) + w);
+    if (s0 > s1) continue;
     Best& bi = best[i];
     auto visit = [&](int j) {
       const Eigen::Vector2d& x = x2[j];
       if (std::abs(l.x() * x.x() + l.y() * x.y() + l.z()) > w * ln) return;
-      if ((x - x_inf).dot(dir) < -w) return;  // beyond infinity
+      const double along = (x - x_inf).dot(dir);
+      if (along < -w || along > s1) return;  // beyond infinity, or nearer than the parallax limit
       const float dist = distance(static_cast<int>(i), j);
       if (dist < bi.d1) {
         bi.d2 = bi.d1;

@@ -1,5 +1,6 @@
 #include "flexstereo/vision/options.hpp"
 
+#include <limits>
 #include <sstream>
 
 namespace flexstereo::vision {
@@ -57,6 +58,8 @@ VisionOptions VisionOptions::from_config(const ConfigNode& c) {
   o.guided = m.get<bool>("guided", o.guided);
   o.guided_margin = m.get_in_range("guided_margin", o.guided_margin, 1.0, 100.0);
   o.guided_cell_px = m.get_in_range("guided_cell_px", o.guided_cell_px, 2.0, 1000.0);
+  o.guided_max_parallax_rad = m.get_in_range("guided_max_parallax_rad", o.guided_max_parallax_rad, 1e-3,
+                                             std::numeric_limits<double>::infinity());
   o.subpixel = m.get<bool>("subpixel", o.subpixel);
   o.subpixel_window_px = m.get_int_in_range("subpixel_window_px", o.subpixel_window_px, 3, 63);
   o.subpixel_derotate = m.get<bool>("subpixel_derotate", o.subpixel_derotate);
@@ -142,7 +145,8 @@ std::string VisionOptions::describe() const {
      << ")\n"
      << "  matching: matcher=" << to_string(matcher) << " ratio=" << ratio << " cross_check=" << cross_check
      << " prior_band=" << prior_band << " prior_band_k=" << prior_band_k << " guided=" << guided
-     << " guided_margin=" << guided_margin << " guided_cell_px=" << guided_cell_px << " subpixel=" << subpixel
+     << " guided_margin=" << guided_margin << " guided_cell_px=" << guided_cell_px
+     << " guided_max_parallax_rad=" << guided_max_parallax_rad << " subpixel=" << subpixel
      << " subpixel_window_px=" << subpixel_window_px << " subpixel_derotate=" << subpixel_derotate << " subpixel_max_shift_px=" << subpixel_max_shift_px
      << "\n"
      << "  ransac: solver=" << to_string(solver) << " opencv_usac=" << opencv_usac

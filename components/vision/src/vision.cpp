@@ -172,6 +172,7 @@ std::vector<cv::DMatch> VisionRelativePose::match(const FeatureSet& fs1, const F
   bo.ratio = o.ratio;
   bo.cross_check = o.cross_check;
   bo.cell_rad = o.guided_cell_px / rig_.cam2.fx;
+  bo.max_parallax_rad = o.guided_max_parallax_rad;
   return match_in_epipolar_band(fs1.descriptors, fs2.descriptors, all1, all2, epi_.pose, half_width,
                                 extractor_.binary() ? cv::NORM_HAMMING : cv::NORM_L2, bo);
 }

@@ -47,6 +47,9 @@ struct VisionOptions {
   bool guided = true;              // compare descriptors only inside the prior's epipolar band (no brute force)
   double guided_margin = 1.5;      // candidate band = this x the band at infinity (depth widens it a little)
   double guided_cell_px = 24.0;    // grid cell of the candidate search [px of camera 2]
+  // Candidates lie at most this angle from the point at infinity along the epipolar line: scene points
+  // nearer than about baseline / this are not matched (infinity: the whole line in the image).
+  double guided_max_parallax_rad = 0.35;
   bool subpixel = true;            // refine every match in image 2 to subpixel with Lucas-Kanade
   int subpixel_window_px = 11;     // LK window (odd)
   // Refine against the right image turned into the left camera's orientation by the prior's rotation
