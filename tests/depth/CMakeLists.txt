@@ -1,4 +1,4 @@
-flexstereo_add_gtest(test_depth SOURCES test_stereo_depth.cpp test_search_range.cpp test_row_binning.cpp test_middlebury.cpp test_distorted_depth.cpp DEPS flexstereo_depth
+flexstereo_add_gtest(test_depth SOURCES test_stereo_depth.cpp test_search_range.cpp test_row_binning.cpp test_middlebury.cpp test_distorted_depth.cpp test_rectify_map.cpp DEPS flexstereo_depth
   TIMEOUT 120 LABELS depth)
 flexstereo_add_benchmark(bench_depth SOURCES bench_depth.cpp DEPS flexstereo_depth flexstereo_dataset)
 flexstereo_add_gtest(test_realdata SOURCES test_realdata.cpp DEPS flexstereo_depth TIMEOUT 300 LABELS "depth;realdata;slow")

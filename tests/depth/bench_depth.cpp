@@ -9,6 +9,7 @@
 // (2: 1440x960) and the disparity range (0: depth.yaml's). BM_BareOpenCv/N: bare BM with N disparities.
 // BM_InterleavedFlight does the same on rendered pairs of a simulated flight (true pose; one stage per
 // pair, so no map rebuilds are timed): `bench_depth --flight DIR [--flight-pairs N]` (flexstereo sim).
+// BM_RectifyMap: one camera's rectification tables, exact and interpolated; BM_StartUp: the first pairs.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -24,6 +25,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "flexstereo/dataset/dataset.hpp"
+#include "flexstereo/depth/rectify_map.hpp"
 #include "flexstereo/depth/stereo_depth.hpp"
 #include "synthetic_scene.hpp"
 
@@ -275,8 +277,31 @@ void BM_StartUp(benchmark::State& state) {
   state.counters["first_to_next"] = median(t_first) / median(t_next);
 }
 
+// The rectification tables of one camera as a rebuild makes them (the wing's toed-in camera, rows binned in
+// pairs): /0 exact at every pixel (cv::initUndistortRectifyMap), /1 interpolated within depth.yaml's tolerance.
+// Single-threaded, so that the time is the CPU a rebuild costs (OpenCV spreads the exact map over the cores).
+void BM_RectifyMap(benchmark::State& state) {
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(0);
+  const double tolerance = state.range(0) ? shipped().rectify_map_tolerance_px : 0.0;
+  const cv::Matx33d K(500, 0, 360, 0, 500, 240, 0, 0, 1);
+  cv::Matx33d R;
+  cv::Rodrigues(cv::Vec3d(0.02, -0.25, 0.05), R);
+  const cv::Matx34d P(534, 0, 300, 0, 0, 267, 124.75, 0, 0, 0, 1, 0);
+  cv::Mat m1, m2;
+  fd::RectifyMapStats st;
+  for (auto _ : state) {
+    st = fd::rectify_map(K, cv::Mat(), false, R, P, cv::Size(720, 240), cv::Size(720, 480), tolerance, m1, m2);
+    benchmark::DoNotOptimize(m1.data);
+  }
+  state.counters["node_step_px"] = st.node_step_px;
+  state.counters["max_error_px"] = st.max_error_px;
+  cv::setNumThreads(threads);
+}
+
 }  // namespace
 
+BENCHMARK(BM_RectifyMap)->Unit(benchmark::kMillisecond)->Arg(0)->Arg(1);
 BENCHMARK(BM_StartUp)->Unit(benchmark::kMillisecond)->Arg(0);
 BENCHMARK(BM_BareOpenCv)->Unit(benchmark::kMillisecond)->Arg(16)->Arg(32)->Arg(48)->Arg(64)->Arg(96)->Arg(128);
 BENCHMARK(BM_StereoDepth)->Unit(benchmark::kMillisecond)->Arg(0)->Arg(1)->Arg(2);

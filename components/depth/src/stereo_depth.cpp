@@ -9,6 +9,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "flexstereo/depth/rectify_map.hpp"
 #include "opencv_camera.hpp"
 #include "wls_plugin.hpp"
 
@@ -324,12 +325,8 @@ bool StereoDepth::rebuild_maps(const Pose& T_c1_c2, std::string& why) {
   const cv::Size matched(size.width, matched_rows());
   auto init_map = [&](const cv::Matx33d& K, const cv::Mat& D, bool fisheye, const cv::Matx33d& Rr,
                       const cv::Matx34d& P, cv::Mat& mx, cv::Mat& my) {
-    const cv::Matx34d Pm = binned_rows(P, grid_rows_);
-    if (fisheye) {
-      cv::fisheye::initUndistortRectifyMap(K, D, Rr, Pm, matched, CV_16SC2, mx, my);
-    } else {
-      cv::initUndistortRectifyMap(K, D, Rr, Pm, matched, CV_16SC2, mx, my);
-    }
+    rectify_map(K, D, fisheye, Rr, binned_rows(P, grid_rows_), matched, size, opt_.rectify_map_tolerance_px, mx,
+                my);
   };
   init_map(K1, D1, fisheye1, R1, P1, map1x_, map1y_);
   init_map(K2, D2, fisheye2, R2, P2, map2x_, map2y_);
@@ -407,6 +404,11 @@ void StereoDepth::find_view_limits() {
     view_lo_[k].resize(size_t(H));
     view_hi_[k].resize(size_t(H));
     for (int v = 0; v < H; ++v) {
+      if (v % b != 0) {  // the image rows of one binned row share its map row
+        view_lo_[k][size_t(v)] = view_lo_[k][size_t(v - 1)];
+        view_hi_[k][size_t(v)] = view_hi_[k][size_t(v - 1)];
+        continue;
+      }
       const cv::Vec2s* xy = maps[k]->ptr<cv::Vec2s>(v / b);
       const auto inside = [&](int u) { return xy[u][0] >= 0 && xy[u][0] <= sw && xy[u][1] >= 0 && xy[u][1] <= sh; };
       int a = 0, z = W - 1;
@@ -658,23 +660,35 @@ double StereoDepth::coarse_row_gradient(int pad) {
   // half of the changes: robust to obstacles' edges, and finer than one median of 1/16-px steps.
   constexpr int kRowGap = 4;
   constexpr size_t kMinSamples = 64;
-  const int16_t invalid_below = int16_t(coarse_pass_options(opt_.matcher, opt_.search).min_disparity * 16);
-  gradient_samples_.clear();
+  const MatcherOptions c = coarse_pass_options(opt_.matcher, opt_.search);
+  const int16_t invalid_below = int16_t(c.min_disparity * 16);
+  // The changes are whole 1/16-px steps within +-16 x the coarse range: counted in a histogram, whose
+  // middle half is summed exactly (the same multiset a sort would give, in O(n)).
+  const int span = 16 * c.num_disparities;
+  gradient_histogram_.assign(size_t(2 * span + 1), 0);
+  size_t n = 0;
   for (int r = 0; r + kRowGap < coarse_disp_.rows; ++r) {
     const int16_t* d0 = coarse_disp_.ptr<int16_t>(r) + pad;
     const int16_t* d1 = coarse_disp_.ptr<int16_t>(r + kRowGap) + pad;
     for (int u = 0; u + pad < coarse_disp_.cols; ++u) {
-      if (d0[u] >= invalid_below && d1[u] >= invalid_below) gradient_samples_.push_back(float(d1[u] - d0[u]));
+      if (d0[u] >= invalid_below && d1[u] >= invalid_below) {
+        ++gradient_histogram_[size_t(std::clamp(d1[u] - d0[u], -span, span) + span)];
+        ++n;
+      }
     }
   }
-  if (gradient_samples_.size() < kMinSamples) return std::numeric_limits<double>::quiet_NaN();
-  const auto q1 = gradient_samples_.begin() + gradient_samples_.size() / 4;
-  const auto q3 = gradient_samples_.begin() + (3 * gradient_samples_.size()) / 4;
-  std::nth_element(gradient_samples_.begin(), q1, gradient_samples_.end());
-  std::nth_element(q1, q3, gradient_samples_.end());
+  if (n < kMinSamples) return std::numeric_limits<double>::quiet_NaN();
+  // Sorted positions [n/4, 3n/4): each bin contributes the part of its run inside them.
+  const size_t lo = n / 4, hi = (3 * n) / 4;
+  size_t at = 0;
   double sum = 0.0;
-  for (auto it = q1; it != q3; ++it) sum += *it;
-  return sum / double(q3 - q1) / (16.0 * kRowGap);
+  for (size_t b = 0; b < gradient_histogram_.size() && at < hi; ++b) {
+    const size_t end = at + gradient_histogram_[b];
+    const size_t inside = std::min(end, hi) - std::min(std::max(at, lo), std::min(end, hi));
+    sum += double(inside) * (double(b) - span);
+    at = end;
+  }
+  return sum / double(hi - lo) / (16.0 * kRowGap);
 }
 
 void StereoDepth::make_half_pair(int pad) {

@@ -159,6 +159,9 @@ struct DepthOptions {
   double rectify_alpha = 0.0;
   /// Rebuild rectification maps when f·(|Δrotation| + |Δbaseline direction|) exceeds this [px].
   double rebuild_threshold_px = 0.1;
+  /// The remap tables are interpolated from exact nodes within this error [px] (rectify_map.hpp); 0: exact
+  /// at every pixel.
+  double rectify_map_tolerance_px = 0.025;
   bool output_disparity = true;    // float disparity for stereo_msgs/DisparityImage
   bool output_point_cloud = false; // xyz float32 in c1, organised like the left image
   bool output_obstacle = true;
@@ -303,7 +306,7 @@ class StereoDepth {
   std::vector<int> view_lo_[2], view_hi_[2];
   int view_reach_ = 0;     // the block's reach [px] reject_view_edges() keeps from the view's edge
   std::vector<int> hist_;  // adaptive: coarse disparity histogram
-  std::vector<float> gradient_samples_;  // adaptive: coarse row-to-row disparity changes (coarse_row_gradient)
+  std::vector<uint32_t> gradient_histogram_;  // adaptive: coarse row-to-row disparity changes (coarse_row_gradient)
   // Undistorted normalised ray (x/z, y/z) of every raw left pixel (row-major); NaN where the lens model
   // has no inverse. Fixed by the calibration, computed once.
   std::vector<cv::Point2f> ray_xy_;
