@@ -32,6 +32,7 @@ processes:
         name: prior
         parameters: {prior: "${prior}", dataset: "${dataset}"}
   - name: estimation
+    compute_threads: 1               # OpenCV single-threaded: less CPU, no later maps (docs/runtime.md)
     components:
       - type: vision_pose
         name: vision
@@ -56,6 +57,7 @@ processes:
         parameters: {mode: fixed, ekf_file: "${ekf_file:-params/filter.yaml}", ekf_overlays: ["${filter_overlay:-}"], publish_tf: false,
                      remap: {baseline: fixed/baseline}}
   - name: depth
+    compute_threads: 1
     components:
       - type: stereo_depth
         name: depth

@@ -34,6 +34,7 @@ processes:
         name: prior
         parameters: {prior: "${prior}", sensor: "${sensor}"}
   - name: estimation
+    compute_threads: 1               # OpenCV single-threaded: less CPU, no later maps (docs/runtime.md)
     respawn: true
     respawn_delay_s: 0.1
     components:
@@ -41,6 +42,7 @@ processes:
       - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml,
                                                          ekf_overlays: ["${filter_overlay:-}"]}}
   - name: depth
+    compute_threads: 1
     respawn: true
     respawn_delay_s: 0.1
     components:

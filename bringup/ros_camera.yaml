@@ -17,12 +17,14 @@ processes:
       - {type: stereo_sync, name: sync, parameters: {sync_file: "${sync_file:-params/sync.yaml}"}}
       - {type: prior_publisher, name: prior, parameters: {prior: "${prior}", sensor: "${sensor}"}}
   - name: estimation
+    compute_threads: 1               # OpenCV single-threaded: less CPU, no later maps (docs/runtime.md)
     respawn: true
     components:
       - {type: vision_pose, name: vision, parameters: {vision_file: params/vision.yaml}}
       - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml,
                                                          ekf_overlays: ["${filter_overlay:-}"]}}
   - name: depth
+    compute_threads: 1
     respawn: true
     components:
       - {type: stereo_depth, name: depth, parameters: {depth_file: params/depth.yaml, publish_preview: true, preview_rate_hz: 5.0}}

@@ -22,12 +22,14 @@ processes:
         name: prior
         parameters: {prior: "${prior}", dataset: "${dataset}"}
   - name: estimation
+    compute_threads: 1               # OpenCV single-threaded: less CPU, no later maps (docs/runtime.md)
     respawn: true
     components:
       - {type: vision_pose, name: vision, nice: ${vision_nice:-0}, parameters: {vision_file: params/vision.yaml}}
       - {type: baseline_filter, name: filter, parameters: {mode: "${mode:-auto}", ekf_file: params/filter.yaml,
                                                          ekf_overlays: ["${filter_overlay:-}"]}}
   - name: depth
+    compute_threads: 1
     respawn: true
     components:
       - {type: stereo_depth, name: depth, parameters: {depth_file: params/depth.yaml, publish_preview: true, preview_rate_hz: 5.0}}
