@@ -284,15 +284,16 @@ fi
 
 if [ -z "$ONLY" ] || [ "$ONLY" = C ]; then
   echo "C: DDS-Security"
-  up ob C-ob onboard ONBOARD_PARTICIPANT=flexstereo_link_secure
-  # The ground joins the running aircraft, as in operation. Started together, a secure participant
-  # that discovers two new ones at once can lose a handshake in Fast DDS 2.9.1 (docs/deployment.md):
-  # 1 in 10 to 6 in 9 such runs lost a topic (by start timing and load), 0 of 8 with the ground 3 s later.
-  sleep 3
-  capture C-secure 12 &   # from the ground's start (its discovery and handshake included)
+  # The ground station up first, then the aircraft, whose stages start 0.5 s apart: the ground meets
+  # one new secure participant at a time. A secure participant that discovers several at once can lose
+  # a handshake in Fast DDS 2.9.1 (docs/deployment.md): started together, 1 in 10 to 6 in 9 runs lost a
+  # topic; with the ground joining 3 s after the aircraft, 1 of 12.
+  capture C-secure 14 &   # from the ground's start (its discovery and handshakes included)
   P2=$!
-  probe C-gs gs 32 flexstereo_ground_secure baseline,summary,preview,prior,pair --sec "$WORK/sec" &
+  probe C-gs gs 34 flexstereo_ground_secure baseline,summary,preview,prior,pair --sec "$WORK/sec" &
   P1=$!
+  sleep 2
+  up ob C-ob onboard ONBOARD_PARTICIPANT=flexstereo_link_secure
   wait $P2
   probe C-plain gs 10 flexstereo_ground baseline,summary,preview,prior
   probe C-rogue gs 10 flexstereo_ground_secure baseline,summary,preview,prior --sec "$WORK/rogue"
