@@ -109,6 +109,8 @@ TEST(Metrics, PixelsThatCanHaveDepthExcludeOcclusionsTheRightViewAndSky) {
   EXPECT_EQ(c.can[2], size_t(19 * (100 - 3 - 8 - 10)));
   EXPECT_EQ(c.covered[2], size_t(19 * 25));
   EXPECT_NEAR(c.dz_rms_m, std::sqrt(25.0 / 35.0), 1e-9);
+  EXPECT_NEAR(c.dz_abs_mean_m, 25.0 / 35.0, 1e-9);  // the box's pixels exact, the wall's 1 m off
+  EXPECT_NEAR(c.dz_rel_mean, 25.0 / 35.0 / 20.0, 1e-9);  // ... at 20 m
   EXPECT_THROW(depth_coverage(rendered, visible, est.colRange(0, 10), {10.0, 15.0}), std::invalid_argument);
 }
 

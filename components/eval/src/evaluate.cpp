@@ -337,7 +337,8 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
     std::ofstream f(out_dir + "/depth_errors.csv");
     if (!f) throw std::runtime_error("eval: cannot write " + out_dir + "/depth_errors.csv");
     f << "# timestamp_ns, config, dz_rms_m, incomplete, n_ref_valid, dz_rms_vs_rendered_m, incomplete_vs_rendered, "
-         "coverage, coverage per band (nearest first, coverage.bands_m), dz_rms_covered_m\n";
+         "coverage, coverage per band (nearest first, coverage.bands_m), dz_rms_covered_m, dz_abs_mean_covered_m, "
+         "dz_rel_mean_covered\n";
     for (const FrameDepthRow& row : rows) {
       char line[256];
       std::snprintf(line, sizeof line, "%lld,%s,%.6g,%.6g,%zu,%.6g,%.6g,%.6g", (long long)row.t_ns, row.config.c_str(),
@@ -348,14 +349,15 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
         std::snprintf(line, sizeof line, ",%.6g", b < row.coverage.can.size() ? row.coverage.coverage(b) : NAN);
         f << line;
       }
-      std::snprintf(line, sizeof line, ",%.6g\n", row.coverage.dz_rms_m);
+      std::snprintf(line, sizeof line, ",%.6g,%.6g,%.6g\n", row.coverage.dz_rms_m, row.coverage.dz_abs_mean_m,
+                    row.coverage.dz_rel_mean);
       f << line;
     }
   }
   std::vector<std::string> with_true = depth_configs;
   if (!depth_configs.empty()) with_true.push_back("true");
   for (const std::string& c : with_true) {
-    std::vector<double> dz, inc, dz_r, inc_r, cov, dz_cov;
+    std::vector<double> dz, inc, dz_r, inc_r, cov, dz_cov, dz_abs, dz_rel;
     std::vector<std::vector<double>> cov_band(o.coverage_bands_m.size() + 1);
     for (const FrameDepthRow& row : rows) {
       if (row.config != c || !std::isfinite(row.vs_true.incomplete)) continue;
@@ -365,11 +367,15 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
       inc_r.push_back(row.vs_rendered.incomplete);
       cov.push_back(row.coverage.coverage());
       dz_cov.push_back(row.coverage.dz_rms_m);
+      dz_abs.push_back(row.coverage.dz_abs_mean_m);
+      dz_rel.push_back(row.coverage.dz_rel_mean);
       for (size_t b = 0; b < row.coverage.can.size() && b < cov_band.size(); ++b) cov_band[b].push_back(row.coverage.coverage(b));
     }
     DepthStats& s = c == "true" ? r.true_pose_depth : r.configs[c].depth;
     s.coverage_mean = mean(cov);
     s.dz_covered_mean_m = mean(dz_cov);
+    s.dz_covered_abs_mean_m = mean(dz_abs);
+    s.dz_covered_rel_mean = mean(dz_rel);
     s.coverage_band_mean.clear();
     for (const auto& b : cov_band) s.coverage_band_mean.push_back(mean(b));
     s.present = !inc.empty();

@@ -144,7 +144,7 @@ DepthCoverage depth_coverage(const cv::Mat& rendered_left, const cv::Mat& visibl
   c.band_edges_m = band_edges_m;
   c.can.assign(band_edges_m.size() + 1, 0);
   c.covered.assign(band_edges_m.size() + 1, 0);
-  double sq = 0.0;
+  double sq = 0.0, abs_sum = 0.0, rel_sum = 0.0;
   for (int v = 0; v < D_est.rows; ++v) {
     const float* r = rendered_left.ptr<float>(v);
     const float* e = D_est.ptr<float>(v);
@@ -158,11 +158,18 @@ DepthCoverage depth_coverage(const cv::Mat& rendered_left, const cv::Mat& visibl
       if (std::isfinite(e[u]) && e[u] > 0.f) {
         ++c.covered[band];
         ++c.covered_all;
-        sq += (double(r[u]) - double(e[u])) * (double(r[u]) - double(e[u]));
+        const double dz = std::abs(double(r[u]) - double(e[u]));
+        sq += dz * dz;
+        abs_sum += dz;
+        rel_sum += dz / double(r[u]);
       }
     }
   }
-  if (c.covered_all) c.dz_rms_m = std::sqrt(sq / double(c.covered_all));
+  if (c.covered_all) {
+    c.dz_rms_m = std::sqrt(sq / double(c.covered_all));
+    c.dz_abs_mean_m = abs_sum / double(c.covered_all);
+    c.dz_rel_mean = rel_sum / double(c.covered_all);
+  }
   return c;
 }
 

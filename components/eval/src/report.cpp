@@ -30,6 +30,8 @@ void add_coverage_json(nlohmann::json& j, const DepthStats& d) {
   j["coverage_mean"] = num(d.coverage_mean);
   j["coverage_band_mean"] = bands;
   j["dz_covered_mean_m"] = num(d.dz_covered_mean_m);
+  j["dz_covered_abs_mean_m"] = num(d.dz_covered_abs_mean_m);
+  j["dz_covered_rel_mean"] = num(d.dz_covered_rel_mean);
 }
 
 nlohmann::json config_json(const ConfigMetrics& m) {
@@ -82,13 +84,17 @@ std::string coverage_md(const EvalResult& r) {
   const std::string near = f(r.coverage_bands_m[0], "%.0f"), far = f(r.coverage_bands_m[1], "%.0f");
   std::ostringstream s;
   s << "\nCoverage of the pixels that can have depth (rendered depth exists, the point is in the right camera's view and not "
-       "occluded there), mean over frames, and the RMS error of the covered pixels against the rendered depth:\n\n"
-    << "| depth from | coverage | < " << near << " m | " << near << "–" << far << " m | > " << far << " m | Δz covered [m] (% of scene depth) |\n"
-    << "|---|---|---|---|---|---|\n";
+       "occluded there), mean over frames, and the error of the covered pixels against the rendered depth: RMS (the few "
+       "pixels across depth edges and the far ones dominate it), mean |Δz|, and mean |Δz| / z:\n\n"
+    << "| depth from | coverage | < " << near << " m | " << near << "–" << far << " m | > " << far
+    << " m | Δz covered, RMS [m] (% of scene depth) | mean \\|Δz\\| [m] (% of scene depth) | mean \\|Δz\\| / z |\n"
+    << "|---|---|---|---|---|---|---|---|\n";
   auto row = [&](const std::string& name, const DepthStats& d) {
     s << "| " << name << " | " << pct(d.coverage_mean);
     for (size_t b = 0; b < 3; ++b) s << " | " << (b < d.coverage_band_mean.size() ? pct(d.coverage_band_mean[b]) : "–");
-    s << " | " << f(d.dz_covered_mean_m) << " (" << pct(d.dz_covered_mean_m / r.scene_depth_mean_rendered_m) << ") |\n";
+    s << " | " << f(d.dz_covered_mean_m) << " (" << pct(d.dz_covered_mean_m / r.scene_depth_mean_rendered_m) << ") | "
+      << f(d.dz_covered_abs_mean_m) << " (" << pct(d.dz_covered_abs_mean_m / r.scene_depth_mean_rendered_m) << ") | "
+      << pct(d.dz_covered_rel_mean) << " |\n";
   };
   row("true pose", r.true_pose_depth);
   for (const std::string& c : all_configs()) {

@@ -61,8 +61,9 @@ struct DepthStats {
   // Extras against the renderer's ground-truth depth instead of D(T).
   double dz_mean_vs_rendered_m = NAN, incomplete_mean_vs_rendered = NAN;
   // Over the pixels that can have depth (EvalOptions::coverage_bands_m): mean over frames of each
-  // frame's covered fraction, overall and per band, and of its RMS error against the rendered depth.
-  double coverage_mean = NAN, dz_covered_mean_m = NAN;
+  // frame's covered fraction, overall and per band, and of its RMS, mean absolute and mean relative
+  // error against the rendered depth.
+  double coverage_mean = NAN, dz_covered_mean_m = NAN, dz_covered_abs_mean_m = NAN, dz_covered_rel_mean = NAN;
   std::vector<double> coverage_band_mean;
 };
 

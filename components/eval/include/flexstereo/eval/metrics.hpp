@@ -68,12 +68,16 @@ class StereoVisibility {
 
 /// Coverage of an estimated depth map over the pixels that can have depth (StereoVisibility), in
 /// bands of rendered depth [band_edges_m[k-1], band_edges_m[k]) (the first from 0, the last to
-/// infinity), and the RMS depth error of the covered pixels against the rendered depth.
+/// infinity), and the depth error of the covered pixels against the rendered depth: RMS (dominated by
+/// the few pixels across depth edges and by the far ones, whose error grows as z²), mean absolute, and
+/// the mean of |Δz| / z.
 struct DepthCoverage {
   std::vector<double> band_edges_m;    // upper edges of all bands but the last
   std::vector<size_t> can, covered;    // per band (band_edges_m.size() + 1)
   size_t can_all = 0, covered_all = 0;
   double dz_rms_m = NAN;               // over the covered pixels
+  double dz_abs_mean_m = NAN;          // mean |z_est - z_rendered| over the covered pixels
+  double dz_rel_mean = NAN;            // mean |z_est - z_rendered| / z_rendered over the covered pixels
   double coverage(size_t band) const { return can[band] ? double(covered[band]) / double(can[band]) : NAN; }
   double coverage() const { return can_all ? double(covered_all) / double(can_all) : NAN; }
 };
