@@ -43,10 +43,12 @@ processes:
       - {type: live_sim, name: sim, parameters: {config: $OUT/soak_sim.yaml, rate: 1.0, min_subscribers: 3}}
       - {type: prior_publisher, name: prior, parameters: {prior: $OUT/prior.yaml, sensor: $OUT/calibration/sensor.yaml}}
   - name: estimation
+    compute_threads: 1
     components:
       - {type: vision_pose, name: vision, parameters: {vision_file: $ROOT/bringup/params/vision.yaml}}
       - {type: baseline_filter, name: filter, parameters: {mode: full, ekf_file: $ROOT/bringup/params/filter.yaml}}
   - name: depth
+    compute_threads: 1
     components:
       - {type: stereo_depth, name: depth, parameters: {depth_file: $ROOT/bringup/params/depth.yaml, publish_preview: true}}
 YAML
