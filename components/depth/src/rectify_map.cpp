@@ -67,6 +67,8 @@ void interpolate(const cv::Mat& gx, const cv::Mat& gy, int step, cv::Size size, 
 // bilinear interpolation gives there), over the cells that sample the raw image: where a rectified view
 // reaches beyond the lens's field, a radtan polynomial folds over, and those pixels are black anyway.
 double centre_error(const cv::Mat& gx, const cv::Mat& gy, const cv::Mat& cx, const cv::Mat& cy, cv::Size raw) {
+  // A bilinear sample at x reads pixels floor(x) and floor(x) + 1, so it touches the image for x in
+  // (-1, width); one pixel of margin beyond that.
   auto inside = [&](float x, float y) { return x > -2.0f && y > -2.0f && x < raw.width + 1.0f && y < raw.height + 1.0f; };
   double worst = 0.0;
   for (int j = 0; j < cx.rows; ++j) {
