@@ -55,6 +55,7 @@ post_filter: none             # none | wls (SGBM + ximgproc WLS filter: bringup/
 rectify_alpha: 0.5            # stereoRectify alpha: 0 = only valid pixels (zoom in), 1 = keep all, -1 = OpenCV;
                               #   0.5: about the raw focal length, twice the coverage of 0 (docs/depth.md)
 rebuild_threshold_px: 0.1     # rebuild rectification maps when the pose moved this much (epipolar shift)
+min_output_disparity_px: 0    # 0: every matched disparity, however far (the paper's dz and d#); > 0: none below it
 rectify_map_tolerance_px: 0.025  # the maps are interpolated between exact nodes within this error (0: exact
                               #   at every pixel): below the remap tables' own 1/32 px step (docs/depth.md)
 

@@ -5,7 +5,7 @@ stereo_algorithm: sgbm        # bm (paper: OpenCV StereoBM) | sgbm
 prefilter_type: xsobel        # bm only: xsobel | normalized_response
 prefilter_size: 9             # bm only, odd 5..255
 prefilter_cap: 31             # 1..63
-correlation_window_size: 5    # block size, odd (SGBM: 5 with P1/P2 below, 8·25 / 32·25)
+correlation_window_size: 5    # block size, odd (SGBM: 5 with P1/P2 below, 1·25 / 32·25)
 min_disparity: 0              # px
 disparity_range: 128          # px, multiple of 16 (paper overlap disparities 12..140)
 texture_threshold: 80         # bm only
@@ -15,7 +15,8 @@ speckle_range: 2              # px (stereo_image_proc: 4)
 disp12_max_diff: 1            # px; with post_filter wls the filter checks left-right itself (lrc_threshold)
 match_left_border: true       # also match the left disparity_range columns (pair padded with black; docs/depth.md)
 match_brightness: true        # scale the rectified right image to the left's mean (unequal exposure or gain)
-P1: 200                       # sgbm only
+P1: 25                        # sgbm only; 200 (8·25, OpenCV's sample) pulls sloping ground's disparity 0.2 px
+                              #   toward the terrain above it (docs/depth.md, "Quality mode")
 P2: 800                       # sgbm only
 sgbm_mode: 3way               # sgbm only: sgbm | hh | 3way (3way: parallel, the fastest)
 
@@ -34,6 +35,8 @@ wls:
 rectify_alpha: 0.5            # stereoRectify alpha: 0 = only valid pixels (zoom in), 1 = keep all, -1 = OpenCV;
                               #   0.5: about the raw focal length, twice the coverage of 0 (docs/depth.md)
 rebuild_threshold_px: 0.1     # rebuild rectification maps when the pose moved this much (epipolar shift)
+min_output_disparity_px: 4.5  # no depth below this disparity: beyond f·b/4.5 (≈ 330 m on the wing) the matcher's
+                              #   0.2–0.3 px disparity error is > 5 % of the depth (docs/depth.md, "Quality mode")
 
 outputs:
   disparity: true             # stereo_msgs/DisparityImage

@@ -30,7 +30,7 @@ namespace {
 constexpr int kBands = 3;
 
 struct Tally {
-  double can[kBands] = {}, covered[kBands] = {}, sq[kBands] = {}, abs_err[kBands] = {}, too_far_near = 0;
+  double can[kBands] = {}, covered[kBands] = {}, sq[kBands] = {}, abs_err[kBands] = {}, signed_err[kBands] = {}, disp_err[kBands] = {}, disp_signed[kBands] = {}, scene_depth = 0, too_far_near = 0;
   double rel = 0;                                       // sum of |dz| / z over covered pixels
   double common = 0, common_sq = 0, common_sq_ref = 0;  // pixels the first variant covers too
   std::vector<double> ms, searched;
@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
           if (std::isfinite(f.search.coarse_row_gradient_px)) y.coarse_gradient.push_back(f.search.coarse_row_gradient_px);
           y.frames += 1;
           if (k == 0) first = f.depth_m.clone();
+          const double fb = double(f.disparity_info.f) * double(f.disparity_info.t);  // z·d (rectified)
           for (int v = 0; v < rendered.rows; ++v) {
             const float* zr = rendered.ptr<float>(v);
             const float* ze = f.depth_m.ptr<float>(v);
@@ -108,11 +109,15 @@ int main(int argc, char** argv) {
               if (!ok[u] || !std::isfinite(zr[u])) continue;
               const int b = zr[u] < near_m ? 0 : zr[u] < far_m ? 1 : 2;
               y.can[b] += 1;
+              y.scene_depth += double(zr[u]);
               if (!std::isfinite(ze[u])) continue;
               y.covered[b] += 1;
               const double e2 = double(ze[u] - zr[u]) * double(ze[u] - zr[u]);
               y.sq[b] += e2;
               y.abs_err[b] += std::abs(double(ze[u] - zr[u]));
+              y.signed_err[b] += double(ze[u] - zr[u]);
+              y.disp_err[b] += fb * std::abs(1.0 / double(ze[u]) - 1.0 / double(zr[u]));
+              y.disp_signed[b] += fb * (1.0 / double(ze[u]) - 1.0 / double(zr[u]));
               y.rel += std::abs(double(ze[u] - zr[u])) / double(zr[u]);
               const float z0 = first.ptr<float>(v)[u];
               if (std::isfinite(z0)) {
@@ -148,6 +153,16 @@ int main(int argc, char** argv) {
                   *std::min_element(y.searched.begin(), y.searched.end()),
                   *std::max_element(y.searched.begin(), y.searched.end()), y.view_edge / std::max(1.0, y.frames),
                   y.range_edge / std::max(1.0, y.frames), y.every_row, y.frames, median_of(y.coarse_gradient));
+    }
+    for (size_t k = 0; k < opts.size(); ++k) {
+      const Tally& y = tally[k];
+      double cov = 0, ab = 0, can = 0;
+      for (int b = 0; b < kBands; ++b) cov += y.covered[b], ab += y.abs_err[b], can += y.can[b];
+      std::printf("%s: mean |dz| %.2f %% of the scene depth (%.1f m); per band: signed dz mean %.2f / %.2f / %.2f m, mean |dd| %.3f / %.3f / %.3f px, mean dd %.3f / %.3f / %.3f px\n", params[k].c_str(),
+                  100 * (ab / cov) / (y.scene_depth / can), y.scene_depth / can,
+                  y.signed_err[0] / y.covered[0], y.signed_err[1] / y.covered[1], y.signed_err[2] / y.covered[2],
+                  y.disp_err[0] / y.covered[0], y.disp_err[1] / y.covered[1], y.disp_err[2] / y.covered[2],
+                  y.disp_signed[0] / y.covered[0], y.disp_signed[1] / y.covered[1], y.disp_signed[2] / y.covered[2]);
     }
     std::printf("(%zu variant(s); pixels of each band: %.0f / %.0f / %.0f)\n", opts.size(), tally[0].can[0],
                 tally[0].can[1], tally[0].can[2]);

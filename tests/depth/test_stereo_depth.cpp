@@ -32,12 +32,22 @@ const cv::Mat& texture() {
   return t;
 }
 
+/// The small rig with camera 2 0.5 m to the right, and both views of the textured plane at depth Z.
+struct PlanePair {
+  StereoRig rig;
+  Pose T_c1_c2;
+  cv::Mat left, right;
+};
+PlanePair plane_pair(double Z) {
+  PlanePair p{small_rig(), Pose(Quat::Identity(), Vec3(0.5, 0, 0)), {}, {}};
+  p.left = render_plane(texture(), 0.005, Z, p.rig.cam1, Pose());
+  p.right = render_plane(texture(), 0.005, Z, p.rig.cam2, p.T_c1_c2);
+  return p;
+}
+
 TEST(StereoDepth, RectifiedShiftedPlaneGivesMetricDepth) {
-  const StereoRig rig = small_rig();
-  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));  // camera 2 0.5 m to the right
   const double Z = 8.0;                                     // d = f b / Z = 25 px
-  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  const auto [rig, T_c1_c2, left, right] = plane_pair(Z);
   StereoDepth stage(rig, test_options());
   const DepthFrame f = stage.process(left, right, T_c1_c2);
   ASSERT_TRUE(f.ok()) << f.message;
@@ -59,6 +69,32 @@ TEST(StereoDepth, RectifiedShiftedPlaneGivesMetricDepth) {
   EXPECT_FLOAT_EQ(p[2], z);
   EXPECT_NEAR(p[0], (u - rig.cam1.cx) / rig.cam1.fx * z, 1e-4);
   EXPECT_EQ(f.preview_bgr.type(), CV_8UC3);
+}
+
+TEST(StereoDepth, DisparitiesBelowTheOutputLimitHaveNoDepth) {
+  const double Z = 8.0;  // d = 25 px
+  const auto [rig, T_c1_c2, left, right] = plane_pair(Z);
+  DepthOptions o = test_options();
+  StereoDepth all(rig, o);
+  const DepthFrame f_all = all.process(left, right, T_c1_c2);
+  o.min_output_disparity_px = 24.0;  // below the plane's 25 px: nothing changes
+  StereoDepth below(rig, o);
+  const DepthFrame f_below = below.process(left, right, T_c1_c2);
+  o.min_output_disparity_px = 26.5;  // above it: no depth, no disparity, no obstacle
+  StereoDepth above(rig, o);
+  const DepthFrame f_above = above.process(left, right, T_c1_c2);
+  ASSERT_TRUE(f_all.ok() && f_below.ok() && f_above.ok());
+  EXPECT_GT(stats(f_all.depth_m, Z).valid_fraction, 0.5);
+  EXPECT_EQ(f_all.search.below_min_output, 0u);
+  EXPECT_DOUBLE_EQ(stats(f_below.depth_m, Z).valid_fraction, stats(f_all.depth_m, Z).valid_fraction);
+  EXPECT_EQ(f_below.search.below_min_output, 0u);
+  EXPECT_FLOAT_EQ(f_below.disparity_info.min_disparity, 24.f);  // what a ROS reader checks validity against
+  EXPECT_EQ(stats(f_above.depth_m, Z).valid_fraction, 0.0);
+  EXPECT_GT(f_above.search.below_min_output, size_t(0.5 * left.total()));
+  EXPECT_EQ(cv::countNonZero(f_above.disparity_px >= f_above.disparity_info.min_disparity), 0);
+  EXPECT_FALSE(f_above.obstacle.valid);
+  o.min_output_disparity_px = -1.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
 TEST(StereoDepth, WarmUpRunsTheWholeStageAtTheGivenSize) {
@@ -113,11 +149,8 @@ double left_band_valid(const cv::Mat& depth, int cols) {
 // The left num_disparities columns: invalid with OpenCV's matcher alone, matched with the padding, at
 // the same depth.
 TEST(StereoDepth, LeftBorderIsMatchedWhenAsked) {
-  const StereoRig rig = small_rig();
-  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
   const double Z = 8.0;  // d = 25 px of 64 searched
-  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  const auto [rig, T_c1_c2, left, right] = plane_pair(Z);
   DepthOptions o = test_options();
   const DepthFrame plain = StereoDepth(rig, o).process(left, right, T_c1_c2);
   o.matcher.match_left_border = true;
@@ -136,11 +169,8 @@ TEST(StereoDepth, LeftBorderIsMatchedWhenAsked) {
 // The right camera 40 % darker: matching the brightness scales the rectified right image to the
 // left's mean over the pixels both show, and depth stays as with equal cameras.
 TEST(StereoDepth, BrightnessIsMatchedWhenAsked) {
-  const StereoRig rig = small_rig();
-  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
   const double Z = 8.0;
-  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  const auto [rig, T_c1_c2, left, right] = plane_pair(Z);
   cv::Mat darker;
   right.convertTo(darker, -1, 0.6);
   DepthOptions o = test_options();
@@ -359,11 +389,8 @@ TEST(StereoDepth, SplitNeverPlacesANearObstacleFar) {
 // A plane just beyond the split (d = 40 px): its depth comes from half resolution, never from a
 // full-resolution minimum clamped on the far range's edge.
 TEST(StereoDepth, SplitRejectsFarRangeEdgeMinima) {
-  const StereoRig rig = small_rig();
-  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
   const double Z = 5.0;  // d = 40 px
-  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  const auto [rig, T_c1_c2, left, right] = plane_pair(Z);
   const DepthFrame f = StereoDepth(rig, split_options()).process(left, right, T_c1_c2);
   ASSERT_TRUE(f.ok());
   EXPECT_GT(f.search.near_from_half, 0u);
@@ -457,11 +484,8 @@ DepthOptions wls_options(int match_scale) {
 // SGBM + WLS on a plane: dense, metric, at full and half matching resolution.
 TEST(StereoDepth, WlsPostFilterGivesDenseMetricDepth) {
   if (!wls_available()) GTEST_SKIP() << "built without OpenCV ximgproc";
-  const StereoRig rig = small_rig();
-  const Pose T_c1_c2(Quat::Identity(), Vec3(0.5, 0, 0));
   const double Z = 8.0;  // d = 25 px
-  const cv::Mat left = render_plane(texture(), 0.005, Z, rig.cam1, Pose());
-  const cv::Mat right = render_plane(texture(), 0.005, Z, rig.cam2, T_c1_c2);
+  const auto [rig, T_c1_c2, left, right] = plane_pair(Z);
   for (int scale : {1, 2}) {
     const DepthFrame f = StereoDepth(rig, wls_options(scale)).process(left, right, T_c1_c2);
     ASSERT_TRUE(f.ok()) << f.message;
@@ -530,6 +554,7 @@ TEST(DepthOptions, LoadsTheShippedYamlAndNamesBadKeys) {
   EXPECT_NO_THROW(c.check_all_used());
   EXPECT_EQ(o.matcher.type, MatcherType::kBM);
   EXPECT_EQ(o.matcher.num_disparities, 128);
+  EXPECT_EQ(o.min_output_disparity_px, 0.0);  // the default keeps every disparity (the paper's metrics)
   EXPECT_FALSE(o.summary().empty());
   if (wls_available()) {
     const ConfigNode q = ConfigNode::load_file(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/depth_quality.yaml");
@@ -537,6 +562,7 @@ TEST(DepthOptions, LoadsTheShippedYamlAndNamesBadKeys) {
     EXPECT_NO_THROW(q.check_all_used());
     EXPECT_EQ(oq.post_filter, PostFilter::kWls);
     EXPECT_EQ(oq.matcher.type, MatcherType::kSGBM);
+    EXPECT_GT(oq.min_output_disparity_px, 0.0);
   }
 
   YAML::Node n = YAML::Load("{disparity_range: 100}");

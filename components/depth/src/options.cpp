@@ -92,6 +92,7 @@ DepthOptions DepthOptions::from_config(const ConfigNode& c) {
   o.rectify_alpha = c.get_in_range("rectify_alpha", o.rectify_alpha, -1.0, 1.0);
   o.rebuild_threshold_px = c.get_in_range("rebuild_threshold_px", o.rebuild_threshold_px, 0.0, 1e3);
   o.rectify_map_tolerance_px = c.get_in_range("rectify_map_tolerance_px", o.rectify_map_tolerance_px, 0.0, 1.0);
+  o.min_output_disparity_px = c.get_in_range("min_output_disparity_px", o.min_output_disparity_px, 0.0, 1e3);
 
   const ConfigNode out = c.child("outputs");
   o.output_disparity = out.get<bool>("disparity", o.output_disparity);
@@ -180,6 +181,7 @@ void DepthOptions::validate() const {
   if (!(rectify_alpha >= -1.0 && rectify_alpha <= 1.0)) bad("rectify_alpha must be in [-1, 1]");
   if (!(rebuild_threshold_px >= 0.0)) bad("rebuild_threshold_px must be >= 0");
   if (!(rectify_map_tolerance_px >= 0.0)) bad("rectify_map_tolerance_px must be >= 0");
+  if (!(min_output_disparity_px >= 0.0)) bad("min_output_disparity_px must be >= 0");
   if (!(preview_min_depth_m > 0.0 && preview_max_depth_m > preview_min_depth_m)) {
     bad("preview depth range must satisfy 0 < min_depth_m < max_depth_m");
   }
@@ -238,7 +240,7 @@ std::string DepthOptions::summary() const {
       << " min_support=" << wls.min_support;
   }
   s << "\ndepth: rectify_alpha=" << rectify_alpha << " rebuild_threshold_px=" << rebuild_threshold_px
-    << " rectify_map_tolerance_px=" << rectify_map_tolerance_px
+    << " rectify_map_tolerance_px=" << rectify_map_tolerance_px << " min_output_disparity_px=" << min_output_disparity_px
     << " outputs{disparity=" << output_disparity << " point_cloud=" << output_point_cloud
     << " obstacle=" << output_obstacle << " preview=" << output_preview << "} preview=[" << preview_min_depth_m
     << ", " << preview_max_depth_m << "] m"

@@ -420,6 +420,20 @@ void StereoDepth::find_view_limits() {
   }
 }
 
+size_t StereoDepth::reject_small_disparities() {
+  if (!(opt_.min_output_disparity_px > 0.0)) return 0;
+  const int min16 = int(std::ceil(opt_.min_output_disparity_px * 16.0));
+  const int16_t valid16 = int16_t(opt_.matcher.min_disparity * 16), invalid = int16_t(valid16 - 16);
+  size_t n = 0;
+  for (int y = 0; y < disp16_.rows; ++y) {
+    int16_t* d = disp16_.ptr<int16_t>(y);
+    for (int x = 0; x < disp16_.cols; ++x) {
+      if (d[x] >= valid16 && d[x] < min16) d[x] = invalid, ++n;
+    }
+  }
+  return n;
+}
+
 size_t StereoDepth::reject_view_edges() {
   const MatcherOptions& m = opt_.matcher;
   const int W = rig_.cam1.width, H = rig_.cam1.height;
@@ -536,6 +550,7 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
   }
   if (split) match_near_half(out.search);
   out.search.view_edge_rejected = reject_view_edges();
+  out.search.below_min_output = reject_small_disparities();
   choose_next_grid(out.search.coarse_row_gradient_px);
 
   disparity_to_depth(b, out);
@@ -546,7 +561,8 @@ void StereoDepth::process(const cv::Mat& left, const cv::Mat& right, const Pose&
     out.disparity_px.release();
   }
   const int searched_top = split ? m.min_disparity + m.num_disparities : full.min_disparity + out.search.searched_disparities;
-  out.disparity_info = {float(f_rect_), float(b), float(m.min_disparity), float(searched_top - 1), 1.f / 16.f, roi_valid_};
+  const float min_reported = std::max(float(m.min_disparity), float(opt_.min_output_disparity_px));
+  out.disparity_info = {float(f_rect_), float(b), min_reported, float(searched_top - 1), 1.f / 16.f, roi_valid_};
   if (opt_.output_point_cloud) {
     ensure_exclusive(out.points_c1, out.depth_m.rows, out.depth_m.cols, CV_32FC3);
     for (int v = 0; v < out.depth_m.rows; ++v) {

@@ -146,6 +146,7 @@ struct SearchInfo {
   size_t filled_from_half = 0;  // fill_from_half: pixels below the split filled from the half-resolution pass
   size_t far_disagreeing = 0;   // far-pass disparities dropped: the half-resolution pass disagreed or had none
   size_t far_edge_rejected = 0; // full-resolution minima on the far range's near edge (half resolution's result instead)
+  size_t below_min_output = 0;  // matched disparities dropped below min_output_disparity_px
 };
 
 struct DepthOptions {
@@ -162,6 +163,9 @@ struct DepthOptions {
   /// The remap tables are interpolated from exact nodes within this error [px] (rectify_map.hpp); 0: exact
   /// at every pixel.
   double rectify_map_tolerance_px = 0.025;
+  /// Disparities below this [px] are invalid in every output; 0: off. A depth's error grows as z²: with
+  /// a matcher's disparity noise σ_d its relative error is σ_d / d (docs/depth.md, "Quality mode").
+  double min_output_disparity_px = 0.0;
   bool output_disparity = true;    // float disparity for stereo_msgs/DisparityImage
   bool output_point_cloud = false; // xyz float32 in c1, organised like the left image
   bool output_obstacle = true;
@@ -279,6 +283,8 @@ class StereoDepth {
   void find_view_limits();
   /// Invalidates disparities whose block in the left or the right image leaves its view.
   size_t reject_view_edges();
+  /// Invalidates disparities below min_output_disparity_px; returns how many.
+  size_t reject_small_disparities();
   /// adaptive: the coarse pass over the whole range; returns the full-resolution range to search.
   int choose_range(SearchInfo& info);
   double coarse_row_gradient(int pad);  // SearchInfo::coarse_row_gradient_px of the coarse pass just run
