@@ -49,7 +49,9 @@ TEST(Runner, UnknownConfigurationFailsBeforeAnyWork) {
   RunnerOptions ro;
   ro.out_dir = (fs::temp_directory_path() / "flexstereo_test_runner_bad").string();
   ro.configs = {"fixed", "stereo_magic"};
-  EXPECT_THROW(run_offline_evaluation(ro, EvalOptions{}), std::exception);
+  // A named object: GCC 12 warns (maybe-uninitialized) about a temporary built inside EXPECT_THROW.
+  const EvalOptions eo;
+  EXPECT_THROW(run_offline_evaluation(ro, eo), std::exception);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "flexstereo/calib/wing_model.hpp"
 #include "flexstereo/sim/simulator.hpp"
+#include "flexstereo/vision/undistort.hpp"
 
 namespace flexstereo::vision::test {
 namespace {
@@ -26,10 +27,6 @@ double quantile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
-}
-
-cv::Mat camera_matrix(const PinholeCamera& c) {
-  return (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
 }
 
 }  // namespace

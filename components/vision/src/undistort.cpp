@@ -6,13 +6,10 @@
 #include <opencv2/calib3d.hpp>
 
 namespace flexstereo::vision {
-namespace {
 
 cv::Mat camera_matrix(const PinholeCamera& cam) {
   return (cv::Mat_<double>(3, 3) << cam.fx, 0.0, cam.cx, 0.0, cam.fy, cam.cy, 0.0, 0.0, 1.0);
 }
-
-}  // namespace
 
 Bearings undistorted_bearings(const PinholeCamera& cam, const std::vector<cv::Point2f>& px) {
   Bearings out;

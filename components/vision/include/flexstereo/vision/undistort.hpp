@@ -10,6 +10,9 @@
 
 namespace flexstereo::vision {
 
+/// OpenCV's 3×3 camera matrix K (CV_64F) of `cam`.
+cv::Mat camera_matrix(const PinholeCamera& cam);
+
 /// Unit bearings of raw pixels of `cam` (no distortion: PinholeCamera::bearing). Never throws for a
 /// camera that passed PinholeCamera::validate.
 Bearings undistorted_bearings(const PinholeCamera& cam, const std::vector<cv::Point2f>& px);
