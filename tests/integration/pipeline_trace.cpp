@@ -2,6 +2,8 @@
 // domain like a ground station and matches every output to its input by stamp:
 //   image -> depth:    depth/image publication time - stereo/pair publication time (same stamp)
 //   IMU -> estimate:   baseline publication time - publication of the later IMU sample of that stamp
+// and splits image -> depth by depth/summary's processing_ms (the stage's own work on that pair) from the
+// rest: delivery to the stage, its queue, the wait for the estimate, publication.
 // Publication times are the DDS source timestamps (same host, same clock): what a consumer of the
 // topic sees, transport included. Writes one CSV row per matched output and prints p50/p90/p99/max.
 #include <CLI/CLI.hpp>
@@ -64,6 +66,7 @@ int main(int argc, char** argv) {
   std::mutex m;
   std::unordered_map<int64_t, int64_t> pair_pub, imu_pub;  // stamp -> publication time
   Series depth_ms, estimate_ms;
+  std::unordered_map<int64_t, double> depth_latency_ms, processing_ms;  // per stamp, joined at the end
   uint64_t pairs = 0, depths = 0, unmatched_depth = 0, estimates = 0, unmatched_est = 0;
   std::atomic<int64_t> last_pair_wall{0};
   int64_t first_pair_pub = 0, last_depth_pub = 0;
@@ -101,8 +104,15 @@ int main(int argc, char** argv) {
         }
         ++depths;
         last_depth_pub = i.source_timestamp_ns;
-        depth_ms.add(row("depth", stamp, it->second, i));
+        const double ms = row("depth", stamp, it->second, i);
+        depth_ms.add(ms);
+        depth_latency_ms[stamp] = ms;
         pair_pub.erase(it);
+      });
+  auto summary_sub = ctx.create_subscription<msg::DepthSummary>(
+      "depth/summary", "state", [&](const msg::DepthSummary& d, const core::MessageInfo&) {
+        std::lock_guard<std::mutex> lock(m);
+        processing_ms[msg::to_ns(d.header().stamp())] = d.processing_ms();
       });
   auto on_imu = [&](const msg::Imu& s, const core::MessageInfo& i) {
     std::lock_guard<std::mutex> lock(m);
@@ -154,6 +164,19 @@ int main(int argc, char** argv) {
               (unsigned long long)estimates, (unsigned long long)unmatched_est);
   std::printf("image->depth    ms: p50 %.2f  p90 %.2f  p99 %.2f  max %.2f\n", depth_ms.pct(50), depth_ms.pct(90),
               depth_ms.pct(99), depth_ms.pct(100));
+  Series work, rest;
+  for (const auto& [stamp, ms] : depth_latency_ms) {
+    const auto p = processing_ms.find(stamp);
+    if (p == processing_ms.end()) continue;
+    work.add(p->second);
+    rest.add(ms - p->second);
+  }
+  if (!work.ms.empty()) {
+    std::printf("  of which the depth stage's work ms: p50 %.2f  p90 %.2f  p99 %.2f (%zu maps with a summary)\n",
+                work.pct(50), work.pct(90), work.pct(99), work.ms.size());
+    std::printf("  the rest (delivery, queue, estimate wait, publication) ms: p50 %.2f  p90 %.2f  p99 %.2f\n",
+                rest.pct(50), rest.pct(90), rest.pct(99));
+  }
   std::printf("imu->estimate   ms: p50 %.2f  p90 %.2f  p99 %.2f  max %.2f\n", estimate_ms.pct(50),
               estimate_ms.pct(90), estimate_ms.pct(99), estimate_ms.pct(100));
   if (wall_s > 0) std::printf("first pair -> last depth map: %.2f s wall\n", wall_s);
