@@ -95,6 +95,8 @@ TEST(StereoDepth, DisparitiesBelowTheOutputLimitHaveNoDepth) {
   EXPECT_FALSE(f_above.obstacle.valid);
   o.min_output_disparity_px = -1.0;
   EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.min_output_disparity_px = o.matcher.min_disparity + o.matcher.num_disparities;  // nothing could pass
+  EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
 TEST(StereoDepth, WarmUpRunsTheWholeStageAtTheGivenSize) {

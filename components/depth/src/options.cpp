@@ -182,6 +182,9 @@ void DepthOptions::validate() const {
   if (!(rebuild_threshold_px >= 0.0)) bad("rebuild_threshold_px must be >= 0");
   if (!(rectify_map_tolerance_px >= 0.0)) bad("rectify_map_tolerance_px must be >= 0");
   if (!(min_output_disparity_px >= 0.0)) bad("min_output_disparity_px must be >= 0");
+  if (min_output_disparity_px >= m.min_disparity + m.num_disparities) {
+    bad("min_output_disparity_px must be below min_disparity + disparity_range (no disparity could pass)");
+  }
   if (!(preview_min_depth_m > 0.0 && preview_max_depth_m > preview_min_depth_m)) {
     bad("preview depth range must satisfy 0 < min_depth_m < max_depth_m");
   }
