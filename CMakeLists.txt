@@ -25,6 +25,11 @@ endif()
 # No -march=native / AVX anywhere: Debian's OpenGV is built without it and crashes when our Eigen objects
 # use 32-byte alignment (the two builds then disagree on fixed-size Eigen layouts). SSE2 (x86-64 baseline) is what every target gets.
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # A unity source #includes each .cpp, so GCC takes a test fixture in an anonymous namespace for one
+  # declared in a header and warns that the TEST_F class derived from it has internal linkage.
+  add_compile_options(-Wno-subobject-linkage)
+endif()
 if(FLEXSTEREO_SANITIZE)
   # Any report aborts the process, so a test or a fuzz run fails on it instead of logging and going on.
   add_compile_options(-fsanitize=${FLEXSTEREO_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)

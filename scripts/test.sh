@@ -36,10 +36,17 @@ run_suite() {
   fi
 }
 
+# FLEXSTEREO_UNITY=ON builds the release tree in unity batches of 8 sources, as the sanitized tree is:
+# cold on 2 cores 552 s instead of ~760 s, most of a compile being the same Fast DDS, OpenCV and Eigen
+# headers parsed again. Default ON under CI (CI=true: a clean clone, often a cold cache), OFF for a
+# developer's build/, where an edit then recompiles one source instead of its batch.
+UNITY=${FLEXSTEREO_UNITY:-$([ "${CI:-}" = true ] && echo ON || echo OFF)}
+
 # Chained with &&: run_suite calls it in an `if`, where set -e does not apply.
 release() {
   local build_dir=${BUILD_DIR:-build}
-  cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release &&
+  cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD="$UNITY" \
+    -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 &&
     cmake --build "$build_dir" -j"$(nproc)" &&
     # Segments left by killed DDS processes would only waste memory; remove them before the run.
     { fastdds shm clean >/dev/null 2>&1 || true; } &&

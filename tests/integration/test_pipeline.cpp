@@ -462,11 +462,13 @@ TEST_F(Pipeline, BadLaunchFileFailsNamingTheKey) {
   EXPECT_NE(out.find("bad.yaml"), std::string::npos) << out;
 }
 
-TEST_F(Pipeline, CliErrorsNameTheInput) {
+// No flights needed: a test of its own, without the Pipeline fixture's simulated flights (45 s under ASan).
+TEST(PipelineCli, ErrorsNameTheInput) {
+  const std::string tmp = ::testing::TempDir();
   std::string out;
-  EXPECT_NE(run(kBin + " calib --dataset /nonexistent/dir --out " + dir_ + "/x.yaml", &out), 0);
+  EXPECT_NE(run(kBin + " calib --dataset /nonexistent/dir --out " + tmp + "x.yaml", &out), 0);
   EXPECT_NE(out.find("/nonexistent/dir"), std::string::npos) << out;
-  EXPECT_NE(run(kBin + " launch " + dir_ + "/nonexistent.yaml", &out), 0);
+  EXPECT_NE(run(kBin + " launch " + tmp + "nonexistent.yaml", &out), 0);
   EXPECT_EQ(run(kBin + " --help", &out), 0);
   EXPECT_NE(out.find("launch"), std::string::npos);
 }

@@ -40,7 +40,9 @@ inline void expect_same(const std::vector<Message>& got, const std::vector<Messa
   for (std::size_t i = 0; i < got.size(); ++i) {
     ASSERT_EQ(got[i].channel_id, want[i].channel_id) << i;
     ASSERT_EQ(got[i].log_time, want[i].log_time) << i;
-    if (publish_time) ASSERT_EQ(got[i].publish_time, want[i].publish_time) << i;
+    if (publish_time) {
+      ASSERT_EQ(got[i].publish_time, want[i].publish_time) << i;
+    }
     ASSERT_EQ(got[i].sequence, want[i].sequence) << i;
     ASSERT_EQ(got[i].data, want[i].data) << i;
   }
