@@ -30,7 +30,10 @@ namespace {
 constexpr int kBands = 3;
 
 struct Tally {
-  double can[kBands] = {}, covered[kBands] = {}, sq[kBands] = {}, abs_err[kBands] = {}, signed_err[kBands] = {}, disp_err[kBands] = {}, disp_signed[kBands] = {}, scene_depth = 0, too_far_near = 0;
+  double can[kBands] = {}, covered[kBands] = {}, sq[kBands] = {}, abs_err[kBands] = {}, too_far_near = 0;
+  // Signed depth error, and the disparity error f·b·(1/z_est - 1/z_true), absolute and signed, per band.
+  double signed_err[kBands] = {}, disp_err[kBands] = {}, disp_signed[kBands] = {};
+  double scene_depth = 0;                               // sum of the rendered depth over the pixels that can have depth
   double rel = 0;                                       // sum of |dz| / z over covered pixels
   double common = 0, common_sq = 0, common_sq_ref = 0;  // pixels the first variant covers too
   std::vector<double> ms, searched;
@@ -158,7 +161,9 @@ int main(int argc, char** argv) {
       const Tally& y = tally[k];
       double cov = 0, ab = 0, can = 0;
       for (int b = 0; b < kBands; ++b) cov += y.covered[b], ab += y.abs_err[b], can += y.can[b];
-      std::printf("%s: mean |dz| %.2f %% of the scene depth (%.1f m); per band: signed dz mean %.2f / %.2f / %.2f m, mean |dd| %.3f / %.3f / %.3f px, mean dd %.3f / %.3f / %.3f px\n", params[k].c_str(),
+      std::printf("%s: mean |dz| %.2f %% of the scene depth (%.1f m); per band: signed dz mean %.2f / %.2f / %.2f m, "
+                  "mean |dd| %.3f / %.3f / %.3f px, mean dd %.3f / %.3f / %.3f px\n",
+                  params[k].c_str(),
                   100 * (ab / cov) / (y.scene_depth / can), y.scene_depth / can,
                   y.signed_err[0] / y.covered[0], y.signed_err[1] / y.covered[1], y.signed_err[2] / y.covered[2],
                   y.disp_err[0] / y.covered[0], y.disp_err[1] / y.covered[1], y.disp_err[2] / y.covered[2],

@@ -30,6 +30,9 @@ void ensure_exclusive(cv::Mat& m, int rows, int cols, int type) {
   }
 }
 
+/// The value every pass writes for "no disparity" (OpenCV's own: one step below the smallest searched).
+int16_t invalid_disparity16(const MatcherOptions& m) { return int16_t((m.min_disparity - 1) * 16); }
+
 bool pose_finite(const Pose& T) {
   return T.p.allFinite() && T.q.coeffs().allFinite() && std::abs(T.q.norm() - 1.0) < 1e-6;
 }
@@ -423,7 +426,7 @@ void StereoDepth::find_view_limits() {
 size_t StereoDepth::reject_small_disparities() {
   if (!(opt_.min_output_disparity_px > 0.0)) return 0;
   const int min16 = int(std::ceil(opt_.min_output_disparity_px * 16.0));
-  const int16_t valid16 = int16_t(opt_.matcher.min_disparity * 16), invalid = int16_t(valid16 - 16);
+  const int16_t valid16 = int16_t(opt_.matcher.min_disparity * 16), invalid = invalid_disparity16(opt_.matcher);
   size_t n = 0;
   for (int y = 0; y < disp16_.rows; ++y) {
     int16_t* d = disp16_.ptr<int16_t>(y);
@@ -437,7 +440,7 @@ size_t StereoDepth::reject_small_disparities() {
 size_t StereoDepth::reject_view_edges() {
   const MatcherOptions& m = opt_.matcher;
   const int W = rig_.cam1.width, H = rig_.cam1.height;
-  const int16_t invalid = int16_t((m.min_disparity - 1) * 16), d_min = int16_t(m.min_disparity * 16);
+  const int16_t invalid = invalid_disparity16(m), d_min = int16_t(m.min_disparity * 16);
   const int d_top = m.min_disparity + m.num_disparities;  // no disparity reaches this
   size_t rejected = 0;
   const auto drop = [&](int16_t& d, bool out) {
@@ -604,7 +607,7 @@ void StereoDepth::match_full_width(int pad, SearchInfo& info) {
     // disparity): the true disparity may lie beyond the range, so it is dropped rather than kept short.
     cv::compare(raw, (full.min_disparity + range - 1) * 16, mask_, cv::CMP_GE);
     info.range_edge_rejected = size_t(cv::countNonZero(mask_));
-    raw.setTo(int16_t((opt_.matcher.min_disparity - 1) * 16), mask_);
+    raw.setTo(invalid_disparity16(opt_.matcher), mask_);
   }
   if (&raw == &disp16_) return;
   const cv::Mat valid = raw.colRange(used, raw.cols);
@@ -743,8 +746,7 @@ void StereoDepth::match_wls() {
   // Pixels whose neighbourhood had too little left-right-consistent support: invalid, not interpolated.
   cv::boxFilter(wls_confidence_, wls_support_, CV_32F, cv::Size(w.support_window_px, w.support_window_px));
   cv::compare(wls_support_, w.min_support * 255.0, mask_, cv::CMP_LT);
-  const int16_t invalid = int16_t((m.min_disparity - 1) * 16);
-  wls_filtered_.setTo(invalid, mask_);
+  wls_filtered_.setTo(invalid_disparity16(m), mask_);
   const cv::Mat valid = wls_filtered_.colRange(pad, wls_filtered_.cols);
   if (w.match_scale == 2) {
     cv::resize(valid, disp16_, cv::Size(W, H), 0, 0, cv::INTER_NEAREST);
@@ -783,7 +785,7 @@ void StereoDepth::match_near_half(SearchInfo& info) {
     cv::compare(disp16_, m.min_disparity * 16, hole_, cv::CMP_GE);  // valid in the far pass
     cv::bitwise_and(mask_, hole_, mask_);
     info.far_disagreeing = size_t(cv::countNonZero(mask_));
-    disp16_.setTo(int16_t((m.min_disparity - 1) * 16), mask_);
+    disp16_.setTo(invalid_disparity16(m), mask_);
   }
   // Near pixels: whatever the far pass found, a half-resolution disparity >= the split wins.
   cv::compare(near_up_, split16, mask_, cv::CMP_GE);
