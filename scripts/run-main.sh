@@ -38,7 +38,7 @@ for SEED in "${SEED_LIST[@]}"; do
   fastdds shm clean >/dev/null 2>&1 || true
   "$FS" launch bringup/eval_pipeline.yaml --arg dataset="$F/dataset" --arg prior="$OUT/prior.yaml" \
     --arg out="$F/flight.mcap" --arg rate="${RATE:-1.0}"
-  "$FS" eval --dataset "$F/dataset" --mcap "$F/flight.mcap" --out "$F/eval"
+  "$FS" eval --dataset "$F/dataset" --mcap "$F/flight.mcap" --prior "$OUT/prior.yaml" --out "$F/eval"
   EVALS+=("$F/eval")
 done
 

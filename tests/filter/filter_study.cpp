@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   long long calib_seed = 7;
   double duration = 60.0, calib_duration = 120.0, vision_sigma_deg = 0.0, outliers = 0.0, skip_s = 5.0;
   std::vector<std::string> scenarios, modes{"fixed", "imu_prior", "full"};
-  std::string filter_params;
+  std::string filter_params, calib_params;
   std::vector<std::string> filter_overlays;
   bool tell_noise = true, correlated = false;
   app.add_option("--seed", seeds, "flight seeds (repeatable)");
@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   app.add_option("--skip", skip_s, "seconds excluded at the start");
   app.add_flag("!--no-tell-noise", tell_noise, "do not give the filter the flight's IMU rate and noise");
   app.add_flag("--correlated-prior", correlated, "identify the prior with the axes' correlations");
+  app.add_option("--calib-params", calib_params, "calib.yaml the prior is identified with (default: built-in defaults)");
   CLI11_PARSE(app, argc, argv);
 
   RelativeEkfOptions opt = filter_params.empty() ? RelativeEkfOptions{} : RelativeEkfOptions::load(filter_params);
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
   sim::SimOptions calib_flight;
   calib_flight.seed = static_cast<uint64_t>(calib_seed);
   calib_flight.duration_s = calib_duration;
-  const BaselinePrior prior = study::calibration_prior(calib_flight, correlated);
+  const BaselinePrior prior = study::calibration_prior(calib_flight, correlated, calib_params);
   if (correlated) {
     std::ostringstream os;
     os << prior.correlation;

@@ -28,9 +28,9 @@ Flight simulate(const sim::SimOptions& o_in) {
   return f;
 }
 
-BaselinePrior calibration_prior(const sim::SimOptions& o, bool correlated) {
+BaselinePrior calibration_prior(const sim::SimOptions& o, bool correlated, const std::string& calib_params) {
   const Flight f = simulate(o);
-  calib::CalibOptions co;
+  calib::CalibOptions co = calib_params.empty() ? calib::CalibOptions{} : calib::CalibOptions::load(calib_params);
   co.correlated = correlated;
   std::vector<Pose> samples;
   for (size_t i = 0; i < f.t_ns.size(); ++i) {

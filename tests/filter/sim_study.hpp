@@ -23,7 +23,8 @@ struct Flight {
 Flight simulate(const sim::SimOptions& o);
 /// The wing prior identified from a calibration flight (calib defaults, skip_initial_s applied;
 /// `correlated`: with the axes' correlations).
-BaselinePrior calibration_prior(const sim::SimOptions& calibration_flight, bool correlated);
+BaselinePrior calibration_prior(const sim::SimOptions& calibration_flight, bool correlated,
+                                const std::string& calib_params = "");
 
 struct SyntheticVision {
   double sigma_rot_rad = 0.0;  // 0: no vision measurements

@@ -64,6 +64,11 @@ TEST(FilterOnSimulator, ImuPriorBeatsFixedOnShortFlight) {
   EXPECT_LT(z_imu, z_fixed / 2.0);
 }
 
+// A flight's mean NEES counted as one chi^2(6) draw (its errors are correlated over the whole flight),
+// as the evaluation report reads it: 95 % of draws fall in [1.24, 14.45]; the mean of three such
+// draws in [2.74, 10.5].
+constexpr double kNeesLow = 1.24, kNeesHigh = 14.45, kNeesThreeFlightHigh = 10.5;
+
 // Held-out flights (seed 11; the parameters were chosen on seeds 101-103), the prior from a separate
 // calm calibration flight (seed 7), 40 s, synthetic vision rotations (sigma 0.1 deg, 20 Hz): the
 // filter's side of the goals; the DDS path with the real vision stage is measured by `flexstereo eval`.
@@ -110,35 +115,44 @@ TEST_F(HeldOut, StrongGustsWithTheCalmDayPrior) {
   EXPECT_EQ(full.diag.resets(), 0u) << "a gust is not divergence";
   EXPECT_GT(full.diag.prior_downweighted, 0u) << "the prior is down-weighted in gusts";
   // Covariance matching widens the calm-day prior to the day's spread, fast as a gust rises: the
-  // covariance stays honest (6 dof; 9 is above the 3-flight χ² band's centre, below its 10.5 top).
-  EXPECT_LT(full.nees_mean, 9.0);
+  // covariance stays honest (6 dof: below the top of the band of a three-flight mean, stricter than
+  // one flight's band).
+  EXPECT_LT(full.nees_mean, kNeesThreeFlightHigh);
   EXPECT_LT(full.rmse(0), fixed.rmse(0) / 20);
+}
+
+
+// No axis overconfident (its mean d^2 / P well above 1), and the 6-dof NEES inside the band.
+void expect_consistent(const study::Result& r) {
+  EXPECT_GT(r.nees_mean, kNeesLow);
+  EXPECT_LT(r.nees_mean, kNeesHigh);
+  for (int k = 0; k < 6; ++k) EXPECT_LT(r.nees_axis(k), 1.5) << "axis " << k;
 }
 
 TEST_F(HeldOut, PaperImuRate) {
   const study::Result full = run({"imu_100hz"}, Mode::kFull, "100 Hz");
   EXPECT_LT(full.rmse(0) * 180 / M_PI, 0.05);
   EXPECT_LT(full.rmse(5), 0.010);
-  EXPECT_GT(full.nees_mean, 6.0 * 0.5);
-  EXPECT_LT(full.nees_mean, 6.0 * 2.0);
+  expect_consistent(full);
 }
 
 // The common-mode rate model (off by default, docs/filter.md "Rate model"): at the paper's rate it must
 // keep roll, lower z and stay consistent; the small axes are not asserted (they do not improve).
 TEST_F(HeldOut, CommonModeRatesKeepRollAndLowerZ) {
   const std::string overlay = ::testing::TempDir() + "/filter_common_mode.yaml";
-  std::ofstream(overlay) << "process_noise: {omega_model: common_mode}\n";
+  // With the calm-air narrowing of the independent model (0.3) it is overconfident in gusts; its own
+  // value (tuning flights, docs/filter.md "Rate model") is 0.6.
+  std::ofstream(overlay) << "process_noise: {omega_model: common_mode}\nprior: {adapt_min_scale: 0.6}\n";
   const study::Result independent = run({"imu_100hz"}, Mode::kFull, "100 Hz, independent rates");
   const study::Result common = run({"imu_100hz"}, Mode::kFull, "100 Hz, common-mode rates", overlay);
   EXPECT_LT(common.rmse(0), 1.1 * independent.rmse(0));
   EXPECT_LT(common.rmse(5), independent.rmse(5));
   EXPECT_LT(common.nrmse_median, independent.nrmse_median);
-  EXPECT_GT(common.nees_mean, 6.0 * 0.5);
-  EXPECT_LT(common.nees_mean, 6.0 * 2.0);
+  expect_consistent(common);
   const study::Result gusts = run({"imu_100hz", "gusts_x2"}, Mode::kFull, "100 Hz gusts, common-mode", overlay);
   EXPECT_LT(gusts.rmse(0) * 180 / M_PI, 0.1);
   EXPECT_LT(gusts.rmse(5), 0.025);
-  EXPECT_LT(gusts.nees_mean, 9.0);
+  EXPECT_LT(gusts.nees_mean, kNeesThreeFlightHigh);
 }
 
 TEST_F(HeldOut, BiasedImusAreEstimated) {

@@ -97,14 +97,39 @@ TEST_F(Fixture, ConvergesFromPerturbedPriorWithVisionDirection) {
   // z is corrected by vision's translation direction here (unbiased synthetic vision), so use it.
   RelativeEkfOptions with_direction = opt;
   with_direction.vision_use_direction = true;
+  ASSERT_FALSE(prior.quadratic.empty());
   for (bool correlated : {false, true}) {
     BaselinePrior bad = prior;
     if (!correlated) {
       bad.correlation.setIdentity();
+      bad.quadratic = {};  // the paper's model: diagonal, no second-order terms
       bad.T_mu = pose_perturb(prior.T_mu, (Vec6() << 2.0 * prior.sigma(0), 0, 0, 0, 0, 2.0 * prior.sigma(5)).finished());
     } else {
+      // Along the wing's main flex, on its curve: the mean moves to where the second-order terms put
+      // the wing at +2 sigma of roll, and the terms are re-identified about it (the same curve, seen
+      // from the new mean), so only the Gaussian's mean is off.
       const Eigen::SelfAdjointEigenSolver<Mat6> es(prior.covariance());
-      bad.T_mu = pose_perturb(prior.T_mu, 2.0 * std::sqrt(es.eigenvalues()(5)) * es.eigenvectors().col(5));
+      Vec6 shift = 2.0 * std::sqrt(es.eigenvalues()(5)) * es.eigenvectors().col(5);
+      shift.segment<3>(1).setZero();
+      const auto on_curve = [&](double roll) {
+        Vec6 d = Vec6::Zero();
+        d(0) = roll;
+        const Vec6 h = prior.quadratic.residual(d);
+        for (int a : prior.quadratic.axes) d(a) = -h(a);  // h = d - f(d) with d(a) = 0
+        return d;
+      };
+      bad.T_mu = pose_perturb(prior.T_mu, on_curve(shift(0)));
+      std::vector<Vec6> seen;
+      for (int k = -200; k <= 200; ++k) {
+        seen.push_back(pose_error(bad.T_mu, pose_perturb(prior.T_mu, on_curve(k * 0.02 * prior.sigma(0)))));
+      }
+      calib::CalibOptions co;
+      co.min_quadratic_residual_fraction = 0.0;
+      co.quadratic_axes = prior.quadratic.axes;
+      const QuadraticWingTerms refit = calib::identify_quadratic_terms(seen, co, prior.covariance(), Vec6::Zero());
+      ASSERT_EQ(refit.axes, prior.quadratic.axes);
+      bad.quadratic.coeffs = refit.coeffs;
+      bad.quadratic.scale = refit.scale;
     }
     const auto est = run_filter_on(bad, data.imu, data.vision, Mode::kFull, with_direction);
     const Errors late = evaluate(flight, est, 5.0);

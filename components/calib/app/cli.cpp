@@ -75,6 +75,9 @@ void run_calib(const CalibArgs& a) {
     }
     const StereoRig rig = StereoRig::load(a.dataset + "/sensor.yaml");
     for (Pose& T : samples) T = rig.T_c1_c2(T);
+    // Only the two-IMU filter reads second-order terms; a T_c1_c2 model is for rigs without it.
+    if (!opt.quadratic_axes.empty()) std::cerr << "calib: a model of T_c1_c2 has no second-order terms\n";
+    opt.quadratic_axes.clear();
   }
   BaselinePrior prior = identify_prior(samples, opt);
   if (cameras) prior.frames = PriorFrames::kC1C2;

@@ -1,5 +1,6 @@
 #include "flexstereo/calib/wing_model.hpp"
 
+#include <Eigen/QR>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -16,6 +17,21 @@ CalibOptions CalibOptions::from_config(const ConfigNode& c) {
   o.min_samples = c.get_int_in_range("min_samples", o.min_samples, 2, 100000000);
   o.correlated = c.get<bool>("correlated", o.correlated);
   o.correlation_shrinkage = c.get_in_range("correlation_shrinkage", o.correlation_shrinkage, 1e-6, 1.0);
+  if (c.has("quadratic")) {
+    const ConfigNode q = c.child("quadratic");
+    if (q.has("axes")) o.quadratic_axes = wing_axes_from_config(q, "axes");
+    if (q.has("regressors")) o.quadratic_regressors = wing_axes_from_config(q, "regressors");
+    o.min_quadratic_residual_fraction = q.get_in_range("min_residual_fraction", o.min_quadratic_residual_fraction, 0.0, 1.0);
+    o.quadratic_max_information_share =
+        q.get_in_range("max_information_share", o.quadratic_max_information_share, 0.0, 1.0);
+  }
+  QuadraticWingTerms probe;  // the axes' consistency, checked where the config is read
+  probe.axes = o.quadratic_axes;
+  probe.regressors = o.quadratic_regressors;
+  probe.scale.assign(probe.regressors.size(), 1.0);
+  probe.residual_sigma.assign(probe.axes.size(), 1.0);
+  probe.coeffs.assign(probe.axes.size() * probe.num_coeffs(), 0.0);
+  if (!probe.axes.empty()) probe.validate(c.source());
   return o;
 }
 
@@ -31,8 +47,71 @@ std::string CalibOptions::to_string() const {
   os << "calib: variance_inflation=" << variance_inflation << " min_sigma_rot_rad=" << min_sigma_rot_rad
      << " min_sigma_pos_m=" << min_sigma_pos_m << " skip_initial_s=" << skip_initial_s
      << " min_samples=" << min_samples << " correlated=" << correlated
-     << " correlation_shrinkage=" << correlation_shrinkage;
+     << " correlation_shrinkage=" << correlation_shrinkage << " quadratic.axes=[";
+  for (size_t i = 0; i < quadratic_axes.size(); ++i) os << (i ? "," : "") << wing_axis_name(quadratic_axes[i]);
+  os << "] quadratic.regressors=[";
+  for (size_t i = 0; i < quadratic_regressors.size(); ++i) os << (i ? "," : "") << wing_axis_name(quadratic_regressors[i]);
+  os << "] quadratic.min_residual_fraction=" << min_quadratic_residual_fraction
+     << " quadratic.max_information_share=" << quadratic_max_information_share;
   return os.str();
+}
+
+double gaussian_conditional_sigma(const Mat6& S, int axis, const std::vector<int>& given) {
+  Eigen::MatrixXd S_gg(given.size(), given.size());
+  Eigen::VectorXd S_ag(given.size());
+  for (size_t i = 0; i < given.size(); ++i) {
+    S_ag(i) = S(axis, given[i]);
+    for (size_t j = 0; j < given.size(); ++j) S_gg(i, j) = S(given[i], given[j]);
+  }
+  return std::sqrt(std::max(0.0, S(axis, axis) - S_ag.dot(S_gg.ldlt().solve(S_ag))));
+}
+
+QuadraticWingTerms identify_quadratic_terms(const std::vector<Vec6>& deviations, const CalibOptions& o,
+                                            const Mat6& prior_covariance, const Vec6& min_spread) {
+  QuadraticWingTerms t;
+  if (o.quadratic_axes.empty()) return t;
+  t.axes = o.quadratic_axes;
+  t.regressors = o.quadratic_regressors;
+  const size_t n = deviations.size();
+  for (int r : t.regressors) {
+    double mean = 0.0, sq = 0.0;
+    for (const Vec6& d : deviations) mean += d(r);
+    mean /= static_cast<double>(n);
+    for (const Vec6& d : deviations) sq += (d(r) - mean) * (d(r) - mean);
+    const double spread = n > 1 ? std::sqrt(sq / static_cast<double>(n - 1)) : 0.0;
+    if (!(spread > min_spread(r))) return {};  // a regressor that does not move explains nothing
+    t.scale.push_back(spread);
+  }
+  const int nc = t.num_coeffs();
+  // Ten samples per coefficient at least; a calibration flight has thousands.
+  if (n < static_cast<size_t>(10 * nc)) return {};
+  Eigen::MatrixXd X(n, nc);
+  Eigen::MatrixXd Y(n, t.axes.size());
+  for (size_t i = 0; i < n; ++i) {
+    X.row(i) = t.monomials(deviations[i]).transpose();
+    for (size_t k = 0; k < t.axes.size(); ++k) Y(i, k) = deviations[i](t.axes[k]);
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(X);
+  const Eigen::MatrixXd C = qr.solve(Y);
+  const Eigen::MatrixXd res = Y - X * C;
+  std::vector<int> kept;
+  for (size_t k = 0; k < t.axes.size(); ++k) {
+    const int a = t.axes[k];
+    const double var = res.col(k).squaredNorm() / static_cast<double>(n - nc);
+    const double s = std::max(std::sqrt(var * o.variance_inflation),
+                              o.min_quadratic_residual_fraction * std::sqrt(prior_covariance(a, a)));
+    // The filter applies a term beside the Gaussian, which also holds the axis given the regressors:
+    // a term is kept only where that double count is small, i.e. where the curve is much tighter than
+    // the Gaussian's line.
+    const double share = std::pow(s / gaussian_conditional_sigma(prior_covariance, a, t.regressors), 2);
+    if (!(share <= o.quadratic_max_information_share)) continue;
+    kept.push_back(a);
+    for (int j = 0; j < nc; ++j) t.coeffs.push_back(C(j, k));
+    t.residual_sigma.push_back(s);
+  }
+  if (kept.empty()) return {};
+  t.axes = kept;
+  return t;
 }
 
 BaselinePrior identify_prior(const std::vector<Pose>& samples, const CalibOptions& o) {
@@ -85,6 +164,12 @@ BaselinePrior identify_prior(const std::vector<Pose>& samples, const CalibOption
   }
   prior.variance_inflation = o.variance_inflation;
   prior.num_samples = static_cast<int>(samples.size());
+  std::vector<Vec6> deviations;
+  deviations.reserve(samples.size());
+  for (const Pose& T : samples) deviations.push_back(pose_error(prior.T_mu, T));
+  Vec6 floors;
+  floors << Vec3::Constant(o.min_sigma_rot_rad), Vec3::Constant(o.min_sigma_pos_m);
+  prior.quadratic = identify_quadratic_terms(deviations, o, prior.covariance(), floors);
   prior.validate("identify_prior");
   return prior;
 }
@@ -115,6 +200,15 @@ std::string format_prior_table(const BaselinePrior& prior) {
   row("sigma dp (prior)", prior.sigma(3) * 1e3, prior.sigma(4) * 1e3, prior.sigma(5) * 1e3, "mm");
   os << "model of " << to_string(prior.frames) << ", samples " << prior.num_samples << ", variance inflation "
      << prior.variance_inflation << "\n";
+  const QuadraticWingTerms& q = prior.quadratic;
+  for (size_t k = 0; k < q.axes.size(); ++k) {
+    const int a = q.axes[k];
+    const double unit = a < 3 ? kDeg : 1e3;
+    const double lin = gaussian_conditional_sigma(prior.covariance(), a, q.regressors);
+    os << "second order: sigma " << wing_axis_name(a) << " given";
+    for (int r : q.regressors) os << " " << wing_axis_name(r);
+    os << " " << q.residual_sigma[k] * unit << " (Gaussian alone " << lin * unit << ") " << (a < 3 ? "deg" : "mm") << "\n";
+  }
   return os.str();
 }
 

@@ -24,6 +24,11 @@ void BaselinePrior::validate(const std::string& where) const {
   if (Eigen::LLT<Mat6>(correlation).info() != Eigen::Success) {
     throw ConfigError(where + ": correlation is not positive definite");
   }
+  quadratic.validate(where);
+  if (!quadratic.empty() && frames != PriorFrames::kI1I2) {
+    // Only the two-IMU filter reads them, and re-expressing a parabola in other frames is not first order.
+    throw ConfigError(where + ": quadratic terms are for a model of T_i1_i2");
+  }
 }
 
 const char* to_string(PriorFrames f) { return f == PriorFrames::kC1C2 ? "T_c1_c2" : "T_i1_i2"; }
@@ -84,6 +89,15 @@ BaselinePrior BaselinePrior::from_config(const ConfigNode& c) {
   }
   prior.variance_inflation = c.get_in_range("variance_inflation", 1.0, 1.0, 100.0);
   prior.num_samples = c.get<int>("num_samples", 0);
+  if (c.has("quadratic")) {
+    const ConfigNode q = c.child("quadratic");
+    QuadraticWingTerms& t = prior.quadratic;
+    t.axes = wing_axes_from_config(q, "axes");
+    t.regressors = wing_axes_from_config(q, "regressors");
+    t.scale = q.require<std::vector<double>>("scale");
+    t.coeffs = q.require<std::vector<double>>("coeffs");
+    t.residual_sigma = q.require<std::vector<double>>("residual_sigma");
+  }
   prior.validate(c.source());
   return prior;
 }
@@ -116,6 +130,23 @@ void BaselinePrior::save(const std::string& path) const {
   }
   out << YAML::Key << "variance_inflation" << YAML::Value << variance_inflation;
   out << YAML::Key << "num_samples" << YAML::Value << num_samples;
+  if (!quadratic.empty()) {
+    auto names = [](const std::vector<int>& v) {
+      std::vector<std::string> out;
+      for (int a : v) out.emplace_back(wing_axis_name(a));
+      return out;
+    };
+    out << YAML::Key << "quadratic"
+        << YAML::Comment("delta[axis] = coeffs . [1, u_i, u_i u_j (i <= j)] + N(0, residual_sigma^2), u = delta[regressors] / scale")
+        << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "axes" << YAML::Value << YAML::Flow << names(quadratic.axes);
+    out << YAML::Key << "regressors" << YAML::Value << YAML::Flow << names(quadratic.regressors);
+    out << YAML::Key << "scale" << YAML::Value << YAML::Flow << quadratic.scale;
+    out << YAML::Key << "coeffs" << YAML::Comment("row-major, one row per axis") << YAML::Value << YAML::Flow
+        << quadratic.coeffs;
+    out << YAML::Key << "residual_sigma" << YAML::Value << YAML::Flow << quadratic.residual_sigma;
+    out << YAML::EndMap;
+  }
   out << YAML::EndMap;
   std::ofstream f(path);
   if (!f) throw ConfigError(path + ": cannot write");

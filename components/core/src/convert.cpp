@@ -270,6 +270,12 @@ msg::BaselinePrior to_prior_msg(const BaselinePrior& p_any, const StereoRig& rig
     for (int i = 0; i < 36; ++i) corr[i] = p.correlation(i / 6, i % 6);
   }
   m.correlation(corr);
+  const QuadraticWingTerms& q = p.quadratic;
+  m.quadratic_axes(std::vector<uint8_t>(q.axes.begin(), q.axes.end()));
+  m.quadratic_regressors(std::vector<uint8_t>(q.regressors.begin(), q.regressors.end()));
+  m.quadratic_scale(q.scale);
+  m.quadratic_coeffs(q.coeffs);
+  m.quadratic_residual_sigma(q.residual_sigma);
   return m;
 }
 
@@ -286,6 +292,12 @@ BaselinePrior from_prior_msg(const msg::BaselinePrior& m) {
   if (std::any_of(corr.begin(), corr.end(), [](double c) { return c != 0.0; })) {
     for (int i = 0; i < 36; ++i) p.correlation(i / 6, i % 6) = corr[i];
   }
+  QuadraticWingTerms& q = p.quadratic;
+  q.axes.assign(m.quadratic_axes().begin(), m.quadratic_axes().end());
+  q.regressors.assign(m.quadratic_regressors().begin(), m.quadratic_regressors().end());
+  q.scale = m.quadratic_scale();
+  q.coeffs = m.quadratic_coeffs();
+  q.residual_sigma = m.quadratic_residual_sigma();
   const RigImus imus = rig_from_prior_msg(m).imus;  // throws std::invalid_argument itself
   try {
     p.validate("baseline prior message");

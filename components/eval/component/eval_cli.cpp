@@ -58,10 +58,11 @@ EvalResult evaluate_recorded(const EvalArgs& a, const EvalOptions& eo) {
     spdlog::info("eval: {} recorded estimates for {}", estimates[c].size(), c);
   }
   if (estimates.empty()) throw std::runtime_error("eval: " + a.mcap + " has none of the requested configurations");
+  EvalOptions o = eo;
+  if (!a.runner.prior_file.empty()) o.wing_model = BaselinePrior::load(a.runner.prior_file).describe();
   if (flown.dropped_out_of_order)
     spdlog::warn("eval: {} recorded estimates were not after their predecessor (left out)", flown.dropped_out_of_order);
   spdlog::info("eval: {} recorded depth maps of {} pairs", flown.record.depth_stamps.size(), ds.frames().size());
-  EvalOptions o = eo;
   o.depth_configs.erase(std::remove_if(o.depth_configs.begin(), o.depth_configs.end(),
                                        [&](const std::string& c) { return !estimates.count(c); }),
                         o.depth_configs.end());
@@ -100,6 +101,7 @@ EvalResult run_components_offline(EvalArgs a, const EvalOptions& eo) {
   if (rc != 0) throw std::runtime_error("eval: the offline run of the components failed (exit " + std::to_string(rc) + ")");
   a.mcap = mcap;
   a.runner.dataset_dir = flight.dataset_dir;
+  a.runner.prior_file = flight.prior_file;
   EvalResult r = evaluate_recorded(a, eo);
   // In lockstep every pair reaches vision; fewer means the run was stopped (a signal) before the end.
   if (r.flown.vision_measurements < r.flown.pairs)
@@ -224,7 +226,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--scenario", a->runner.scenarios,
                   "scenario overlay of the simulated flight: NAME (bringup/scenarios/NAME.yaml) or FILE; repeatable");
   cmd->add_option("--seed", a->runner.sim_seed, "seed of the simulated flight (overrides sim.yaml)");
-  cmd->add_option("--prior", a->runner.prior_file, "wing prior YAML (default: identified from a calibration flight)");
+  cmd->add_option("--prior", a->runner.prior_file, "wing prior YAML (default: identified from a calibration flight); with --mcap, the flight's prior, named in the report");
   cmd->add_option("--calib-seed", a->runner.calib_seed, "seed of the calibration flight the prior comes from")
       ->capture_default_str();
   cmd->add_option("--duration", a->runner.sim_duration_s, "simulated duration [s] (default: sim.yaml)");

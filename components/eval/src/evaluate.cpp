@@ -210,6 +210,7 @@ EvalResult evaluate_estimates(const dataset::Dataset& ds,
   r.out_dir = out_dir;
   r.true_sigma = deviation_sigma(truth, mean_pose(truth));
   r.rig_imus = ds.rig().imus;
+  r.wing_model = o.wing_model;
   const Vec6 sigma_floor = (Vec6() << Vec3::Constant(o.min_true_sigma_rot_rad), Vec3::Constant(o.min_true_sigma_pos_m)).finished();
   const Vec6 sigma = r.true_sigma.cwiseMax(sigma_floor);
   r.sigma_floor_rot_rad = o.min_true_sigma_rot_rad;

@@ -171,6 +171,7 @@ std::string sources_markdown(const EvalResult& r) {
     sep = "; ";
   }
   s << ". ";
+  if (!r.wing_model.empty()) s << "Wing prior: " << r.wing_model << ". ";
   if (r.rig_imus == RigImus::kTwo) {
     s << "This rig has an IMU on each camera (sensor.yaml `imus: 2`): every source.\n\n";
   } else {
@@ -276,6 +277,7 @@ void write_outputs(EvalResult& r, const EvalOptions& o) {
   }
   j["true_sigma"] = {{"rot_deg", vec(r.true_sigma.head<3>() * 180 / M_PI)}, {"pos_mm", vec(r.true_sigma.tail<3>() * 1e3)}};
   j["rig_imus"] = static_cast<int>(r.rig_imus);
+  if (!r.wing_model.empty()) j["wing_model"] = r.wing_model;
   j["configs"] = nlohmann::json::object();
   for (const auto& [c, m] : r.configs) j["configs"][c] = config_json(m);
   j["triptych_t_ns"] = r.triptych_t_ns;

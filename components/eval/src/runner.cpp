@@ -206,7 +206,9 @@ EvalResult run_offline_evaluation(const RunnerOptions& ro, const EvalOptions& eo
   // imu_rate_hz stays as configured, as in the component: the EKF tracks the IMU period from the stamps.
   const auto est = run_filters(ds, prior, meas, fo, configs);
 
-  EvalResult r = evaluate_estimates(ds, est, eo, ro.out_dir);
+  EvalOptions with_model = eo;
+  with_model.wing_model = prior.describe();
+  EvalResult r = evaluate_estimates(ds, est, with_model, ro.out_dir);
 
   // ---- IMU-noise sweep: re-simulate IMU + ground truth only (no images), same seed and flight. ----
   if (ro.noise_sweep) {

@@ -106,6 +106,7 @@ RelativeEkfOptions RelativeEkfOptions::from_config(const ConfigNode& c, const Re
   o.prior_adapt_time_s = pr.get_in_range("adapt_time_s", o.prior_adapt_time_s, 0.0, 1e6);
   o.prior_adapt_attack_time_s = pr.get_in_range("adapt_attack_time_s", o.prior_adapt_attack_time_s, 0.0, 1e6);
   o.prior_adapt_max_scale = pr.get_in_range("adapt_max_scale", o.prior_adapt_max_scale, 1.0, 1e6);
+  o.prior_adapt_min_scale = pr.get_in_range("adapt_min_scale", o.prior_adapt_min_scale, 1e-3, 1.0);
   o.visual_hold_s = c.child("visual_prior").get_in_range("hold_s", o.visual_hold_s, 0.0, 60.0);
   const ConfigNode tm = c.child("timing");
   o.merge_timeout_s = tm.get_in_range("merge_timeout_s", o.merge_timeout_s, 0.0, 10.0);
@@ -192,7 +193,7 @@ std::string RelativeEkfOptions::to_string() const {
      << " sigma_accel=" << init_sigma_accel << "} prior{rate_hz=" << prior_rate_hz << " every_sample=" << prior_every_sample
      << " covariance_scale=" << prior_covariance_scale << " robust_nis=" << prior_robust_nis
      << " adapt_time_s=" << prior_adapt_time_s << " adapt_attack_time_s=" << prior_adapt_attack_time_s
-     << " adapt_max_scale=" << prior_adapt_max_scale
+     << " adapt_max_scale=" << prior_adapt_max_scale << " adapt_min_scale=" << prior_adapt_min_scale
      << "} timing{merge_timeout_s=" << merge_timeout_s << " imu_silent_timeout_s=" << imu_silent_timeout_s
      << " max_time_jump_s=" << max_time_jump_s << " resync_samples=" << resync_samples
      << " max_imu_gap_s=" << max_imu_gap_s << " max_propagation_step_s=" << max_propagation_step_s

@@ -25,7 +25,8 @@ RelativeEkf::RelativeEkf(const BaselinePrior& prior, const RelativeEkfOptions& o
     throw std::invalid_argument(e.what());
   }
   {
-    const Eigen::SelfAdjointEigenSolver<Mat6> es(prior_.covariance());
+    // The prior update holds h(delta) (second-order terms subtracted), whose covariance this is.
+    const Eigen::SelfAdjointEigenSolver<Mat6> es(prior_.conditional_covariance());
     prior_axes_ = es.eigenvectors();
     prior_lambda_ = es.eigenvalues();
     prior_match_.lambda = prior_match_.ms_u = prior_lambda_ * opt_.prior_covariance_scale;

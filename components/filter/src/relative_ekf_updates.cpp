@@ -17,11 +17,16 @@ using namespace detail;
 bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
   Eigen::Matrix<double, 6, 1> r;
   Eigen::Matrix<double, 6, 6> R;
-  pose_residual(x_, prior_.T_mu, prior_.covariance() * (opt_.prior_covariance_scale * r_scale), r, R);
-  const Mat6 P_pose = pose_block(P_);
+  pose_residual(x_, prior_.T_mu, prior_.conditional_covariance() * (opt_.prior_covariance_scale * r_scale), r, R);
+  // The wing model holds h(delta) of the state's deviation delta = -r: the deviation itself, with the
+  // second-order terms subtracted on their axes. Pseudo-measurement h = 0: residual -h, Jacobian
+  // G = dh/ddelta (the identity without terms).
+  Mat6 G;
+  r = -prior_.quadratic.residual(-r, &G);
+  const Mat6 P_pose = G * pose_block(P_) * G.transpose();
   const Eigen::LLT<Mat6> llt0(P_pose + R);
   const double nis0 = llt0.info() == Eigen::Success ? r.dot(llt0.solve(r)) : -1.0;
-  const Mat6& U = prior_axes_;  // eigenvectors of Sigma_c (R is a multiple of it)
+  const Mat6& U = prior_axes_;  // eigenvectors of conditional_covariance() (R is a multiple of it)
   const Mat6 P_u = U.transpose() * P_pose * U;
   const Vec6 r_u = U.transpose() * r;
   const Vec6 lambda_c = prior_lambda_ * opt_.prior_covariance_scale;  // the calm-day model
@@ -35,7 +40,8 @@ bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
     const Vec6 r2 = r_u.cwiseAbs2();
     for (int k = 0; k < 6; ++k) attack_release_step(pm.ms_u(k), r2(k), dt, attack_s, opt_.prior_adapt_time_s);
     pm.t_ns = t_ns;
-    pm.lambda = (pm.ms_u - P_u.diagonal()).cwiseMax(lambda_c).cwiseMin(lambda_c * opt_.prior_adapt_max_scale);
+    pm.lambda = (pm.ms_u - P_u.diagonal()).cwiseMax(lambda_c * opt_.prior_adapt_min_scale)
+                    .cwiseMin(lambda_c * opt_.prior_adapt_max_scale);
   }
   const Vec6& lambda1 = opt_.prior_adapt_time_s > 0.0 ? pm.lambda : lambda_c;
   Vec6 lambda = lambda1 * r_scale;
@@ -56,7 +62,13 @@ bool RelativeEkf::apply_prior(int64_t t_ns, double r_scale) {
     }
   }
   R = U * lambda.asDiagonal() * U.transpose();
-  const double nis = update_pose(x_, P_, r, R, bias_held(t_ns)) >= 0.0 ? nis0 : -1.0;
+  // The same linearised update as (residual r, H = G, noise R), written with H = I: G^-1 r with noise
+  // G^-1 R G^-T, where G^-1 = 2 I - G (G is the identity but for the modelled rows, which read only
+  // unmodelled axes).
+  const Mat6 G_inv = 2.0 * Mat6::Identity() - G;
+  const Mat6 R_pose = G_inv * R * G_inv.transpose();
+  const double nis =
+      update_pose(x_, P_, G_inv * r, 0.5 * (R_pose + R_pose.transpose()), bias_held(t_ns)) >= 0.0 ? nis0 : -1.0;
   last_prior_ns_ = t_ns;
   if (replaying_) return nis >= 0.0;
   ++diag_.prior_applied;

@@ -14,3 +14,11 @@ geometry_msgs/Transform transform_i1_c1    # camera 1 in rig 1 (fixed extrinsic 
 geometry_msgs/Transform transform_i2_c2    # camera 2 in rig 2 (fixed extrinsic T_i2_c2)
 uint8 imus                                 # IMUs of the rig: 2 (one per camera), 1 (both cameras share it: i1 = i2, mean_i1_i2 near identity), 0 (none: i1 = c1, i2 = c2)
 float64[36] correlation                  # row-major 6x6 over [delta_theta, delta_p], unit diagonal; all zero = identity (the paper's diagonal model)
+# Second-order terms of the model, all empty when it has none. Each axis quadratic_axes[k] (0..5 over
+# [delta_theta, delta_p]) follows the regressors' deviations u_i = delta[quadratic_regressors[i]] /
+# quadratic_scale[i]: delta_k = c_k . [1, u_i, u_i u_j (i <= j)] + N(0, quadratic_residual_sigma[k]^2).
+uint8[] quadratic_axes
+uint8[] quadratic_regressors
+float64[] quadratic_scale
+float64[] quadratic_coeffs                 # row-major, one row of 1 + n + n (n + 1) / 2 per axis (n regressors)
+float64[] quadratic_residual_sigma         # [rad or m], inflation applied

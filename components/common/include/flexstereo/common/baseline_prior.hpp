@@ -8,6 +8,7 @@
 // IMU, or that has none: there the flex is between the cameras). Every stage works in rig frames, so a
 // T_c1_c2 model is re-expressed once, with the rig's fixed extrinsics, by in_rig_frames().
 #include <string>
+#include <vector>
 
 #include "flexstereo/common/camera.hpp"
 #include "flexstereo/common/config.hpp"
@@ -22,6 +23,40 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 enum class PriorFrames { kI1I2, kC1C2 };
 const char* to_string(PriorFrames f);  // "T_i1_i2" | "T_c1_c2"
 
+/// Axis names of delta_T in YAML and messages: roll, pitch, yaw (delta_theta x, y, z), x, y, z (delta_p).
+int wing_axis_index(const std::string& name);  // -1 for an unknown name
+const char* wing_axis_name(int axis);
+/// A YAML list of axis names (`key` of `c`, required) as axis indices; throws naming the key.
+std::vector<int> wing_axes_from_config(const ConfigNode& c, const std::string& key);
+
+/// Second-order terms of the wing model (empty: the Gaussian is the whole model). A bending wing
+/// moves on a curve no Gaussian holds: its span shortens with the square of the bend, so the
+/// baseline's length (y) follows roll on a parabola, and the tip's lift (z) bends away from the line
+/// the Gaussian's correlation draws, both exactly as the bend grows into a gust. Each axis k of `axes`
+/// follows the deviations of the `regressors` (u_i = delta[regressors_i] / scale_i):
+///   delta_k = f_k(delta) + e_k,  f_k = c_k0 + sum_i c_ki u_i + sum_{i<=j} c_kij u_i u_j,  e_k ~ N(0, residual_sigma_k^2).
+/// The filter's prior update then holds h(delta) = delta with delta_k - f_k(delta) on the modelled
+/// axes, under conditional_covariance(): the Gaussian of the other axes times these terms. Every other
+/// use of the prior (MAP fusion, guided matching, resets, the fixed baseline) reads the Gaussian alone
+/// (docs/filter.md "Second-order wing terms").
+struct QuadraticWingTerms {
+  std::vector<int> axes;            // modelled axes, distinct
+  std::vector<int> regressors;      // distinct, none of them in `axes`
+  std::vector<double> scale;        // per regressor, > 0 (the regressor's spread: well-conditioned terms)
+  std::vector<double> coeffs;       // per axis num_coeffs(), row-major: constant, u_i, then u_i u_j for i <= j
+  std::vector<double> residual_sigma;  // per axis [rad or m], inflation applied
+
+  bool empty() const { return axes.empty(); }
+  int num_coeffs() const;  // 1 + n + n (n + 1) / 2 for n regressors
+  /// The monomials [1, u_i, u_i u_j (i <= j)] of a deviation, and optionally their derivatives by delta.
+  Eigen::VectorXd monomials(const Vec6& delta, Eigen::Matrix<double, Eigen::Dynamic, 6>* d_delta = nullptr) const;
+  /// h(delta): the deviation with f_k subtracted on the modelled axes, and optionally G = dh/ddelta
+  /// (the identity but for the modelled rows).
+  Vec6 residual(const Vec6& delta, Mat6* G = nullptr) const;
+  /// Throws ConfigError naming `where` on inconsistent sizes, bad axes, non-finite or non-positive values.
+  void validate(const std::string& where) const;
+};
+
 struct BaselinePrior {
   PriorFrames frames = PriorFrames::kI1I2;
   Pose T_mu;                     // mean T_i1_i2 (or T_c1_c2, per `frames`)
@@ -29,9 +64,17 @@ struct BaselinePrior {
   Mat6 correlation = Mat6::Identity();  // unit diagonal; identity = the paper's diagonal model
   double variance_inflation = 1.1;    // factor already applied to the variances (paper: +10 %)
   int num_samples = 0;                // how many poses it was identified from
+  QuadraticWingTerms quadratic;       // optional second-order terms (T_i1_i2 models only)
 
   Mat6 covariance() const { return sigma.asDiagonal() * correlation * sigma.asDiagonal(); }
+  /// Covariance of h(delta) (QuadraticWingTerms::residual), what the filter's prior update holds:
+  /// Sigma_c with each modelled axis's row and column replaced by its residual variance alone (the
+  /// axis given the regressors, independent of the rest); Sigma_c itself without terms.
+  Mat6 conditional_covariance() const;
   bool correlated() const { return !correlation.isIdentity(0.0); }
+  /// One line for reports: which model this is ("Gaussian, correlated axes; second-order terms y, z
+  /// given roll (residual sigma 0.11, 1.65 mm)").
+  std::string describe() const;
   /// Throws ConfigError naming `where` if sigmas are non-positive/non-finite, T_mu is not a pose or
   /// the correlation is not a symmetric positive-definite matrix with a unit diagonal.
   void validate(const std::string& where) const;

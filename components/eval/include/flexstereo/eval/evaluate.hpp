@@ -31,6 +31,7 @@ struct EvalOptions {
   bool write_depth_maps = true;  // TIFFs of every evaluated frame (else only the triptych frames)
   int triptych_frames = 3;       // frames shown as D(T) | D(T̂) | D(T_μ)
   bool make_plots = true;        // run tools/plot_eval.py if python3 + matplotlib exist
+  std::string wing_model;        // set by the caller: BaselinePrior::describe() of the prior used ("" = unknown)
   std::string python = "/usr/bin/python3";
   std::string plot_script;       // "" = <source tree>/tools/plot_eval.py
   // Floors of the true deviation's σ used for normalising: deviations below them do not change the
@@ -118,6 +119,7 @@ struct EvalResult {
   FlownCounts flown;                         // with a recording: its source, the flight's pairs, the counts
   int frames_step = 1;                       // offline depth maps: every Nth evaluated frame
   RigImus rig_imus = RigImus::kTwo;          // the evaluated rig's IMUs (sensor.yaml `imus`)
+  std::string wing_model;                    // EvalOptions::wing_model
   nlohmann::json json;                       // what metrics.json holds
   std::string out_dir, report_path, metrics_path;
 };

@@ -87,6 +87,7 @@ struct RelativeEkfOptions {
   // prior within a fraction of a second, the calm after it narrows it again over adapt_time_s.
   double prior_adapt_attack_time_s = 0.0;
   double prior_adapt_max_scale = 100.0;
+  double prior_adapt_min_scale = 1.0;  // matched variance never below this multiple of the calibrated one
   // visual_prior: a pair without a vision solution (rejected, too few features) holds the last vision
   // measurement up to this age, its covariance grown by age/hold_s of the prior's, instead of falling
   // back to the prior mean at once; older, the prior (0 = always the prior).
