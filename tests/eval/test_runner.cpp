@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "flexstereo/eval/runner.hpp"
 
@@ -43,6 +44,12 @@ TEST(Runner, SimulatesRunsEveryConfigurationAndWritesTheReport) {
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(out + "/metrics.json"));
   EXPECT_EQ(j.at("noise_sweep").size(), 2u);
   EXPECT_TRUE(fs::exists(out + "/report.md"));
+  // The report says which wing model the filters ran on.
+  EXPECT_NE(r.wing_model.find("Gaussian"), std::string::npos) << r.wing_model;
+  EXPECT_EQ(j.at("wing_model").get<std::string>(), r.wing_model);
+  std::stringstream report;
+  report << std::ifstream(out + "/report.md").rdbuf();
+  EXPECT_NE(report.str().find("Wing prior: " + r.wing_model), std::string::npos);
 }
 
 TEST(Runner, UnknownConfigurationFailsBeforeAnyWork) {
