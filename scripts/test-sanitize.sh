@@ -17,6 +17,11 @@ fastdds shm clean >/dev/null 2>&1 || true
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_init_order=1:detect_stack_use_after_return=0:symbolize=1:new_delete_type_mismatch=0"
 export LSAN_OPTIONS="suppressions=$ROOT/scripts/sanitizers/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$ROOT/scripts/sanitizers/ubsan.supp"
+# OpenCV probes for an OpenCL runtime on its first image operation and dlopens libOpenCL (the ICD
+# loader), whose dynamic TLS LeakSanitizer's tracer misreads at exit ("Tracer caught signal 11",
+# a bogus DTLS range): the leak check then crashes after the test passed. Nothing here uses OpenCL
+# (cv::Mat only, no GPU), so the sanitized tests run without the probe and keep their leak check.
+export OPENCV_OPENCL_RUNTIME=disabled
 # Sanitized code runs 2-5x slower; tests keep their own TIMEOUTs (generous for Release), so no override.
 # Default selection: everything but the slow evaluation run, the container deployment tests (they test
 # packaging, not memory safety, and would only multiply the CI time) and the `realtime` tests, which
