@@ -10,4 +10,4 @@ quadratic:                # second-order terms: these axes as quadratic function
   axes: [y, z]            # the span shortens with the square of the bend (y), the tip's lift curves away from the roll line (z); [] = the Gaussian alone
   regressors: [roll]      # the bend itself, the axis the IMUs and vision resolve best
   min_residual_fraction: 0.03  # residual sigma floor, fraction of the axis's sigma: how the terms extrapolate into a gust (tuning flights, gusts x2)
-  max_information_share: 0.1   # keep a term only if the Gaussian's information on its axis is at most this share of the term's (both are applied)
+  max_information_share: 0.1   # keep a term only if the Gaussian's information on its axis, which it replaces, is at most this share of the term's

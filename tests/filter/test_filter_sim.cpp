@@ -121,7 +121,6 @@ TEST_F(HeldOut, StrongGustsWithTheCalmDayPrior) {
   EXPECT_LT(full.rmse(0), fixed.rmse(0) / 20);
 }
 
-
 // No axis overconfident (its mean d^2 / P well above 1), and the 6-dof NEES inside the band.
 void expect_consistent(const study::Result& r) {
   EXPECT_GT(r.nees_mean, kNeesLow);

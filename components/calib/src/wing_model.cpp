@@ -25,13 +25,7 @@ CalibOptions CalibOptions::from_config(const ConfigNode& c) {
     o.quadratic_max_information_share =
         q.get_in_range("max_information_share", o.quadratic_max_information_share, 0.0, 1.0);
   }
-  QuadraticWingTerms probe;  // the axes' consistency, checked where the config is read
-  probe.axes = o.quadratic_axes;
-  probe.regressors = o.quadratic_regressors;
-  probe.scale.assign(probe.regressors.size(), 1.0);
-  probe.residual_sigma.assign(probe.axes.size(), 1.0);
-  probe.coeffs.assign(probe.axes.size() * probe.num_coeffs(), 0.0);
-  if (!probe.axes.empty()) probe.validate(c.source());
+  if (!o.quadratic_axes.empty()) validate_wing_term_axes(o.quadratic_axes, o.quadratic_regressors, c.source());
   return o;
 }
 
@@ -47,11 +41,8 @@ std::string CalibOptions::to_string() const {
   os << "calib: variance_inflation=" << variance_inflation << " min_sigma_rot_rad=" << min_sigma_rot_rad
      << " min_sigma_pos_m=" << min_sigma_pos_m << " skip_initial_s=" << skip_initial_s
      << " min_samples=" << min_samples << " correlated=" << correlated
-     << " correlation_shrinkage=" << correlation_shrinkage << " quadratic.axes=[";
-  for (size_t i = 0; i < quadratic_axes.size(); ++i) os << (i ? "," : "") << wing_axis_name(quadratic_axes[i]);
-  os << "] quadratic.regressors=[";
-  for (size_t i = 0; i < quadratic_regressors.size(); ++i) os << (i ? "," : "") << wing_axis_name(quadratic_regressors[i]);
-  os << "] quadratic.min_residual_fraction=" << min_quadratic_residual_fraction
+     << " correlation_shrinkage=" << correlation_shrinkage << " quadratic.axes=[" << join_wing_axes(quadratic_axes, ",")
+     << "] quadratic.regressors=[" << join_wing_axes(quadratic_regressors, ",") << "] quadratic.min_residual_fraction=" << min_quadratic_residual_fraction
      << " quadratic.max_information_share=" << quadratic_max_information_share;
   return os.str();
 }
@@ -100,9 +91,8 @@ QuadraticWingTerms identify_quadratic_terms(const std::vector<Vec6>& deviations,
     const double var = res.col(k).squaredNorm() / static_cast<double>(n - nc);
     const double s = std::max(std::sqrt(var * o.variance_inflation),
                               o.min_quadratic_residual_fraction * std::sqrt(prior_covariance(a, a)));
-    // The filter applies a term beside the Gaussian, which also holds the axis given the regressors:
-    // a term is kept only where that double count is small, i.e. where the curve is much tighter than
-    // the Gaussian's line.
+    // A term replaces the Gaussian's hold on its axis in the filter's prior update: it is kept only
+    // where the curve is much tighter than the Gaussian's line given the same regressors.
     const double share = std::pow(s / gaussian_conditional_sigma(prior_covariance, a, t.regressors), 2);
     if (!(share <= o.quadratic_max_information_share)) continue;
     kept.push_back(a);
@@ -136,14 +126,14 @@ BaselinePrior identify_prior(const std::vector<Pose>& samples, const CalibOption
   BaselinePrior prior;
   prior.T_mu = Pose(mean_quaternion(qs), p_sum / static_cast<double>(samples.size()));
   // Sample variance of delta_T around its own mean (the rotation part is ~0 mean by construction).
+  std::vector<Vec6> deviations;
+  deviations.reserve(samples.size());
+  for (const Pose& T : samples) deviations.push_back(pose_error(prior.T_mu, T));
   Vec6 mean = Vec6::Zero();
   Mat6 sq = Mat6::Zero();
-  for (const Pose& T : samples) mean += pose_error(prior.T_mu, T);
+  for (const Vec6& d : deviations) mean += d;
   mean /= static_cast<double>(samples.size());
-  for (const Pose& T : samples) {
-    const Vec6 d = pose_error(prior.T_mu, T) - mean;
-    sq += d * d.transpose();
-  }
+  for (const Vec6& d : deviations) sq += (d - mean) * (d - mean).transpose();
   const Mat6 cov = sq / static_cast<double>(samples.size() - 1);
   for (int i = 0; i < 6; ++i) {
     const double floor = i < 3 ? o.min_sigma_rot_rad : o.min_sigma_pos_m;
@@ -164,9 +154,6 @@ BaselinePrior identify_prior(const std::vector<Pose>& samples, const CalibOption
   }
   prior.variance_inflation = o.variance_inflation;
   prior.num_samples = static_cast<int>(samples.size());
-  std::vector<Vec6> deviations;
-  deviations.reserve(samples.size());
-  for (const Pose& T : samples) deviations.push_back(pose_error(prior.T_mu, T));
   Vec6 floors;
   floors << Vec3::Constant(o.min_sigma_rot_rad), Vec3::Constant(o.min_sigma_pos_m);
   prior.quadratic = identify_quadratic_terms(deviations, o, prior.covariance(), floors);
@@ -205,9 +192,8 @@ std::string format_prior_table(const BaselinePrior& prior) {
     const int a = q.axes[k];
     const double unit = a < 3 ? kDeg : 1e3;
     const double lin = gaussian_conditional_sigma(prior.covariance(), a, q.regressors);
-    os << "second order: sigma " << wing_axis_name(a) << " given";
-    for (int r : q.regressors) os << " " << wing_axis_name(r);
-    os << " " << q.residual_sigma[k] * unit << " (Gaussian alone " << lin * unit << ") " << (a < 3 ? "deg" : "mm") << "\n";
+    os << "second order: sigma " << wing_axis_name(a) << " given " << join_wing_axes(q.regressors, " ") << " "
+       << q.residual_sigma[k] * unit << " (Gaussian alone " << lin * unit << ") " << (a < 3 ? "deg" : "mm") << "\n";
   }
   return os.str();
 }

@@ -131,16 +131,11 @@ void BaselinePrior::save(const std::string& path) const {
   out << YAML::Key << "variance_inflation" << YAML::Value << variance_inflation;
   out << YAML::Key << "num_samples" << YAML::Value << num_samples;
   if (!quadratic.empty()) {
-    auto names = [](const std::vector<int>& v) {
-      std::vector<std::string> out;
-      for (int a : v) out.emplace_back(wing_axis_name(a));
-      return out;
-    };
     out << YAML::Key << "quadratic"
         << YAML::Comment("delta[axis] = coeffs . [1, u_i, u_i u_j (i <= j)] + N(0, residual_sigma^2), u = delta[regressors] / scale")
         << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "axes" << YAML::Value << YAML::Flow << names(quadratic.axes);
-    out << YAML::Key << "regressors" << YAML::Value << YAML::Flow << names(quadratic.regressors);
+    out << YAML::Key << "axes" << YAML::Value << YAML::Flow << wing_axis_names(quadratic.axes);
+    out << YAML::Key << "regressors" << YAML::Value << YAML::Flow << wing_axis_names(quadratic.regressors);
     out << YAML::Key << "scale" << YAML::Value << YAML::Flow << quadratic.scale;
     out << YAML::Key << "coeffs" << YAML::Comment("row-major, one row per axis") << YAML::Value << YAML::Flow
         << quadratic.coeffs;

@@ -32,6 +32,35 @@ std::vector<int> wing_axes_from_config(const ConfigNode& c, const std::string& k
   return out;
 }
 
+std::vector<std::string> wing_axis_names(const std::vector<int>& axes) {
+  std::vector<std::string> out;
+  for (int a : axes) out.emplace_back(wing_axis_name(a));
+  return out;
+}
+
+std::string join_wing_axes(const std::vector<int>& axes, const char* separator) {
+  std::string out;
+  for (size_t i = 0; i < axes.size(); ++i) out += (i ? separator : "") + std::string(wing_axis_name(axes[i]));
+  return out;
+}
+
+void validate_wing_term_axes(const std::vector<int>& axes, const std::vector<int>& regressors, const std::string& where) {
+  auto valid_axes = [&](const std::vector<int>& v, const char* what) {
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (v[i] < 0 || v[i] > 5) throw ConfigError(where + ": quadratic " + what + " must be axes 0..5");
+      if (std::count(v.begin(), v.end(), v[i]) > 1) throw ConfigError(where + ": quadratic " + what + " repeat an axis");
+    }
+  };
+  valid_axes(axes, "axes");
+  valid_axes(regressors, "regressors");
+  if (regressors.empty()) throw ConfigError(where + ": quadratic terms need at least one regressor");
+  for (int a : axes) {
+    if (std::count(regressors.begin(), regressors.end(), a)) {
+      throw ConfigError(where + ": quadratic axis " + wing_axis_name(a) + " is also a regressor");
+    }
+  }
+}
+
 int QuadraticWingTerms::num_coeffs() const {
   const int n = static_cast<int>(regressors.size());
   return 1 + n + n * (n + 1) / 2;
@@ -83,20 +112,7 @@ void QuadraticWingTerms::validate(const std::string& where) const {
     }
     return;
   }
-  auto valid_axes = [&](const std::vector<int>& v, const char* what) {
-    for (size_t i = 0; i < v.size(); ++i) {
-      if (v[i] < 0 || v[i] > 5) throw ConfigError(where + ": quadratic " + what + " must be axes 0..5");
-      if (std::count(v.begin(), v.end(), v[i]) > 1) throw ConfigError(where + ": quadratic " + what + " repeat an axis");
-    }
-  };
-  valid_axes(axes, "axes");
-  valid_axes(regressors, "regressors");
-  if (regressors.empty()) throw ConfigError(where + ": quadratic terms need at least one regressor");
-  for (int a : axes) {
-    if (std::count(regressors.begin(), regressors.end(), a)) {
-      throw ConfigError(where + ": quadratic axis " + wing_axis_name(a) + " is also a regressor");
-    }
-  }
+  validate_wing_term_axes(axes, regressors, where);
   if (scale.size() != regressors.size()) throw ConfigError(where + ": quadratic scale needs one value per regressor");
   if (residual_sigma.size() != axes.size()) throw ConfigError(where + ": quadratic residual_sigma needs one value per axis");
   if (coeffs.size() != axes.size() * num_coeffs()) {
@@ -115,11 +131,8 @@ std::string BaselinePrior::describe() const {
   std::ostringstream os;
   os << "model of " << to_string(frames) << ": Gaussian, " << (correlated() ? "correlated axes" : "diagonal (the paper's)");
   if (!quadratic.empty()) {
-    os << "; second-order terms";
-    for (size_t k = 0; k < quadratic.axes.size(); ++k) os << (k ? ", " : " ") << wing_axis_name(quadratic.axes[k]);
-    os << " given";
-    for (size_t k = 0; k < quadratic.regressors.size(); ++k) os << (k ? ", " : " ") << wing_axis_name(quadratic.regressors[k]);
-    os << " (residual sigma";
+    os << "; second-order terms " << join_wing_axes(quadratic.axes, ", ") << " given "
+       << join_wing_axes(quadratic.regressors, ", ") << " (residual sigma";
     for (size_t k = 0; k < quadratic.axes.size(); ++k) {
       const bool rot = quadratic.axes[k] < 3;
       os << (k ? ", " : " ") << std::setprecision(3) << quadratic.residual_sigma[k] * (rot ? 180.0 / M_PI : 1e3)

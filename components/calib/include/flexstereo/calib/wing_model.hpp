@@ -28,8 +28,8 @@ struct CalibOptions {
                                                     // sigma: how the terms extrapolate into a gust, which
                                                     // a calm calibration cannot show
   double quadratic_max_information_share = 0.1;     // a term is kept only if the Gaussian's information on
-                                                    // its axis (given the regressors) is at most this share
-                                                    // of the term's: both are applied, so it counts twice
+                                                    // its axis (given the regressors), which the term
+                                                    // replaces, is at most this share of the term's
 
   static CalibOptions from_config(const ConfigNode& c);
   static CalibOptions load(const std::string& path);

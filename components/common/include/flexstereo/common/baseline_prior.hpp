@@ -28,6 +28,11 @@ int wing_axis_index(const std::string& name);  // -1 for an unknown name
 const char* wing_axis_name(int axis);
 /// A YAML list of axis names (`key` of `c`, required) as axis indices; throws naming the key.
 std::vector<int> wing_axes_from_config(const ConfigNode& c, const std::string& key);
+std::vector<std::string> wing_axis_names(const std::vector<int>& axes);
+std::string join_wing_axes(const std::vector<int>& axes, const char* separator);
+/// Throws ConfigError naming `where` unless axes and regressors are distinct axes 0..5, at least one
+/// regressor, none of them also modelled.
+void validate_wing_term_axes(const std::vector<int>& axes, const std::vector<int>& regressors, const std::string& where);
 
 /// Second-order terms of the wing model (empty: the Gaussian is the whole model). A bending wing
 /// moves on a curve no Gaussian holds: its span shortens with the square of the bend, so the
