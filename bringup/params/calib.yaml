@@ -7,7 +7,7 @@ min_samples: 10
 correlated: true          # also identify the axes' correlations (roll and z move together); false = the paper's diagonal model
 correlation_shrinkage: 0.01 # off-diagonal correlations scaled by 0.99 so a near-exact relation stays positive definite
 quadratic:                # second-order terms: these axes as quadratic functions of the regressors (docs/filter.md)
-  axes: [y, z]            # the span shortens with the square of the bend (y), the tip's lift curves away from the roll line (z); [] = the Gaussian alone
+  axes: [pitch, yaw, x, y, z]  # the span shortens with the square of the bend (y), the tip's lift curves away from the roll line (z), the twist (yaw, x) sits still in small bends and grows in large ones; [] = the Gaussian alone
   regressors: [roll]      # the bend itself, the axis the IMUs and vision resolve best
   min_residual_fraction: 0.03  # residual sigma floor, fraction of the axis's sigma: how the terms extrapolate into a gust (tuning flights, gusts x2)
-  max_information_share: 0.1   # keep a term only if the Gaussian's information on its axis, which it replaces, is at most this share of the term's
+  max_information_share: 1.0   # keep a term only if its residual variance is at most this share of the Gaussian's given the regressors (1: the curve at least as tight as the line)

@@ -31,7 +31,7 @@ prior:
   adapt_time_s: 3.0           # covariance matching: per principal direction, variance = max(calibrated, <r^2> - P) averaged over this long (0 = off)
   adapt_attack_time_s: 1.1    # ... but a rising <r^2> over this long: a gust widens the prior fast, the calm narrows it over adapt_time_s
   adapt_max_scale: 100.0      # ... at most this multiple of the calibrated variance
-  adapt_min_scale: 0.4        # ... at least this multiple: calm air narrows the calibrated spread (tuning flights 101-103, docs/filter.md)
+  adapt_min_scale: 0.375      # ... at least this multiple: calm air narrows the calibrated spread (tuning flights 101-103: calm and gust NEES equally far inside their band, docs/filter.md)
 visual_prior:
   hold_s: 0.5                 # a pair without a vision solution holds the last one up to this age (covariance grown by age/hold_s x the prior's), then the prior; 0: the prior at once
 timing:

@@ -1,8 +1,12 @@
-// Second-order wing terms: identification recovers a known parabola, the residual's Jacobian matches
-// finite differences, the terms survive the prior YAML and the BaselinePrior message, bad terms are
-// refused with the reason, and the filter's prior update with them equals the dense EKF update.
+// Second-order wing terms: identification recovers a known parabola and the residuals' correlations,
+// the residual's Jacobian matches finite differences, the terms survive the prior YAML and the
+// BaselinePrior message, bad terms are refused with the reason, and the filter's prior update with
+// them equals the dense EKF update.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -48,11 +52,14 @@ QuadraticWingTerms some_terms() {
   t.scale = {0.03, 0.05};
   t.coeffs = {1e-4, 2e-4, -3e-4, 4e-3, -1e-3, 2e-3, 5e-5, 1e-5, -2e-5, 3e-5, 4e-5, -6e-5};
   t.residual_sigma = {1e-4, 2e-5};
+  // y's residual with roll, x and z; x's with yaw and y (symmetric between the modelled y and x).
+  t.residual_correlation = {0.1, 0, 0, 0.3, 1, 0.2, /* x: */ 0, 0, 0.5, 1, 0.3, 0};
   return t;
 }
 
 TEST(WingTerms, IdentificationRecoversAParabola) {
-  calib::CalibOptions o;  // y and z given roll, the shipped terms
+  calib::CalibOptions o;  // y and z given roll
+  o.quadratic_axes = {4, 5};
   o.min_quadratic_residual_fraction = 1e-6;
   const std::vector<Pose> s = curve_samples(20000, kSigma(0), 3);
   const BaselinePrior p = calib::identify_prior(s, o);
@@ -67,10 +74,52 @@ TEST(WingTerms, IdentificationRecoversAParabola) {
   }
   EXPECT_NEAR(p.quadratic.residual_sigma[0], kNoiseY * std::sqrt(o.variance_inflation), 0.1 * kNoiseY);
   EXPECT_NEAR(p.quadratic.residual_sigma[1], kNoiseZ * std::sqrt(o.variance_inflation), 0.1 * kNoiseZ);
-  // The shipped floor: a fraction of the axis's sigma.
+  // The shipped options (every axis but roll given roll; pitch, yaw and x here have no relation to it,
+  // so their terms may go): y at its floor, a fraction of its sigma.
   const BaselinePrior shipped = calib::identify_prior(s, calib::CalibOptions{});
-  EXPECT_DOUBLE_EQ(shipped.quadratic.residual_sigma[0], calib::CalibOptions{}.min_quadratic_residual_fraction * shipped.sigma(4));
+  const std::vector<int>& axes = shipped.quadratic.axes;
+  const auto y = std::find(axes.begin(), axes.end(), 4);
+  ASSERT_NE(y, axes.end());
+  ASSERT_NE(std::find(axes.begin(), axes.end(), 5), axes.end());
+  EXPECT_DOUBLE_EQ(shipped.quadratic.residual_sigma[y - axes.begin()],
+                   calib::CalibOptions{}.min_quadratic_residual_fraction * shipped.sigma(4));
   EXPECT_NO_THROW(shipped.validate("test"));
+}
+
+TEST(WingTerms, IdentificationKeepsTheResidualsCorrelations) {
+  // A twisting tip: yaw and x grow with roll^2, and on top they share a twist of their own (one twist
+  // moves both) that has nothing to do with the bend.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  constexpr double kRhoTwist = 0.9;
+  std::vector<Pose> samples;
+  for (int k = 0; k < 20000; ++k) {
+    const double roll = kSigma(0) * g(rng), e = g(rng), e2 = kRhoTwist * e + std::sqrt(1 - kRhoTwist * kRhoTwist) * g(rng);
+    Vec6 d = on_curve(roll);
+    d(2) = 0.05 * roll * roll + kSigma(2) * e;
+    d(3) = 0.1 * roll * roll + kSigma(3) * e2;
+    samples.push_back(pose_perturb(kMean, d));
+  }
+  calib::CalibOptions o;
+  o.quadratic_axes = {2, 3};
+  const BaselinePrior p = calib::identify_prior(samples, o);
+  ASSERT_EQ(p.quadratic.axes, (std::vector<int>{2, 3}));
+  ASSERT_EQ(p.quadratic.residual_correlation.size(), 12u);
+  const double keep = 1.0 - o.correlation_shrinkage;
+  // Row yaw: with x (the shared twist), not with roll (least squares leaves the regressor out).
+  EXPECT_NEAR(p.quadratic.residual_correlation[3], keep * kRhoTwist, 0.01);
+  EXPECT_NEAR(p.quadratic.residual_correlation[6 + 2], keep * kRhoTwist, 0.01);
+  EXPECT_NEAR(p.quadratic.residual_correlation[0], 0.0, 0.02);
+  EXPECT_DOUBLE_EQ(p.quadratic.residual_correlation[2], 1.0);
+  // The yaw residual is the twist alone: the parabola is gone from it.
+  EXPECT_NEAR(p.quadratic.residual_sigma[0], kSigma(2) * std::sqrt(o.variance_inflation), 0.03 * kSigma(2));
+  const Mat6 S = p.conditional_covariance();
+  EXPECT_NEAR(S(2, 3) / std::sqrt(S(2, 2) * S(3, 3)), keep * kRhoTwist, 0.01);
+  EXPECT_EQ(Eigen::LLT<Mat6>(S).info(), Eigen::Success);
+  // A diagonal model keeps the residuals independent too.
+  o.correlated = false;
+  const BaselinePrior diag = calib::identify_prior(samples, o);
+  EXPECT_DOUBLE_EQ(diag.quadratic.residual_correlation[3], 0.0);
 }
 
 TEST(WingTerms, AStillRegressorGivesNoTerms) {
@@ -131,6 +180,7 @@ TEST(WingTerms, SurviveTheYamlAndTheMessage) {
   const Vec6 d = (Vec6() << 0.01, 0, 0, 0, 0, 0.02).finished();
   EXPECT_LT((back.quadratic.residual(d) - p.quadratic.residual(d)).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_EQ(back.quadratic.residual_sigma, p.quadratic.residual_sigma);
+  EXPECT_EQ(back.quadratic.residual_correlation, p.quadratic.residual_correlation);
 
   StereoRig rig;
   const BaselinePrior from_msg = core::from_prior_msg(core::to_prior_msg(p, rig, 0));
@@ -139,6 +189,7 @@ TEST(WingTerms, SurviveTheYamlAndTheMessage) {
   EXPECT_EQ(from_msg.quadratic.scale, p.quadratic.scale);
   EXPECT_EQ(from_msg.quadratic.coeffs, p.quadratic.coeffs);
   EXPECT_EQ(from_msg.quadratic.residual_sigma, p.quadratic.residual_sigma);
+  EXPECT_EQ(from_msg.quadratic.residual_correlation, p.quadratic.residual_correlation);
   BaselinePrior plain = p;
   plain.quadratic = {};
   EXPECT_TRUE(core::from_prior_msg(core::to_prior_msg(plain, rig, 0)).quadratic.empty());
@@ -172,6 +223,18 @@ TEST(WingTerms, BadTermsAreRefusedWithTheReason) {
   q = p;
   q.frames = PriorFrames::kC1C2;
   refused(q, "model of T_i1_i2");
+  q = p;
+  q.quadratic.residual_correlation[3] = 0.31;  // y with x, against x with y at 0.3
+  refused(q, "symmetric between modelled axes");
+  q = p;
+  q.quadratic.residual_correlation[4] = 0.9;
+  refused(q, "1 on its own axis");
+  q = p;
+  q.quadratic.residual_correlation.pop_back();
+  refused(q, "6 values per axis");
+  q = p;  // y with x at 0.99, y with roll at 0.9, x with roll at -0.9: no such Gaussian
+  q.quadratic.residual_correlation = {0.9, 0, 0, 0.99, 1, 0, /* x: */ -0.9, 0, 0, 1, 0.99, 0};
+  refused(q, "not positive definite");
   // A message from outside: the same checks, as std::invalid_argument.
   msg::BaselinePrior m = core::to_prior_msg(p, StereoRig{}, 0);
   m.quadratic_coeffs().resize(3);
@@ -228,10 +291,15 @@ TEST(WingTerms, PriorUpdateWithTermsEqualsTheDenseUpdate) {
   const EkfState x_dense = EkfState().boxplus(K * r);
   EXPECT_LT((x.p_i1_i2 - x_dense.p_i1_i2).norm(), 1e-12);
   EXPECT_LT(x.q_i1_i2.angularDistance(x_dense.q_i1_i2), 1e-12);
-  // The conditional covariance: the modelled axes hold their residual alone.
+  // The conditional covariance: the modelled axes hold their residual, with its correlations; without
+  // them, alone.
   EXPECT_DOUBLE_EQ(R(4, 4), 1e-8);
-  EXPECT_DOUBLE_EQ(R(4, 5), 0.0);
+  EXPECT_DOUBLE_EQ(R(4, 5), 0.2 * 1e-4 * kSigma(5));
+  EXPECT_DOUBLE_EQ(R(4, 3), 0.3 * 1e-4 * 2e-5);
   EXPECT_DOUBLE_EQ(R(0, 5), prior.covariance()(0, 5));
+  prior.quadratic.residual_correlation.clear();
+  EXPECT_DOUBLE_EQ(prior.conditional_covariance()(4, 5), 0.0);
+  EXPECT_DOUBLE_EQ(prior.conditional_covariance()(4, 4), 1e-8);
 }
 
 }  // namespace

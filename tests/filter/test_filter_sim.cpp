@@ -83,10 +83,10 @@ struct HeldOut : ::testing::Test {
     return p;
   }
   static study::Result run(const std::vector<std::string>& scenarios, Mode mode, const std::string& tag,
-                           const std::string& overlay = "") {
+                           const std::string& overlay = "", int seed = 11) {
     sim::SimOptions so;
     for (const auto& s : scenarios) so = so.overlay(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/scenarios/" + s + ".yaml");
-    so.seed = 11;
+    so.seed = seed;
     so.duration_s = 40.0;
     const study::Flight f = study::simulate(so);
     RelativeEkfOptions o = RelativeEkfOptions::load(std::string(FLEXSTEREO_SOURCE_DIR) + "/bringup/params/filter.yaml");
@@ -107,18 +107,34 @@ struct HeldOut : ::testing::Test {
   }
 };
 
+// The held-out flights 11, 12, 13 in gusts: each one's mean NEES inside one flight's band, their
+// mean below the top of the band of a three-flight mean. Covariance matching widens the calm-day prior
+// to the day's spread, fast as a gust rises, so the covariance stays honest.
+double expect_honest_in_gusts(const std::vector<study::Result>& flights) {
+  double sum = 0.0;
+  for (const study::Result& r : flights) {
+    EXPECT_LT(r.nees_mean, kNeesHigh);
+    sum += r.nees_mean;
+  }
+  const double mean = sum / static_cast<double>(flights.size());
+  EXPECT_LT(mean, kNeesThreeFlightHigh);
+  return mean;
+}
+
 TEST_F(HeldOut, StrongGustsWithTheCalmDayPrior) {
-  const study::Result fixed = run({"gusts_x2"}, Mode::kFixed, "gusts x2");
-  const study::Result full = run({"gusts_x2"}, Mode::kFull, "gusts x2");
-  EXPECT_LT(full.rmse(0) * 180 / M_PI, 0.1);
-  EXPECT_LT(full.rmse(5), 0.025);
-  EXPECT_EQ(full.diag.resets(), 0u) << "a gust is not divergence";
-  EXPECT_GT(full.diag.prior_downweighted, 0u) << "the prior is down-weighted in gusts";
-  // Covariance matching widens the calm-day prior to the day's spread, fast as a gust rises: the
-  // covariance stays honest (6 dof: below the top of the band of a three-flight mean, stricter than
-  // one flight's band).
-  EXPECT_LT(full.nees_mean, kNeesThreeFlightHigh);
-  EXPECT_LT(full.rmse(0), fixed.rmse(0) / 20);
+  std::vector<study::Result> flights;
+  for (int seed : {11, 12, 13}) {
+    const std::string tag = "gusts x2, seed " + std::to_string(seed);
+    const study::Result fixed = run({"gusts_x2"}, Mode::kFixed, tag, "", seed);
+    const study::Result full = run({"gusts_x2"}, Mode::kFull, tag, "", seed);
+    EXPECT_LT(full.rmse(0) * 180 / M_PI, 0.1);
+    EXPECT_LT(full.rmse(5), 0.025);
+    EXPECT_EQ(full.diag.resets(), 0u) << "a gust is not divergence";
+    EXPECT_GT(full.diag.prior_downweighted, 0u) << "the prior is down-weighted in gusts";
+    EXPECT_LT(full.rmse(0), fixed.rmse(0) / 20);
+    flights.push_back(full);
+  }
+  std::printf("gusts x2: mean NEES over the three flights %.2f\n", expect_honest_in_gusts(flights));
 }
 
 // No axis overconfident (its mean d^2 / P well above 1), and the 6-dof NEES inside the band.
@@ -139,19 +155,23 @@ TEST_F(HeldOut, PaperImuRate) {
 // keep roll, lower z and stay consistent; the small axes are not asserted (they do not improve).
 TEST_F(HeldOut, CommonModeRatesKeepRollAndLowerZ) {
   const std::string overlay = ::testing::TempDir() + "/filter_common_mode.yaml";
-  // With the calm-air narrowing of the independent model (0.3) it is overconfident in gusts; its own
-  // value (tuning flights, docs/filter.md "Rate model") is 0.6.
-  std::ofstream(overlay) << "process_noise: {omega_model: common_mode}\nprior: {adapt_min_scale: 0.6}\n";
+  // With the calm-air narrowing of the independent model (0.375) it is overconfident in gusts; its own
+  // value (tuning flights, docs/filter.md "Rate model") is 0.8.
+  std::ofstream(overlay) << "process_noise: {omega_model: common_mode}\nprior: {adapt_min_scale: 0.8}\n";
   const study::Result independent = run({"imu_100hz"}, Mode::kFull, "100 Hz, independent rates");
   const study::Result common = run({"imu_100hz"}, Mode::kFull, "100 Hz, common-mode rates", overlay);
   EXPECT_LT(common.rmse(0), 1.1 * independent.rmse(0));
   EXPECT_LT(common.rmse(5), independent.rmse(5));
   EXPECT_LT(common.nrmse_median, independent.nrmse_median);
   expect_consistent(common);
-  const study::Result gusts = run({"imu_100hz", "gusts_x2"}, Mode::kFull, "100 Hz gusts, common-mode", overlay);
-  EXPECT_LT(gusts.rmse(0) * 180 / M_PI, 0.1);
-  EXPECT_LT(gusts.rmse(5), 0.025);
-  EXPECT_LT(gusts.nees_mean, kNeesThreeFlightHigh);
+  std::vector<study::Result> flights;
+  for (int seed : {11, 12, 13}) {
+    const study::Result gusts = run({"imu_100hz", "gusts_x2"}, Mode::kFull, "100 Hz gusts, common-mode, seed " + std::to_string(seed), overlay, seed);
+    EXPECT_LT(gusts.rmse(0) * 180 / M_PI, 0.1);
+    EXPECT_LT(gusts.rmse(5), 0.025);
+    flights.push_back(gusts);
+  }
+  expect_honest_in_gusts(flights);
 }
 
 TEST_F(HeldOut, BiasedImusAreEstimated) {

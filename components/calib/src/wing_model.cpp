@@ -91,8 +91,8 @@ QuadraticWingTerms identify_quadratic_terms(const std::vector<Vec6>& deviations,
     const double var = res.col(k).squaredNorm() / static_cast<double>(n - nc);
     const double s = std::max(std::sqrt(var * o.variance_inflation),
                               o.min_quadratic_residual_fraction * std::sqrt(prior_covariance(a, a)));
-    // A term replaces the Gaussian's hold on its axis in the filter's prior update: it is kept only
-    // where the curve is much tighter than the Gaussian's line given the same regressors.
+    // A term is kept only where the curve is at least as tight as the Gaussian's line given the same
+    // regressors (within the share): a floored residual can be looser.
     const double share = std::pow(s / gaussian_conditional_sigma(prior_covariance, a, t.regressors), 2);
     if (!(share <= o.quadratic_max_information_share)) continue;
     kept.push_back(a);
@@ -101,6 +101,20 @@ QuadraticWingTerms identify_quadratic_terms(const std::vector<Vec6>& deviations,
   }
   if (kept.empty()) return {};
   t.axes = kept;
+  // The residuals' correlations with h's axes (the deviation, the terms subtracted), shrunk like the
+  // Gaussian's; an axis that does not move stays uncorrelated.
+  Eigen::MatrixXd H(n, 6);
+  for (size_t i = 0; i < n; ++i) H.row(i) = t.residual(deviations[i]).transpose();
+  const Eigen::MatrixXd Hc = H.rowwise() - H.colwise().mean();
+  const Eigen::MatrixXd cov = Hc.transpose() * Hc / static_cast<double>(n - 1);
+  const double keep = 1.0 - o.correlation_shrinkage;
+  for (int a : t.axes) {
+    for (int j = 0; j < 6; ++j) {
+      const double si = std::sqrt(cov(a, a)), sj = std::sqrt(cov(j, j));
+      const bool moving = si > 0.0 && sj > min_spread(j);
+      t.residual_correlation.push_back(j == a ? 1.0 : (moving && o.correlated ? keep * cov(a, j) / (si * sj) : 0.0));
+    }
+  }
   return t;
 }
 

@@ -25,9 +25,15 @@ void BaselinePrior::validate(const std::string& where) const {
     throw ConfigError(where + ": correlation is not positive definite");
   }
   quadratic.validate(where);
-  if (!quadratic.empty() && frames != PriorFrames::kI1I2) {
+  if (quadratic.empty()) return;
+  if (frames != PriorFrames::kI1I2) {
     // Only the two-IMU filter reads them, and re-expressing a parabola in other frames is not first order.
     throw ConfigError(where + ": quadratic terms are for a model of T_i1_i2");
+  }
+  const Mat6 S = conditional_covariance();
+  const Vec6 inv_sd = S.diagonal().cwiseSqrt().cwiseInverse();
+  if (Eigen::LLT<Mat6>(inv_sd.asDiagonal() * S * inv_sd.asDiagonal()).info() != Eigen::Success) {
+    throw ConfigError(where + ": quadratic residual_correlation with the other axes' correlation is not positive definite");
   }
 }
 
@@ -97,6 +103,7 @@ BaselinePrior BaselinePrior::from_config(const ConfigNode& c) {
     t.scale = q.require<std::vector<double>>("scale");
     t.coeffs = q.require<std::vector<double>>("coeffs");
     t.residual_sigma = q.require<std::vector<double>>("residual_sigma");
+    if (q.has("residual_correlation")) t.residual_correlation = q.require<std::vector<double>>("residual_correlation");
   }
   prior.validate(c.source());
   return prior;
@@ -140,6 +147,10 @@ void BaselinePrior::save(const std::string& path) const {
     out << YAML::Key << "coeffs" << YAML::Comment("row-major, one row per axis") << YAML::Value << YAML::Flow
         << quadratic.coeffs;
     out << YAML::Key << "residual_sigma" << YAML::Value << YAML::Flow << quadratic.residual_sigma;
+    if (!quadratic.residual_correlation.empty()) {
+      out << YAML::Key << "residual_correlation" << YAML::Comment("row-major, per axis: with [roll .. z] of delta, the terms subtracted")
+          << YAML::Value << YAML::Flow << quadratic.residual_correlation;
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndMap;

@@ -107,7 +107,7 @@ Vec6 QuadraticWingTerms::residual(const Vec6& delta, Mat6* G) const {
 
 void QuadraticWingTerms::validate(const std::string& where) const {
   if (empty()) {
-    if (!regressors.empty() || !coeffs.empty() || !residual_sigma.empty() || !scale.empty()) {
+    if (!regressors.empty() || !coeffs.empty() || !residual_sigma.empty() || !scale.empty() || !residual_correlation.empty()) {
       throw ConfigError(where + ": quadratic terms without axes");
     }
     return;
@@ -124,6 +124,21 @@ void QuadraticWingTerms::validate(const std::string& where) const {
   }
   if (!std::all_of(coeffs.begin(), coeffs.end(), [](double v) { return std::isfinite(v); })) {
     throw ConfigError(where + ": quadratic coeffs must be finite");
+  }
+  if (residual_correlation.empty()) return;
+  if (residual_correlation.size() != 6 * axes.size()) {
+    throw ConfigError(where + ": quadratic residual_correlation needs 6 values per axis");
+  }
+  for (size_t k = 0; k < axes.size(); ++k) {
+    for (int j = 0; j < 6; ++j) {
+      const double r = residual_correlation[6 * k + j];
+      if (!(std::abs(r) <= 1.0)) throw ConfigError(where + ": quadratic residual_correlation must be in [-1, 1]");
+      if (j == axes[k] && std::abs(r - 1.0) > 1e-9) throw ConfigError(where + ": quadratic residual_correlation must be 1 on its own axis");
+      const auto other = std::find(axes.begin(), axes.end(), j);
+      if (other != axes.end() && std::abs(residual_correlation[6 * (other - axes.begin()) + axes[k]] - r) > 1e-9) {
+        throw ConfigError(where + ": quadratic residual_correlation must be symmetric between modelled axes");
+      }
+    }
   }
 }
 
@@ -144,14 +159,18 @@ std::string BaselinePrior::describe() const {
 }
 
 Mat6 BaselinePrior::conditional_covariance() const {
-  Mat6 S = covariance();
-  for (size_t k = 0; k < quadratic.axes.size(); ++k) {
-    const int a = quadratic.axes[k];
-    S.row(a).setZero();
-    S.col(a).setZero();
-    S(a, a) = quadratic.residual_sigma[k] * quadratic.residual_sigma[k];
+  const QuadraticWingTerms& q = quadratic;
+  Vec6 sd = sigma;  // standard deviations of h's axes
+  for (size_t k = 0; k < q.axes.size(); ++k) sd(q.axes[k]) = q.residual_sigma[k];
+  Mat6 C = correlation;
+  for (size_t k = 0; k < q.axes.size(); ++k) {
+    const int a = q.axes[k];
+    for (int j = 0; j < 6; ++j) {
+      const double r = q.residual_correlation.empty() ? (j == a ? 1.0 : 0.0) : q.residual_correlation[6 * k + j];
+      C(a, j) = C(j, a) = r;
+    }
   }
-  return S;
+  return sd.asDiagonal() * C * sd.asDiagonal();
 }
 
 }  // namespace flexstereo

@@ -276,6 +276,7 @@ msg::BaselinePrior to_prior_msg(const BaselinePrior& p_any, const StereoRig& rig
   m.quadratic_scale(q.scale);
   m.quadratic_coeffs(q.coeffs);
   m.quadratic_residual_sigma(q.residual_sigma);
+  m.quadratic_residual_correlation(q.residual_correlation);
   return m;
 }
 
@@ -298,6 +299,7 @@ BaselinePrior from_prior_msg(const msg::BaselinePrior& m) {
   q.scale = m.quadratic_scale();
   q.coeffs = m.quadratic_coeffs();
   q.residual_sigma = m.quadratic_residual_sigma();
+  q.residual_correlation = m.quadratic_residual_correlation();
   const RigImus imus = rig_from_prior_msg(m).imus;  // throws std::invalid_argument itself
   try {
     p.validate("baseline prior message");

@@ -22,3 +22,4 @@ uint8[] quadratic_regressors
 float64[] quadratic_scale
 float64[] quadratic_coeffs                 # row-major, one row of 1 + n + n (n + 1) / 2 per axis (n regressors)
 float64[] quadratic_residual_sigma         # [rad or m], inflation applied
+float64[] quadratic_residual_correlation   # row-major, 6 per axis: the residual's correlation with each axis of delta, the terms subtracted (1 on its own axis); empty = independent residuals

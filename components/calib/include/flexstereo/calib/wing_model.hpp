@@ -22,14 +22,15 @@ struct CalibOptions {
   // Second-order terms (BaselinePrior::quadratic): these axes as quadratic functions of the regressors'
   // deviations, by least squares; empty = the Gaussian alone. Not identified when a regressor does
   // not move (its sigma at the floor) or for a model of T_c1_c2.
-  std::vector<int> quadratic_axes = {4, 5};         // y, z: the span shortens, the lift curves with the bend
+  std::vector<int> quadratic_axes = {1, 2, 3, 4, 5};  // pitch .. z: the span shortens, the lift curves and
+                                                      // the twist grows with the bend
   std::vector<int> quadratic_regressors = {0};      // roll: the bend itself
   double min_quadratic_residual_fraction = 0.03;    // residual sigma floor, as a fraction of the axis's
                                                     // sigma: how the terms extrapolate into a gust, which
                                                     // a calm calibration cannot show
-  double quadratic_max_information_share = 0.1;     // a term is kept only if the Gaussian's information on
-                                                    // its axis (given the regressors), which the term
-                                                    // replaces, is at most this share of the term's
+  double quadratic_max_information_share = 1.0;     // a term is kept only if its residual variance is at
+                                                    // most this share of the Gaussian's variance of its
+                                                    // axis given the regressors
 
   static CalibOptions from_config(const ConfigNode& c);
   static CalibOptions load(const std::string& path);
@@ -43,8 +44,9 @@ BaselinePrior identify_prior(const std::vector<Pose>& T_i1_i2_samples, double va
 
 /// Least-squares second-order terms of `axes` over `regressors` from deviations delta_T w.r.t. T_mu;
 /// the residual variance is inflated like the prior's and floored at min_quadratic_residual_fraction
-/// of the axis's sigma in `prior_covariance` (the Gaussian's Sigma_c). An axis whose term is not much
-/// tighter than the Gaussian's own conditional spread (quadratic_max_information_share) is left out.
+/// of the axis's sigma in `prior_covariance` (the Gaussian's Sigma_c), and the residuals' correlations
+/// with the other axes are those of the data, shrunk by correlation_shrinkage. An axis whose term is
+/// not tighter than the Gaussian's own conditional spread (quadratic_max_information_share) is left out.
 /// Empty when a regressor's deviations do not spread beyond `min_spread` (per axis), there are too few
 /// samples for the terms or no axis is kept.
 QuadraticWingTerms identify_quadratic_terms(const std::vector<Vec6>& deviations, const CalibOptions& options,

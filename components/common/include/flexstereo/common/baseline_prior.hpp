@@ -36,13 +36,16 @@ void validate_wing_term_axes(const std::vector<int>& axes, const std::vector<int
 
 /// Second-order terms of the wing model (empty: the Gaussian is the whole model). A bending wing
 /// moves on a curve no Gaussian holds: its span shortens with the square of the bend, so the
-/// baseline's length (y) follows roll on a parabola, and the tip's lift (z) bends away from the line
-/// the Gaussian's correlation draws, both exactly as the bend grows into a gust. Each axis k of `axes`
+/// baseline's length (y) follows roll on a parabola, the tip's lift (z) bends away from the line the
+/// Gaussian's correlation draws, and the tip's twist (yaw, x) sits still in a small bend and grows in
+/// a large one, all as the bend grows into a gust. Each axis k of `axes`
 /// follows the deviations of the `regressors` (u_i = delta[regressors_i] / scale_i):
-///   delta_k = f_k(delta) + e_k,  f_k = c_k0 + sum_i c_ki u_i + sum_{i<=j} c_kij u_i u_j,  e_k ~ N(0, residual_sigma_k^2).
-/// The filter's prior update then holds h(delta) = delta with delta_k - f_k(delta) on the modelled
-/// axes, under conditional_covariance(): the Gaussian of the other axes times these terms. Every other
-/// use of the prior (MAP fusion, guided matching, resets, the fixed baseline) reads the Gaussian alone
+///   delta_k = f_k(delta) + e_k,  f_k = c_k0 + sum_i c_ki u_i + sum_{i<=j} c_kij u_i u_j,  sd(e_k) = residual_sigma_k.
+/// The residuals e_k stay correlated with the other axes and with each other (yaw and x share the
+/// tip's twist): `residual_correlation` holds, per modelled axis, its correlation with each axis of
+/// h(delta) = delta with delta_k - f_k(delta) on the modelled axes. The filter's prior update holds
+/// h(delta) under conditional_covariance(), the Gaussian of h. Every other use of the prior (MAP
+/// fusion, guided matching, resets, the fixed baseline) reads the Gaussian of delta alone
 /// (docs/filter.md "Second-order wing terms").
 struct QuadraticWingTerms {
   std::vector<int> axes;            // modelled axes, distinct
@@ -50,6 +53,9 @@ struct QuadraticWingTerms {
   std::vector<double> scale;        // per regressor, > 0 (the regressor's spread: well-conditioned terms)
   std::vector<double> coeffs;       // per axis num_coeffs(), row-major: constant, u_i, then u_i u_j for i <= j
   std::vector<double> residual_sigma;  // per axis [rad or m], inflation applied
+  // Per axis 6 values, row-major: correlation of e_k with h's axes [roll .. z] (1 on its own axis;
+  // symmetric between modelled axes). Empty: each e_k independent of the rest.
+  std::vector<double> residual_correlation;
 
   bool empty() const { return axes.empty(); }
   int num_coeffs() const;  // 1 + n + n (n + 1) / 2 for n regressors
@@ -73,15 +79,16 @@ struct BaselinePrior {
 
   Mat6 covariance() const { return sigma.asDiagonal() * correlation * sigma.asDiagonal(); }
   /// Covariance of h(delta) (QuadraticWingTerms::residual), what the filter's prior update holds:
-  /// Sigma_c with each modelled axis's row and column replaced by its residual variance alone (the
-  /// axis given the regressors, independent of the rest); Sigma_c itself without terms.
+  /// Sigma_c with each modelled axis's row and column replaced by its residual's (residual_sigma,
+  /// residual_correlation); Sigma_c itself without terms.
   Mat6 conditional_covariance() const;
   bool correlated() const { return !correlation.isIdentity(0.0); }
   /// One line for reports: which model this is ("Gaussian, correlated axes; second-order terms y, z
   /// given roll (residual sigma 0.11, 1.65 mm)").
   std::string describe() const;
-  /// Throws ConfigError naming `where` if sigmas are non-positive/non-finite, T_mu is not a pose or
-  /// the correlation is not a symmetric positive-definite matrix with a unit diagonal.
+  /// Throws ConfigError naming `where` if sigmas are non-positive/non-finite, T_mu is not a pose, the
+  /// correlation is not a symmetric positive-definite matrix with a unit diagonal, or the terms are
+  /// inconsistent (conditional_covariance() not positive definite).
   void validate(const std::string& where) const;
   /// Throws ConfigError naming `where` if T_mu has no baseline where `rig` must have one: always for a
   /// T_c1_c2 model (the cameras are apart), and for a T_i1_i2 model unless the cameras share one IMU.
