@@ -47,6 +47,29 @@ std::string CalibOptions::to_string() const {
   return os.str();
 }
 
+namespace {
+// Sample covariance of 6-vectors (n - 1 in the denominator).
+template <class Rows>
+Mat6 sample_covariance(const Rows& rows, size_t n) {
+  Vec6 mean = Vec6::Zero();
+  for (size_t i = 0; i < n; ++i) mean += rows(i);
+  mean /= static_cast<double>(n);
+  Mat6 sq = Mat6::Zero();
+  for (size_t i = 0; i < n; ++i) sq += (rows(i) - mean) * (rows(i) - mean).transpose();
+  return sq / static_cast<double>(n - 1);
+}
+
+// Correlation (i, j) of a sample covariance as the prior keeps it: shrunk towards the identity so a
+// near-deterministic relation (|rho| -> 1) stays positive definite, and 0 where either axis does not
+// move (its inflated sigma at the floor).
+double kept_correlation(const Mat6& cov, int i, int j, const Vec6& floors, const CalibOptions& o) {
+  if (i == j) return 1.0;
+  const double si = std::sqrt(cov(i, i)), sj = std::sqrt(cov(j, j)), inflate = std::sqrt(o.variance_inflation);
+  const bool moving = si * inflate >= floors(i) * (1 - 1e-12) && sj * inflate >= floors(j) * (1 - 1e-12);
+  return moving && si > 0 && sj > 0 ? (1.0 - o.correlation_shrinkage) * cov(i, j) / (si * sj) : 0.0;
+}
+}  // namespace
+
 double gaussian_conditional_sigma(const Mat6& S, int axis, const std::vector<int>& given) {
   Eigen::MatrixXd S_gg(given.size(), given.size());
   Eigen::VectorXd S_ag(given.size());
@@ -101,18 +124,15 @@ QuadraticWingTerms identify_quadratic_terms(const std::vector<Vec6>& deviations,
   }
   if (kept.empty()) return {};
   t.axes = kept;
-  // The residuals' correlations with h's axes (the deviation, the terms subtracted), shrunk like the
-  // Gaussian's; an axis that does not move stays uncorrelated.
-  Eigen::MatrixXd H(n, 6);
-  for (size_t i = 0; i < n; ++i) H.row(i) = t.residual(deviations[i]).transpose();
-  const Eigen::MatrixXd Hc = H.rowwise() - H.colwise().mean();
-  const Eigen::MatrixXd cov = Hc.transpose() * Hc / static_cast<double>(n - 1);
-  const double keep = 1.0 - o.correlation_shrinkage;
+  // The residuals' correlations with h's axes (the deviation, the terms subtracted), kept as the
+  // Gaussian's are.
+  std::vector<Vec6> h;
+  h.reserve(n);
+  for (const Vec6& d : deviations) h.push_back(t.residual(d));
+  const Mat6 cov = sample_covariance([&h](size_t i) { return h[i]; }, n);
   for (int a : t.axes) {
     for (int j = 0; j < 6; ++j) {
-      const double si = std::sqrt(cov(a, a)), sj = std::sqrt(cov(j, j));
-      const bool moving = si > 0.0 && sj > min_spread(j);
-      t.residual_correlation.push_back(j == a ? 1.0 : (moving && o.correlated ? keep * cov(a, j) / (si * sj) : 0.0));
+      t.residual_correlation.push_back(j == a ? 1.0 : (o.correlated ? kept_correlation(cov, a, j, min_spread, o) : 0.0));
     }
   }
   return t;
@@ -143,33 +163,17 @@ BaselinePrior identify_prior(const std::vector<Pose>& samples, const CalibOption
   std::vector<Vec6> deviations;
   deviations.reserve(samples.size());
   for (const Pose& T : samples) deviations.push_back(pose_error(prior.T_mu, T));
-  Vec6 mean = Vec6::Zero();
-  Mat6 sq = Mat6::Zero();
-  for (const Vec6& d : deviations) mean += d;
-  mean /= static_cast<double>(samples.size());
-  for (const Vec6& d : deviations) sq += (d - mean) * (d - mean).transpose();
-  const Mat6 cov = sq / static_cast<double>(samples.size() - 1);
-  for (int i = 0; i < 6; ++i) {
-    const double floor = i < 3 ? o.min_sigma_rot_rad : o.min_sigma_pos_m;
-    prior.sigma(i) = std::max(std::sqrt(cov(i, i) * o.variance_inflation), floor);
-  }
+  const Mat6 cov = sample_covariance([&deviations](size_t i) { return deviations[i]; }, deviations.size());
+  Vec6 floors;
+  floors << Vec3::Constant(o.min_sigma_rot_rad), Vec3::Constant(o.min_sigma_pos_m);
+  for (int i = 0; i < 6; ++i) prior.sigma(i) = std::max(std::sqrt(cov(i, i) * o.variance_inflation), floors(i));
   if (o.correlated) {
-    // Correlations of the data; an axis at its floor (no motion) stays uncorrelated. Shrunk towards
-    // identity so a near-deterministic relation (|rho| -> 1) stays positive definite.
-    const double keep = 1.0 - o.correlation_shrinkage;
     for (int i = 0; i < 6; ++i) {
-      for (int j = 0; j < 6; ++j) {
-        const double si = std::sqrt(cov(i, i)), sj = std::sqrt(cov(j, j));
-        const bool moving = si * std::sqrt(o.variance_inflation) >= prior.sigma(i) * (1 - 1e-12) &&
-                            sj * std::sqrt(o.variance_inflation) >= prior.sigma(j) * (1 - 1e-12);
-        prior.correlation(i, j) = i == j ? 1.0 : (moving && si > 0 && sj > 0 ? keep * cov(i, j) / (si * sj) : 0.0);
-      }
+      for (int j = 0; j < 6; ++j) prior.correlation(i, j) = kept_correlation(cov, i, j, floors, o);
     }
   }
   prior.variance_inflation = o.variance_inflation;
   prior.num_samples = static_cast<int>(samples.size());
-  Vec6 floors;
-  floors << Vec3::Constant(o.min_sigma_rot_rad), Vec3::Constant(o.min_sigma_pos_m);
   prior.quadratic = identify_quadratic_terms(deviations, o, prior.covariance(), floors);
   prior.validate("identify_prior");
   return prior;
